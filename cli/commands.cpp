@@ -1,0 +1,317 @@
+#include "commands.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "alloc_counter.hpp"
+#include "ftstune_version.hpp"
+#include "increments.hpp"
+#include "output.hpp"
+#include "problem_io.hpp"
+#include "rollout.hpp"
+
+namespace ftstune {
+namespace fs = std::filesystem;
+
+std::string source_file(const std::string& relative) {
+  if (fs::exists(relative)) return relative;
+  const fs::path p = fs::path(FTSTUNE_SOURCE_DIR) / relative;
+  if (fs::exists(p)) return p.string();
+  return relative;
+}
+
+Scheme parse_scheme(const std::string& s) {
+  if (s == "discrete") return Scheme::discrete;
+  if (s == "continuous") return Scheme::continuous;
+  throw UsageError("--scheme must be discrete or continuous (got " + s + ")");
+}
+
+Problem load_with_overrides(const ProblemArgs& a) {
+  std::vector<std::string> sets = a.sets;
+  auto num = [](double x) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    std::string s(buf);
+    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+    return s;
+  };
+  if (a.dt) sets.push_back("scenario.dt=" + num(*a.dt));
+  if (a.tf) sets.push_back("scenario.tf=" + num(*a.tf));
+  const std::string path = a.problem.empty() ? source_file("problems/paper-helix.toml") : a.problem;
+  return load_problem(path, sets);
+}
+
+namespace {
+
+std::string sci(double x, int digits = 4) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*e", digits, x);
+  return buf;
+}
+std::string fixed(double x, int digits = 3) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+void ensure_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw UsageError(dir + ": cannot create the output directory (" + ec.message() + ")");
+}
+
+nlohmann::json record(const Problem& pb) {
+  return {{"problem", problem_json(pb)}, {"versions", versions_json()}};
+}
+
+// ---- Table 1 --------------------------------------------------------------------------
+
+struct PaperRow {
+  std::string scheme;
+  double dt, tf, dV_max;
+};
+
+std::vector<PaperRow> read_table1(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError(path + ": cannot open the paper's Table 1 data");
+  std::vector<PaperRow> rows;
+  std::string line;
+  std::getline(in, line);  // header: scheme,dt,tf,dV_max
+  long lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    PaperRow r;
+    std::string dt, tf, dv;
+    if (!std::getline(ss, r.scheme, ',') || !std::getline(ss, dt, ',') || !std::getline(ss, tf, ',') ||
+        !std::getline(ss, dv, ','))
+      throw UsageError(path + ":" + std::to_string(lineno) + ": expected scheme,dt,tf,dV_max");
+    try {
+      r.dt = std::stod(dt);
+      r.tf = std::stod(tf);
+      r.dV_max = std::stod(dv);
+    } catch (const std::exception&) {
+      throw UsageError(path + ":" + std::to_string(lineno) + ": dt, tf, dV_max must be numbers");
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+const PaperRow* find_paper(const std::vector<PaperRow>& t, Scheme s, double dt, double tf) {
+  for (const auto& r : t)
+    if (r.scheme == to_string(s) && std::fabs(r.dt - dt) < 1e-12 && std::fabs(r.tf - tf) < 1e-9) return &r;
+  return nullptr;
+}
+
+/// The paper reads a ΔV_max of rounding size as "negligible (to machine precision)".
+/// Its values are 1e-15..1e-25 (discrete) and 2e-5..1.8 (continuous); 1e-12 separates them.
+bool paper_is_rounding(double dV) { return dV < 1e-12; }
+
+std::string measured_class(const RunSummary& s) {
+  if (s.result.status != RolloutStatus::ok) return std::string(to_string(s.result.status));
+  return s.total.significant > 0 ? "significant" : "rounding";
+}
+
+}  // namespace
+
+// ---- simulate -------------------------------------------------------------------------
+
+int cmd_simulate(const SimulateArgs& a) {
+  const Problem pb = load_with_overrides(a.problem);
+  const Scheme scheme = parse_scheme(a.scheme);
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  const RolloutResult res = rollout(pb, scheme, ws);
+  const RunSummary s = summarize(pb, scheme, res, ws);
+  ensure_dir(a.out);
+  nlohmann::json j = run_json(s);
+  j.update(record(pb));
+  write_text((fs::path(a.out) / "trajectory.csv").string(), trajectory_csv(ws, res.rows));
+  write_text((fs::path(a.out) / "summary.json").string(), j.dump(2) + "\n");
+  std::cout << "scheme " << to_string(scheme) << ", coupling " << to_string(pb.options.coupling)
+            << ", dt " << pb.scenario.dt << " s, T " << pb.scenario.tf << " s: " << to_string(res.status);
+  if (res.status != RolloutStatus::ok) std::cout << " at step " << res.step << " (" << res.message << ")";
+  std::cout << "\n  final position error " << sci(s.final_position_error) << " m, attitude error "
+            << sci(s.final_attitude_error) << " rad, dV_max " << sci(s.total.dV_max)
+            << ", settling time "
+            << (s.settling_time ? fixed(*s.settling_time) + " s" : std::string("not reached"))
+            << "\n  wrote " << (fs::path(a.out) / "trajectory.csv").string() << " and "
+            << (fs::path(a.out) / "summary.json").string() << "\n";
+  if (res.status != RolloutStatus::ok) {
+    std::cerr << "ftstune: " << to_string(res.status) << " at step " << res.step << ": " << res.message
+              << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+// ---- reproduce ------------------------------------------------------------------------
+
+int cmd_reproduce(const ReproduceArgs& a) {
+  const Problem base = load_with_overrides(a.problem);
+  const std::string table_path = source_file("data/table1.csv");
+  const std::vector<PaperRow> table1 = read_table1(table_path);
+  if (!a.out.empty()) ensure_dir(a.out);
+
+  std::vector<RunSummary> runs;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
+    for (const StudyCase& c : base.scenario.study) {
+      for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
+        Problem pb = base;
+        pb.scenario.dt = c.dt;
+        pb.scenario.tf = c.tf;
+        pb.options.coupling = coupling;
+        RolloutWorkspace<double> ws;
+        ws.prepare(pb);
+        const RolloutResult res = rollout(pb, scheme, ws);
+        runs.push_back(summarize(pb, scheme, res, ws));
+        if (!a.out.empty()) {
+          char name[128];
+          std::snprintf(name, sizeof name, "%s_%s_dt%g_T%g", to_string(scheme), to_string(coupling), c.dt, c.tf);
+          const fs::path dir = fs::path(a.out) / name;
+          ensure_dir(dir.string());
+          nlohmann::json j = run_json(runs.back());
+          j.update(record(pb));
+          write_text((dir / "trajectory.csv").string(), trajectory_csv(ws, res.rows));
+          write_text((dir / "summary.json").string(), j.dump(2) + "\n");
+        }
+        if (!a.quiet) {
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          std::cerr << "[" << fixed(el, 2) << " s] " << to_string(scheme) << " " << to_string(coupling)
+                    << " dt=" << c.dt << " T=" << c.tf << ": " << to_string(res.status) << "\n";
+        }
+      }
+    }
+  }
+
+  std::cout << "ftstune " FTSTUNE_VERSION " reproduce: " << base.source << "\n"
+            << "p = " << base.discrete.p << ", K = diag(" << base.discrete.K.transpose()
+            << "), kp = " << base.discrete.kp << ", kl = " << base.discrete.kl << ", thrust "
+            << to_string(base.options.thrust) << ", desired attitude "
+            << to_string(base.options.desired_attitude) << ", continuous torque "
+            << to_string(base.options.continuous_torque) << ", desired rates "
+            << to_string(base.options.desired_rates) << "\n"
+            << "dV_max (eq 97): max positive V_{k+1} - V_k, V = V_pos (35) + V_att (66); "
+               "'significant' = above the rounding threshold "
+            << IncrementStats::kRoundingFactor << " eps max(|V_k|, |V_k+1|)\n\n";
+  std::printf("%-10s %-14s %5s %5s %-9s %11s %11s %11s %11s %11s %6s %10s %10s %7s %7s %7s\n", "scheme",
+              "coupling", "dt", "T", "status", "dV_max", "paper", "dV_pos", "dV_att", "dV_l", "signif",
+              "|b_err|_T", "att_err_T", "settle", "max_f", "max_tau");
+  for (const RunSummary& s : runs) {
+    const PaperRow* p = find_paper(table1, s.scheme, s.dt, s.tf);
+    std::string status = to_string(s.result.status);
+    if (s.result.status != RolloutStatus::ok) status += "@" + std::to_string(s.result.step);
+    std::printf("%-10s %-14s %5g %5g %-9s %11s %11s %11s %11s %11s %6ld %10s %10s %7s %7s %7s\n",
+                to_string(s.scheme), to_string(s.coupling), s.dt, s.tf, status.c_str(),
+                sci(s.total.dV_max).c_str(), p ? sci(p->dV_max).c_str() : "-", sci(s.pos.dV_max).c_str(),
+                sci(s.att.dV_max).c_str(), sci(s.l.dV_max).c_str(), s.total.significant,
+                sci(s.final_position_error, 2).c_str(), sci(s.final_attitude_error, 2).c_str(),
+                s.settling_time ? fixed(*s.settling_time, 2).c_str() : "-", fixed(s.max_thrust, 1).c_str(),
+                fixed(s.max_torque, 2).c_str());
+  }
+
+  // In words: where the measurement agrees with the paper and where it does not.
+  std::cout << "\nAgainst the paper's Table 1 (" << table_path << "):\n";
+  int agree = 0, disagree = 0;
+  for (const RunSummary& s : runs) {
+    const PaperRow* p = find_paper(table1, s.scheme, s.dt, s.tf);
+    if (!p) continue;
+    const std::string paper = paper_is_rounding(p->dV_max) ? "rounding" : "significant";
+    const std::string ours = measured_class(s);
+    const bool same = paper == ours;
+    (same ? agree : disagree)++;
+    std::cout << "  " << (same ? "AGREES   " : "DISAGREES") << "  " << to_string(s.scheme) << ", "
+              << to_string(s.coupling) << ", dt " << s.dt << ": paper dV_max " << sci(p->dV_max) << " ("
+              << paper << "), measured " << sci(s.total.dV_max) << " (" << ours;
+    if (ours == "significant" && paper == "significant")
+      std::cout << ", " << fixed(s.total.dV_max / p->dV_max, 2) << "x the paper's";
+    if (s.result.status != RolloutStatus::ok)
+      std::cout << " at step " << s.result.step << ": " << s.result.message;
+    std::cout << ")";
+    if (s.result.status == RolloutStatus::ok && s.total.significant > 0 && s.pos.dV_max > s.att.dV_max)
+      std::cout << "; the largest increments come from V_pos";
+    else if (s.result.status == RolloutStatus::ok && s.total.significant > 0)
+      std::cout << "; the largest increments come from V_att";
+    std::cout << "\n";
+  }
+  std::cout << "  " << agree << " of " << (agree + disagree) << " runs agree with the paper's reading.\n";
+  // The shape Table 1 claims: the sampled continuous scheme's dV_max grows with dt.
+  for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
+    std::vector<const RunSummary*> cont;
+    for (const RunSummary& s : runs)
+      if (s.scheme == Scheme::continuous && s.coupling == coupling) cont.push_back(&s);
+    std::sort(cont.begin(), cont.end(), [](auto* x, auto* y) { return x->dt < y->dt; });
+    bool grows = cont.size() > 1;
+    for (size_t i = 1; i < cont.size(); ++i)
+      grows = grows && cont[i]->total.dV_max > cont[i - 1]->total.dV_max &&
+              cont[i]->result.status == RolloutStatus::ok;
+    std::cout << "  Continuous scheme, " << to_string(coupling) << ": dV_max "
+              << (grows ? "grows with dt, as in Table 1" : "does NOT grow monotonically with dt (Table 1 says it does)")
+              << ".\n";
+  }
+
+  if (!a.json.empty()) {
+    nlohmann::json runs_json = nlohmann::json::array();
+    for (const RunSummary& s : runs) {
+      nlohmann::json j = run_json(s);
+      const PaperRow* p = find_paper(table1, s.scheme, s.dt, s.tf);
+      j["paper_dV_max"] = p ? nlohmann::json(p->dV_max) : nlohmann::json(nullptr);
+      j["significant_positive_increments"] = s.total.significant;
+      runs_json.push_back(j);
+    }
+    nlohmann::json out = {{"runs", runs_json}, {"table1", table_path}};
+    out.update(record(base));
+    write_text(a.json, out.dump(2) + "\n");
+    std::cout << "wrote " << a.json << "\n";
+  }
+  if (!a.out.empty()) std::cout << "wrote each run's trajectory.csv and summary.json under " << a.out << "\n";
+  return 0;
+}
+
+// ---- bench ----------------------------------------------------------------------------
+
+int cmd_bench(const BenchArgs& a) {
+  const Problem pb = load_with_overrides(a.problem);
+  const Scheme scheme = parse_scheme(a.scheme);
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  RolloutResult res;
+  for (int i = 0; i < 5; ++i) res = rollout(pb, scheme, ws);
+  std::vector<double> us;
+  us.reserve(static_cast<size_t>(a.repeats));
+  const std::uint64_t alloc0 = heap_allocations();
+  for (int i = 0; i < a.repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    res = rollout(pb, scheme, ws);
+    const auto t1 = std::chrono::steady_clock::now();
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  const std::uint64_t allocs = heap_allocations() - alloc0;
+  std::sort(us.begin(), us.end());
+  const double median = us[us.size() / 2];
+  const long steps = std::max<long>(1, res.rows);
+  const double per_step_allocs = static_cast<double>(allocs) / (static_cast<double>(a.repeats) * steps);
+  std::cout << "problem " << pb.source << ", scheme " << to_string(scheme) << ", "
+            << to_string(pb.options.desired_attitude) << " desired attitude, " << ws.steps
+            << " steps, status " << to_string(res.status) << "\n"
+            << a.repeats << " timed rollouts after 5 warm-up runs: median " << fixed(median, 1)
+            << " us, min " << fixed(us.front(), 1) << " us, max " << fixed(us.back(), 1) << " us\n"
+            << "heap allocations inside the timed rollouts: " << allocs << "\n";
+  char line[160];
+  std::snprintf(line, sizeof line, "rollout_us=%.1f step_ns=%.1f allocations_per_step=%g", median,
+                1000.0 * median / steps, per_step_allocs);
+  std::cout << line << "\n";
+  return 0;
+}
+
+}  // namespace ftstune

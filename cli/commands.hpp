@@ -1,0 +1,55 @@
+#pragma once
+// The command-line commands. Each returns the process exit code: 0 ok, 1 numerical
+// failure (with the status printed), 2 bad input (thrown as ProblemError/UsageError).
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "problem.hpp"
+
+namespace ftstune {
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ProblemArgs {
+  std::string problem;                 // path; empty = the built-in default problem file
+  std::vector<std::string> sets;       // --set section.key=value
+  std::optional<double> dt, tf;        // --dt, --tf
+};
+
+struct SimulateArgs {
+  ProblemArgs problem;
+  std::string scheme = "discrete";
+  std::string out;
+};
+
+struct ReproduceArgs {
+  ProblemArgs problem;
+  std::string out;
+  std::string json;
+  bool quiet = false;
+};
+
+struct BenchArgs {
+  ProblemArgs problem;
+  std::string scheme = "discrete";
+  int repeats = 200;
+};
+
+/// Loads the problem (default problems/paper-helix.toml), applying --set, --dt, --tf.
+Problem load_with_overrides(const ProblemArgs& a);
+Scheme parse_scheme(const std::string& s);
+/// A file of the source tree: `relative` if it exists from the working directory,
+/// else under the source directory the tool was built from.
+std::string source_file(const std::string& relative);
+
+int cmd_simulate(const SimulateArgs& a);
+int cmd_reproduce(const ReproduceArgs& a);
+int cmd_bench(const BenchArgs& a);
+
+}  // namespace ftstune

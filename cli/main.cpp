@@ -1,0 +1,79 @@
+// ftstune: tune and verify finite-time-stable tracking controllers on SE(3).
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.hpp"
+#include "ftstune_version.hpp"
+
+using namespace ftstune;
+
+namespace {
+void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool positional_optional) {
+  auto* opt = cmd->add_option("PROBLEM", p.problem, "problem file (TOML)");
+  if (!positional_optional) opt->required();
+  cmd->add_option("--set", p.sets, "override a problem field: section.key=value (repeatable)")
+      ->take_all()
+      ->allow_extra_args(false);
+  cmd->add_option("--dt", p.dt, "time step (s); sets scenario.dt");
+  cmd->add_option("--tf", p.tf, "horizon (s); sets scenario.tf");
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ftstune " FTSTUNE_VERSION
+               ": tune and verify discrete-time finite-time-stable tracking controllers on SE(3)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", FTSTUNE_VERSION);
+
+  SimulateArgs sim;
+  auto* simulate = app.add_subcommand("simulate", "run one closed loop; write trajectory.csv and summary.json");
+  add_problem_options(simulate, sim.problem, false);
+  simulate->add_option("--scheme", sim.scheme, "discrete | continuous")
+      ->check(CLI::IsMember({"discrete", "continuous"}));
+  simulate->add_option("--out", sim.out, "output directory")->required();
+
+  ReproduceArgs rep;
+  auto* reproduce = app.add_subcommand(
+      "reproduce", "the paper's study: both schemes, every (dt, T) of the study, both couplings, beside Table 1");
+  add_problem_options(reproduce, rep.problem, true);
+  reproduce->add_option("--out", rep.out, "directory for each run's trajectory and summary");
+  reproduce->add_option("--json", rep.json, "write the runs as JSON");
+  reproduce->add_flag("--quiet", rep.quiet, "no progress lines on stderr");
+
+  BenchArgs bench;
+  auto* benchmark = app.add_subcommand("bench", "time the problem's rollout and count heap allocations");
+  add_problem_options(benchmark, bench.problem, true);
+  benchmark->add_option("--scheme", bench.scheme, "discrete | continuous")
+      ->check(CLI::IsMember({"discrete", "continuous"}));
+  benchmark->add_option("--repeats", bench.repeats, "timed rollouts (after 5 warm-up runs)")
+      ->check(CLI::PositiveNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "ftstune: error: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+
+  try {
+    if (*simulate) return cmd_simulate(sim);
+    if (*reproduce) return cmd_reproduce(rep);
+    if (*benchmark) return cmd_bench(bench);
+  } catch (const ProblemError& e) {
+    std::cerr << "ftstune: error: " << e.what() << "\n";
+    return 2;
+  } catch (const UsageError& e) {
+    std::cerr << "ftstune: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ftstune: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,176 @@
+#include "output.hpp"
+
+#include <CLI/Version.hpp>
+#include <Eigen/Core>
+#include <cstdio>
+#include <toml++/toml.h>
+
+#include "ftstune_version.hpp"
+#include "problem_io.hpp"
+
+namespace ftstune {
+namespace {
+
+void put(std::string& s, double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  s += buf;
+}
+void put(std::string& s, const Vec3d& v) {
+  for (int i = 0; i < 3; ++i) {
+    s += ',';
+    put(s, v(i));
+  }
+}
+void put_rowmajor(std::string& s, const Mat3d& M) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      s += ',';
+      put(s, M(i, j));
+    }
+}
+
+nlohmann::json vec(const Vec3d& v) { return {v(0), v(1), v(2)}; }
+nlohmann::json mat(const Mat3d& M) {
+  return {vec(M.row(0).transpose()), vec(M.row(1).transpose()), vec(M.row(2).transpose())};
+}
+nlohmann::json increments_json(const IncrementStats& s) {
+  return {{"dV_max", s.dV_max},
+          {"argmax_step", s.argmax_step},
+          {"positive", s.positive},
+          {"significant", s.significant}};
+}
+nlohmann::json disturbance_json(const Disturbance& d) {
+  return {{"kind", to_string(d.kind)}, {"vector", vec(d.vector)}, {"omega", d.omega},
+          {"phase", d.phase},           {"bound", d.bound},        {"seed", d.seed}};
+}
+
+}  // namespace
+
+std::string trajectory_csv(const RolloutWorkspace<double>& ws, long rows) {
+  std::string s =
+      "k,t,b_x,b_y,b_z,v_x,v_y,v_z,bd_x,bd_y,bd_z,"
+      "R_11,R_12,R_13,R_21,R_22,R_23,R_31,R_32,R_33,Omega_x,Omega_y,Omega_z,"
+      "f,tau_x,tau_y,tau_z,V_pos,V_att,V_l,att_err,"
+      "vd_x,vd_y,vd_z,phi_x,phi_y,phi_z,"
+      "Rd_11,Rd_12,Rd_13,Rd_21,Rd_22,Rd_23,Rd_31,Rd_32,Rd_33,Omegad_x,Omegad_y,Omegad_z,"
+      "omega_x,omega_y,omega_z,psi_x,psi_y,psi_z,l_x,l_y,l_z,Phi,V_psi,V_morse,V_ct,V\n";
+  s.reserve(s.size() + static_cast<size_t>(rows) * 1500);
+  for (long k = 0; k < rows; ++k) {
+    const StepRecord<double>& r = ws.rows[k];
+    s += std::to_string(r.k);
+    s += ',';
+    put(s, r.t);
+    put(s, r.b);
+    put(s, r.v);
+    put(s, r.bd);
+    put_rowmajor(s, r.R);
+    put(s, r.Omega);
+    for (double x : {r.f, r.tau(0), r.tau(1), r.tau(2), r.V_pos, r.V_att(), r.V_l, r.att_err}) {
+      s += ',';
+      put(s, x);
+    }
+    put(s, r.vd);
+    put(s, r.phi);
+    put_rowmajor(s, r.Rd);
+    put(s, r.Omegad);
+    put(s, r.omega);
+    put(s, r.psi);
+    put(s, r.l);
+    for (double x : {r.Phi, r.V_psi, r.V_morse, r.V_ct, r.V()}) {
+      s += ',';
+      put(s, x);
+    }
+    s += '\n';
+  }
+  return s;
+}
+
+nlohmann::json problem_json(const Problem& pb) {
+  const Reference& r = pb.scenario.reference;
+  nlohmann::json traj = {{"kind", to_string(r.kind)}};
+  if (r.kind == TrajectoryKind::helix)
+    traj.update({{"center", vec(r.center)}, {"radius", {r.radius_x, r.radius_y}},
+                 {"omega", r.omega}, {"climb", r.climb}});
+  else if (r.kind == TrajectoryKind::hover)
+    traj["point"] = vec(r.point);
+  else
+    traj.update({{"start", vec(r.start)}, {"velocity", vec(r.velocity)}});
+  nlohmann::json study = nlohmann::json::array();
+  for (const auto& c : pb.scenario.study) study.push_back({c.dt, c.tf});
+  const DiscreteGains& d = pb.discrete;
+  const ContinuousGains& c = pb.continuous;
+  const Options& o = pb.options;
+  return {
+      {"source", pb.source},
+      {"plant", {{"m", pb.plant.m}, {"g", pb.plant.g}, {"J", mat(pb.plant.J)}}},
+      {"scenario",
+       {{"trajectory", traj}, {"dt", pb.scenario.dt}, {"tf", pb.scenario.tf},
+        {"b0", vec(pb.scenario.b0)}, {"v0", vec(pb.scenario.v0)}, {"R0", mat(pb.scenario.R0)},
+        {"Omega0", vec(pb.scenario.Omega0)}, {"study", study}}},
+      {"options",
+       {{"thrust", to_string(o.thrust)}, {"desired_attitude", to_string(o.desired_attitude)},
+        {"coupling", to_string(o.coupling)}, {"continuous_torque", to_string(o.continuous_torque)},
+        {"desired_rates", to_string(o.desired_rates)}, {"heading", vec(o.heading)},
+        {"max_position_error", o.max_position_error},
+        {"max_angular_velocity", o.max_angular_velocity}}},
+      {"discrete",
+       {{"p", d.p}, {"P", mat(d.P)}, {"beta", d.beta}, {"kappa", d.kappa}, {"kl", d.kl},
+        {"Gamma", d.Gamma}, {"K", vec(d.K)}, {"kp", d.kp}}},
+      {"continuous",
+       {{"p", c.p}, {"Pr", mat(c.Pr)}, {"kt", c.kt}, {"L", mat(c.L)}, {"kp", c.kp},
+        {"kr", c.kr}, {"K", vec(c.K)}}},
+      {"disturbance",
+       {{"force", disturbance_json(pb.disturbance.force)},
+        {"torque", disturbance_json(pb.disturbance.torque)}}},
+  };
+}
+
+nlohmann::json versions_json() {
+  return {{"ftstune", FTSTUNE_VERSION},
+          {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                        "." + std::to_string(EIGEN_MINOR_VERSION)},
+          {"tomlplusplus", std::to_string(TOML_LIB_MAJOR) + "." + std::to_string(TOML_LIB_MINOR) +
+                               "." + std::to_string(TOML_LIB_PATCH)},
+          {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_PATCH)},
+          {"cli11", CLI11_VERSION},
+          {"compiler", __VERSION__}};
+}
+
+nlohmann::json run_json(const RunSummary& s) {
+  nlohmann::json j = {
+      {"scheme", to_string(s.scheme)},
+      {"coupling", to_string(s.coupling)},
+      {"dt", s.dt},
+      {"tf", s.tf},
+      {"steps", s.steps},
+      {"status", to_string(s.result.status)},
+      {"failure_step", s.result.step},
+      {"message", s.result.message},
+      {"dV_max", s.total.dV_max},
+      {"dV_max_pos", s.pos.dV_max},
+      {"dV_max_att", s.att.dV_max},
+      {"dV_max_l", s.l.dV_max},
+      {"dV_max_own", s.own.dV_max},
+      {"dV_argmax_step", s.total.argmax_step},
+      {"positive_increments", s.total.positive},
+      {"increments",
+       {{"total", increments_json(s.total)}, {"pos", increments_json(s.pos)},
+        {"att", increments_json(s.att)}, {"l", increments_json(s.l)},
+        {"own", increments_json(s.own)}}},
+      {"final_position_error", s.final_position_error},
+      {"final_attitude_error", s.final_attitude_error},
+      {"settling_tolerance", s.settle_tol},
+      {"max_thrust", s.max_thrust},
+      {"min_thrust", s.min_thrust},
+      {"max_torque", s.max_torque},
+  };
+  j["settling_time"] = s.settling_time ? nlohmann::json(*s.settling_time) : nlohmann::json(nullptr);
+  return j;
+}
+
+void write_text(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
+
+}  // namespace ftstune

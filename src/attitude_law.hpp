@@ -1,0 +1,158 @@
+#pragma once
+// Attitude laws: the discrete FTS law of section 5 (eqs 57-80) and the continuous
+// FTS torque of section 7 (eq 90, in the spec's derived form and as printed).
+
+#include "gains.hpp"
+#include "position_law.hpp"  // LawStatus
+
+namespace ftstune {
+
+/// s_K(Q) = Σ_i k_i (Qᵀe_i) × e_i, eq (57); d/dt <K, I − Q> = ωᵀ s_K.
+template <class T>
+Vec3<T> s_K(const Mat3<T>& Q, const Vec3<T>& K) {
+  return Vec3<T>(K(2) * Q(2, 1) - K(1) * Q(1, 2),
+                 K(0) * Q(0, 2) - K(2) * Q(2, 0),
+                 K(1) * Q(1, 0) - K(0) * Q(0, 1));
+}
+
+/// z_K = s_K / (s_Kᵀ s_K)^q, eq (60); z_K = 0 where s_K = 0.
+template <class T>
+Vec3<T> z_K(const Vec3<T>& s, const T& q) {
+  const T n2 = s.squaredNorm();
+  if (n2 <= T(0)) return Vec3<T>::Zero();
+  return s / pow_q(n2, q);
+}
+
+/// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66).
+template <class T>
+T morse(const Mat3<T>& Q, const Vec3<T>& K) {
+  return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
+}
+
+/// Inputs of the discrete attitude law at step k.
+template <class T>
+struct AttitudeLawInput {
+  Mat3<T> Q;           // Q_k = R_d,kᵀ R_k
+  Mat3<T> Q_next;      // Q_{k+1} = F_d,kᵀ Q_k F_k, eq (17)
+  Mat3<T> F;           // F_k = exp(Δt Ω_k^)
+  Vec3<T> Omega;       // Ω_k
+  Vec3<T> Omegad;      // Ω_d,k
+  Vec3<T> Omegad_next; // Ω_d,k+1
+};
+
+template <class T>
+struct DiscreteAttitudeOut {
+  Vec3<T> u;          // torque impulse u_k, eq (80)
+  Vec3<T> tau;        // τ_k = u_k / Δt
+  Vec3<T> omega;      // ω_k = Ω_k − Q_kᵀ Ω_d,k, eq (9)
+  Vec3<T> psi;        // ψ_k, eq (63)
+  Vec3<T> Omega_next; // Ω_{k+1} the law targets, eq (79)
+  T Phi = T(0);       // Φ_k, eq (69)
+  T V_psi = T(0);     // ½ ψᵀJψ (eq 66, J-weighted as in (67))
+  T V_morse = T(0);   // k_p <I − Q, K>
+};
+
+/// u_k = J(Φ_k ψ_k − k_l z_K(Q_{k+1}) + Q_{k+1}ᵀ Ω_d,k+1) − F_kᵀ J Ω_k, eqs (61)/(80).
+template <class T>
+DiscreteAttitudeOut<T> discrete_attitude_law(const DiscreteGainsT<T>& gains, const Mat3<T>& J,
+                                             const AttitudeLawInput<T>& in, const T& dt) {
+  DiscreteAttitudeOut<T> out;
+  const T q = gains.q();
+  out.omega = in.Omega - in.Q.transpose() * in.Omegad;             // (9)
+  out.psi = out.omega + gains.kl * z_K(s_K(in.Q, gains.K), q);     // (63)
+  const T x = out.psi.dot(J * out.psi);
+  const T a = pow_q(x, q);
+  out.Phi = (a - gains.Gamma) / (a + gains.Gamma);                 // (69)
+  const Vec3<T> omega_next =
+      out.Phi * out.psi - gains.kl * z_K(s_K(in.Q_next, gains.K), q);  // (62)/(76)
+  out.Omega_next = omega_next + in.Q_next.transpose() * in.Omegad_next;  // (79)
+  out.u = J * out.Omega_next - in.F.transpose() * (J * in.Omega);       // (80)
+  out.tau = out.u / dt;
+  out.V_psi = x / T(2);
+  out.V_morse = gains.kp * morse(in.Q, gains.K);
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Continuous FTS torque, section 7. Ψ = ω + κ_r z_K(Q) (92, κ read as κ_r),
+// H(x) = I − 2q x xᵀ/(xᵀx) (93), ṡ_K = w = Σ k_i ((Qᵀe_i) × ω) × e_i,
+// ż_K = H(s_K) w / (s_Kᵀ s_K)^q.
+
+/// w(Q, ω) = ṡ_K = Σ_i k_i ((Qᵀe_i) × ω) × e_i.
+template <class T>
+Vec3<T> s_K_rate(const Mat3<T>& Q, const Vec3<T>& omega, const Vec3<T>& K) {
+  Vec3<T> w = Vec3<T>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const Vec3<T> r = Q.row(i).transpose();  // Qᵀ e_i
+    w += K(i) * r.cross(omega).cross(Vec3<T>::Unit(i));
+  }
+  return w;
+}
+
+enum class ContinuousTorque { derived, literal };
+
+template <class T>
+struct ContinuousAttitudeOut {
+  Vec3<T> tau;        // τ_c (N m)
+  Vec3<T> omega;      // ω
+  Vec3<T> Psi;        // Ψ, eq (92)
+  T V_psi = T(0);     // ½ ΨᵀJΨ
+  T V_morse = T(0);   // k_p <I − Q, K>
+  T Vdot = T(0);      // analytic −(ΨᵀLΨ)^{1/p} − k_p κ_r (s_Kᵀs_K)^{1/p}
+  LawStatus status = LawStatus::ok;
+};
+
+/// derived: τ_c = Ω × JΩ − J(ω × QᵀΩ_d) + J QᵀΩ̇_d − κ_r J ż_K − k_p s_K − LΨ/(ΨᵀLΨ)^q,
+///   which gives exactly V̇ = −(ΨᵀLΨ)^{1/p} − k_p κ_r (s_Kᵀ s_K)^{1/p} (spec §7).
+/// literal: eq (90) as printed, reading "κ_r J(ω + QᵀΩ_d) × z_K" as κ_r (JΩ) × z_K:
+///   τ_c = J(QᵀΩ̇_d − κ_r ż_K) + (QᵀΩ_d)^ J(QᵀΩ_d − κ_r z_K) + κ_r J(z_K × QᵀΩ_d)
+///         + κ_r (JΩ) × z_K − k_p s_K − LΨ/(ΨᵀLΨ)^q.
+template <class T>
+ContinuousAttitudeOut<T> continuous_attitude_law(const ContinuousGainsT<T>& gains, const Mat3<T>& J,
+                                                 const Mat3<T>& Q, const Vec3<T>& Omega,
+                                                 const Vec3<T>& Omegad, const Vec3<T>& Omegad_dot,
+                                                 ContinuousTorque form) {
+  using std::isfinite;
+  ContinuousAttitudeOut<T> out;
+  const T q = gains.q();
+  const Vec3<T> Od = Q.transpose() * Omegad;  // QᵀΩ_d
+  out.omega = Omega - Od;                       // (9)
+  const Vec3<T> s = s_K(Q, gains.K);
+  const T s2 = s.squaredNorm();
+  const Vec3<T> z = z_K(s, q);
+  const Vec3<T> w = s_K_rate(Q, out.omega, gains.K);
+  Vec3<T> zdot = Vec3<T>::Zero();
+  if (s2 > T(0)) {
+    const Mat3<T> H = Mat3<T>::Identity() - T(2) * q * s * s.transpose() / s2;  // (93)
+    zdot = H * w / pow_q(s2, q);
+  } else if (!(w.squaredNorm() == T(0))) {
+    out.status = LawStatus::singular;  // ż_K unbounded at s_K = 0 with ṡ_K ≠ 0
+    out.tau.setZero();
+    return out;
+  }
+  out.Psi = out.omega + gains.kr * z;  // (92)
+  const T y = out.Psi.dot(gains.L * out.Psi);
+  Vec3<T> damp = Vec3<T>::Zero();
+  if (y > T(0)) damp = gains.L * out.Psi / pow_q(y, q);
+  const Vec3<T> Od_dot = Q.transpose() * Omegad_dot;
+  if (form == ContinuousTorque::derived) {
+    out.tau = Omega.cross(J * Omega) - J * out.omega.cross(Od) + J * Od_dot -
+              gains.kr * (J * zdot) - gains.kp * s - damp;
+  } else {
+    out.tau = J * (Od_dot - gains.kr * zdot) + hat(Od) * (J * (Od - gains.kr * z)) +
+              gains.kr * (J * z.cross(Od)) + gains.kr * (J * Omega).cross(z) - gains.kp * s -
+              damp;  // (90) as printed
+  }
+  out.V_psi = out.Psi.dot(J * out.Psi) / T(2);
+  out.V_morse = gains.kp * morse(Q, gains.K);
+  out.Vdot = -pow_q(y, T(1) - q) - gains.kp * gains.kr * pow_q(s2, T(1) - q);
+  bool finite = true;
+  for (int i = 0; i < 3; ++i) finite = finite && isfinite(out.tau(i));
+  if (!finite) {
+    out.status = LawStatus::singular;
+    out.tau.setZero();
+  }
+  return out;
+}
+
+}  // namespace ftstune

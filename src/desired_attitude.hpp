@@ -1,0 +1,45 @@
+#pragma once
+// Desired attitude from the outer loop's force vector (sections 2.2 and 8):
+//   b3d = φ/|φ|,  b2d = (b3d × b1c)/|b3d × b1c|,  R_d = [b2d × b3d, b2d, b3d],
+// and the thrust magnitude the underactuated plant applies along R e3.
+
+#include "so3.hpp"
+
+namespace ftstune {
+
+enum class ThrustMode { norm, projection };
+
+template <class T>
+struct DesiredAttitude {
+  Mat3<T> Rd = Mat3<T>::Identity();
+  bool ok = false;  // false when |φ| = 0 or b3d ∥ b1c (no attitude defined)
+};
+
+template <class T>
+DesiredAttitude<T> desired_attitude(const Vec3<T>& phi, const Vec3d& heading) {
+  using std::sqrt;
+  DesiredAttitude<T> out;
+  const T n2 = phi.squaredNorm();
+  if (!(n2 > T(0))) return out;
+  const Vec3<T> b3 = phi / sqrt(n2);
+  const Vec3<T> c = b3.cross(heading.template cast<T>());
+  const T c2 = c.squaredNorm();
+  if (!(c2 > T(0))) return out;
+  const Vec3<T> b2 = c / sqrt(c2);
+  out.Rd.col(0) = b2.cross(b3);
+  out.Rd.col(1) = b2;
+  out.Rd.col(2) = b3;
+  out.ok = true;
+  return out;
+}
+
+/// f = |φ| (norm: the paper's "the magnitude of this vector is the control input f")
+/// or f = φᵀ R e3 (projection, as in geometric control; can be negative).
+template <class T>
+T thrust_magnitude(const Vec3<T>& phi, const Mat3<T>& R, ThrustMode mode) {
+  using std::sqrt;
+  if (mode == ThrustMode::norm) return sqrt(phi.squaredNorm());
+  return phi.dot(R.col(2));
+}
+
+}  // namespace ftstune

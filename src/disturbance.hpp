@@ -1,0 +1,70 @@
+#pragma once
+// Additive disturbances of the plant (15): a force φ_D (N, inertial frame) entering as
+// φ̄D_k = Δt φ_D(t_k), and a torque τ_D (N m, body frame) entering as uD_k = Δt τ_D(t_k).
+
+#include <cmath>
+#include <cstdint>
+
+#include "so3.hpp"
+
+namespace ftstune {
+
+enum class DisturbanceKind { none, constant, sinusoidal, random };
+
+/// constant:   d(t) = vector
+/// sinusoidal: d(t) = vector · sin(omega t + phase)
+/// random:     d_k uniform in the ball |d| ≤ bound, drawn from (seed, k) alone
+///             (counter-based SplitMix64: the same seed gives the same sequence on
+///             every platform, whatever else was drawn before)
+struct Disturbance {
+  DisturbanceKind kind = DisturbanceKind::none;
+  Vec3d vector = Vec3d::Zero();
+  double omega = 0.0;   // rad/s
+  double phase = 0.0;   // rad
+  double bound = 0.0;   // for random
+  std::uint64_t seed = 0;
+
+  Vec3d at(double t, long step) const {
+    switch (kind) {
+      case DisturbanceKind::none: return Vec3d::Zero();
+      case DisturbanceKind::constant: return vector;
+      case DisturbanceKind::sinusoidal: return vector * std::sin(omega * t + phase);
+      case DisturbanceKind::random: return bound * unit_ball(step);
+    }
+    return Vec3d::Zero();
+  }
+
+  static std::uint64_t splitmix64(std::uint64_t x) {
+    x += 0x9E3779B97F4A7C15ULL;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+    return x ^ (x >> 31);
+  }
+
+ private:
+  /// A point uniform in the unit ball, by rejection from the cube [-1, 1]³.
+  Vec3d unit_ball(long step) const {
+    std::uint64_t state = splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(step)));
+    for (int attempt = 0; attempt < 64; ++attempt) {
+      Vec3d x;
+      for (int i = 0; i < 3; ++i) {
+        state = splitmix64(state);
+        x(i) = 2.0 * (static_cast<double>(state >> 11) * 0x1.0p-53) - 1.0;
+      }
+      if (x.squaredNorm() <= 1.0) return x;
+    }
+    return Vec3d::Zero();  // probability 0.48^64 ≈ 3e-21
+  }
+};
+
+inline const char* to_string(DisturbanceKind k) {
+  switch (k) {
+    case DisturbanceKind::none: return "none";
+    case DisturbanceKind::constant: return "constant";
+    case DisturbanceKind::sinusoidal: return "sinusoidal";
+    case DisturbanceKind::random: return "random";
+  }
+  return "?";
+}
+
+}  // namespace ftstune

@@ -1,0 +1,87 @@
+#pragma once
+// A problem: plant + scenario + gains of both schemes + options + disturbances.
+// Validated once where it enters (problem_io.cpp); the core assumes a valid problem.
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "attitude_law.hpp"
+#include "desired_attitude.hpp"
+#include "disturbance.hpp"
+#include "gains.hpp"
+#include "reference.hpp"
+
+namespace ftstune {
+
+enum class Scheme { discrete, continuous };
+enum class DesiredAttitudeMode { predictive, lagged };
+enum class Coupling { underactuated, fully_actuated };
+enum class DesiredRates { predictive, backward };
+
+struct StudyCase {
+  double dt;
+  double tf;
+};
+
+struct Scenario {
+  Reference reference;
+  double dt = 0.01;
+  double tf = 5.0;
+  Vec3d b0 = Vec3d(1, 0, 0);
+  Vec3d v0 = Vec3d::Zero();
+  Mat3d R0 = Mat3d::Identity();
+  Vec3d Omega0 = Vec3d::Zero();
+  std::vector<StudyCase> study;
+};
+
+struct Options {
+  ThrustMode thrust = ThrustMode::norm;
+  DesiredAttitudeMode desired_attitude = DesiredAttitudeMode::predictive;
+  Coupling coupling = Coupling::underactuated;
+  ContinuousTorque continuous_torque = ContinuousTorque::derived;
+  DesiredRates desired_rates = DesiredRates::predictive;
+  Vec3d heading = Vec3d(1, 0, 0);        // b1c
+  double max_position_error = 1e4;       // m: a rollout beyond this has diverged
+  double max_angular_velocity = 1e4;     // rad/s: likewise
+};
+
+struct Disturbances {
+  Disturbance force;   // φ_D, inertial frame (N)
+  Disturbance torque;  // τ_D, body frame (N m)
+};
+
+struct Problem {
+  std::string source = "<built-in>";  // file it came from
+  Plant plant;
+  Scenario scenario;
+  DiscreteGains discrete;
+  ContinuousGains continuous;
+  Options options;
+  Disturbances disturbance;
+
+  long steps() const { return std::lround(scenario.tf / scenario.dt); }
+};
+
+/// Bad user input: names the file, the key and the rule it broke.
+class ProblemError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline const char* to_string(Scheme s) { return s == Scheme::discrete ? "discrete" : "continuous"; }
+inline const char* to_string(Coupling c) {
+  return c == Coupling::underactuated ? "underactuated" : "fully_actuated";
+}
+inline const char* to_string(ThrustMode t) { return t == ThrustMode::norm ? "norm" : "projection"; }
+inline const char* to_string(DesiredAttitudeMode d) {
+  return d == DesiredAttitudeMode::predictive ? "predictive" : "lagged";
+}
+inline const char* to_string(ContinuousTorque c) {
+  return c == ContinuousTorque::derived ? "derived" : "literal";
+}
+inline const char* to_string(DesiredRates d) {
+  return d == DesiredRates::predictive ? "predictive" : "backward";
+}
+
+}  // namespace ftstune

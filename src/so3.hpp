@@ -1,0 +1,104 @@
+#pragma once
+// SO(3) maps: hat (eq 3), vee, exp (Rodrigues), log, attitude error angle (eq 96).
+// Templated on the scalar so ceres::Jet passes through; every branch avoids
+// sqrt/atan2 at exactly zero so Jet derivatives stay finite at the identity.
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace ftstune {
+
+template <class T> using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <class T> using Mat3 = Eigen::Matrix<T, 3, 3>;
+using Vec3d = Vec3<double>;
+using Mat3d = Mat3<double>;
+
+/// x^ : R^3 -> so(3), eq (3): hat(x) y = x × y.
+template <class T>
+Mat3<T> hat(const Vec3<T>& x) {
+  Mat3<T> X;
+  X << T(0), -x(2), x(1),
+       x(2), T(0), -x(0),
+       -x(1), x(0), T(0);
+  return X;
+}
+
+/// Inverse of hat; for a general matrix it returns vee of its skew part.
+template <class T>
+Vec3<T> vee(const Mat3<T>& X) {
+  return Vec3<T>((X(2, 1) - X(1, 2)) / T(2), (X(0, 2) - X(2, 0)) / T(2),
+                 (X(1, 0) - X(0, 1)) / T(2));
+}
+
+/// exp : so(3) -> SO(3), Rodrigues: I + (sin θ/θ) W + ((1 − cos θ)/θ²) W².
+/// Below θ = 1e-4 the coefficients use their Taylor series in θ² (error < 1e-27).
+template <class T>
+Mat3<T> so3_exp(const Vec3<T>& w) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const T theta2 = w.squaredNorm();
+  T A, B;
+  if (theta2 < T(1e-8)) {
+    A = T(1) - theta2 / T(6) + theta2 * theta2 / T(120);
+    B = T(0.5) - theta2 / T(24) + theta2 * theta2 / T(720);
+  } else {
+    const T theta = sqrt(theta2);
+    A = sin(theta) / theta;
+    B = (T(1) - cos(theta)) / theta2;
+  }
+  const Mat3<T> W = hat(w);
+  return Mat3<T>::Identity() + A * W + B * (W * W);
+}
+
+/// log : SO(3) -> so(3) as a rotation vector with angle in [0, π].
+/// Three regimes: near 0 the series asin(s)/s = 1 + s²/6 + 3s⁴/40 (s = sin θ,
+/// no sqrt at zero); the generic atan2 form; and near π the axis from the
+/// symmetric part (R + Rᵀ)/2 = cos θ I + (1 − cos θ) n nᵀ, signed by the skew part.
+template <class T>
+Vec3<T> so3_log(const Mat3<T>& R) {
+  using std::atan2;
+  using std::sqrt;
+  const Vec3<T> v = vee(R);  // sin θ · n
+  const T s2 = v.squaredNorm();
+  T c = (R.trace() - T(1)) / T(2);
+  if (c > T(1)) c = T(1);
+  if (c < T(-1)) c = T(-1);
+  if (c > T(0) && s2 < T(1e-6)) {
+    return v * (T(1) + s2 / T(6) + T(3) * s2 * s2 / T(40));
+  }
+  const T s = sqrt(s2);
+  const T theta = atan2(s, c);
+  if (c > T(-0.99)) {
+    return v * (theta / s);
+  }
+  // Near π: n nᵀ = (S − c I)/(1 − c); take the column with the largest diagonal.
+  const Mat3<T> nn = ((R + R.transpose()) / T(2) - c * Mat3<T>::Identity()) / (T(1) - c);
+  int i = 0;
+  if (nn(1, 1) > nn(i, i)) i = 1;
+  if (nn(2, 2) > nn(i, i)) i = 2;
+  Vec3<T> n = nn.col(i) / sqrt(nn(i, i));
+  if (n.dot(v) < T(0)) n = -n;
+  return theta * n;
+}
+
+/// Principal rotation angle of an attitude error Q, eq (96): acos((tr Q − 1)/2).
+/// Computed as atan2(|vee(Q)|, (tr Q − 1)/2), the same angle without acos's loss
+/// of accuracy near 0 (acos gives ~1e-8 rad of rounding noise at Q = I).
+template <class T>
+T attitude_error_angle(const Mat3<T>& Q) {
+  using std::atan2;
+  using std::sqrt;
+  const T s2 = vee(Q).squaredNorm();
+  const T c = (Q.trace() - T(1)) / T(2);
+  if (s2 == T(0)) return c > T(0) ? T(0) : T(M_PI);
+  return atan2(sqrt(s2), c);
+}
+
+/// ‖RᵀR − I‖ (Frobenius): how far a matrix is from SO(3)'s orthogonality.
+template <class T>
+T orthogonality_error(const Mat3<T>& R) {
+  return (R.transpose() * R - Mat3<T>::Identity()).norm();
+}
+
+}  // namespace ftstune

@@ -1,0 +1,13 @@
+include(Catch)
+add_executable(ftstune_tests
+  main.cpp
+  test_so3.cpp
+  test_laws.cpp
+  test_identities.cpp
+  test_rollout.cpp
+  test_problem.cpp)
+target_link_libraries(ftstune_tests PRIVATE ftstune::verify ftstune::core Catch2::Catch2 Ceres::ceres)
+target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(ftstune_tests)
+
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Command-line behaviour: exit codes (0 ok, 1 numerical failure, 2 bad input), one-line
+# errors naming the key, the files simulate writes, and nothing written on bad input.
+set -u
+FT="$1"
+SRC="$2"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail=0
+pass=0
+check() {  # check NAME EXPECTED_RC PATTERN -- command...
+  local name="$1" want="$2" pattern="$3"
+  shift 4
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [ "$rc" != "$want" ]; then
+    echo "FAIL $name: exit $rc, expected $want"; echo "$out" | head -5; fail=$((fail + 1)); return
+  fi
+  if [ -n "$pattern" ] && ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL $name: output lacks /$pattern/"; echo "$out" | head -5; fail=$((fail + 1)); return
+  fi
+  pass=$((pass + 1))
+}
+P="$SRC/problems/paper-helix.toml"
+
+check help 0 "simulate" -- "$FT" --help
+check simulate-help 0 "--scheme" -- "$FT" simulate --help
+check no-subcommand 2 "error" -- "$FT"
+check unknown-option 2 "error" -- "$FT" simulate "$P" --out "$T/x" --frobnicate
+check bad-scheme 2 "scheme" -- "$FT" simulate "$P" --scheme hybrid --out "$T/x"
+check missing-file 2 "cannot open" -- "$FT" simulate "$T/none.toml" --out "$T/x"
+check bad-p 2 "discrete.p: must satisfy 1 < p < 2" -- "$FT" simulate "$P" --set discrete.p=2.5 --out "$T/bad"
+[ -e "$T/bad" ] && { echo "FAIL bad-p wrote $T/bad"; fail=$((fail + 1)); }
+check bad-J 2 "plant.J: must be positive definite" -- "$FT" simulate "$P" --set "plant.J=[0.1,-0.1,0.1]" --out "$T/bad"
+check bad-dt 2 "scenario.tf" -- "$FT" simulate "$P" --dt 0 --out "$T/bad"
+printf '[plant]\nm = = 4\n' > "$T/malformed.toml"
+check malformed 2 "malformed.toml:2.*malformed TOML" -- "$FT" simulate "$T/malformed.toml" --out "$T/bad"
+check simulate-ok 0 "wrote" -- "$FT" simulate "$P" --set discrete.kl=1.0 --tf 1 --out "$T/sim"
+head -1 "$T/sim/trajectory.csv" | grep -q '^k,t,b_x,b_y,b_z,v_x,v_y,v_z,bd_x,bd_y,bd_z,R_11,R_12,R_13,R_21,R_22,R_23,R_31,R_32,R_33,Omega_x,Omega_y,Omega_z,f,tau_x,tau_y,tau_z,V_pos,V_att,V_l,att_err' \
+  && pass=$((pass + 1)) || { echo "FAIL csv header"; fail=$((fail + 1)); }
+rows=$(($(wc -l < "$T/sim/trajectory.csv") - 1))
+[ "$rows" = 101 ] && pass=$((pass + 1)) || { echo "FAIL csv rows: $rows, expected 101"; fail=$((fail + 1)); }
+grep -q '"status": "ok"' "$T/sim/summary.json" && grep -q '"kl": 1.0' "$T/sim/summary.json" && grep -q '"versions"' "$T/sim/summary.json" \
+  && pass=$((pass + 1)) || { echo "FAIL summary.json content"; fail=$((fail + 1)); }
+# numerical failure: b_err = 0 with v_err != 0 at step 0 is the singularity of (37)
+check singular 1 "singular at step 0" -- "$FT" simulate "$P" --set "scenario.b0=[0.0,0.6,0.0]" --set "scenario.v0=[1.0,0.0,0.0]" --out "$T/sing"
+grep -q '"status": "singular"' "$T/sing/summary.json" && pass=$((pass + 1)) || { echo "FAIL singular summary"; fail=$((fail + 1)); }
+check continuous 0 "scheme continuous" -- "$FT" simulate "$P" --scheme continuous --tf 0.5 --out "$T/cont"
+check reproduce 0 "Against the paper's Table 1" -- "$FT" reproduce "$P" --set scenario.study="[[0.01,0.2],[0.05,1.0]]" --json "$T/rep.json" --quiet
+grep -q '"runs"' "$T/rep.json" && grep -q '"dV_max_att"' "$T/rep.json" && pass=$((pass + 1)) || { echo "FAIL reproduce json"; fail=$((fail + 1)); }
+check bench 0 "rollout_us=[0-9.]+ step_ns=[0-9.]+ allocations_per_step=0$" -- "$FT" bench "$P" --repeats 5
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]

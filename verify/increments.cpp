@@ -1,0 +1,53 @@
+#include "increments.hpp"
+
+#include <algorithm>
+
+namespace ftstune {
+
+RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
+                     const RolloutWorkspace<double>& ws, double settle_tol) {
+  RunSummary s;
+  s.scheme = scheme;
+  s.coupling = pb.options.coupling;
+  s.dt = pb.scenario.dt;
+  s.tf = pb.scenario.tf;
+  s.steps = ws.steps;
+  s.result = res;
+  s.settle_tol = settle_tol;
+  const long n = res.rows;
+  if (n == 0) return s;
+  const auto& last = ws.rows[n - 1];
+  s.final_position_error = (last.b - last.bd).norm();
+  s.final_attitude_error = last.att_err;
+  // Applied inputs: rows 0..n−2 when the run is complete (the last row's input is only
+  // commanded), every valid row otherwise.
+  const long applied = res.status == RolloutStatus::ok ? n - 1 : n;
+  s.min_thrust = applied > 0 ? ws.rows[0].f : 0.0;
+  for (long k = 0; k < applied; ++k) {
+    s.max_thrust = std::max(s.max_thrust, ws.rows[k].f);
+    s.min_thrust = std::min(s.min_thrust, ws.rows[k].f);
+    s.max_torque = std::max(s.max_torque, ws.rows[k].tau.norm());
+  }
+  using Row = StepRecord<double>;
+  s.total = increments(ws, n, [](const Row& r) { return r.V(); });
+  s.pos = increments(ws, n, [](const Row& r) { return r.V_pos; });
+  s.att = increments(ws, n, [](const Row& r) { return r.V_att(); });
+  s.l = increments(ws, n, [](const Row& r) { return r.V_l; });
+  if (scheme == Scheme::discrete)
+    s.own = increments(ws, n, [](const Row& r) { return r.V_l + r.V_att(); });
+  else
+    s.own = increments(ws, n, [](const Row& r) { return r.V_ct + r.V_att(); });
+  if (res.status == RolloutStatus::ok) {
+    long first = -1;
+    for (long k = n - 1; k >= 0; --k) {
+      if ((ws.rows[k].b - ws.rows[k].bd).norm() < settle_tol)
+        first = k;
+      else
+        break;
+    }
+    if (first >= 0) s.settling_time = ws.rows[first].t;
+  }
+  return s;
+}
+
+}  // namespace ftstune

@@ -1,0 +1,70 @@
+#pragma once
+// Lyapunov increments along a rollout and the figures every command reports:
+// ΔV_max of eq (97) in total and per component, final errors, input extremes,
+// settling time.
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "rollout.hpp"
+
+namespace ftstune {
+
+/// max over k of the positive values of V_{k+1} − V_k (eq 97): 0 when none is positive.
+/// An increment is "significant" when it exceeds kRoundingFactor·ε·max(|V_k|, |V_{k+1}|):
+/// V is a sum of a dozen rounded products of state components that are themselves
+/// rounded, so a difference of two such sums carries an error of a few tens of ε·|V|.
+struct IncrementStats {
+  static constexpr double kRoundingFactor = 64.0;
+  double dV_max = 0.0;
+  long argmax_step = -1;  // k of the largest positive increment, −1 when none
+  long positive = 0;      // number of k with V_{k+1} − V_k > 0
+  long significant = 0;   // positive increments above the rounding threshold
+};
+
+/// Increments of V(row) over rows 0..rows−1.
+template <class GetV>
+IncrementStats increments(const RolloutWorkspace<double>& ws, long rows, GetV V) {
+  IncrementStats s;
+  const double eps = 2.220446049250313e-16;
+  for (long k = 0; k + 1 < rows; ++k) {
+    const double V0 = V(ws.rows[k]), V1 = V(ws.rows[k + 1]);
+    const double dV = V1 - V0;
+    if (dV > 0) {
+      ++s.positive;
+      if (dV > IncrementStats::kRoundingFactor * eps * std::max(std::fabs(V0), std::fabs(V1)))
+        ++s.significant;
+      if (dV > s.dV_max) {
+        s.dV_max = dV;
+        s.argmax_step = k;
+      }
+    }
+  }
+  return s;
+}
+
+struct RunSummary {
+  Scheme scheme = Scheme::discrete;
+  Coupling coupling = Coupling::underactuated;
+  double dt = 0, tf = 0;
+  long steps = 0;
+  RolloutResult result;
+  double final_position_error = 0;  // |b − b_d(t)| at the last valid row (m)
+  double final_attitude_error = 0;  // eq (96) at the last valid row (rad)
+  double max_thrust = 0, min_thrust = 0;  // over the applied inputs (N)
+  double max_torque = 0;                  // max |τ| over the applied inputs (N m)
+  IncrementStats total;  // V = V_pos (35) + V_att (66)
+  IncrementStats pos;    // V_pos (35)
+  IncrementStats att;    // V_att (66)
+  IncrementStats l;      // 𝒱_l (46)
+  IncrementStats own;    // the scheme's own V: 𝒱_l + V_att (discrete), V_ct + V_att (continuous)
+  std::optional<double> settling_time;  // first t after which |b̃| stays below settle_tol
+  double settle_tol = 1e-3;
+};
+
+RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
+                     const RolloutWorkspace<double>& ws, double settle_tol = 1e-3);
+
+}  // namespace ftstune
