@@ -116,9 +116,10 @@ const PaperRow* find_paper(const std::vector<PaperRow>& t, Scheme s, double dt, 
 /// Its values are 1e-15..1e-25 (discrete) and 2e-5..1.8 (continuous); 1e-12 separates them.
 bool paper_is_rounding(double dV) { return dV < 1e-12; }
 
+/// The paper's sense: ΔV_max negligible against the run's V ("to machine precision").
 std::string measured_class(const RunSummary& s) {
   if (s.result.status != RolloutStatus::ok) return std::string(to_string(s.result.status));
-  return s.total.significant > 0 ? "significant" : "rounding";
+  return s.total.rounding_level_of_run() ? "rounding" : "significant";
 }
 
 }  // namespace
@@ -201,19 +202,23 @@ int cmd_reproduce(const ReproduceArgs& a) {
             << to_string(base.options.desired_attitude) << ", continuous torque "
             << to_string(base.options.continuous_torque) << ", desired rates "
             << to_string(base.options.desired_rates) << "\n"
-            << "dV_max (eq 97): max positive V_{k+1} - V_k, V = V_pos (35) + V_att (66); "
-               "'significant' = above the rounding threshold "
-            << IncrementStats::kRoundingFactor << " eps max(|V_k|, |V_k+1|)\n\n";
-  std::printf("%-10s %-14s %5s %5s %-9s %11s %11s %11s %11s %11s %6s %10s %10s %7s %7s %7s\n", "scheme",
-              "coupling", "dt", "T", "status", "dV_max", "paper", "dV_pos", "dV_att", "dV_l", "signif",
+            << "dV_max (eq 97): max positive V_{k+1} - V_k, V = V_pos (35) + V_att (66).\n"
+            << "dV/Vmax: dV_max over the run's largest V; the paper's 'machine precision' reading is "
+               "dV/Vmax <= " << IncrementStats::kRoundingFactor << " eps = "
+            << sci(IncrementStats::kRoundingFactor * 2.220446049250313e-16, 1)
+            << ".\nsignif: increments above " << IncrementStats::kRoundingFactor
+            << " eps max(|V_k|, |V_k+1|), i.e. significant against V at their own step.\n\n";
+  std::printf("%-10s %-14s %5s %5s %-9s %11s %11s %9s %11s %11s %11s %6s %10s %10s %7s %7s %7s\n", "scheme",
+              "coupling", "dt", "T", "status", "dV_max", "paper", "dV/Vmax", "dV_pos", "dV_att", "dV_l", "signif",
               "|b_err|_T", "att_err_T", "settle", "max_f", "max_tau");
   for (const RunSummary& s : runs) {
     const PaperRow* p = find_paper(table1, s.scheme, s.dt, s.tf);
     std::string status = to_string(s.result.status);
     if (s.result.status != RolloutStatus::ok) status += "@" + std::to_string(s.result.step);
-    std::printf("%-10s %-14s %5g %5g %-9s %11s %11s %11s %11s %11s %6ld %10s %10s %7s %7s %7s\n",
+    std::printf("%-10s %-14s %5g %5g %-9s %11s %11s %9s %11s %11s %11s %6ld %10s %10s %7s %7s %7s\n",
                 to_string(s.scheme), to_string(s.coupling), s.dt, s.tf, status.c_str(),
-                sci(s.total.dV_max).c_str(), p ? sci(p->dV_max).c_str() : "-", sci(s.pos.dV_max).c_str(),
+                sci(s.total.dV_max).c_str(), p ? sci(p->dV_max).c_str() : "-",
+                sci(s.total.V_max > 0 ? s.total.dV_max / s.total.V_max : 0.0, 1).c_str(), sci(s.pos.dV_max).c_str(),
                 sci(s.att.dV_max).c_str(), sci(s.l.dV_max).c_str(), s.total.significant,
                 sci(s.final_position_error, 2).c_str(), sci(s.final_attitude_error, 2).c_str(),
                 s.settling_time ? fixed(*s.settling_time, 2).c_str() : "-", fixed(s.max_thrust, 1).c_str(),
@@ -234,17 +239,27 @@ int cmd_reproduce(const ReproduceArgs& a) {
               << to_string(s.coupling) << ", dt " << s.dt << ": paper dV_max " << sci(p->dV_max) << " ("
               << paper << "), measured " << sci(s.total.dV_max) << " (" << ours;
     if (ours == "significant" && paper == "significant")
-      std::cout << ", " << fixed(s.total.dV_max / p->dV_max, 2) << "x the paper's";
+      std::cout << ", " << sci(s.total.dV_max / p->dV_max, 1) << " times the paper's";
     if (s.result.status != RolloutStatus::ok)
       std::cout << " at step " << s.result.step << ": " << s.result.message;
     std::cout << ")";
-    if (s.result.status == RolloutStatus::ok && s.total.significant > 0 && s.pos.dV_max > s.att.dV_max)
-      std::cout << "; the largest increments come from V_pos";
-    else if (s.result.status == RolloutStatus::ok && s.total.significant > 0)
-      std::cout << "; the largest increments come from V_att";
+    if (s.result.status == RolloutStatus::ok && ours == "significant")
+      std::cout << "; the largest increments come from " << (s.pos.dV_max > s.att.dV_max ? "V_pos" : "V_att");
+    if (s.result.status == RolloutStatus::ok) {
+      if (s.settling_time)
+        std::cout << "; tracks (|b_err| < " << s.settle_tol << " m from t = " << fixed(*s.settling_time, 2) << " s)";
+      else
+        std::cout << "; does NOT track within T (|b_err|_T = " << sci(s.final_position_error, 2)
+                  << " m, attitude error " << sci(s.final_attitude_error, 2) << " rad)";
+    }
+    if (s.result.status == RolloutStatus::ok && ours == "rounding" && s.total.significant > 0)
+      std::cout << "; but " << s.total.significant
+                << " increments are significant against V at their own step (V has become tiny)";
     std::cout << "\n";
   }
-  std::cout << "  " << agree << " of " << (agree + disagree) << " runs agree with the paper's reading.\n";
+  std::cout << "  " << agree << " of " << (agree + disagree)
+            << " runs agree with the paper's reading (rounding level for the discrete scheme, "
+               "significant for the sampled continuous one).\n";
   // The shape Table 1 claims: the sampled continuous scheme's dV_max grows with dt.
   for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
     std::vector<const RunSummary*> cont;

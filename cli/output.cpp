@@ -38,7 +38,9 @@ nlohmann::json increments_json(const IncrementStats& s) {
   return {{"dV_max", s.dV_max},
           {"argmax_step", s.argmax_step},
           {"positive", s.positive},
-          {"significant", s.significant}};
+          {"significant", s.significant},
+          {"V_max", s.V_max},
+          {"rounding_level_of_run", s.rounding_level_of_run()}};
 }
 nlohmann::json disturbance_json(const Disturbance& d) {
   return {{"kind", to_string(d.kind)}, {"vector", vec(d.vector)}, {"omega", d.omega},

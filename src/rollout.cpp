@@ -5,5 +5,5 @@
 namespace ftstune {
 template RolloutResult rollout<double>(const Problem&, Scheme, const PlantT<double>&,
                                        const DiscreteGainsT<double>&, const ContinuousGainsT<double>&,
-                                       const RigidBodyState<double>&, RolloutWorkspace<double>&);
+                                       const RigidBodyState<double>&, RolloutWorkspace<double>&, bool);
 }  // namespace ftstune

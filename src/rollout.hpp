@@ -17,6 +17,7 @@
 // step; Ω_d,k and Ω̇_d,k = (Ω_d,k+1 − Ω_d,k)/Δt from the same one- and two-step
 // prediction of its own desired attitude, or by backward differences (Ω_d,0 = Ω̇_d,0 = 0).
 
+#include <type_traits>
 #include <vector>
 
 #include "attitude_law.hpp"
@@ -75,13 +76,31 @@ struct RolloutResult {
   long rows = 0;               // valid rows in the workspace
 };
 
-/// What the controller carries from one step to the next, explicitly (lagged and
-/// backward modes only): no hidden mutable state in a law.
+/// The scheme's position law and desired attitude evaluated at step j and state (b, v).
+template <class T>
+struct ForceAt {
+  long step = -1;
+  Vec3<T> b, v;
+  bool ok = false;                 // the law and the desired attitude are defined
+  const char* error = nullptr;     // why not, when !ok
+  Vec3<T> phi;                     // force vector (N)
+  Mat3<T> Rd;                      // desired attitude from phi
+  DiscretePositionOut<T> pos;      // the discrete law's quantities (discrete scheme)
+};
+
+/// What the controller carries from one step to the next, explicitly: no hidden mutable
+/// state in a law. `memo` caches the last position-law evaluations keyed by (step, b, v)
+/// compared bit for bit: the one- and two-step predictions made at step k are exactly
+/// the evaluations steps k+1 and k+2 need when no disturbance intervened (the plant and
+/// the prediction share translational_step), so reuse changes no bit of the result.
 template <class T>
 struct ControllerMemory {
   bool has_prev = false;
   Mat3<T> Rd_prev = Mat3<T>::Identity();
   Vec3<T> Omegad_prev = Vec3<T>::Zero();
+  bool reuse = true;
+  ForceAt<T> memo[3];
+  int next = 0;
 };
 
 template <class T>
@@ -148,17 +167,25 @@ class ClosedLoop {
     F = so3_exp(Vec3<T>(dt_ * x.Omega));
     // Scores common to both schemes (spec §8): discrete V_pos, V_l and continuous V_ct.
     const PositionErrors<T> e = errors(x.b, x.v, k);
-    const DiscretePositionOut<T> pd = discrete_position_law(dg_, plant_, e, x.v, dt_);
-    if (scheme_ == Scheme::discrete && pd.status != LawStatus::ok)
-      return "position law (37) singular: b_err = 0 with v_err != 0";
+    ForceAt<T> s0;
+    DiscretePositionOut<T> pd;
+    if (scheme_ == Scheme::discrete) {
+      s0 = law_at(k, x.b, x.v, mem);
+      pd = s0.pos;
+      if (pd.status != LawStatus::ok) return s0.error;
+    } else {
+      pd = discrete_position_law(dg_, plant_, e, x.v, dt_);
+    }
     row.V_pos = e.b_err.dot(dg_.P * e.b_err) / T(2);
     row.l = pd.status == LawStatus::ok ? pd.l : Vec3<T>::Zero();
     row.V_l = pd.status == LawStatus::ok ? pd.V_l : T(0);
     const Vec3<T> b_err_a = x.b - ref_[k].b.template cast<T>();
     const Vec3<T> v_err_a = x.v - ref_[k].v.template cast<T>();
     row.V_ct = detail::continuous_translational_V(cg_, b_err_a, v_err_a);
-    return scheme_ == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, pd)
-                                       : control_continuous(k, x, mem, row, applied_force, F);
+    if (scheme_ == Scheme::continuous) s0 = law_at(k, x.b, x.v, mem);
+    if (!s0.ok) return s0.error;
+    return scheme_ == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, s0)
+                                       : control_continuous(k, x, mem, row, applied_force, F, s0);
   }
 
  private:
@@ -170,56 +197,78 @@ class ClosedLoop {
     return pb_.options.coupling == Coupling::underactuated ? Vec3<T>(f * R.col(2)) : phi;
   }
 
-  /// Force vector of the scheme's own position law at (b, v), step j.
-  bool force(long j, const Vec3<T>& b, const Vec3<T>& v, Vec3<T>& phi) const {
-    if (scheme_ == Scheme::discrete) {
-      const DiscretePositionOut<T> o = discrete_position_law(dg_, plant_, errors(b, v, j), v, dt_);
-      phi = o.phi;
-      return o.status == LawStatus::ok;
+  /// The scheme's own position law (and the desired attitude it implies) at (b, v), step j.
+  ForceAt<T> law_at(long j, const Vec3<T>& b, const Vec3<T>& v, ControllerMemory<T>& mem) const {
+    if constexpr (std::is_same_v<T, double>) {
+      if (mem.reuse)
+        for (const ForceAt<T>& m : mem.memo)
+          if (m.step == j && (m.b.array() == b.array()).all() && (m.v.array() == v.array()).all()) return m;
     }
-    const Vec3<T> be = b - ref_[j].b.template cast<T>();
-    const Vec3<T> ve = v - ref_[j].v.template cast<T>();
-    const ContinuousPositionOut<T> o =
-        continuous_position_law(cg_, plant_, be, ve, Vec3<T>(ref_[j].a.template cast<T>()));
-    phi = o.phi;
-    return o.status == LawStatus::ok;
+    ForceAt<T> out;
+    out.step = j;
+    out.b = b;
+    out.v = v;
+    if (scheme_ == Scheme::discrete) {
+      out.pos = discrete_position_law(dg_, plant_, errors(b, v, j), v, dt_);
+      out.phi = out.pos.phi;
+      out.ok = out.pos.status == LawStatus::ok;
+      if (!out.ok) out.error = "position law (37) singular: b_err = 0 with v_err != 0";
+    } else {
+      const Vec3<T> be = b - ref_[j].b.template cast<T>();
+      const Vec3<T> ve = v - ref_[j].v.template cast<T>();
+      const ContinuousPositionOut<T> o =
+          continuous_position_law(cg_, plant_, be, ve, Vec3<T>(ref_[j].a.template cast<T>()));
+      out.phi = o.phi;
+      out.ok = o.status == LawStatus::ok;
+      if (!out.ok) out.error = "continuous position law (91) singular: b_err = 0 with v_err != 0";
+    }
+    if (out.ok) {
+      const DesiredAttitude<T> d = desired_attitude(out.phi, pb_.options.heading);
+      out.ok = d.ok;
+      out.Rd = d.Rd;
+      if (!d.ok) out.error = "desired attitude undefined (|phi| = 0 or b3d parallel to heading)";
+    }
+    if constexpr (std::is_same_v<T, double>) {
+      if (mem.reuse) {
+        mem.memo[mem.next] = out;
+        mem.next = (mem.next + 1) % 3;
+      }
+    }
+    return out;
   }
 
   /// One- and two-step prediction of the desired attitude (spec §5): R_d,k+1, R_d,k+2.
   const char* predict(long k, const RigidBodyState<T>& x, const Mat3<T>& F, const Vec3<T>& applied0,
-                      Mat3<T>& Rd1, Mat3<T>& Rd2, Mat3<T>& R1) const {
+                      ControllerMemory<T>& mem, Mat3<T>& Rd1, Mat3<T>& Rd2, Mat3<T>& R1) const {
     R1 = x.R * F;
-    Vec3<T> b1, v1, b2, v2, phi1, phi2;
+    Vec3<T> b1, v1, b2, v2;
     const Vec3<T> zero = Vec3<T>::Zero();
     translational_step(plant_, dt_, x.b, x.v, applied0, zero, b1, v1);
-    if (!force(k + 1, b1, v1, phi1)) return "position law singular at the predicted step k+1";
-    const DesiredAttitude<T> d1 = desired_attitude(phi1, pb_.options.heading);
-    if (!d1.ok) return "desired attitude undefined at the predicted step k+1 (|phi| = 0 or b3d parallel to heading)";
-    const T f1 = thrust_magnitude(phi1, R1, pb_.options.thrust);
-    translational_step(plant_, dt_, b1, v1, applied(phi1, f1, R1), zero, b2, v2);
-    if (!force(k + 2, b2, v2, phi2)) return "position law singular at the predicted step k+2";
-    const DesiredAttitude<T> d2 = desired_attitude(phi2, pb_.options.heading);
-    if (!d2.ok) return "desired attitude undefined at the predicted step k+2 (|phi| = 0 or b3d parallel to heading)";
-    Rd1 = d1.Rd;
-    Rd2 = d2.Rd;
+    const ForceAt<T> s1 = law_at(k + 1, b1, v1, mem);
+    if (!s1.ok) return "law undefined at the predicted step k+1 (singular position law or desired attitude)";
+    const T f1 = thrust_magnitude(s1.phi, R1, pb_.options.thrust);
+    translational_step(plant_, dt_, b1, v1, applied(s1.phi, f1, R1), zero, b2, v2);
+    const ForceAt<T> s2 = law_at(k + 2, b2, v2, mem);
+    if (!s2.ok) return "law undefined at the predicted step k+2 (singular position law or desired attitude)";
+    Rd1 = s1.Rd;
+    Rd2 = s2.Rd;
     return nullptr;
   }
 
   const char* control_discrete(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem,
                                StepRecord<T>& row, Vec3<T>& applied_force, const Mat3<T>& F,
-                               const DiscretePositionOut<T>& pos) const {
-    const DesiredAttitude<T> d0 = desired_attitude(pos.phi, pb_.options.heading);
-    if (!d0.ok) return "desired attitude undefined (|phi| = 0 or b3d parallel to heading)";
-    row.phi = pos.phi;
-    row.f = thrust_magnitude(pos.phi, x.R, pb_.options.thrust);
-    applied_force = applied(pos.phi, row.f, x.R);
+                               const ForceAt<T>& s0) const {
+    const DesiredAttitude<T> d0{s0.Rd, true};
+    row.phi = s0.phi;
+    row.f = thrust_magnitude(s0.phi, x.R, pb_.options.thrust);
+    applied_force = applied(s0.phi, row.f, x.R);
     AttitudeLawInput<T> in;
     in.Q = d0.Rd.transpose() * x.R;
     in.F = F;
     in.Omega = x.Omega;
     if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) {
       Mat3<T> Rd1, Rd2, R1;
-      if (const char* err = predict(k, x, F, applied_force, Rd1, Rd2, R1)) return err;
+      if (const char* err = predict(k, x, F, applied_force, mem, Rd1, Rd2, R1)) return err;
       in.Omegad = so3_log(Mat3<T>(d0.Rd.transpose() * Rd1)) / dt_;
       in.Omegad_next = so3_log(Mat3<T>(Rd1.transpose() * Rd2)) / dt_;
       in.Q_next = Rd1.transpose() * R1;
@@ -246,20 +295,17 @@ class ClosedLoop {
   }
 
   const char* control_continuous(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem,
-                                 StepRecord<T>& row, Vec3<T>& applied_force,
-                                 const Mat3<T>& F) const {
-    Vec3<T> phi0;
-    if (!force(k, x.b, x.v, phi0))
-      return "continuous position law (91) singular: b_err = 0 with v_err != 0";
-    const DesiredAttitude<T> d0 = desired_attitude(phi0, pb_.options.heading);
-    if (!d0.ok) return "desired attitude undefined (|phi| = 0 or b3d parallel to heading)";
+                                 StepRecord<T>& row, Vec3<T>& applied_force, const Mat3<T>& F,
+                                 const ForceAt<T>& s0) const {
+    const Vec3<T> phi0 = s0.phi;
+    const DesiredAttitude<T> d0{s0.Rd, true};
     row.phi = phi0;
     row.f = thrust_magnitude(phi0, x.R, pb_.options.thrust);
     applied_force = applied(phi0, row.f, x.R);
     Vec3<T> Omegad, Omegad_dot;
     if (pb_.options.desired_rates == DesiredRates::predictive) {
       Mat3<T> Rd1, Rd2, R1;
-      if (const char* err = predict(k, x, F, applied_force, Rd1, Rd2, R1)) return err;
+      if (const char* err = predict(k, x, F, applied_force, mem, Rd1, Rd2, R1)) return err;
       Omegad = so3_log(Mat3<T>(d0.Rd.transpose() * Rd1)) / dt_;
       const Vec3<T> Omegad1 = so3_log(Mat3<T>(Rd1.transpose() * Rd2)) / dt_;
       Omegad_dot = (Omegad1 - Omegad) / dt_;
@@ -304,16 +350,20 @@ class ClosedLoop {
 /// Runs the closed loop from x0 for pb.steps() steps. `ws` must have been prepared for pb.
 /// Rows 0..result.rows−1 of ws.rows are valid; row k holds the state at step k and the
 /// inputs applied over [t_k, t_{k+1}) (the last row: what the law commands at t_N).
+/// `reuse_predictions` (default) lets a step reuse the law evaluations its predecessor
+/// made for it when the state matches bit for bit; false recomputes all (same result).
 template <class T>
 RolloutResult rollout(const Problem& pb, Scheme scheme, const PlantT<T>& plant,
                       const DiscreteGainsT<T>& dg, const ContinuousGainsT<T>& cg,
-                      const RigidBodyState<T>& x0, RolloutWorkspace<T>& ws) {
+                      const RigidBodyState<T>& x0, RolloutWorkspace<T>& ws,
+                      bool reuse_predictions = true) {
   RolloutResult res;
   const long N = ws.steps;
   const T dt = T(pb.scenario.dt);
   const Mat3<T> J_inv = plant.J.inverse();
   const ClosedLoop<T> loop(pb, scheme, plant, dg, cg, ws.ref);
   ControllerMemory<T> mem;
+  mem.reuse = reuse_predictions;
   RigidBodyState<T> x = x0;
   for (long k = 0; k <= N; ++k) {
     StepRecord<T>& row = ws.rows[k];
@@ -364,15 +414,16 @@ RolloutResult rollout(const Problem& pb, Scheme scheme, const PlantT<T>& plant,
 }
 
 /// Convenience: the problem's own gains and initial state, in double.
-inline RolloutResult rollout(const Problem& pb, Scheme scheme, RolloutWorkspace<double>& ws) {
+inline RolloutResult rollout(const Problem& pb, Scheme scheme, RolloutWorkspace<double>& ws,
+                             bool reuse_predictions = true) {
   return rollout<double>(pb, scheme, pb.plant, pb.discrete, pb.continuous, initial_state<double>(pb),
-                         ws);
+                         ws, reuse_predictions);
 }
 
 extern template RolloutResult rollout<double>(const Problem&, Scheme, const PlantT<double>&,
                                               const DiscreteGainsT<double>&,
                                               const ContinuousGainsT<double>&,
                                               const RigidBodyState<double>&,
-                                              RolloutWorkspace<double>&);
+                                              RolloutWorkspace<double>&, bool);
 
 }  // namespace ftstune

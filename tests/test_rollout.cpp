@@ -185,3 +185,33 @@ TEST_CASE("a Jet rollout equals the double rollout and its derivative matches ce
   const double fd = (final_att(pb.discrete.kl + h) - final_att(pb.discrete.kl - h)) / (2 * h);
   CHECK(wj.rows[N].att_err.v(0) == Approx(fd).epsilon(1e-5));
 }
+
+TEST_CASE("reusing the step-ahead predictions changes no bit of the trajectory", "[rollout]") {
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
+    for (bool disturbed : {false, true}) {
+      Problem pb;
+      pb.discrete.kl = 0.7;
+      pb.options.thrust = ThrustMode::projection;
+      if (disturbed) {
+        pb.disturbance.force.kind = DisturbanceKind::sinusoidal;
+        pb.disturbance.force.vector = Vec3d(0.5, -0.2, 0.1);
+        pb.disturbance.force.omega = 3.0;
+      }
+      RolloutWorkspace<double> a, b;
+      a.prepare(pb);
+      b.prepare(pb);
+      const RolloutResult ra = rollout(pb, scheme, a, true);
+      const RolloutResult rb = rollout(pb, scheme, b, false);
+      REQUIRE(ra.rows == rb.rows);
+      bool identical = true;
+      for (long k = 0; k < ra.rows; ++k) {
+        const auto &x = a.rows[k], &y = b.rows[k];
+        identical = identical && (x.b.array() == y.b.array()).all() && (x.R.array() == y.R.array()).all() &&
+                    (x.Omega.array() == y.Omega.array()).all() && (x.tau.array() == y.tau.array()).all() &&
+                    x.f == y.f && x.V() == y.V();
+      }
+      INFO(to_string(scheme) << (disturbed ? " disturbed" : " undisturbed"));
+      CHECK(identical);
+    }
+  }
+}

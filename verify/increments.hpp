@@ -22,6 +22,13 @@ struct IncrementStats {
   long argmax_step = -1;  // k of the largest positive increment, −1 when none
   long positive = 0;      // number of k with V_{k+1} − V_k > 0
   long significant = 0;   // positive increments above the rounding threshold
+  double V_max = 0.0;     // max |V_k| over the run: the scale of the paper's "machine precision"
+
+  /// The paper's sense of "negligible (to machine precision)": ΔV_max within rounding of
+  /// the largest V of the run.
+  bool rounding_level_of_run() const {
+    return dV_max <= kRoundingFactor * 2.220446049250313e-16 * V_max;
+  }
 };
 
 /// Increments of V(row) over rows 0..rows−1.
@@ -31,6 +38,7 @@ IncrementStats increments(const RolloutWorkspace<double>& ws, long rows, GetV V)
   const double eps = 2.220446049250313e-16;
   for (long k = 0; k + 1 < rows; ++k) {
     const double V0 = V(ws.rows[k]), V1 = V(ws.rows[k + 1]);
+    s.V_max = std::max({s.V_max, std::fabs(V0), std::fabs(V1)});
     const double dV = V1 - V0;
     if (dV > 0) {
       ++s.positive;
