@@ -73,7 +73,7 @@ TEST_CASE("the paper problem loads with section 8's values", "[problem]") {
   CHECK(pb.options.coupling == Coupling::underactuated);
 }
 
-TEST_CASE("--set overrides: numbers, bare strings, matrices, new tables", "[problem]") {
+TEST_CASE("overrides (--set): numbers, bare strings, matrices, new tables", "[problem]") {
   const Problem pb = load_problem(kPaper, {"discrete.kl=1.0", "options.coupling=fully_actuated",
                                            "discrete.P=[1, 2, 3]", "continuous.L=[[4,0,0],[0,4,0],[0,0,4]]",
                                            "disturbance.torque.kind=constant",
