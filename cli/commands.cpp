@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "cvode_plant.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -126,15 +127,44 @@ std::string measured_class(const RunSummary& s) {
 
 // ---- simulate -------------------------------------------------------------------------
 
+nlohmann::json stats_json(const CvodeStats& st, const CvodeSettings& cv, CvodeMode mode) {
+  return {{"integrator", "SUNDIALS CVODE"},
+          {"mode", to_string(mode)},
+          {"method", to_string(cv.method)},
+          {"rtol", cv.rtol},
+          {"atol", cv.atol},
+          {"jacobian", "CVODE difference quotient (dense)"},
+          {"steps", st.steps},
+          {"rhs_evals", st.rhs_evals},
+          {"error_test_failures", st.error_test_failures},
+          {"nonlinear_failures", st.nonlinear_failures},
+          {"restarts", st.restarts},
+          {"max_orthogonality_error", st.max_orthogonality_error},
+          {"final_orthogonality_error", st.final_orthogonality_error},
+          {"max_quaternion_drift", st.max_quaternion_drift},
+          {"stopped_at_v_stop", st.converged_early},
+          {"stop_time", st.stop_time},
+          {"message", st.message}};
+}
+
 int cmd_simulate(const SimulateArgs& a) {
   const Problem pb = load_with_overrides(a.problem);
   const Scheme scheme = parse_scheme(a.scheme);
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
-  const RolloutResult res = rollout(pb, scheme, ws);
+  const bool cvode = a.plant == "cvode";
+  if (!cvode && !a.mode.empty()) throw UsageError("--mode needs --plant cvode");
+  const CvodeMode mode = a.mode.empty() ? pb.cvode.mode
+                                        : (a.mode == "continuous" ? CvodeMode::continuous : CvodeMode::sampled);
+  if (cvode && mode == CvodeMode::continuous && scheme != Scheme::continuous)
+    throw UsageError("--mode continuous runs the continuous scheme only: add --scheme continuous");
+  CvodeStats stats;
+  const RolloutResult res = cvode ? rollout_cvode(pb, scheme, mode, ws, stats) : rollout(pb, scheme, ws);
   const RunSummary s = summarize(pb, scheme, res, ws);
   ensure_dir(a.out);
   nlohmann::json j = run_json(s);
+  j["plant"] = cvode ? "cvode" : "lgvi";
+  if (cvode) j["solver"] = stats_json(stats, pb.cvode, mode);
   j.update(record(pb));
   write_text((fs::path(a.out) / "trajectory.csv").string(), trajectory_csv(ws, res.rows));
   write_text((fs::path(a.out) / "summary.json").string(), j.dump(2) + "\n");
@@ -145,14 +175,88 @@ int cmd_simulate(const SimulateArgs& a) {
             << sci(s.final_attitude_error) << " rad, dV_max " << sci(s.total.dV_max)
             << ", settling time "
             << (s.settling_time ? fixed(*s.settling_time) + " s" : std::string("not reached"))
-            << "\n  wrote " << (fs::path(a.out) / "trajectory.csv").string() << " and "
+            << "\n";
+  if (cvode)
+    std::cout << "  CVODE (" << to_string(mode) << ", " << to_string(pb.cvode.method) << ", rtol "
+              << pb.cvode.rtol << "): " << stats.steps << " steps, " << stats.rhs_evals << " RHS evaluations, "
+              << stats.error_test_failures << " error-test failures, " << stats.restarts
+              << " restarts; max |R^T R - I| " << sci(stats.max_orthogonality_error, 1)
+              << (stats.converged_early ? "; stopped at V < v_stop, t = " + fixed(stats.stop_time, 4) : "") << "\n";
+  std::cout << "  wrote " << (fs::path(a.out) / "trajectory.csv").string() << " and "
             << (fs::path(a.out) / "summary.json").string() << "\n";
   if (res.status != RolloutStatus::ok) {
     std::cerr << "ftstune: " << to_string(res.status) << " at step " << res.step << ": " << res.message
-              << "\n";
+              << (stats.message.empty() ? "" : ": " + stats.message) << "\n";
     return 1;
   }
   return 0;
+}
+
+// ---- gap ------------------------------------------------------------------------------
+
+int cmd_gap(const GapArgs& a) {
+  const Problem base = load_with_overrides(a.problem);
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("%-10s %5s %5s | %-9s %10s %10s %11s | %-9s %10s %10s %11s | %10s %10s %10s | %8s %9s\n", "scheme", "dt",
+              "T", "LGVI", "|b_err|_T", "att_T", "dV_max", "CVODE", "|b_err|_T", "att_T", "dV_max", "max|db|",
+              "max|dR|", "max|dW|", "steps", "rhs");
+  int failures = 0;
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
+    for (const StudyCase& c : base.scenario.study) {
+      Problem pb = base;
+      pb.scenario.dt = c.dt;
+      pb.scenario.tf = c.tf;
+      RolloutWorkspace<double> wl, wc;
+      wl.prepare(pb);
+      wc.prepare(pb);
+      const RolloutResult rl = rollout(pb, scheme, wl);
+      CvodeStats st;
+      const auto t0 = std::chrono::steady_clock::now();
+      const RolloutResult rc = rollout_cvode(pb, scheme, CvodeMode::sampled, wc, st);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (rc.status != RolloutStatus::ok && !st.message.empty()) ++failures;
+      const RunSummary sl = summarize(pb, scheme, rl, wl), sc = summarize(pb, scheme, rc, wc);
+      double db = 0, dR = 0, dW = 0;
+      for (long k = 0; k < std::min(rl.rows, rc.rows); ++k) {
+        db = std::max(db, (wl.rows[k].b - wc.rows[k].b).norm());
+        dR = std::max(dR, so3_log(Mat3d(wl.rows[k].R.transpose() * wc.rows[k].R)).norm());
+        dW = std::max(dW, (wl.rows[k].Omega - wc.rows[k].Omega).norm());
+      }
+      auto status = [](const RunSummary& s) {
+        std::string x = to_string(s.result.status);
+        if (s.result.status != RolloutStatus::ok) x += "@" + std::to_string(s.result.step);
+        return x;
+      };
+      std::printf("%-10s %5g %5g | %-9s %10s %10s %11s | %-9s %10s %10s %11s | %10s %10s %10s | %8ld %9ld\n",
+                  to_string(scheme), c.dt, c.tf, status(sl).c_str(), sci(sl.final_position_error, 2).c_str(),
+                  sci(sl.final_attitude_error, 2).c_str(), sci(sl.total.dV_max, 3).c_str(), status(sc).c_str(),
+                  sci(sc.final_position_error, 2).c_str(), sci(sc.final_attitude_error, 2).c_str(),
+                  sci(sc.total.dV_max, 3).c_str(), sci(db, 2).c_str(), sci(dR, 2).c_str(), sci(dW, 2).c_str(),
+                  st.steps, st.rhs_evals);
+      if (!a.quiet) std::fprintf(stderr, "  [%s dt=%g: CVODE %.3f s]\n", to_string(scheme), c.dt, secs);
+      nlohmann::json lg = run_json(sl), cv = run_json(sc);
+      cv["solver"] = stats_json(st, pb.cvode, CvodeMode::sampled);
+      rows.push_back({{"scheme", to_string(scheme)},
+                      {"coupling", to_string(pb.options.coupling)},
+                      {"dt", c.dt},
+                      {"tf", c.tf},
+                      {"lgvi", lg},
+                      {"cvode", cv},
+                      {"max_position_difference", db},
+                      {"max_attitude_difference", dR},
+                      {"max_angular_velocity_difference", dW},
+                      {"compared_rows", std::min(rl.rows, rc.rows)}});
+    }
+  }
+  std::cout << "max|db| (m), max|dR| (rad, |log(R_lgvi^T R_cvode)|), max|dW| (rad/s): largest differences between "
+               "the LGVI model and the CVODE plant over the rows both runs reached.\n";
+  if (!a.json.empty()) {
+    nlohmann::json out = {{"runs", rows}};
+    out.update(record(base));
+    write_text(a.json, out.dump(2) + "\n");
+    std::cout << "wrote " << a.json << "\n";
+  }
+  return failures ? 1 : 0;
 }
 
 // ---- reproduce ------------------------------------------------------------------------
@@ -301,6 +405,28 @@ int cmd_bench(const BenchArgs& a) {
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   RolloutResult res;
+  if (a.plant == "cvode") {
+    CvodeStats st;
+    std::vector<double> ms;
+    for (int i = 0; i < std::min(a.repeats, 20) + 2; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      res = rollout_cvode(pb, scheme, CvodeMode::sampled, ws, st);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (i >= 2) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    const double median = ms[ms.size() / 2];
+    std::cout << "problem " << pb.source << ", scheme " << to_string(scheme) << ", CVODE sampled-data ("
+              << to_string(pb.cvode.method) << ", rtol " << pb.cvode.rtol << "), dt " << pb.scenario.dt << ", T "
+              << pb.scenario.tf << ", status " << to_string(res.status) << "\n"
+              << ms.size() << " timed runs after 2 warm-up runs: median " << fixed(median, 2) << " ms, min "
+              << fixed(ms.front(), 2) << " ms\n";
+    char line[200];
+    std::snprintf(line, sizeof line, "cvode_run_ms=%.2f steps=%ld rhs_evals=%ld restarts=%ld", median, st.steps,
+                  st.rhs_evals, st.restarts);
+    std::cout << line << "\n";
+    return res.status == RolloutStatus::ok ? 0 : 1;
+  }
   for (int i = 0; i < 5; ++i) res = rollout(pb, scheme, ws);
   std::vector<double> us;
   us.reserve(static_cast<size_t>(a.repeats));

@@ -25,7 +25,15 @@ struct ProblemArgs {
 struct SimulateArgs {
   ProblemArgs problem;
   std::string scheme = "discrete";
+  std::string plant = "lgvi";   // lgvi | cvode
+  std::string mode;             // sampled | continuous (cvode); empty = the problem's cvode.mode
   std::string out;
+};
+
+struct GapArgs {
+  ProblemArgs problem;
+  std::string json;
+  bool quiet = false;
 };
 
 struct ReproduceArgs {
@@ -38,6 +46,7 @@ struct ReproduceArgs {
 struct BenchArgs {
   ProblemArgs problem;
   std::string scheme = "discrete";
+  std::string plant = "lgvi";
   int repeats = 200;
 };
 
@@ -51,5 +60,6 @@ std::string source_file(const std::string& relative);
 int cmd_simulate(const SimulateArgs& a);
 int cmd_reproduce(const ReproduceArgs& a);
 int cmd_bench(const BenchArgs& a);
+int cmd_gap(const GapArgs& a);
 
 }  // namespace ftstune

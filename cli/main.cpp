@@ -30,6 +30,10 @@ int main(int argc, char** argv) {
   add_problem_options(simulate, sim.problem, false);
   simulate->add_option("--scheme", sim.scheme, "discrete | continuous")
       ->check(CLI::IsMember({"discrete", "continuous"}));
+  simulate->add_option("--plant", sim.plant, "lgvi (the discrete model, eq 15) | cvode (continuous plant, SUNDIALS CVODE)")
+      ->check(CLI::IsMember({"lgvi", "cvode"}));
+  simulate->add_option("--mode", sim.mode, "with --plant cvode: sampled (zero-order hold) | continuous (law inside the ODE)")
+      ->check(CLI::IsMember({"sampled", "continuous"}));
   simulate->add_option("--out", sim.out, "output directory")->required();
 
   ReproduceArgs rep;
@@ -45,8 +49,17 @@ int main(int argc, char** argv) {
   add_problem_options(benchmark, bench.problem, true);
   benchmark->add_option("--scheme", bench.scheme, "discrete | continuous")
       ->check(CLI::IsMember({"discrete", "continuous"}));
+  benchmark->add_option("--plant", bench.plant, "lgvi | cvode (sampled-data, the problem's [cvode] settings)")
+      ->check(CLI::IsMember({"lgvi", "cvode"}));
   benchmark->add_option("--repeats", bench.repeats, "timed rollouts (after 5 warm-up runs)")
       ->check(CLI::PositiveNumber);
+
+  GapArgs gap;
+  auto* gapcmd = app.add_subcommand(
+      "gap", "the discretisation gap: each scheme on the LGVI model and on the CVODE plant (sampled-data), per (dt, T)");
+  add_problem_options(gapcmd, gap.problem, false);
+  gapcmd->add_option("--json", gap.json, "write the table as JSON");
+  gapcmd->add_flag("--quiet", gap.quiet, "no progress lines on stderr");
 
   try {
     app.parse(argc, argv);
@@ -65,6 +78,7 @@ int main(int argc, char** argv) {
     if (*simulate) return cmd_simulate(sim);
     if (*reproduce) return cmd_reproduce(rep);
     if (*benchmark) return cmd_bench(bench);
+    if (*gapcmd) return cmd_gap(gap);
   } catch (const ProblemError& e) {
     std::cerr << "ftstune: error: " << e.what() << "\n";
     return 2;

@@ -1,5 +1,8 @@
 # ftstune::core: the model and the laws. Depends on nothing of ours.
-add_library(ftstune_core STATIC rollout.cpp problem_io.cpp)
+add_library(ftstune_core STATIC rollout.cpp problem_io.cpp cvode_plant.cpp)
 add_library(ftstune::core ALIAS ftstune_core)
 target_include_directories(ftstune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ftstune_core PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(ftstune_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE tomlplusplus::tomlplusplus SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)

@@ -46,6 +46,20 @@ struct Options {
   double max_angular_velocity = 1e4;     // rad/s: likewise
 };
 
+enum class CvodeMethod { bdf, adams };
+enum class CvodeMode { sampled, continuous };
+
+/// SUNDIALS CVODE settings of the continuous-time plant ([cvode] in a problem file).
+struct CvodeSettings {
+  double rtol = 1e-10;      // relative tolerance
+  double atol = 1e-10;      // absolute tolerance, every component (m, m/s, quaternion, rad/s)
+  CvodeMethod method = CvodeMethod::bdf;
+  long max_steps = 100000;  // per sample interval (sampled) or per output interval
+  CvodeMode mode = CvodeMode::sampled;
+  double v_stop = 1e-8;     // continuous mode: stop once the translational or the attitude V is below
+                            // v_stop (the law is not Lipschitz at zero error); 0 = never stop
+};
+
 struct Disturbances {
   Disturbance force;   // φ_D, inertial frame (N)
   Disturbance torque;  // τ_D, body frame (N m)
@@ -59,6 +73,7 @@ struct Problem {
   ContinuousGains continuous;
   Options options;
   Disturbances disturbance;
+  CvodeSettings cvode;
 
   long steps() const { return std::lround(scenario.tf / scenario.dt); }
 };
@@ -80,6 +95,8 @@ inline const char* to_string(DesiredAttitudeMode d) {
 inline const char* to_string(ContinuousTorque c) {
   return c == ContinuousTorque::derived ? "derived" : "literal";
 }
+inline const char* to_string(CvodeMethod m) { return m == CvodeMethod::bdf ? "bdf" : "adams"; }
+inline const char* to_string(CvodeMode m) { return m == CvodeMode::sampled ? "sampled" : "continuous"; }
 inline const char* to_string(DesiredRates d) {
   return d == DesiredRates::predictive ? "predictive" : "backward";
 }

@@ -183,14 +183,14 @@ const toml::table* subtable(const toml::table& root, const std::string& key, con
 Problem from_table(const toml::table& root, const std::string& file) {
   Problem pb;
   pb.source = file;
-  const std::set<std::string> sections = {"plant", "scenario", "trajectory", "options",
-                                          "discrete", "continuous", "disturbance", "meta"};
+  const std::set<std::string> sections = {"plant",      "scenario",    "trajectory", "options", "discrete",
+                                          "continuous", "disturbance", "cvode",      "meta"};
   for (auto&& [k, v] : root) {
     (void)v;
     if (!sections.count(std::string(k.str())))
       throw ProblemError(file + ": " + std::string(k.str()) +
                          ": unknown section (expected plant, scenario, trajectory, options, "
-                         "discrete, continuous, disturbance, meta)");
+                         "discrete, continuous, disturbance, cvode, meta)");
   }
 
   {  // [plant]
@@ -335,6 +335,25 @@ Problem from_table(const toml::table& root, const std::string& file) {
     g.K = diag_K(s.mat3("K", Mat3d(g.K.asDiagonal())), s, "K");
     s.reject_unknown();
   }
+  {  // [cvode]
+    Section s(file, "cvode", subtable(root, "cvode", file));
+    CvodeSettings& c = pb.cvode;
+    c.rtol = s.number("rtol", c.rtol);
+    require(c.rtol > 0 && std::isfinite(c.rtol), s, "rtol", "must be > 0", c.rtol);
+    c.atol = s.number("atol", c.atol);
+    require(c.atol > 0 && std::isfinite(c.atol), s, "atol", "must be > 0", c.atol);
+    c.method = s.string("method", "bdf", {"bdf", "adams"}) == "bdf" ? CvodeMethod::bdf : CvodeMethod::adams;
+    c.mode = s.string("mode", "sampled", {"sampled", "continuous"}) == "sampled" ? CvodeMode::sampled
+                                                                                : CvodeMode::continuous;
+    if (const toml::node* n = s.get("max_steps")) {
+      auto i = n->as_integer();
+      if (!i || i->get() < 1) s.fail("max_steps", "must be an integer >= 1");
+      c.max_steps = i->get();
+    }
+    c.v_stop = s.number("v_stop", c.v_stop);
+    require(c.v_stop >= 0 && std::isfinite(c.v_stop), s, "v_stop", "must be >= 0", c.v_stop);
+    s.reject_unknown();
+  }
   {  // [disturbance.force], [disturbance.torque]
     const toml::table* d = subtable(root, "disturbance", file);
     Section s(file, "disturbance", d);
@@ -471,6 +490,10 @@ std::string problem_to_toml(const Problem& pb, const std::vector<std::string>& h
      << "\nL = " << mat_toml(c.L) << "\nkp = " << fmt(c.kp) << "\nkr = " << fmt(c.kr)
      << "\nK = " << vec_toml(c.K) << "\n";
   os << dist_toml("force", pb.disturbance.force) << dist_toml("torque", pb.disturbance.torque);
+  const CvodeSettings& cv = pb.cvode;
+  os << "\n[cvode]\nrtol = " << fmt(cv.rtol) << "\natol = " << fmt(cv.atol) << "\nmethod = \""
+     << to_string(cv.method) << "\"\nmax_steps = " << cv.max_steps << "\nmode = \"" << to_string(cv.mode)
+     << "\"\nv_stop = " << fmt(cv.v_stop) << "\n";
   return os.str();
 }
 

@@ -50,5 +50,14 @@ check continuous 0 "scheme continuous" -- "$FT" simulate "$P" --scheme continuou
 check reproduce 0 "Against the paper's Table 1" -- "$FT" reproduce "$P" --set scenario.study="[[0.01,0.2],[0.05,1.0]]" --json "$T/rep.json" --quiet
 grep -q '"runs"' "$T/rep.json" && grep -q '"dV_max_att"' "$T/rep.json" && pass=$((pass + 1)) || { echo "FAIL reproduce json"; fail=$((fail + 1)); }
 check bench 0 "rollout_us=[0-9.]+ step_ns=[0-9.]+ allocations_per_step=0$" -- "$FT" bench "$P" --repeats 5
+# the CVODE plant: a solver failure is exit 1 with CVODE's message; gap prints its table
+check cvode-ok 0 "CVODE \(sampled" -- "$FT" simulate "$P" --plant cvode --tf 0.5 --out "$T/cv"
+grep -q '"rhs_evals"' "$T/cv/summary.json" && pass=$((pass + 1)) || { echo "FAIL cvode summary"; fail=$((fail + 1)); }
+check cvode-fail 1 "CV_TOO_MUCH_WORK" -- "$FT" simulate "$P" --plant cvode --set cvode.max_steps=2 --tf 0.5 --out "$T/cvf"
+check cvode-rtol 2 "cvode.rtol: must be > 0" -- "$FT" simulate "$P" --plant cvode --set cvode.rtol=0 --out "$T/cvr"
+check mode-needs-cvode 2 "needs --plant cvode" -- "$FT" simulate "$P" --mode continuous --out "$T/m"
+check gap 0 "max\|db\|" -- "$FT" gap "$P" --set scenario.study="[[0.01,0.5],[0.05,2.5]]" --json "$T/gap.json" --quiet
+grep -q '"max_position_difference"' "$T/gap.json" && pass=$((pass + 1)) || { echo "FAIL gap json"; fail=$((fail + 1)); }
+check bench-cvode 0 "cvode_run_ms=[0-9.]+ steps=[0-9]+ rhs_evals=[0-9]+" -- "$FT" bench "$P" --plant cvode --repeats 2
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
