@@ -30,6 +30,7 @@ include(cmake/Dependencies.cmake)
 
 add_subdirectory(src)
 add_subdirectory(verify)
+add_subdirectory(tuning)
 add_subdirectory(cli)
 if(FTSTUNE_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,8 @@
 #include "commands.hpp"
 #include "cvode_plant.hpp"
+#include "params.hpp"
+#include "tuner.hpp"
+#include <thread>
 
 #include <algorithm>
 #include <chrono>
@@ -9,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <iomanip>
 #include <sstream>
 
 #include "alloc_counter.hpp"
@@ -190,6 +194,103 @@ int cmd_simulate(const SimulateArgs& a) {
     return 1;
   }
   return 0;
+}
+
+// ---- tune -----------------------------------------------------------------------------
+
+int cmd_tune(const TuneArgs& a) {
+  const Problem pb = load_with_overrides(a.problem);
+  if (!pb.tune.present) throw UsageError(pb.source + ": no [tune] section: nothing to tune");
+  TuneSettings ts;
+  ts.optimizer = a.optimizer;
+  ts.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  ts.opt.max_evals = a.max_evals;
+  ts.opt.time_limit = a.time_limit;
+  ts.opt.seed = a.seed;
+  if (!a.quiet)
+    ts.opt.progress = [](long evals, double best, double secs) {
+      std::fprintf(stderr, "[tune] %6ld evaluations  best cost %.6e  %.1f s\n", evals, best, secs);
+    };
+  TuneResult r;
+  try {
+    r = run_tune(pb, ts);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  std::cout << "ftstune " FTSTUNE_VERSION " tune " << pb.source << " (" << to_string(pb.tune.scheme) << " scheme, "
+            << r.before_scenarios.size() << " scenario" << (r.before_scenarios.size() > 1 ? "s" : "") << ", "
+            << (pb.tune.worst_case ? "worst case" : "mean") << ")\n"
+            << "optimizer " << a.optimizer << ": " << r.opt.status << " (" << r.opt.message << "), "
+            << r.opt.evaluations << " evaluations, " << fixed(r.opt.seconds, 2) << " s, seed " << a.seed << "\n\n";
+  std::printf("%-20s %14s %14s\n", "parameter", "initial", "final");
+  for (size_t i = 0; i < pb.tune.parameters.size(); ++i) {
+    const TuneParameter& p = pb.tune.parameters[i];
+    std::printf("%-20s %14.6g %14.6g\n", p.name.c_str(), parameter_value(p, r.u0[i]), parameter_value(p, r.u[i]));
+  }
+  std::printf("\n%-20s %14s %14s\n", "cost term", "before", "after");
+  for (int t = 0; t < kNumTerms; ++t)
+    std::printf("%-20s %14.6e %14.6e\n", cost_term_name(t), r.before.terms[t], r.after.terms[t]);
+  std::printf("%-20s %14.6e %14.6e\n", "total", r.before.total, r.after.total);
+  if (a.optimizer.rfind("ceres", 0) == 0)
+    std::printf("(Ceres minimised the least-squares form, final 0.5*sum r^2 = %.6e; the table is the tuner's cost)\n",
+                r.opt.cost);
+  // closed-loop figures before -> after, per scenario
+  const std::vector<Problem> before = tuning_scenarios(pb), after = tuning_scenarios(r.tuned);
+  std::printf("\n%-12s %-7s %10s %10s %10s %8s %7s %7s %11s\n", "scenario", "", "status", "|b_err|_T", "att_T",
+              "settle", "max_f", "max_tau", "dV_max");
+  for (size_t i = 0; i < before.size(); ++i) {
+    for (int which = 0; which < 2; ++which) {
+      const Problem& p = which == 0 ? before[i] : after[i];
+      RolloutWorkspace<double> ws;
+      ws.prepare(p);
+      const RolloutResult res = rollout(p, pb.tune.scheme, ws);
+      const RunSummary s = summarize(p, pb.tune.scheme, res, ws, pb.tune.weights.settle_tol);
+      char name[64];
+      std::snprintf(name, sizeof name, "dt=%g T=%g", p.scenario.dt, p.scenario.tf);
+      std::printf("%-12s %-7s %10s %10s %10s %8s %7s %7s %11s\n", which == 0 ? name : "", which == 0 ? "before" : "after",
+                  to_string(res.status), sci(s.final_position_error, 2).c_str(), sci(s.final_attitude_error, 2).c_str(),
+                  s.settling_time ? fixed(*s.settling_time, 2).c_str() : "-", fixed(s.max_thrust, 1).c_str(),
+                  fixed(s.max_torque, 2).c_str(), sci(s.total.dV_max, 2).c_str());
+    }
+  }
+  if (!a.out.empty()) {
+    Problem tuned = r.tuned;
+    // K_scale is relative to the written K: rescale its bounds so the file reloads
+    for (size_t i = 0; i < tuned.tune.parameters.size(); ++i) {
+      TuneParameter& p = tuned.tune.parameters[i];
+      if (p.name.find("K_scale") != std::string::npos) {
+        const double s = parameter_value(p, r.u[i]);
+        p.lower /= s;
+        p.upper /= s;
+      }
+    }
+    std::ostringstream meta;
+    meta << "\n[meta]\ntuned_from = \"" << pb.source << "\"\noptimizer = \"" << a.optimizer
+         << "\"\nmax_evals = " << a.max_evals << "\ntime_limit = " << a.time_limit << "\nseed = " << a.seed
+         << "\nevaluations = " << r.opt.evaluations << "\nstatus = \"" << r.opt.status << "\"\nfinal_cost = "
+         << std::setprecision(17) << r.after.total << "\ninitial_cost = " << r.before.total
+         << "\nftstune_version = \"" FTSTUNE_VERSION "\"\n";
+    write_text(a.out, problem_to_toml(tuned, {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
+                                              "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)}) +
+                          meta.str());
+    std::cout << "\nwrote " << a.out << "\n";
+  }
+  if (!a.json.empty()) {
+    nlohmann::json h = nlohmann::json::array();
+    for (const auto& e : r.opt.history) {
+      nlohmann::json params = nlohmann::json::object();
+      for (size_t i = 0; i < e.x.size() && i < pb.tune.parameters.size(); ++i)
+        params[pb.tune.parameters[i].name] = parameter_value(pb.tune.parameters[i], e.x[i]);
+      h.push_back({{"evaluation", e.evaluation}, {"cost", e.cost}, {"parameters", params}});
+    }
+    nlohmann::json out = {{"optimizer", a.optimizer}, {"seed", a.seed}, {"status", r.opt.status},
+                          {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
+                          {"final_cost", r.after.total}, {"history", h}};
+    out.update(record(pb));
+    write_text(a.json, out.dump(2) + "\n");
+    std::cout << "wrote " << a.json << "\n";
+  }
+  return r.opt.usable ? 0 : 1;
 }
 
 // ---- gap ------------------------------------------------------------------------------
@@ -405,6 +506,36 @@ int cmd_bench(const BenchArgs& a) {
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   RolloutResult res;
+  if (a.cost) {
+    if (!pb.tune.present) throw UsageError(pb.source + ": --cost needs a [tune] section");
+    const std::vector<double> u = initial_variables(pb);
+    std::cout << "problem " << pb.source << ": tuning cost over " << tuning_scenarios(pb).size() << " scenario(s)\n";
+    double rate[3] = {0, 0, 0};
+    for (int threads : {1, 2}) {
+      CostEvaluator ev(pb, threads);
+      for (int i = 0; i < 3; ++i) ev.evaluate(u);
+      const int n = std::max(10, a.repeats / 4);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < n; ++i) ev.evaluate(u);
+      rate[threads] = n / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::cout << "  " << threads << " thread(s): " << fixed(rate[threads], 1) << " cost evaluations/s\n";
+    }
+    double c = 0;
+    std::vector<double> g;
+    auto time_of = [&](bool jet) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < 5; ++i) jet ? least_squares_cost_gradient(pb, u, c, g) : least_squares_cost(pb, u, c);
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 5;
+    };
+    const double td = time_of(false), tj = time_of(true);
+    std::cout << "  least-squares residuals: double " << fixed(1e3 * td, 2) << " ms, Jet<double,4> with the Jacobian of "
+              << u.size() << " parameters " << fixed(1e3 * tj, 2) << " ms (" << fixed(tj / td, 1) << "x)\n";
+    char line[160];
+    std::snprintf(line, sizeof line, "cost_evals_per_s_1t=%.1f cost_evals_per_s_2t=%.1f jet_over_double=%.1f", rate[1],
+                  rate[2], tj / td);
+    std::cout << line << "\n";
+    return 0;
+  }
   if (a.plant == "cvode") {
     CvodeStats st;
     std::vector<double> ms;

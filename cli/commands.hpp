@@ -2,6 +2,7 @@
 // The command-line commands. Each returns the process exit code: 0 ok, 1 numerical
 // failure (with the status printed), 2 bad input (thrown as ProblemError/UsageError).
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -30,6 +31,17 @@ struct SimulateArgs {
   std::string out;
 };
 
+struct TuneArgs {
+  ProblemArgs problem;
+  std::string optimizer = "nlopt:LN_SBPLX";
+  long max_evals = 2000;
+  double time_limit = 300;
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0: hardware concurrency
+  std::string out, json;
+  bool quiet = false;
+};
+
 struct GapArgs {
   ProblemArgs problem;
   std::string json;
@@ -48,6 +60,7 @@ struct BenchArgs {
   std::string scheme = "discrete";
   std::string plant = "lgvi";
   int repeats = 200;
+  bool cost = false;  // time the tuning cost instead (needs [tune])
 };
 
 /// Loads the problem (default problems/paper-helix.toml), applying --set, --dt, --tf.
@@ -61,5 +74,6 @@ int cmd_simulate(const SimulateArgs& a);
 int cmd_reproduce(const ReproduceArgs& a);
 int cmd_bench(const BenchArgs& a);
 int cmd_gap(const GapArgs& a);
+int cmd_tune(const TuneArgs& a);
 
 }  // namespace ftstune

@@ -51,8 +51,21 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"discrete", "continuous"}));
   benchmark->add_option("--plant", bench.plant, "lgvi | cvode (sampled-data, the problem's [cvode] settings)")
       ->check(CLI::IsMember({"lgvi", "cvode"}));
+  benchmark->add_flag("--cost", bench.cost, "time the tuning cost of the problem's [tune]: evaluations/s on 1 and 2 threads, Jet vs double");
   benchmark->add_option("--repeats", bench.repeats, "timed rollouts (after 5 warm-up runs)")
       ->check(CLI::PositiveNumber);
+
+  TuneArgs tune;
+  auto* tunecmd = app.add_subcommand("tune", "tune the gains of the problem's [tune] section with NLopt or Ceres");
+  add_problem_options(tunecmd, tune.problem, false);
+  tunecmd->add_option("--optimizer", tune.optimizer, "nlopt:NAME (e.g. nlopt:LN_BOBYQA, nlopt:GN_CRS2_LM, nlopt:G_MLSL_LDS) | ceres | ceres:numeric");
+  tunecmd->add_option("--max-evals", tune.max_evals, "evaluation budget (NLopt) / iterations (Ceres)")->check(CLI::PositiveNumber);
+  tunecmd->add_option("--time-limit", tune.time_limit, "wall-time limit (s)")->check(CLI::PositiveNumber);
+  tunecmd->add_option("--seed", tune.seed, "seed of NLopt's stochastic algorithms");
+  tunecmd->add_option("--threads", tune.threads, "threads for scenario rollouts (0: all cores)")->check(CLI::NonNegativeNumber);
+  tunecmd->add_option("--out", tune.out, "write the tuned problem file here (atomically)");
+  tunecmd->add_option("--json", tune.json, "write the history (evaluation, cost, parameters) as JSON");
+  tunecmd->add_flag("--quiet", tune.quiet, "no progress lines on stderr");
 
   GapArgs gap;
   auto* gapcmd = app.add_subcommand(
@@ -79,6 +92,7 @@ int main(int argc, char** argv) {
     if (*reproduce) return cmd_reproduce(rep);
     if (*benchmark) return cmd_bench(bench);
     if (*gapcmd) return cmd_gap(gap);
+    if (*tunecmd) return cmd_tune(tune);
   } catch (const ProblemError& e) {
     std::cerr << "ftstune: error: " << e.what() << "\n";
     return 2;

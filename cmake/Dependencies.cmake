@@ -22,6 +22,7 @@ macro(ftstune_find name debian_package)
   message(STATUS "ftstune: found ${name} ${${name}_VERSION} (${debian_package})")
 endmacro()
 
+find_package(Threads REQUIRED)
 ftstune_find(Eigen3 libeigen3-dev 3.4 NO_MODULE)
 ftstune_find(Ceres libceres-dev 2.1)
 ftstune_find(NLopt libnlopt-cxx-dev 2.7)

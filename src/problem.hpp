@@ -15,6 +15,7 @@
 namespace ftstune {
 
 enum class Scheme { discrete, continuous };
+inline const char* to_string(Scheme s);
 enum class DesiredAttitudeMode { predictive, lagged };
 enum class Coupling { underactuated, fully_actuated };
 enum class DesiredRates { predictive, backward };
@@ -65,6 +66,47 @@ struct Disturbances {
   Disturbance torque;  // τ_D, body frame (N m)
 };
 
+/// One tunable parameter: `name` is "discrete.<gain>" or "continuous.<gain>" (see
+/// tuning/params.hpp for the list), searched in [lower, upper] on a linear or log scale.
+struct TuneParameter {
+  std::string name;
+  double lower = 0, upper = 0;
+  bool log_scale = false;
+};
+
+/// Weights of the cost terms over a closed-loop rollout (tuning/cost.hpp); 0 drops a term.
+struct CostWeights {
+  double position = 1.0;   // Σ |b̃_k|² Δt            (m² s)
+  double attitude = 1.0;   // Σ Φ_att,k Δt (eq 96)    (rad s)
+  double effort = 0.0;     // Σ ((f_k − mg)² + |τ_k|²) Δt
+  double settling = 0.0;   // settling time to settle_tol (T when never settled)
+  double terminal = 0.0;   // |b̃_N|² + Φ_att,N²
+  double actuator = 0.0;   // Σ (excess of f over [thrust_min, thrust_max], of |τ| over torque_max)² Δt
+  double lyapunov = 0.0;   // Σ of the significant positive increments of V (eq 97's V)
+  double settle_tol = 1e-3;        // m
+  double thrust_min = 0.0;         // N
+  double thrust_max = -1.0;        // N; < 0 means 2 m g
+  double torque_max = 10.0;        // N m
+  double divergence_penalty = 1e6; // finite cost of a diverged or singular rollout
+};
+
+/// A scenario of robust tuning: (Δt, T) and optionally its own initial state and seed.
+struct TuneScenario {
+  double dt = 0.01, tf = 5.0;
+  bool has_b0 = false, has_v0 = false, has_Omega0 = false, has_seed = false;
+  Vec3d b0 = Vec3d::Zero(), v0 = Vec3d::Zero(), Omega0 = Vec3d::Zero();
+  std::uint64_t seed = 0;  // replaces both disturbances' seeds
+};
+
+struct TuneSpec {
+  bool present = false;          // the file has a [tune] section
+  Scheme scheme = Scheme::discrete;
+  std::vector<TuneParameter> parameters;
+  CostWeights weights;
+  std::vector<TuneScenario> scenarios;  // empty: the problem's own scenario
+  bool worst_case = false;              // aggregate = "worst" (else "mean")
+};
+
 struct Problem {
   std::string source = "<built-in>";  // file it came from
   Plant plant;
@@ -74,6 +116,7 @@ struct Problem {
   Options options;
   Disturbances disturbance;
   CvodeSettings cvode;
+  TuneSpec tune;
 
   long steps() const { return std::lround(scenario.tf / scenario.dt); }
 };

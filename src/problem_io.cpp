@@ -180,17 +180,149 @@ const toml::table* subtable(const toml::table& root, const std::string& key, con
   return n->as_table();
 }
 
+/// The value a tuning parameter name refers to in the problem, or false if unknown.
+bool tune_parameter_value(const Problem& pb, const std::string& name, double& value) {
+  const DiscreteGains& d = pb.discrete;
+  const ContinuousGains& c = pb.continuous;
+  if (name == "discrete.p") value = d.p;
+  else if (name == "discrete.beta") value = d.beta;
+  else if (name == "discrete.kappa") value = d.kappa;
+  else if (name == "discrete.kl") value = d.kl;
+  else if (name == "discrete.Gamma") value = d.Gamma;
+  else if (name == "discrete.kp") value = d.kp;
+  else if (name == "discrete.P") value = d.P(0, 0);
+  else if (name == "discrete.P_x") value = d.P(0, 0);
+  else if (name == "discrete.P_y") value = d.P(1, 1);
+  else if (name == "discrete.P_z") value = d.P(2, 2);
+  else if (name == "discrete.K_scale") value = 1.0;
+  else if (name == "continuous.p") value = c.p;
+  else if (name == "continuous.kt") value = c.kt;
+  else if (name == "continuous.kr") value = c.kr;
+  else if (name == "continuous.kp") value = c.kp;
+  else if (name == "continuous.Pr") value = c.Pr(0, 0);
+  else if (name == "continuous.L") value = c.L(0, 0);
+  else if (name == "continuous.K_scale") value = 1.0;
+  else return false;
+  return true;
+}
+
+void read_tune(const std::string& file, const toml::table& t, Problem& pb) {
+  Section s(file, "tune", &t);
+  TuneSpec& spec = pb.tune;
+  spec.present = true;
+  spec.scheme = s.string("scheme", "discrete", {"discrete", "continuous"}) == "discrete" ? Scheme::discrete
+                                                                                        : Scheme::continuous;
+  spec.worst_case = s.string("aggregate", "mean", {"mean", "worst"}) == "worst";
+  if (const toml::node* n = s.get("parameters")) {
+    auto arr = n->as_array();
+    if (!arr || arr->empty()) s.fail("parameters", "must be a non-empty list of {name, lower, upper, scale} tables");
+    for (size_t i = 0; i < arr->size(); ++i) {
+      auto tbl = arr->get(i)->as_table();
+      const std::string where = "parameters[" + std::to_string(i) + "]";
+      if (!tbl) s.fail(where, "must be a table {name, lower, upper, scale}");
+      Section p(file, "tune." + where, tbl);
+      TuneParameter tp;
+      const toml::node* nm = p.get("name");
+      if (!nm || !nm->as_string()) p.fail("name", "must be a parameter name such as \"discrete.kl\"");
+      tp.name = nm->as_string()->get();
+      double value = 0;
+      if (!tune_parameter_value(pb, tp.name, value))
+        p.fail("name", "unknown tunable parameter \"" + tp.name +
+                           "\" (discrete.p, beta, kappa, kl, Gamma, kp, P, P_x, P_y, P_z, K_scale; "
+                           "continuous.p, kt, kr, kp, Pr, L, K_scale)");
+      if (!p.get("lower") || !p.get("upper")) p.fail("lower", "lower and upper bounds are required");
+      tp.lower = p.number("lower", 0);
+      tp.upper = p.number("upper", 0);
+      tp.log_scale = p.string("scale", "linear", {"linear", "log"}) == "log";
+      p.reject_unknown();
+      if (!(tp.lower < tp.upper)) p.fail("upper", "must be > lower (got [" + fmt(tp.lower) + ", " + fmt(tp.upper) + "])");
+      if (tp.log_scale && !(tp.lower > 0)) p.fail("lower", "must be > 0 on a log scale");
+      // the bounds must keep the law's rules for every value in between
+      const std::string& n2 = tp.name;
+      const bool is_p = n2 == "discrete.p" || n2 == "continuous.p";
+      if (is_p && !(tp.lower > 1 && tp.upper < 2)) p.fail("lower", "bounds of p must lie inside (1, 2)");
+      if (n2 == "discrete.kl" && !(tp.lower > 0 && tp.upper <= 1)) p.fail("lower", "bounds of kl must lie in (0, 1]");
+      if ((n2 == "discrete.kp" || n2 == "continuous.kp") && !(tp.lower > 1)) p.fail("lower", "kp must stay > 1");
+      if (!is_p && n2 != "discrete.kp" && n2 != "continuous.kp" && !(tp.lower > 0)) p.fail("lower", "must be > 0");
+      if (n2 == "continuous.L") {
+        const double jmax = Eigen::SelfAdjointEigenSolver<Mat3d>(pb.plant.J).eigenvalues()(2);
+        if (tp.lower < jmax) p.fail("lower", "L = x I needs x >= the largest eigenvalue of J (" + fmt(jmax) + ") so that L - J stays positive semidefinite");
+      }
+      if (n2 == "discrete.K_scale" || n2 == "continuous.K_scale") {
+        const double k3 = n2[0] == 'd' ? pb.discrete.K(2) : pb.continuous.K(2);
+        if (tp.lower * k3 < 1) p.fail("lower", "K_scale * k3 must stay >= 1 (k3 = " + fmt(k3) + ")");
+      }
+      if (value < tp.lower || value > tp.upper)
+        p.fail("name", "the problem's value of " + tp.name + " (" + fmt(value) + ") is outside [" + fmt(tp.lower) + ", " + fmt(tp.upper) + "]");
+      for (const auto& other : spec.parameters)
+        if (other.name == tp.name) p.fail("name", tp.name + " is listed twice");
+      spec.parameters.push_back(tp);
+    }
+  }
+  if (const toml::node* n = s.get("cost")) {
+    if (!n->is_table()) s.fail("cost", "must be a table");
+    Section c(file, "tune.cost", n->as_table());
+    CostWeights& w = spec.weights;
+    for (auto [key, ref] : std::initializer_list<std::pair<const char*, double*>>{
+             {"position", &w.position}, {"attitude", &w.attitude}, {"effort", &w.effort}, {"settling", &w.settling},
+             {"terminal", &w.terminal}, {"actuator", &w.actuator}, {"lyapunov", &w.lyapunov}}) {
+      *ref = c.number(key, *ref);
+      require(*ref >= 0 && std::isfinite(*ref), c, key, "weights must be >= 0", *ref);
+    }
+    w.settle_tol = c.number("settle_tol", w.settle_tol);
+    require(w.settle_tol > 0, c, "settle_tol", "must be > 0", w.settle_tol);
+    w.thrust_min = c.number("thrust_min", w.thrust_min);
+    w.thrust_max = c.number("thrust_max", w.thrust_max);
+    if (w.thrust_max >= 0 && !(w.thrust_max > w.thrust_min)) c.fail("thrust_max", "must be > thrust_min (or < 0 for 2 m g)");
+    w.torque_max = c.number("torque_max", w.torque_max);
+    require(w.torque_max > 0, c, "torque_max", "must be > 0", w.torque_max);
+    w.divergence_penalty = c.number("divergence_penalty", w.divergence_penalty);
+    require(w.divergence_penalty > 0 && std::isfinite(w.divergence_penalty), c, "divergence_penalty", "must be > 0 and finite", w.divergence_penalty);
+    c.reject_unknown();
+  }
+  if (const toml::node* n = s.get("scenario")) {
+    auto arr = n->as_array();
+    if (!arr || arr->empty()) s.fail("scenario", "must be a list of tables ([[tune.scenario]])");
+    for (size_t i = 0; i < arr->size(); ++i) {
+      auto tbl = arr->get(i)->as_table();
+      const std::string where = "scenario[" + std::to_string(i) + "]";
+      if (!tbl) s.fail(where, "must be a table");
+      Section c(file, "tune." + where, tbl);
+      TuneScenario sc;
+      sc.dt = c.number("dt", pb.scenario.dt);
+      sc.tf = c.number("tf", pb.scenario.tf);
+      require_steps(sc.dt, sc.tf, c, "tf");
+      sc.has_b0 = c.get("b0") != nullptr;
+      sc.b0 = c.vec3("b0", pb.scenario.b0);
+      sc.has_v0 = c.get("v0") != nullptr;
+      sc.v0 = c.vec3("v0", pb.scenario.v0);
+      sc.has_Omega0 = c.get("Omega0") != nullptr;
+      sc.Omega0 = c.vec3("Omega0", pb.scenario.Omega0);
+      if (const toml::node* sd = c.get("seed")) {
+        auto i2 = sd->as_integer();
+        if (!i2 || i2->get() < 0) c.fail("seed", "must be a non-negative integer");
+        sc.has_seed = true;
+        sc.seed = static_cast<std::uint64_t>(i2->get());
+      }
+      c.reject_unknown();
+      spec.scenarios.push_back(sc);
+    }
+  }
+  s.reject_unknown();
+  if (spec.parameters.empty()) s.fail("parameters", "at least one parameter to tune is required");
+}
+
 Problem from_table(const toml::table& root, const std::string& file) {
   Problem pb;
   pb.source = file;
   const std::set<std::string> sections = {"plant",      "scenario",    "trajectory", "options", "discrete",
-                                          "continuous", "disturbance", "cvode",      "meta"};
+                                          "continuous", "disturbance", "cvode",      "tune",    "meta"};
   for (auto&& [k, v] : root) {
     (void)v;
     if (!sections.count(std::string(k.str())))
       throw ProblemError(file + ": " + std::string(k.str()) +
                          ": unknown section (expected plant, scenario, trajectory, options, "
-                         "discrete, continuous, disturbance, cvode, meta)");
+                         "discrete, continuous, disturbance, cvode, tune, meta)");
   }
 
   {  // [plant]
@@ -354,6 +486,7 @@ Problem from_table(const toml::table& root, const std::string& file) {
     require(c.v_stop >= 0 && std::isfinite(c.v_stop), s, "v_stop", "must be >= 0", c.v_stop);
     s.reject_unknown();
   }
+  if (const toml::table* t = subtable(root, "tune", file)) read_tune(file, *t, pb);
   {  // [disturbance.force], [disturbance.torque]
     const toml::table* d = subtable(root, "disturbance", file);
     Section s(file, "disturbance", d);
@@ -490,6 +623,27 @@ std::string problem_to_toml(const Problem& pb, const std::vector<std::string>& h
      << "\nL = " << mat_toml(c.L) << "\nkp = " << fmt(c.kp) << "\nkr = " << fmt(c.kr)
      << "\nK = " << vec_toml(c.K) << "\n";
   os << dist_toml("force", pb.disturbance.force) << dist_toml("torque", pb.disturbance.torque);
+  if (pb.tune.present) {
+    const TuneSpec& t = pb.tune;
+    os << "\n[tune]\nscheme = \"" << to_string(t.scheme) << "\"\naggregate = \"" << (t.worst_case ? "worst" : "mean")
+       << "\"\nparameters = [\n";
+    for (const auto& p : t.parameters)
+      os << "  { name = \"" << p.name << "\", lower = " << fmt(p.lower) << ", upper = " << fmt(p.upper)
+         << ", scale = \"" << (p.log_scale ? "log" : "linear") << "\" },\n";
+    const CostWeights& w = t.weights;
+    os << "]\n\n[tune.cost]\nposition = " << fmt(w.position) << "\nattitude = " << fmt(w.attitude)
+       << "\neffort = " << fmt(w.effort) << "\nsettling = " << fmt(w.settling) << "\nterminal = " << fmt(w.terminal)
+       << "\nactuator = " << fmt(w.actuator) << "\nlyapunov = " << fmt(w.lyapunov) << "\nsettle_tol = "
+       << fmt(w.settle_tol) << "\nthrust_min = " << fmt(w.thrust_min) << "\nthrust_max = " << fmt(w.thrust_max)
+       << "\ntorque_max = " << fmt(w.torque_max) << "\ndivergence_penalty = " << fmt(w.divergence_penalty) << "\n";
+    for (const auto& sc : t.scenarios) {
+      os << "\n[[tune.scenario]]\ndt = " << fmt(sc.dt) << "\ntf = " << fmt(sc.tf) << "\n";
+      if (sc.has_b0) os << "b0 = " << vec_toml(sc.b0) << "\n";
+      if (sc.has_v0) os << "v0 = " << vec_toml(sc.v0) << "\n";
+      if (sc.has_Omega0) os << "Omega0 = " << vec_toml(sc.Omega0) << "\n";
+      if (sc.has_seed) os << "seed = " << sc.seed << "\n";
+    }
+  }
   const CvodeSettings& cv = pb.cvode;
   os << "\n[cvode]\nrtol = " << fmt(cv.rtol) << "\natol = " << fmt(cv.atol) << "\nmethod = \""
      << to_string(cv.method) << "\"\nmax_steps = " << cv.max_steps << "\nmode = \"" << to_string(cv.mode)

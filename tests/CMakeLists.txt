@@ -6,8 +6,9 @@ add_executable(ftstune_tests
   test_identities.cpp
   test_rollout.cpp
   test_problem.cpp
-  test_cvode.cpp)
-target_link_libraries(ftstune_tests PRIVATE ftstune::verify ftstune::core Catch2::Catch2 Ceres::ceres)
+  test_cvode.cpp
+  test_tuning.cpp)
+target_link_libraries(ftstune_tests PRIVATE ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2 Ceres::ceres)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(ftstune_tests)
 

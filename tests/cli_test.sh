@@ -59,5 +59,16 @@ check mode-needs-cvode 2 "needs --plant cvode" -- "$FT" simulate "$P" --mode con
 check gap 0 "max\|db\|" -- "$FT" gap "$P" --set scenario.study="[[0.01,0.5],[0.05,2.5]]" --json "$T/gap.json" --quiet
 grep -q '"max_position_difference"' "$T/gap.json" && pass=$((pass + 1)) || { echo "FAIL gap json"; fail=$((fail + 1)); }
 check bench-cvode 0 "cvode_run_ms=[0-9.]+ steps=[0-9]+ rhs_evals=[0-9]+" -- "$FT" bench "$P" --plant cvode --repeats 2
+# tune: the tuned file is a complete problem that simulate runs on; bad optimiser names exit 2
+TP="$SRC/problems/paper-helix-tune.toml"
+check tune 0 "discrete.kl" -- "$FT" tune "$TP" --optimizer nlopt:LN_SBPLX --max-evals 60 --out "$T/tuned.toml" --json "$T/hist.json" --quiet
+grep -q '^optimizer = "nlopt:LN_SBPLX"' "$T/tuned.toml" && grep -q '^seed = 1' "$T/tuned.toml" && grep -q '^final_cost' "$T/tuned.toml" \
+  && pass=$((pass + 1)) || { echo "FAIL tuned file record"; fail=$((fail + 1)); }
+grep -q '"history"' "$T/hist.json" && pass=$((pass + 1)) || { echo "FAIL tune history json"; fail=$((fail + 1)); }
+check tuned-simulates 0 "wrote" -- "$FT" simulate "$T/tuned.toml" --out "$T/tuned-sim"
+check tune-bad-optimizer 2 "unknown NLopt algorithm" -- "$FT" tune "$TP" --optimizer nlopt:LN_NOPE --quiet
+check tune-gradient-optimizer 2 "needs gradients" -- "$FT" tune "$TP" --optimizer nlopt:LD_LBFGS --quiet
+check tune-no-section 2 "no \[tune\] section" -- "$FT" tune "$P" --quiet
+check bench-cost 0 "cost_evals_per_s_1t=[0-9.]+ cost_evals_per_s_2t=[0-9.]+ jet_over_double=[0-9.]+" -- "$FT" bench "$TP" --cost --repeats 40
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

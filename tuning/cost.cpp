@@ -1,0 +1,204 @@
+#include "cost.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "params.hpp"
+
+namespace ftstune {
+
+std::vector<double> initial_variables(const Problem& pb) {
+  std::vector<double> u;
+  for (const TuneParameter& p : pb.tune.parameters) {
+    double value = 1.0;  // K_scale
+    const std::string& n = p.name;
+    const DiscreteGains& d = pb.discrete;
+    const ContinuousGains& c = pb.continuous;
+    if (n == "discrete.p") value = d.p;
+    else if (n == "discrete.beta") value = d.beta;
+    else if (n == "discrete.kappa") value = d.kappa;
+    else if (n == "discrete.kl") value = d.kl;
+    else if (n == "discrete.Gamma") value = d.Gamma;
+    else if (n == "discrete.kp") value = d.kp;
+    else if (n == "discrete.P" || n == "discrete.P_x") value = d.P(0, 0);
+    else if (n == "discrete.P_y") value = d.P(1, 1);
+    else if (n == "discrete.P_z") value = d.P(2, 2);
+    else if (n == "continuous.p") value = c.p;
+    else if (n == "continuous.kt") value = c.kt;
+    else if (n == "continuous.kr") value = c.kr;
+    else if (n == "continuous.kp") value = c.kp;
+    else if (n == "continuous.Pr") value = c.Pr(0, 0);
+    else if (n == "continuous.L") value = c.L(0, 0);
+    u.push_back(parameter_variable(p, value));
+  }
+  return u;
+}
+
+std::vector<Problem> tuning_scenarios(const Problem& pb) {
+  std::vector<Problem> out;
+  if (pb.tune.scenarios.empty()) {
+    out.push_back(pb);
+    return out;
+  }
+  for (const TuneScenario& s : pb.tune.scenarios) {
+    Problem p = pb;
+    p.scenario.dt = s.dt;
+    p.scenario.tf = s.tf;
+    if (s.has_b0) p.scenario.b0 = s.b0;
+    if (s.has_v0) p.scenario.v0 = s.v0;
+    if (s.has_Omega0) p.scenario.Omega0 = s.Omega0;
+    if (s.has_seed) p.disturbance.force.seed = p.disturbance.torque.seed = s.seed;
+    out.push_back(p);
+  }
+  return out;
+}
+
+CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const RolloutResult& res,
+                           const RolloutWorkspace<double>& ws) {
+  CostBreakdown c;
+  c.status = res.status;
+  const long N = ws.steps;
+  if (res.status != RolloutStatus::ok || res.rows < 1) {
+    // graded: a rollout that fails later costs less, so an optimiser can climb out
+    const double reached = N > 0 ? static_cast<double>(std::max<long>(res.step, 0)) / N : 0.0;
+    c.terms[kPenalty] = w.divergence_penalty * (2.0 - reached);
+    c.total = c.terms[kPenalty];
+    return c;
+  }
+  const double dt = pb.scenario.dt;
+  const double mg = pb.plant.m * pb.plant.g;
+  const double fmax = w.thrust_max < 0 ? 2 * mg : w.thrust_max;
+  double pos = 0, att = 0, eff = 0, act = 0;
+  for (long k = 0; k + 1 < res.rows; ++k) {
+    const StepRecord<double>& r = ws.rows[k];
+    pos += (r.b - r.bd).squaredNorm() * dt;
+    att += r.att_err * dt;
+    eff += ((r.f - mg) * (r.f - mg) + r.tau.squaredNorm()) * dt;
+    const double over = std::max(0.0, r.f - fmax), under = std::max(0.0, w.thrust_min - r.f);
+    const double tau_over = std::max(0.0, r.tau.norm() - w.torque_max);
+    act += (over * over + under * under + tau_over * tau_over) * dt;
+  }
+  const StepRecord<double>& last = ws.rows[res.rows - 1];
+  const double term = (last.b - last.bd).squaredNorm() + last.att_err * last.att_err;
+  double settle = pb.scenario.tf;
+  for (long k = res.rows - 1; k >= 0 && (ws.rows[k].b - ws.rows[k].bd).norm() < w.settle_tol; --k)
+    settle = ws.rows[k].t;
+  double lyap = 0;
+  const double eps = 2.220446049250313e-16;
+  for (long k = 0; k + 1 < res.rows; ++k) {
+    const double V0 = ws.rows[k].V(), V1 = ws.rows[k + 1].V();
+    if (V1 - V0 > IncrementStats::kRoundingFactor * eps * std::max(std::fabs(V0), std::fabs(V1))) lyap += V1 - V0;
+  }
+  c.terms[kPosition] = w.position * pos;
+  c.terms[kAttitude] = w.attitude * att;
+  c.terms[kEffort] = w.effort * eff;
+  c.terms[kSettling] = w.settling * settle;
+  c.terms[kTerminal] = w.terminal * term;
+  c.terms[kActuator] = w.actuator * act;
+  c.terms[kLyapunov] = w.lyapunov * lyap;
+  c.total = 0;
+  for (int i = 0; i < kPenalty; ++i) c.total += c.terms[i];
+  if (!std::isfinite(c.total)) {
+    c.terms.fill(0);
+    c.terms[kPenalty] = c.total = 2 * w.divergence_penalty;
+    c.status = RolloutStatus::diverged;
+  }
+  return c;
+}
+
+// ---- thread pool ----------------------------------------------------------------------
+
+ThreadPool::ThreadPool(int threads) {
+  for (int i = 1; i < std::max(1, threads); ++i) workers_.emplace_back([this] { work(); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void ThreadPool::work() {
+  long seen = 0;
+  for (;;) {
+    std::unique_lock<std::mutex> lock(m_);
+    cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+    if (stop_) return;
+    seen = generation_;
+    while (next_ < n_) {
+      const int i = next_++;
+      ++busy_;
+      lock.unlock();
+      (*job_)(i);
+      lock.lock();
+      --busy_;
+    }
+    if (busy_ == 0) done_cv_.notify_all();
+  }
+}
+
+void ThreadPool::parallel_for(int n, const std::function<void(int)>& f) {
+  if (workers_.empty() || n <= 1) {
+    for (int i = 0; i < n; ++i) f(i);
+    return;
+  }
+  std::unique_lock<std::mutex> lock(m_);
+  job_ = &f;
+  n_ = n;
+  next_ = 0;
+  ++generation_;
+  cv_.notify_all();
+  while (next_ < n_) {  // the calling thread works too
+    const int i = next_++;
+    ++busy_;
+    lock.unlock();
+    f(i);
+    lock.lock();
+    --busy_;
+  }
+  done_cv_.wait(lock, [&] { return busy_ == 0 && next_ >= n_; });
+  job_ = nullptr;
+  n_ = 0;
+}
+
+// ---- evaluator ------------------------------------------------------------------------
+
+CostEvaluator::CostEvaluator(const Problem& pb, int threads)
+    : pb_(pb), scenarios_(tuning_scenarios(pb)), workspaces_(scenarios_.size()),
+      pool_(std::min<int>(threads, static_cast<int>(scenarios_.size()))) {
+  for (size_t i = 0; i < scenarios_.size(); ++i) workspaces_[i].prepare(scenarios_[i]);
+}
+
+CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario) {
+  ++evaluations_;
+  std::vector<CostBreakdown> costs(scenarios_.size());
+  const std::function<void(int)> job = [&](int i) {
+    const Problem& s = scenarios_[i];
+    DiscreteGains dg;
+    ContinuousGains cg;
+    apply_parameters<double>(pb_.tune.parameters, u.data(), s, dg, cg);
+    const RolloutResult res =
+        rollout<double>(s, pb_.tune.scheme, s.plant, dg, cg, initial_state<double>(s), workspaces_[i]);
+    costs[i] = rollout_cost(s, pb_.tune.weights, res, workspaces_[i]);
+  };
+  pool_.parallel_for(static_cast<int>(scenarios_.size()), job);
+  CostBreakdown agg;
+  if (pb_.tune.worst_case) {
+    agg = costs[0];
+    for (const auto& c : costs)
+      if (c.total > agg.total) agg = c;
+  } else {
+    for (const auto& c : costs) {
+      for (int t = 0; t < kNumTerms; ++t) agg.terms[t] += c.terms[t] / costs.size();
+      agg.total += c.total / costs.size();
+      if (c.status != RolloutStatus::ok) agg.status = c.status;
+    }
+  }
+  if (per_scenario) *per_scenario = costs;
+  return agg;
+}
+
+}  // namespace ftstune

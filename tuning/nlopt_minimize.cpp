@@ -1,0 +1,102 @@
+#include <nlopt.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "optimize.hpp"
+
+namespace ftstune {
+namespace {
+
+struct Data {
+  const std::function<double(const std::vector<double>&)>* f;
+  OptimizeResult* r;
+  const OptimizeSettings* s;
+  std::chrono::steady_clock::time_point t0;
+  std::vector<double> x;
+  bool have_best = false;
+};
+
+double objective(unsigned n, const double* x, double* grad, void* data) {
+  auto* d = static_cast<Data*>(data);
+  if (grad)
+    for (unsigned i = 0; i < n; ++i) grad[i] = 0;
+  double cost;
+  try {
+    d->x.assign(x, x + n);
+    cost = (*d->f)(d->x);
+  } catch (...) {
+    cost = HUGE_VAL;
+  }
+  if (!std::isfinite(cost)) cost = 1e300;  // never hand NLopt a NaN
+  OptimizeResult& r = *d->r;
+  ++r.evaluations;
+  r.history.push_back({r.evaluations, cost, d->x});
+  if (!d->have_best || cost < r.cost) {
+    const bool report = !d->have_best || cost < r.cost - 1e-6 * std::fabs(r.cost);  // a visible improvement
+    d->have_best = true;
+    r.cost = cost;
+    r.x = d->x;
+    if (d->s->progress && report)
+      d->s->progress(r.evaluations, cost,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - d->t0).count());
+  }
+  return cost;
+}
+
+nlopt_algorithm algorithm_named(const std::string& name) {
+  const nlopt_algorithm a = nlopt_algorithm_from_string(name.c_str());
+  if (static_cast<int>(a) < 0)
+    throw std::invalid_argument("unknown NLopt algorithm \"" + name +
+                                "\" (e.g. LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, GN_DIRECT_L, GN_CRS2_LM, "
+                                "GN_ISRES, GN_ESCH, G_MLSL_LDS)");
+  if (name.rfind("LD_", 0) == 0 || name.rfind("GD_", 0) == 0)
+    throw std::invalid_argument("NLopt algorithm " + name +
+                                " needs gradients: use a derivative-free one, or --optimizer ceres");
+  return a;
+}
+
+}  // namespace
+
+OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,
+                              const std::vector<double>& x0, const std::vector<double>& lower,
+                              const std::vector<double>& upper, const OptimizeSettings& s) {
+  OptimizeResult r;
+  const unsigned n = static_cast<unsigned>(x0.size());
+  const nlopt_algorithm alg = algorithm_named(algorithm);
+  nlopt_srand(static_cast<unsigned long>(s.seed));
+  nlopt_opt opt = nlopt_create(alg, n);
+  nlopt_opt local = nullptr;
+  if (!opt) throw std::runtime_error("nlopt_create failed for " + algorithm);
+  Data d{&f, &r, &s, std::chrono::steady_clock::now(), {}, false};
+  nlopt_set_min_objective(opt, &objective, &d);
+  nlopt_set_lower_bounds(opt, lower.data());
+  nlopt_set_upper_bounds(opt, upper.data());
+  nlopt_set_maxeval(opt, static_cast<int>(s.max_evals));
+  nlopt_set_maxtime(opt, s.time_limit);
+  nlopt_set_xtol_rel(opt, s.xtol_rel);
+  nlopt_set_ftol_rel(opt, s.ftol_rel);
+  if (algorithm.rfind("G_MLSL", 0) == 0 || algorithm.rfind("AUGLAG", 0) == 0) {
+    local = nlopt_create(algorithm_named(s.local), n);
+    nlopt_set_xtol_rel(local, s.xtol_rel);
+    nlopt_set_ftol_rel(local, s.ftol_rel);
+    nlopt_set_local_optimizer(opt, local);
+  }
+  std::vector<double> x = x0;
+  for (unsigned i = 0; i < n; ++i) x[i] = std::min(std::max(x[i], lower[i]), upper[i]);
+  double minf = 0;
+  const nlopt_result res = nlopt_optimize(opt, x.data(), &minf);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - d.t0).count();
+  const char* name = nlopt_result_to_string(res);
+  r.status = std::string("NLOPT_") + (name ? name : "?");
+  r.usable = d.have_best && (res > 0 || res == NLOPT_ROUNDOFF_LIMITED || res == NLOPT_FORCED_STOP);
+  r.message = res > 0 ? "converged or stopped by a limit"
+              : res == NLOPT_ROUNDOFF_LIMITED ? "roundoff-limited: the best point found is returned"
+                                              : "NLopt failed";
+  if (local) nlopt_destroy(local);
+  nlopt_destroy(opt);
+  return r;
+}
+
+}  // namespace ftstune

@@ -1,0 +1,47 @@
+#pragma once
+// Optimiser drivers with Ceres-like results: options in, a summary out (status, message,
+// evaluations, best point), never an exception through the library's callbacks.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ftstune {
+
+struct OptimizeSettings {
+  long max_evals = 2000;      // objective evaluations (NLopt) / iterations (Ceres)
+  double time_limit = 300;    // s
+  double xtol_rel = 1e-8;
+  double ftol_rel = 1e-12;
+  std::uint64_t seed = 1;     // NLopt's stochastic algorithms (nlopt_srand)
+  std::string local = "LN_BOBYQA";  // local optimiser of G_MLSL*, AUGLAG*
+  /// called when the best cost improves: (evaluations, best cost, elapsed seconds)
+  std::function<void(long, double, double)> progress;
+};
+
+struct HistoryEntry {
+  long evaluation;
+  double cost;
+  std::vector<double> x;
+};
+
+struct OptimizeResult {
+  std::vector<double> x;      // best point found
+  double cost = 0;            // its cost
+  long evaluations = 0;
+  double seconds = 0;
+  std::string status;         // NLopt result name / Ceres termination type
+  std::string message;
+  bool usable = false;        // the best point is a result (also when roundoff-limited or stopped)
+  std::vector<HistoryEntry> history;
+};
+
+/// Minimises f over the box [lower, upper] with the NLopt algorithm of that name
+/// (e.g. "LN_BOBYQA", "GN_CRS2_LM", "G_MLSL_LDS"). Derivative-based (LD_/GD_) names are
+/// refused (use Ceres). f must return a finite value (the tuner's costs always do).
+OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,
+                              const std::vector<double>& x0, const std::vector<double>& lower,
+                              const std::vector<double>& upper, const OptimizeSettings& s);
+
+}  // namespace ftstune

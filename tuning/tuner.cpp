@@ -1,0 +1,155 @@
+#include "tuner.hpp"
+
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <stdexcept>
+
+#include "params.hpp"
+#include "residuals.hpp"
+
+namespace ftstune {
+namespace {
+
+constexpr int kStride = 4;
+
+struct Bounds {
+  std::vector<double> lower, upper;
+};
+Bounds bounds_of(const Problem& pb) {
+  Bounds b;
+  for (const TuneParameter& p : pb.tune.parameters) {
+    b.lower.push_back(parameter_variable(p, p.lower));
+    b.upper.push_back(parameter_variable(p, p.upper));
+  }
+  return b;
+}
+
+/// Reports Ceres' iterations as progress lines.
+class Progress : public ceres::IterationCallback {
+ public:
+  Progress(const OptimizeSettings& s, std::chrono::steady_clock::time_point t0) : s_(s), t0_(t0) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (s_.progress && it.cost < best_) {
+      best_ = it.cost;
+      s_.progress(it.iteration, it.cost,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const OptimizeSettings& s_;
+  std::chrono::steady_clock::time_point t0_;
+  double best_ = HUGE_VAL;
+};
+
+ceres::CostFunction* make_cost(const Problem& pb, bool numeric) {
+  auto* f = new TrajectoryResiduals(pb);
+  const int n = f->num_parameters(), m = f->num_residuals();
+  if (numeric) {
+    auto* c = new ceres::DynamicNumericDiffCostFunction<TrajectoryResiduals, ceres::CENTRAL>(f);
+    c->AddParameterBlock(n);
+    c->SetNumResiduals(m);
+    return c;
+  }
+  auto* c = new ceres::DynamicAutoDiffCostFunction<TrajectoryResiduals, kStride>(f);
+  c->AddParameterBlock(n);
+  c->SetNumResiduals(m);
+  return c;
+}
+
+OptimizeResult ceres_minimize(const Problem& pb, bool numeric, const std::vector<double>& u0, const Bounds& b,
+                              const OptimizeSettings& s) {
+  OptimizeResult r;
+  std::vector<double> x = u0;
+  ceres::Problem problem;
+  problem.AddResidualBlock(make_cost(pb, numeric), nullptr, x.data());
+  for (size_t i = 0; i < x.size(); ++i) {
+    problem.SetParameterLowerBound(x.data(), static_cast<int>(i), b.lower[i]);
+    problem.SetParameterUpperBound(x.data(), static_cast<int>(i), b.upper[i]);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = static_cast<int>(s.max_evals);
+  options.max_solver_time_in_seconds = s.time_limit;
+  options.function_tolerance = s.ftol_rel;
+  options.parameter_tolerance = s.xtol_rel;
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  const auto t0 = std::chrono::steady_clock::now();
+  Progress progress(s, t0);
+  options.callbacks.push_back(&progress);
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.x = x;
+  r.cost = summary.final_cost;
+  r.evaluations = summary.num_residual_evaluations + summary.num_jacobian_evaluations;
+  r.status = std::string("CERES_") + ceres::TerminationTypeToString(summary.termination_type);
+  r.message = summary.message;
+  r.usable = summary.IsSolutionUsable();
+  for (const auto& it : summary.iterations) r.history.push_back({it.iteration, it.cost, {}});
+  return r;
+}
+
+}  // namespace
+
+TuneResult run_tune(const Problem& pb, const TuneSettings& settings) {
+  if (!pb.tune.present) throw std::invalid_argument(pb.source + ": no [tune] section: nothing to tune");
+  TuneResult out;
+  CostEvaluator ev(pb, settings.threads);
+  out.u0 = initial_variables(pb);
+  out.before = ev.evaluate(out.u0, &out.before_scenarios);
+  const Bounds b = bounds_of(pb);
+  const std::string& o = settings.optimizer;
+  if (o.rfind("nlopt:", 0) == 0) {
+    const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) {
+      return ev.evaluate(u).total;
+    };
+    out.opt = nlopt_minimize(o.substr(6), f, out.u0, b.lower, b.upper, settings.opt);
+  } else if (o == "ceres" || o == "ceres:autodiff" || o == "ceres:numeric") {
+    out.opt = ceres_minimize(pb, o == "ceres:numeric", out.u0, b, settings.opt);
+  } else {
+    throw std::invalid_argument("--optimizer must be nlopt:NAME, ceres or ceres:numeric (got " + o + ")");
+  }
+  out.u = out.opt.usable ? out.opt.x : out.u0;
+  out.after = ev.evaluate(out.u, &out.after_scenarios);
+  // never return something worse than the start (a global search may end on a worse point)
+  if (!(out.after.total <= out.before.total)) {
+    out.u = out.u0;
+    out.after = out.before;
+    out.after_scenarios = out.before_scenarios;
+  }
+  out.tuned = with_parameters(pb, out.u);
+  return out;
+}
+
+bool least_squares_cost(const Problem& pb, const std::vector<double>& u, double& cost) {
+  const TrajectoryResiduals f(pb);
+  std::vector<double> r(static_cast<size_t>(f.num_residuals()));
+  const double* p[] = {u.data()};
+  if (!f(p, r.data())) return false;
+  cost = 0;
+  for (double x : r) cost += 0.5 * x * x;
+  return true;
+}
+
+bool least_squares_cost_gradient(const Problem& pb, const std::vector<double>& u, double& cost,
+                                 std::vector<double>& gradient) {
+  std::unique_ptr<ceres::CostFunction> c(make_cost(pb, false));
+  const int m = c->num_residuals(), n = static_cast<int>(u.size());
+  std::vector<double> r(static_cast<size_t>(m)), J(static_cast<size_t>(m) * n);
+  const double* p[] = {u.data()};
+  double* jac[] = {J.data()};
+  if (!c->Evaluate(p, r.data(), jac)) return false;
+  cost = 0;
+  gradient.assign(static_cast<size_t>(n), 0.0);
+  for (int i = 0; i < m; ++i) {
+    cost += 0.5 * r[i] * r[i];
+    for (int j = 0; j < n; ++j) gradient[j] += J[static_cast<size_t>(i) * n + j] * r[i];
+  }
+  return true;
+}
+
+}  // namespace ftstune
