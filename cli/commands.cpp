@@ -1,5 +1,8 @@
 #include "commands.hpp"
 #include "cvode_plant.hpp"
+#include "analysis.hpp"
+#include "falsify.hpp"
+#include "tolerance.hpp"
 #include "params.hpp"
 #include "tuner.hpp"
 #include <thread>
@@ -291,6 +294,217 @@ int cmd_tune(const TuneArgs& a) {
     std::cout << "wrote " << a.json << "\n";
   }
   return r.opt.usable ? 0 : 1;
+}
+
+// ---- verify ---------------------------------------------------------------------------
+
+nlohmann::json verify_json(const VerifyRun& v) {
+  const IncrementStats& t = v.components[0].inc;
+  auto find = [&](const char* n) -> const IncrementStats& {
+    for (const auto& c : v.components)
+      if (c.name == n) return c.inc;
+    return t;
+  };
+  nlohmann::json comps = nlohmann::json::array();
+  for (const auto& c : v.components) {
+    nlohmann::json r = c.rate.available ? nlohmann::json{{"alpha", c.rate.alpha}, {"gamma_min", c.rate.gamma_min},
+                                                          {"steps", c.rate.steps_used}}
+                                        : nlohmann::json(nullptr);
+    comps.push_back({{"name", c.name}, {"dV_max", c.inc.dV_max}, {"argmax_step", c.inc.argmax_step},
+                     {"positive", c.inc.positive}, {"significant", c.inc.significant},
+                     {"worst_relative", c.worst_relative}, {"decrease_rate", r}});
+  }
+  const ConvergenceAnalysis& c = v.convergence;
+  return {{"scheme", to_string(v.scheme)},
+          {"plant", v.plant},
+          {"coupling", to_string(v.coupling)},
+          {"dt", v.dt},
+          {"tf", v.tf},
+          {"status", to_string(v.result.status)},
+          {"dV_max", t.dV_max},
+          {"dV_max_pos", find("V_pos").dV_max},
+          {"dV_max_att", find("V_att").dV_max},
+          {"dV_max_l", find("V_l").dV_max},
+          {"dV_argmax_step", t.argmax_step},
+          {"positive_increments", t.positive},
+          {"significant_positive_increments", t.significant},
+          {"settling_step", c.settle_step_position ? nlohmann::json(*c.settle_step_position) : nlohmann::json(nullptr)},
+          {"attitude_settling_step", c.settle_step_attitude ? nlohmann::json(*c.settle_step_attitude) : nlohmann::json(nullptr)},
+          {"final_position_error", c.final_position_error},
+          {"final_attitude_error", c.final_attitude_error},
+          {"stalled", c.stalled},
+          {"tail_decay", c.tail_decay},
+          {"verdict", v.verdict},
+          {"components", comps}};
+}
+
+int cmd_verify(const VerifyArgs& a) {
+  const Problem base = load_with_overrides(a.problem);
+  nlohmann::json runs = nlohmann::json::array();
+  std::printf("%-10s %-6s %-14s %5s %5s %-12s %10s %6s %6s %6s %6s %9s %7s %9s %9s %s\n", "scheme", "plant", "coupling",
+              "dt", "T", "status", "dV_max", "at_k", "pos", "signif", "alpha", "gamma_min", "settle", "|b_err|_T",
+              "att_T", "stall");
+  std::vector<std::string> verdicts;
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
+    for (const StudyCase& sc : base.scenario.study)
+      for (const char* plant : {"lgvi", "cvode"}) {
+        if (std::string(plant) == "cvode" && !a.cvode) continue;
+        for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
+          Problem pb = base;
+          pb.scenario.dt = sc.dt;
+          pb.scenario.tf = sc.tf;
+          pb.options.coupling = coupling;
+          RolloutWorkspace<double> ws;
+          ws.prepare(pb);
+          CvodeStats st;
+          const RolloutResult res = std::string(plant) == "cvode"
+                                        ? rollout_cvode(pb, scheme, CvodeMode::sampled, ws, st)
+                                        : rollout(pb, scheme, ws);
+          const VerifyRun v = analyze_run(pb, scheme, plant, res, ws);
+          const auto& t = v.components[0];
+          std::printf("%-10s %-6s %-14s %5g %5g %-12s %10s %6ld %6ld %6ld %6s %9s %7s %9s %9s %s\n", to_string(scheme),
+                      plant, to_string(coupling), sc.dt, sc.tf,
+                      (std::string(to_string(res.status)) + (res.status != RolloutStatus::ok ? "@" + std::to_string(res.step) : "")).c_str(),
+                      sci(t.inc.dV_max, 2).c_str(), t.inc.argmax_step, t.inc.positive, t.inc.significant,
+                      t.rate.available ? fixed(t.rate.alpha, 2).c_str() : "-",
+                      t.rate.available ? sci(t.rate.gamma_min, 1).c_str() : "-",
+                      v.convergence.settle_step_position ? std::to_string(*v.convergence.settle_step_position).c_str() : "-",
+                      sci(v.convergence.final_position_error, 1).c_str(), sci(v.convergence.final_attitude_error, 1).c_str(),
+                      v.convergence.stalled ? "yes" : "no");
+          char line[400];
+          std::snprintf(line, sizeof line, "  %s/%s/%s dt=%g: %s", to_string(scheme), plant, to_string(coupling), sc.dt,
+                        v.verdict.c_str());
+          verdicts.push_back(line);
+          if (!a.quiet) std::fprintf(stderr, "[verify] %s %s %s dt=%g done\n", to_string(scheme), plant, to_string(coupling), sc.dt);
+          runs.push_back(verify_json(v));
+        }
+      }
+  std::cout << "\nVerdicts (V = V_pos (35) + V_att (66), eq 97; 'significant' = above " << IncrementStats::kRoundingFactor
+            << " eps max(|V_k|, |V_k+1|); alpha, gamma_min: fitted V_{k+1} - V_k <= -gamma V_k^alpha, Lemma 3.1):\n";
+  for (const auto& v : verdicts) std::cout << v << "\n";
+  std::cout << "These are the worst cases found along these rollouts, not proofs.\n";
+  if (!a.json.empty()) {
+    nlohmann::json out = {{"runs", runs}};
+    out.update(record(base));
+    write_text(a.json, out.dump(2) + "\n");
+    std::cout << "wrote " << a.json << "\n";
+  }
+  return 0;
+}
+
+// ---- tolerance ------------------------------------------------------------------------
+
+int cmd_tolerance(const ToleranceArgs& a) {
+  const Problem pb = load_with_overrides(a.problem);
+  ToleranceSettings s;
+  s.s_max = a.s_max;
+  s.psi_max = a.psi_max;
+  s.random_runs = a.random_runs;
+  s.seed = a.seed;
+  s.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  ToleranceResult r;
+  try {
+    r = measure_tolerance(pb, s);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const NeighbourhoodCheck& n = r.neighbourhood;
+  std::cout << "ftstune " FTSTUNE_VERSION " tolerance " << pb.source << " (discrete scheme, kl = " << pb.discrete.kl
+            << ", dt = " << pb.scenario.dt << ", p = " << pb.discrete.p << ")\n"
+            << "N (81): |s_K| <= " << s.s_max << ", |psi| <= " << s.psi_max << " (Psi_max < 1: yes)\n"
+            << "  rays from I leaving {|s_K| <= s_max} before theta = pi: " << n.exits_before_pi << " of " << n.directions
+            << (n.well_defined() ? " (a neighbourhood of I alone: well defined)" : " (it reaches another critical point: NOT well defined)")
+            << "\n  rays staying inside S (58) until then: " << n.stay_in_S << " of " << n.directions
+            << (n.inside_S() ? "" : " (N is not inside S x R^3 as Corollary 6.1 assumes)") << "\n"
+            << "bound (82): |uD| <= " << sci(r.bound.bound_impulse) << " N m s (torque impulse), i.e. |tau_D| <= "
+            << sci(r.bound.bound_torque) << " N m\n"
+            << "undisturbed closed loop enters N by " << s.enter_by * 100 << "% of T and stays: "
+            << (r.undisturbed_enters ? "yes" : "NO") << "\n\n";
+  std::printf("%-11s %6s %16s %12s  %s\n", "class", "cases", "empirical |tau|", "ratio", "worst case");
+  nlohmann::json classes = nlohmann::json::object();
+  for (const auto& c : r.classes) {
+    const double ratio = c.empirical_torque / r.bound.bound_torque;
+    std::printf("%-11s %6d %16s %12s  %s\n", c.name.c_str(), c.cases, sci(c.empirical_torque, 3).c_str(),
+                sci(ratio, 2).c_str(), c.worst.c_str());
+    classes[c.name] = {{"empirical_torque", c.empirical_torque}, {"ratio", ratio}, {"worst", c.worst}, {"cases", c.cases}};
+  }
+  std::cout << "\nratio = empirical / bound: > 1 the bound is conservative by that factor; < 1 the bound (82) is violated "
+               "(a disturbance below it kept the errors out of N).\n";
+  if (!a.json.empty()) {
+    nlohmann::json out = {{"bound_impulse", r.bound.bound_impulse},
+                          {"bound_torque", r.bound.bound_torque},
+                          {"s_max", s.s_max},
+                          {"psi_max", s.psi_max},
+                          {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
+                                             {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()}}},
+                          {"undisturbed_enters", r.undisturbed_enters},
+                          {"empirical_torque", classes},
+                          {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
+                          {"seed", s.seed},
+                          {"random_runs", s.random_runs}};
+    out.update(record(pb));
+    write_text(a.json, out.dump(2) + "\n");
+    std::cout << "wrote " << a.json << "\n";
+  }
+  return 0;
+}
+
+// ---- falsify --------------------------------------------------------------------------
+
+int cmd_falsify(const FalsifyArgs& a) {
+  const Problem pb = load_with_overrides(a.problem);
+  FalsifySettings s;
+  s.scheme = parse_scheme(a.scheme);
+  s.objective = a.objective == "final_error"     ? FalsifyObjective::final_error
+                : a.objective == "settling_time" ? FalsifyObjective::settling_time
+                                                 : FalsifyObjective::dV_max;
+  if (a.optimizer.rfind("nlopt:", 0) != 0) throw UsageError("--optimizer must be nlopt:NAME (got " + a.optimizer + ")");
+  s.optimizer = a.optimizer.substr(6);
+  s.budget = a.budget;
+  s.seed = a.seed;
+  if (a.rotation_center.size() == 3) s.box.rotation_center = Vec3d(a.rotation_center[0], a.rotation_center[1], a.rotation_center[2]);
+  s.box.rotation_max = a.rotation_max;
+  s.box.omega_max = a.omega_max;
+  s.box.position_max = a.position_max;
+  s.box.velocity_max = a.velocity_max;
+  s.box.torque_max = a.torque_max;
+  for (double m : {a.rotation_max, a.omega_max, a.position_max, a.velocity_max})
+    if (!(m >= 0)) throw UsageError("box half-widths must be >= 0");
+  FalsifyResult r;
+  try {
+    r = falsify(pb, s);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  auto show = [&](const char* who, const FalsifyCase& c) {
+    const Problem& p = c.problem;
+    std::cout << who << ": " << a.objective << " = " << sci(c.objective) << " (" << c.status << ")\n"
+              << "    rotation vector " << Vec3d(c.x[0], c.x[1], c.x[2]).transpose() << " (angle "
+              << fixed(Vec3d(c.x[0], c.x[1], c.x[2]).norm(), 3) << " rad), Omega0 " << p.scenario.Omega0.transpose()
+              << "\n    b0 - b_d(0) " << Vec3d(c.x[6], c.x[7], c.x[8]).transpose() << ", v0 - v_d(0) "
+              << Vec3d(c.x[9], c.x[10], c.x[11]).transpose();
+    if (c.x.size() == 15) std::cout << ", torque " << Vec3d(c.x[12], c.x[13], c.x[14]).transpose();
+    std::cout << "\n";
+  };
+  std::cout << "ftstune " FTSTUNE_VERSION " falsify " << pb.source << ": maximise " << a.objective << " ("
+            << to_string(s.scheme) << " scheme), " << a.optimizer << " + " << s.local << " polish ("
+            << r.optimizer_status << "), " << r.search_evaluations << " rollouts each, seed " << a.seed << "\n";
+  show("worst case found by the search", r.search);
+  show("worst case found by random sampling (baseline)", r.random);
+  std::cout << (r.search.objective > r.random.objective ? "the search beat random sampling"
+                                                        : "random sampling did as well or better (the search did not beat the baseline)")
+            << "\nThe worst case found, not a proof of the worst case.\n";
+  if (!a.out.empty()) {
+    write_text(a.out, problem_to_toml(r.search.problem,
+                                      {"Worst case found by ftstune " FTSTUNE_VERSION " falsify " + pb.source,
+                                       "objective " + a.objective + " = " + sci(r.search.objective, 10) + ", scheme " +
+                                           to_string(s.scheme) + ", optimizer " + a.optimizer + ", budget " +
+                                           std::to_string(a.budget) + ", seed " + std::to_string(a.seed),
+                                       "replay: ftstune simulate THIS_FILE --scheme " + std::string(to_string(s.scheme)) +
+                                           " --out DIR"}));
+    std::cout << "wrote " << a.out << "\n";
+  }
+  return 0;
 }
 
 // ---- gap ------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 // The command-line commands. Each returns the process exit code: 0 ok, 1 numerical
 // failure (with the status printed), 2 bad input (thrown as ProblemError/UsageError).
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -42,6 +43,34 @@ struct TuneArgs {
   bool quiet = false;
 };
 
+struct VerifyArgs {
+  ProblemArgs problem;
+  std::string json;
+  bool cvode = true;  // include the CVODE sampled-data plant
+  bool quiet = false;
+};
+
+struct ToleranceArgs {
+  ProblemArgs problem;
+  double s_max = 0, psi_max = 0;
+  int random_runs = 16;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string json;
+};
+
+struct FalsifyArgs {
+  ProblemArgs problem;
+  std::string scheme = "discrete";
+  std::string objective = "dV_max";
+  std::string optimizer = "nlopt:GN_CRS2_LM";
+  long budget = 400;
+  std::uint64_t seed = 1;
+  std::vector<double> rotation_center;
+  double rotation_max = M_PI, omega_max = 1.0, position_max = 1.0, velocity_max = 0.5, torque_max = 0.0;
+  std::string out;
+};
+
 struct GapArgs {
   ProblemArgs problem;
   std::string json;
@@ -75,5 +104,8 @@ int cmd_reproduce(const ReproduceArgs& a);
 int cmd_bench(const BenchArgs& a);
 int cmd_gap(const GapArgs& a);
 int cmd_tune(const TuneArgs& a);
+int cmd_verify(const VerifyArgs& a);
+int cmd_tolerance(const ToleranceArgs& a);
+int cmd_falsify(const FalsifyArgs& a);
 
 }  // namespace ftstune

@@ -67,6 +67,41 @@ int main(int argc, char** argv) {
   tunecmd->add_option("--json", tune.json, "write the history (evaluation, cost, parameters) as JSON");
   tunecmd->add_flag("--quiet", tune.quiet, "no progress lines on stderr");
 
+  VerifyArgs ver;
+  auto* verifycmd = app.add_subcommand(
+      "verify", "Lyapunov increments, decrease rates and convergence for each scheme, (dt, T), plant and coupling");
+  add_problem_options(verifycmd, ver.problem, false);
+  verifycmd->add_option("--json", ver.json, "write the runs as JSON");
+  verifycmd->add_flag("!--no-cvode", ver.cvode, "skip the CVODE sampled-data plant");
+  verifycmd->add_flag("--quiet", ver.quiet, "no progress lines on stderr");
+
+  ToleranceArgs tol;
+  auto* tolcmd = app.add_subcommand("tolerance", "the disturbance bound of eq (82) against the tolerance the closed loop shows");
+  add_problem_options(tolcmd, tol.problem, false);
+  tolcmd->add_option("--s-max", tol.s_max, "s_max of the neighbourhood N (81)")->required();
+  tolcmd->add_option("--psi-max", tol.psi_max, "Psi_max of N (81), < 1")->required();
+  tolcmd->add_option("--random-runs", tol.random_runs, "Monte Carlo runs (seeds seed, seed+1, ...)")->check(CLI::PositiveNumber);
+  tolcmd->add_option("--seed", tol.seed, "first seed of the random disturbances");
+  tolcmd->add_option("--threads", tol.threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  tolcmd->add_option("--json", tol.json, "write the result as JSON");
+
+  FalsifyArgs fal;
+  auto* falcmd = app.add_subcommand("falsify", "worst-case search over initial conditions and a constant torque");
+  add_problem_options(falcmd, fal.problem, false);
+  falcmd->add_option("--scheme", fal.scheme, "discrete | continuous")->check(CLI::IsMember({"discrete", "continuous"}));
+  falcmd->add_option("--objective", fal.objective, "dV_max | final_error | settling_time")
+      ->check(CLI::IsMember({"dV_max", "final_error", "settling_time"}));
+  falcmd->add_option("--optimizer", fal.optimizer, "nlopt:GN_... global algorithm (then an LN_BOBYQA polish)");
+  falcmd->add_option("--budget", fal.budget, "rollouts in all (the random baseline gets the same)")->check(CLI::PositiveNumber);
+  falcmd->add_option("--seed", fal.seed, "seed of the search and of the baseline");
+  falcmd->add_option("--rotation-center", fal.rotation_center, "centre of the rotation-vector box (3 numbers)")->expected(3);
+  falcmd->add_option("--rotation-max", fal.rotation_max, "half-width of the rotation-vector box (rad)");
+  falcmd->add_option("--omega-max", fal.omega_max, "initial angular velocity box (rad/s)");
+  falcmd->add_option("--position-max", fal.position_max, "initial position error box (m)");
+  falcmd->add_option("--velocity-max", fal.velocity_max, "initial velocity error box (m/s)");
+  falcmd->add_option("--torque-max", fal.torque_max, "constant torque disturbance box (N m; 0: not searched)");
+  falcmd->add_option("--out", fal.out, "write the worst case as a problem file that simulate replays");
+
   GapArgs gap;
   auto* gapcmd = app.add_subcommand(
       "gap", "the discretisation gap: each scheme on the LGVI model and on the CVODE plant (sampled-data), per (dt, T)");
@@ -93,6 +128,9 @@ int main(int argc, char** argv) {
     if (*benchmark) return cmd_bench(bench);
     if (*gapcmd) return cmd_gap(gap);
     if (*tunecmd) return cmd_tune(tune);
+    if (*verifycmd) return cmd_verify(ver);
+    if (*tolcmd) return cmd_tolerance(tol);
+    if (*falcmd) return cmd_falsify(fal);
   } catch (const ProblemError& e) {
     std::cerr << "ftstune: error: " << e.what() << "\n";
     return 2;

@@ -353,9 +353,12 @@ Problem from_table(const toml::table& root, const std::string& file) {
     if (!(orth <= 1e-6) || sc.R0.determinant() <= 0)
       s.fail("R0", "must be a rotation matrix (|R0^T R0 - I| = " + fmt(orth) + ", det " +
                        fmt(sc.R0.determinant()) + ")");
-    // Project to SO(3) (polar factor) so the rollout starts exactly on the group.
-    Eigen::JacobiSVD<Mat3d> svd(sc.R0, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    sc.R0 = svd.matrixU() * svd.matrixV().transpose();
+    // Project to SO(3) (polar factor) so the rollout starts on the group; a matrix already
+    // orthogonal to rounding is kept as written, so a written problem replays bit for bit.
+    if (orth > 1e-14) {
+      Eigen::JacobiSVD<Mat3d> svd(sc.R0, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      sc.R0 = svd.matrixU() * svd.matrixV().transpose();
+    }
     if (const toml::node* n = s.get("study")) {
       auto arr = n->as_array();
       if (!arr || arr->empty()) s.fail("study", "must be a non-empty list of [dt, tf] pairs");

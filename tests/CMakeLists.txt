@@ -7,7 +7,8 @@ add_executable(ftstune_tests
   test_rollout.cpp
   test_problem.cpp
   test_cvode.cpp
-  test_tuning.cpp)
+  test_tuning.cpp
+  test_verify.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2 Ceres::ceres)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(ftstune_tests)

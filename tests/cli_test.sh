@@ -70,5 +70,17 @@ check tune-bad-optimizer 2 "unknown NLopt algorithm" -- "$FT" tune "$TP" --optim
 check tune-gradient-optimizer 2 "needs gradients" -- "$FT" tune "$TP" --optimizer nlopt:LD_LBFGS --quiet
 check tune-no-section 2 "no \[tune\] section" -- "$FT" tune "$P" --quiet
 check bench-cost 0 "cost_evals_per_s_1t=[0-9.]+ cost_evals_per_s_2t=[0-9.]+ jet_over_double=[0-9.]+" -- "$FT" bench "$TP" --cost --repeats 40
+# verify, tolerance, falsify
+check verify 0 "decrease held to rounding|violated at step" -- "$FT" verify "$P" --set scenario.study="[[0.01,0.5]]" --json "$T/verify.json" --quiet
+grep -q '"significant_positive_increments"' "$T/verify.json" && grep -q '"dV_argmax_step"' "$T/verify.json" && grep -q '"plant": "cvode"' "$T/verify.json" \
+  && pass=$((pass + 1)) || { echo "FAIL verify json"; fail=$((fail + 1)); }
+check tolerance-psi 2 "psi_max" -- "$FT" tolerance "$P" --s-max 0.1 --psi-max 1.0
+check tolerance-s 2 "s-max" -- "$FT" tolerance "$P" --s-max 0 --psi-max 0.5
+check tolerance 0 "bound \(82\)" -- "$FT" tolerance "$P" --set discrete.kl=0.5 --tf 2 --s-max 0.1 --psi-max 0.5 --random-runs 2 --json "$T/tol.json"
+grep -q '"bound_impulse"' "$T/tol.json" && grep -q '"empirical_torque"' "$T/tol.json" && grep -q '"ratio"' "$T/tol.json" \
+  && pass=$((pass + 1)) || { echo "FAIL tolerance json"; fail=$((fail + 1)); }
+check falsify 0 "worst case found by the search" -- "$FT" falsify "$P" --set discrete.kl=0.5 --tf 1 --objective final_error --budget 40 --out "$T/worst.toml"
+check falsify-replay 0 "" -- "$FT" simulate "$T/worst.toml" --out "$T/worst"
+check falsify-bad-optimizer 2 "unknown NLopt algorithm" -- "$FT" falsify "$P" --optimizer nlopt:GN_NOPE --budget 5
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -5,16 +5,13 @@
 // in a fixed order, so results do not depend on the number of threads.
 
 #include <array>
-#include <condition_variable>
-#include <functional>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "increments.hpp"
 #include "problem.hpp"
 #include "rollout.hpp"
+#include "thread_pool.hpp"
 
 namespace ftstune {
 
@@ -39,27 +36,6 @@ std::vector<Problem> tuning_scenarios(const Problem& pb);
 /// Cost of one rollout already in `ws` (rows valid up to res.rows).
 CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const RolloutResult& res,
                            const RolloutWorkspace<double>& ws);
-
-/// A fixed pool of worker threads running parallel_for(n, f): f(i) for i in [0, n).
-class ThreadPool {
- public:
-  explicit ThreadPool(int threads);
-  ~ThreadPool();
-  ThreadPool(const ThreadPool&) = delete;
-  ThreadPool& operator=(const ThreadPool&) = delete;
-  void parallel_for(int n, const std::function<void(int)>& f);
-  int size() const { return static_cast<int>(workers_.size()) + 1; }
-
- private:
-  void work();
-  std::vector<std::thread> workers_;
-  std::mutex m_;
-  std::condition_variable cv_, done_cv_;
-  const std::function<void(int)>* job_ = nullptr;
-  int n_ = 0, next_ = 0, busy_ = 0;
-  long generation_ = 0;
-  bool stop_ = false;
-};
 
 /// Evaluates the cost of optimiser variables u over every scenario (double rollouts).
 class CostEvaluator {

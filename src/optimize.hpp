@@ -1,5 +1,6 @@
 #pragma once
-// Optimiser drivers with Ceres-like results: options in, a summary out (status, message,
+// Derivative-free optimiser driver (NLopt) shared by tuning and verify (falsification), with
+// Ceres-like results: options in, a summary out (status, message,
 // evaluations, best point), never an exception through the library's callbacks.
 
 #include <cstdint>

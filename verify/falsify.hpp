@@ -1,0 +1,61 @@
+#pragma once
+// Worst-case search (falsification): maximise an objective of the closed loop over a box
+// of initial conditions — the initial attitude over all of SO(3) through a rotation
+// vector r (R0 = exp(r^), |r_i| ≤ rotation_max about rotation_center), the angular
+// velocity, the position and velocity errors — and a constant torque disturbance, with an
+// NLopt global algorithm followed by a local polish. Random sampling with the same budget
+// and seed is the baseline it must beat. A diverged or singular run is the worst outcome
+// and scores above every finite objective. What it reports is the worst case found.
+
+#include <string>
+#include <vector>
+
+#include "problem.hpp"
+
+namespace ftstune {
+
+enum class FalsifyObjective { dV_max, final_error, settling_time };
+
+struct FalsifyBox {
+  Vec3d rotation_center = Vec3d::Zero();
+  double rotation_max = M_PI;   // rad, per component of r
+  double omega_max = 1.0;       // rad/s
+  double position_max = 1.0;    // m, error at t = 0
+  double velocity_max = 0.5;    // m/s, error at t = 0
+  double torque_max = 0.0;      // N m, constant disturbance (0: not searched)
+};
+
+struct FalsifySettings {
+  Scheme scheme = Scheme::discrete;
+  FalsifyObjective objective = FalsifyObjective::dV_max;
+  std::string optimizer = "GN_CRS2_LM";
+  std::string local = "LN_BOBYQA";
+  long budget = 400;           // evaluations in all (global 80%, polish 20%)
+  std::uint64_t seed = 1;
+  FalsifyBox box;
+};
+
+struct FalsifyCase {
+  double objective = 0;
+  std::vector<double> x;  // the search variables
+  Problem problem;        // the problem that replays it
+  std::string status;     // the rollout's status
+};
+
+struct FalsifyResult {
+  FalsifyCase search, random;               // worst found by the search / by random sampling
+  long search_evaluations = 0, random_evaluations = 0;
+  std::vector<double> search_best_so_far, random_best_so_far;  // per evaluation
+  std::string optimizer_status;
+};
+
+/// The problem for search variables x (12 or 15 of them, see FalsifyBox).
+Problem falsify_problem(const Problem& pb, const FalsifySettings& s, const std::vector<double>& x);
+/// The objective of one run (diverged/singular: 1e6 + fraction of the run completed ... see .cpp).
+double falsify_objective(const Problem& pb, const FalsifySettings& s, std::string* status = nullptr);
+
+FalsifyResult falsify(const Problem& pb, const FalsifySettings& s);
+
+const char* to_string(FalsifyObjective o);
+
+}  // namespace ftstune
