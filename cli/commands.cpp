@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "report.hpp"
 #include "cvode_plant.hpp"
 #include "analysis.hpp"
 #include "falsify.hpp"
@@ -576,139 +577,159 @@ int cmd_gap(const GapArgs& a) {
 
 // ---- reproduce ------------------------------------------------------------------------
 
-int cmd_reproduce(const ReproduceArgs& a) {
-  const Problem base = load_with_overrides(a.problem);
+std::vector<StudyRun> run_study(const Problem& base, bool quiet) {
+  std::vector<StudyRun> runs;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
+    for (const StudyCase& c : base.scenario.study)
+      for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
+        StudyRun r;
+        r.pb = base;
+        r.pb.scenario.dt = c.dt;
+        r.pb.scenario.tf = c.tf;
+        r.pb.options.coupling = coupling;
+        r.scheme = scheme;
+        r.ws.prepare(r.pb);
+        r.res = rollout(r.pb, scheme, r.ws);
+        r.summary = summarize(r.pb, scheme, r.res, r.ws);
+        if (!quiet) {
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          std::cerr << "[" << fixed(el, 2) << " s] " << to_string(scheme) << " " << to_string(coupling) << " dt=" << c.dt
+                    << " T=" << c.tf << ": " << to_string(r.res.status) << "\n";
+        }
+        runs.push_back(std::move(r));
+      }
+  return runs;
+}
+
+std::string study_text(const Problem& base, const std::vector<StudyRun>& study) {
   const std::string table_path = source_file("data/table1.csv");
   const std::vector<PaperRow> table1 = read_table1(table_path);
-  if (!a.out.empty()) ensure_dir(a.out);
-
-  std::vector<RunSummary> runs;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
-    for (const StudyCase& c : base.scenario.study) {
-      for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
-        Problem pb = base;
-        pb.scenario.dt = c.dt;
-        pb.scenario.tf = c.tf;
-        pb.options.coupling = coupling;
-        RolloutWorkspace<double> ws;
-        ws.prepare(pb);
-        const RolloutResult res = rollout(pb, scheme, ws);
-        runs.push_back(summarize(pb, scheme, res, ws));
-        if (!a.out.empty()) {
-          char name[128];
-          std::snprintf(name, sizeof name, "%s_%s_dt%g_T%g", to_string(scheme), to_string(coupling), c.dt, c.tf);
-          const fs::path dir = fs::path(a.out) / name;
-          ensure_dir(dir.string());
-          nlohmann::json j = run_json(runs.back());
-          j.update(record(pb));
-          write_text((dir / "trajectory.csv").string(), trajectory_csv(ws, res.rows));
-          write_text((dir / "summary.json").string(), j.dump(2) + "\n");
-        }
-        if (!a.quiet) {
-          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          std::cerr << "[" << fixed(el, 2) << " s] " << to_string(scheme) << " " << to_string(coupling)
-                    << " dt=" << c.dt << " T=" << c.tf << ": " << to_string(res.status) << "\n";
-        }
-      }
-    }
-  }
-
-  std::cout << "ftstune " FTSTUNE_VERSION " reproduce: " << base.source << "\n"
-            << "p = " << base.discrete.p << ", K = diag(" << base.discrete.K.transpose()
-            << "), kp = " << base.discrete.kp << ", kl = " << base.discrete.kl << ", thrust "
-            << to_string(base.options.thrust) << ", desired attitude "
-            << to_string(base.options.desired_attitude) << ", continuous torque "
-            << to_string(base.options.continuous_torque) << ", desired rates "
-            << to_string(base.options.desired_rates) << "\n"
-            << "dV_max (eq 97): max positive V_{k+1} - V_k, V = V_pos (35) + V_att (66).\n"
-            << "dV/Vmax: dV_max over the run's largest V; the paper's 'machine precision' reading is "
-               "dV/Vmax <= " << IncrementStats::kRoundingFactor << " eps = "
-            << sci(IncrementStats::kRoundingFactor * 2.220446049250313e-16, 1)
-            << ".\nsignif: increments above " << IncrementStats::kRoundingFactor
-            << " eps max(|V_k|, |V_k+1|), i.e. significant against V at their own step.\n\n";
-  std::printf("%-10s %-14s %5s %5s %-9s %11s %11s %9s %11s %11s %11s %6s %10s %10s %7s %7s %7s\n", "scheme",
-              "coupling", "dt", "T", "status", "dV_max", "paper", "dV/Vmax", "dV_pos", "dV_att", "dV_l", "signif",
-              "|b_err|_T", "att_err_T", "settle", "max_f", "max_tau");
-  for (const RunSummary& s : runs) {
+  std::ostringstream os;
+  char line[512];
+  os << "ftstune " FTSTUNE_VERSION " reproduce: " << base.source << "\n"
+     << "p = " << base.discrete.p << ", K = diag(" << base.discrete.K.transpose() << "), kp = " << base.discrete.kp
+     << ", kl = " << base.discrete.kl << ", thrust " << to_string(base.options.thrust) << ", desired attitude "
+     << to_string(base.options.desired_attitude) << ", continuous torque " << to_string(base.options.continuous_torque)
+     << ", desired rates " << to_string(base.options.desired_rates) << "\n"
+     << "dV_max (eq 97): max positive V_{k+1} - V_k, V = V_pos (35) + V_att (66).\n"
+     << "dV/Vmax: dV_max over the run's largest V; the paper's 'machine precision' reading is dV/Vmax <= "
+     << IncrementStats::kRoundingFactor << " eps = " << sci(IncrementStats::kRoundingFactor * 2.220446049250313e-16, 1)
+     << ".\nsignif: increments above " << IncrementStats::kRoundingFactor
+     << " eps max(|V_k|, |V_k+1|), i.e. significant against V at their own step.\n\n";
+  std::snprintf(line, sizeof line, "%-10s %-14s %5s %5s %-9s %11s %11s %9s %11s %11s %11s %6s %10s %10s %7s %7s %7s\n",
+                "scheme", "coupling", "dt", "T", "status", "dV_max", "paper", "dV/Vmax", "dV_pos", "dV_att", "dV_l",
+                "signif", "|b_err|_T", "att_err_T", "settle", "max_f", "max_tau");
+  os << line;
+  for (const StudyRun& r : study) {
+    const RunSummary& s = r.summary;
     const PaperRow* p = find_paper(table1, s.scheme, s.dt, s.tf);
     std::string status = to_string(s.result.status);
     if (s.result.status != RolloutStatus::ok) status += "@" + std::to_string(s.result.step);
-    std::printf("%-10s %-14s %5g %5g %-9s %11s %11s %9s %11s %11s %11s %6ld %10s %10s %7s %7s %7s\n",
-                to_string(s.scheme), to_string(s.coupling), s.dt, s.tf, status.c_str(),
-                sci(s.total.dV_max).c_str(), p ? sci(p->dV_max).c_str() : "-",
-                sci(s.total.V_max > 0 ? s.total.dV_max / s.total.V_max : 0.0, 1).c_str(), sci(s.pos.dV_max).c_str(),
-                sci(s.att.dV_max).c_str(), sci(s.l.dV_max).c_str(), s.total.significant,
-                sci(s.final_position_error, 2).c_str(), sci(s.final_attitude_error, 2).c_str(),
-                s.settling_time ? fixed(*s.settling_time, 2).c_str() : "-", fixed(s.max_thrust, 1).c_str(),
-                fixed(s.max_torque, 2).c_str());
+    std::snprintf(line, sizeof line, "%-10s %-14s %5g %5g %-9s %11s %11s %9s %11s %11s %11s %6ld %10s %10s %7s %7s %7s\n",
+                  to_string(s.scheme), to_string(s.coupling), s.dt, s.tf, status.c_str(), sci(s.total.dV_max).c_str(),
+                  p ? sci(p->dV_max).c_str() : "-",
+                  sci(s.total.V_max > 0 ? s.total.dV_max / s.total.V_max : 0.0, 1).c_str(), sci(s.pos.dV_max).c_str(),
+                  sci(s.att.dV_max).c_str(), sci(s.l.dV_max).c_str(), s.total.significant,
+                  sci(s.final_position_error, 2).c_str(), sci(s.final_attitude_error, 2).c_str(),
+                  s.settling_time ? fixed(*s.settling_time, 2).c_str() : "-", fixed(s.max_thrust, 1).c_str(),
+                  fixed(s.max_torque, 2).c_str());
+    os << line;
   }
-
-  // In words: where the measurement agrees with the paper and where it does not.
-  std::cout << "\nAgainst the paper's Table 1 (" << table_path << "):\n";
+  os << "\nAgainst the paper's Table 1 (" << table_path << "):\n";
   int agree = 0, disagree = 0;
-  for (const RunSummary& s : runs) {
+  for (const StudyRun& r : study) {
+    const RunSummary& s = r.summary;
     const PaperRow* p = find_paper(table1, s.scheme, s.dt, s.tf);
     if (!p) continue;
     const std::string paper = paper_is_rounding(p->dV_max) ? "rounding" : "significant";
     const std::string ours = measured_class(s);
     const bool same = paper == ours;
     (same ? agree : disagree)++;
-    std::cout << "  " << (same ? "AGREES   " : "DISAGREES") << "  " << to_string(s.scheme) << ", "
-              << to_string(s.coupling) << ", dt " << s.dt << ": paper dV_max " << sci(p->dV_max) << " ("
-              << paper << "), measured " << sci(s.total.dV_max) << " (" << ours;
-    if (ours == "significant" && paper == "significant")
-      std::cout << ", " << sci(s.total.dV_max / p->dV_max, 1) << " times the paper's";
-    if (s.result.status != RolloutStatus::ok)
-      std::cout << " at step " << s.result.step << ": " << s.result.message;
-    std::cout << ")";
+    os << "  " << (same ? "AGREES   " : "DISAGREES") << "  " << to_string(s.scheme) << ", " << to_string(s.coupling)
+       << ", dt " << s.dt << ": paper dV_max " << sci(p->dV_max) << " (" << paper << "), measured "
+       << sci(s.total.dV_max) << " (" << ours;
+    if (ours == "significant" && paper == "significant") os << ", " << sci(s.total.dV_max / p->dV_max, 1) << " times the paper's";
+    if (s.result.status != RolloutStatus::ok) os << " at step " << s.result.step << ": " << s.result.message;
+    os << ")";
     if (s.result.status == RolloutStatus::ok && ours == "significant")
-      std::cout << "; the largest increments come from " << (s.pos.dV_max > s.att.dV_max ? "V_pos" : "V_att");
+      os << "; the largest increments come from " << (s.pos.dV_max > s.att.dV_max ? "V_pos" : "V_att");
     if (s.result.status == RolloutStatus::ok) {
       if (s.settling_time)
-        std::cout << "; tracks (|b_err| < " << s.settle_tol << " m from t = " << fixed(*s.settling_time, 2) << " s)";
+        os << "; tracks (|b_err| < " << s.settle_tol << " m from t = " << fixed(*s.settling_time, 2) << " s)";
       else
-        std::cout << "; does NOT track within T (|b_err|_T = " << sci(s.final_position_error, 2)
-                  << " m, attitude error " << sci(s.final_attitude_error, 2) << " rad)";
+        os << "; does NOT track within T (|b_err|_T = " << sci(s.final_position_error, 2) << " m, attitude error "
+           << sci(s.final_attitude_error, 2) << " rad)";
     }
     if (s.result.status == RolloutStatus::ok && ours == "rounding" && s.total.significant > 0)
-      std::cout << "; but " << s.total.significant
-                << " increments are significant against V at their own step (V has become tiny)";
-    std::cout << "\n";
+      os << "; but " << s.total.significant << " increments are significant against V at their own step (V has become tiny)";
+    os << "\n";
   }
-  std::cout << "  " << agree << " of " << (agree + disagree)
-            << " runs agree with the paper's reading (rounding level for the discrete scheme, "
-               "significant for the sampled continuous one).\n";
-  // The shape Table 1 claims: the sampled continuous scheme's dV_max grows with dt.
+  os << "  " << agree << " of " << (agree + disagree)
+     << " runs agree with the paper's reading (rounding level for the discrete scheme, significant for the sampled "
+        "continuous one).\n";
   for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
     std::vector<const RunSummary*> cont;
-    for (const RunSummary& s : runs)
-      if (s.scheme == Scheme::continuous && s.coupling == coupling) cont.push_back(&s);
+    for (const StudyRun& r : study)
+      if (r.summary.scheme == Scheme::continuous && r.summary.coupling == coupling) cont.push_back(&r.summary);
     std::sort(cont.begin(), cont.end(), [](auto* x, auto* y) { return x->dt < y->dt; });
     bool grows = cont.size() > 1;
     for (size_t i = 1; i < cont.size(); ++i)
-      grows = grows && cont[i]->total.dV_max > cont[i - 1]->total.dV_max &&
-              cont[i]->result.status == RolloutStatus::ok;
-    std::cout << "  Continuous scheme, " << to_string(coupling) << ": dV_max "
-              << (grows ? "grows with dt, as in Table 1" : "does NOT grow monotonically with dt (Table 1 says it does)")
-              << ".\n";
+      grows = grows && cont[i]->total.dV_max > cont[i - 1]->total.dV_max && cont[i]->result.status == RolloutStatus::ok;
+    os << "  Continuous scheme, " << to_string(coupling) << ": dV_max "
+       << (grows ? "grows with dt, as in Table 1" : "does NOT grow monotonically with dt (Table 1 says it does)") << ".\n";
   }
+  return os.str();
+}
 
+nlohmann::json study_json(const Problem& base, const std::vector<StudyRun>& study) {
+  const std::string table_path = source_file("data/table1.csv");
+  const std::vector<PaperRow> table1 = read_table1(table_path);
+  nlohmann::json runs_json = nlohmann::json::array();
+  for (const StudyRun& r : study) {
+    nlohmann::json j = run_json(r.summary);
+    const PaperRow* p = find_paper(table1, r.summary.scheme, r.summary.dt, r.summary.tf);
+    j["paper_dV_max"] = p ? nlohmann::json(p->dV_max) : nlohmann::json(nullptr);
+    j["significant_positive_increments"] = r.summary.total.significant;
+    runs_json.push_back(j);
+  }
+  nlohmann::json out = {{"runs", runs_json}, {"table1", table_path}};
+  out.update(record(base));
+  return out;
+}
+
+int cmd_reproduce(const ReproduceArgs& a) {
+  const Problem base = load_with_overrides(a.problem);
+  const std::vector<StudyRun> study = run_study(base, a.quiet);
+  const std::string text = study_text(base, study);
+  std::cout << text;
   if (!a.json.empty()) {
-    nlohmann::json runs_json = nlohmann::json::array();
-    for (const RunSummary& s : runs) {
-      nlohmann::json j = run_json(s);
-      const PaperRow* p = find_paper(table1, s.scheme, s.dt, s.tf);
-      j["paper_dV_max"] = p ? nlohmann::json(p->dV_max) : nlohmann::json(nullptr);
-      j["significant_positive_increments"] = s.total.significant;
-      runs_json.push_back(j);
-    }
-    nlohmann::json out = {{"runs", runs_json}, {"table1", table_path}};
-    out.update(record(base));
-    write_text(a.json, out.dump(2) + "\n");
+    write_text(a.json, study_json(base, study).dump(2) + "\n");
     std::cout << "wrote " << a.json << "\n";
   }
-  if (!a.out.empty()) std::cout << "wrote each run's trajectory.csv and summary.json under " << a.out << "\n";
+  if (!a.out.empty()) {
+    ensure_dir(a.out);
+    for (const StudyRun& r : study) {
+      char name[128];
+      std::snprintf(name, sizeof name, "%s_%s_dt%g_T%g", to_string(r.scheme), to_string(r.pb.options.coupling),
+                    r.pb.scenario.dt, r.pb.scenario.tf);
+      const fs::path dir = fs::path(a.out) / "runs" / name;
+      ensure_dir(dir.string());
+      nlohmann::json j = run_json(r.summary);
+      j.update(record(r.pb));
+      write_text((dir / "trajectory.csv").string(), trajectory_csv(r.ws, r.res.rows));
+      write_text((dir / "summary.json").string(), j.dump(2) + "\n");
+    }
+    std::cout << "wrote each run's trajectory.csv and summary.json under " << (fs::path(a.out) / "runs").string() << "\n";
+    write_report(base, study, text, a.out, a.quiet);
+  }
+  return 0;
+}
+
+int cmd_report(const ReportArgs& a) {
+  const Problem base = load_with_overrides(a.problem);
+  const std::vector<StudyRun> study = run_study(base, a.quiet);
+  write_report(base, study, study_text(base, study), a.out, a.quiet);
   return 0;
 }
 

@@ -84,6 +84,12 @@ struct ReproduceArgs {
   bool quiet = false;
 };
 
+struct ReportArgs {
+  ProblemArgs problem;
+  std::string out = "results/report";
+  bool quiet = false;
+};
+
 struct BenchArgs {
   ProblemArgs problem;
   std::string scheme = "discrete";
@@ -101,6 +107,7 @@ std::string source_file(const std::string& relative);
 
 int cmd_simulate(const SimulateArgs& a);
 int cmd_reproduce(const ReproduceArgs& a);
+int cmd_report(const ReportArgs& a);
 int cmd_bench(const BenchArgs& a);
 int cmd_gap(const GapArgs& a);
 int cmd_tune(const TuneArgs& a);

@@ -40,9 +40,15 @@ int main(int argc, char** argv) {
   auto* reproduce = app.add_subcommand(
       "reproduce", "the paper's study: both schemes, every (dt, T) of the study, both couplings, beside Table 1");
   add_problem_options(reproduce, rep.problem, true);
-  reproduce->add_option("--out", rep.out, "directory for each run's trajectory and summary");
+  reproduce->add_option("--out", rep.out, "directory for each run's trajectory and summary, and the report (figures, report.md)");
   reproduce->add_option("--json", rep.json, "write the runs as JSON");
   reproduce->add_flag("--quiet", rep.quiet, "no progress lines on stderr");
+
+  ReportArgs rpt;
+  auto* reportcmd = app.add_subcommand("report", "the paper's study as figures (gnuplot) and report.md");
+  add_problem_options(reportcmd, rpt.problem, true);
+  reportcmd->add_option("--out", rpt.out, "report directory (default results/report)");
+  reportcmd->add_flag("--quiet", rpt.quiet, "no progress lines on stderr");
 
   BenchArgs bench;
   auto* benchmark = app.add_subcommand("bench", "time the problem's rollout and count heap allocations");
@@ -125,6 +131,7 @@ int main(int argc, char** argv) {
   try {
     if (*simulate) return cmd_simulate(sim);
     if (*reproduce) return cmd_reproduce(rep);
+    if (*reportcmd) return cmd_report(rpt);
     if (*benchmark) return cmd_bench(bench);
     if (*gapcmd) return cmd_gap(gap);
     if (*tunecmd) return cmd_tune(tune);

@@ -82,5 +82,32 @@ grep -q '"bound_impulse"' "$T/tol.json" && grep -q '"empirical_torque"' "$T/tol.
 check falsify 0 "worst case found by the search" -- "$FT" falsify "$P" --set discrete.kl=0.5 --tf 1 --objective final_error --budget 40 --out "$T/worst.toml"
 check falsify-replay 0 "" -- "$FT" simulate "$T/worst.toml" --out "$T/worst"
 check falsify-bad-optimizer 2 "unknown NLopt algorithm" -- "$FT" falsify "$P" --optimizer nlopt:GN_NOPE --budget 5
+# report: every listed file, valid PNGs of non-trivial size, SVGs that parse, CSV = trajectory
+check report 0 "wrote the report" -- "$FT" report "$P" --set scenario.study="[[0.01,1.0],[0.05,5.0]]" --out "$T/rep" --quiet
+for f in report.md tuned-problem.toml data/discrete_dt0.01.csv figures/trajectory3d.gp figures/errors_discrete_dt0.01.gp \
+         figures/lyapunov_continuous_dt0.05.gp figures/cvode_gap.gp figures/errors_tuned_discrete.gp; do
+  [ -s "$T/rep/$f" ] && pass=$((pass + 1)) || { echo "FAIL report file $f"; fail=$((fail + 1)); }
+done
+for gp in "$T"/rep/figures/*.gp; do
+  b="${gp%.gp}"
+  if head -c 8 "$b.png" 2>/dev/null | od -An -tx1 | tr -d ' \n' | grep -q '^89504e470d0a1a0a' && [ "$(stat -c %s "$b.png")" -gt 5000 ]; then
+    pass=$((pass + 1)); else echo "FAIL $b.png is not a valid PNG of non-trivial size"; fail=$((fail + 1)); fi
+  python3 -c "import sys, xml.etree.ElementTree as E; r = E.parse(sys.argv[1]).getroot(); sys.exit(0 if r.tag.endswith('svg') else 1)" "$b.svg" \
+    && pass=$((pass + 1)) || { echo "FAIL $b.svg does not parse"; fail=$((fail + 1)); }
+done
+"$FT" simulate "$P" --tf 1.0 --out "$T/rep-sim" >/dev/null 2>&1
+python3 - "$T/rep/data/discrete_dt0.01.csv" "$T/rep-sim/trajectory.csv" <<'PY' && pass=$((pass + 1)) || { echo "FAIL figure CSV does not match the trajectory"; fail=$((fail + 1)); }
+import csv, math, sys
+fig = list(csv.DictReader(open(sys.argv[1])))
+tr = list(csv.DictReader(open(sys.argv[2])))
+assert len(fig) == len(tr), (len(fig), len(tr))
+for a, b in zip(fig, tr):
+    e = math.dist([float(b["b_" + c]) for c in "xyz"], [float(b["bd_" + c]) for c in "xyz"])
+    assert abs(float(a["pos_err"]) - e) <= 1e-12 * max(1.0, e), (a["pos_err"], e)
+    assert float(a["att_err"]) == float(b["att_err"]) and float(a["f"]) == float(b["f"])
+PY
+check report-no-gnuplot 0 "install the Debian package gnuplot-nox" -- env PATH=/nonexistent "$FT" report "$P" --set scenario.study="[[0.01,0.5]]" --out "$T/rep2" --quiet
+[ -s "$T/rep2/report.md" ] && [ -s "$T/rep2/figures/trajectory3d.gp" ] && [ ! -e "$T/rep2/figures/trajectory3d.png" ] \
+  && grep -q "gnuplot is not installed" "$T/rep2/report.md" && pass=$((pass + 1)) || { echo "FAIL report without gnuplot"; fail=$((fail + 1)); }
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
