@@ -3,6 +3,7 @@
 #include <CLI/Version.hpp>
 #include <Eigen/Core>
 #include <cstdio>
+#include <filesystem>
 #include <toml++/toml.h>
 
 #include "ftstune_version.hpp"
@@ -173,6 +174,11 @@ nlohmann::json run_json(const RunSummary& s) {
   return j;
 }
 
-void write_text(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
+void write_text(const std::string& path, const std::string& text) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  write_file_atomic(path, text);
+}
 
 }  // namespace ftstune

@@ -26,6 +26,11 @@ std::string g17(double x) {
   std::snprintf(b, sizeof b, "%.17g", x);
   return b;
 }
+std::string g10(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", x);
+  return b;
+}
 std::string sci(double x, int d = 3) {
   char b[40];
   std::snprintf(b, sizeof b, "%.*e", d, x);
@@ -116,6 +121,13 @@ std::string lyapunov_body(const std::string& data, const std::string& title) {
          "  plot " + f + " every ::1 using 1:12 with lines lc rgb '#1f77b4' title 'decrease', " + f +
          " every ::1 using 1:13 with points pt 7 ps 0.6 lc rgb '#d62728' title 'increase (dV > 0)'\n"
          "  unset multiplot\n";
+}
+
+/// Text for a markdown table cell: a literal '|' would end the cell.
+std::string cell(const std::string& x) {
+  std::string out;
+  for (char c : x) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
 }
 
 struct Figure {
@@ -238,7 +250,7 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
          << t.inc.argmax_step << " | " << t.inc.significant << " | "
          << (t.rate.available ? fix(t.rate.alpha, 2) : "-") << " | " << (t.rate.available ? sci(t.rate.gamma_min, 1) : "-")
          << " | " << sci(v.convergence.final_position_error, 1) << " | " << sci(v.convergence.final_attitude_error, 1)
-         << " | " << v.verdict << " |\n";
+         << " | " << cell(v.verdict) << " |\n";
     }
   }
   progress("verify done");
@@ -317,26 +329,26 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
     return same ? std::string("paper") : "changed (the paper: " + paper_value + ")";
   };
   const Problem& b = base;
-  row("m", g17(b.plant.m) + " kg", paper_or(b.plant.m == 4.0, "4 kg"));
-  row("g", g17(b.plant.g) + " m/s²", "NOT IN THE PAPER");
-  row("J", "diag(" + g17(b.plant.J(0, 0)) + ", " + g17(b.plant.J(1, 1)) + ", " + g17(b.plant.J(2, 2)) + ") kg m²", "NOT IN THE PAPER");
+  row("m", g10(b.plant.m) + " kg", paper_or(b.plant.m == 4.0, "4 kg"));
+  row("g", g10(b.plant.g) + " m/s²", "NOT IN THE PAPER");
+  row("J", "diag(" + g10(b.plant.J(0, 0)) + ", " + g10(b.plant.J(1, 1)) + ", " + g10(b.plant.J(2, 2)) + ") kg m²", "NOT IN THE PAPER");
   row("trajectory", to_string(b.scenario.reference.kind), paper_or(b.scenario.reference.kind == TrajectoryKind::helix, "helix"));
-  row("dt, T", g17(b.scenario.dt) + " s, " + g17(b.scenario.tf) + " s", paper_or(b.scenario.dt == 0.01 && b.scenario.tf == 5.0, "0.01 s, 5 s"));
-  row("P, β, κ, k_l, Γ", g17(b.discrete.P(0, 0)) + " I, " + g17(b.discrete.beta) + ", " + g17(b.discrete.kappa) + ", " +
-          g17(b.discrete.kl) + ", " + g17(b.discrete.Gamma),
+  row("dt, T", g10(b.scenario.dt) + " s, " + g10(b.scenario.tf) + " s", paper_or(b.scenario.dt == 0.01 && b.scenario.tf == 5.0, "0.01 s, 5 s"));
+  row("P, β, κ, k_l, Γ", g10(b.discrete.P(0, 0)) + " I, " + g10(b.discrete.beta) + ", " + g10(b.discrete.kappa) + ", " +
+          g10(b.discrete.kl) + ", " + g10(b.discrete.Gamma),
       paper_or(b.discrete.P == 4.0 * Mat3d::Identity() && b.discrete.beta == 0.01 && b.discrete.kappa == 0.009 &&
                    b.discrete.kl == 0.01 && b.discrete.Gamma == 0.1,
                "4 I, 0.01, 0.009, 0.01, 0.1"));
-  row("p, K, k_p (discrete)", g17(b.discrete.p) + ", diag(" + g17(b.discrete.K(0)) + ", " + g17(b.discrete.K(1)) + ", " +
-          g17(b.discrete.K(2)) + "), " + g17(b.discrete.kp),
+  row("p, K, k_p (discrete)", g10(b.discrete.p) + ", diag(" + g10(b.discrete.K(0)) + ", " + g10(b.discrete.K(1)) + ", " +
+          g10(b.discrete.K(2)) + "), " + g10(b.discrete.kp),
       "NOT IN THE PAPER");
-  row("P_r, κ_t, L_Ψ, k_p, κ_r", g17(b.continuous.Pr(0, 0)) + " I, " + g17(b.continuous.kt) + ", " + g17(b.continuous.L(0, 0)) +
-          " I, " + g17(b.continuous.kp) + ", " + g17(b.continuous.kr),
+  row("P_r, κ_t, L_Ψ, k_p, κ_r", g10(b.continuous.Pr(0, 0)) + " I, " + g10(b.continuous.kt) + ", " + g10(b.continuous.L(0, 0)) +
+          " I, " + g10(b.continuous.kp) + ", " + g10(b.continuous.kr),
       paper_or(b.continuous.Pr == 5.0 * Mat3d::Identity() && b.continuous.kt == 0.8 &&
                    b.continuous.L == 3.5 * Mat3d::Identity() && b.continuous.kp == 4.5 && b.continuous.kr == 0.04,
                "5 I, 0.8, 3.5 I, 4.5, 0.04"));
-  row("p, K (continuous)", g17(b.continuous.p) + ", diag(" + g17(b.continuous.K(0)) + ", " + g17(b.continuous.K(1)) + ", " +
-          g17(b.continuous.K(2)) + ")", "NOT IN THE PAPER");
+  row("p, K (continuous)", g10(b.continuous.p) + ", diag(" + g10(b.continuous.K(0)) + ", " + g10(b.continuous.K(1)) + ", " +
+          g10(b.continuous.K(2)) + ")", "NOT IN THE PAPER");
   row("thrust, coupling", std::string(to_string(b.options.thrust)) + ", " + to_string(b.options.coupling), "the paper's reading (docs/readings.md)");
   row("desired attitude, rates, torque", std::string(to_string(b.options.desired_attitude)) + ", " +
           to_string(b.options.desired_rates) + ", " + to_string(b.options.continuous_torque), "NOT IN THE PAPER (docs/readings.md)");
@@ -356,8 +368,8 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
      << tuned.opt.status << "; cost " << sci(tuned.before.total) << " → " << sci(tuned.after.total)
      << " (tuned problem: `tuned-problem.toml`).\n\n| parameter | paper problem | tuned |\n|---|---|---|\n";
   for (size_t i = 0; i < tp.tune.parameters.size(); ++i)
-    md << "| " << tp.tune.parameters[i].name << " | " << g17(parameter_value(tp.tune.parameters[i], tuned.u0[i])) << " | "
-       << g17(parameter_value(tp.tune.parameters[i], tuned.u[i])) << " |\n";
+    md << "| " << tp.tune.parameters[i].name << " | " << g10(parameter_value(tp.tune.parameters[i], tuned.u0[i])) << " | "
+       << g10(parameter_value(tp.tune.parameters[i], tuned.u[i])) << " |\n";
   const StudyRun* paper_run = first_discrete;
   md << "\n| figure | paper gains | tuned |\n|---|---|---|\n";
   if (paper_run) {
@@ -383,7 +395,7 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
      << ".\n\n| class | cases | empirical \\|τ_D\\| (N m) | ratio to the bound | worst case |\n|---|---|---|---|---|\n";
   for (const auto& c : tr.classes)
     md << "| " << c.name << " | " << c.cases << " | " << sci(c.empirical_torque) << " | "
-       << sci(c.empirical_torque / tr.bound.bound_torque, 2) << " | " << c.worst << " |\n";
+       << sci(c.empirical_torque / tr.bound.bound_torque, 2) << " | " << cell(c.worst) << " |\n";
   md << "\n## The CVODE gap (" << to_string(coupling) << ")\n\n" << gt.str()
      << "\nFigure: [position error, LGVI against CVODE](figures/cvode_gap.png).\n";
   write_file_atomic((root / "report.md").string(), md.str());
