@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "format.hpp"
 #include "report.hpp"
 #include "cvode_plant.hpp"
 #include "analysis.hpp"
@@ -59,16 +60,6 @@ Problem load_with_overrides(const ProblemArgs& a) {
 
 namespace {
 
-std::string sci(double x, int digits = 4) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*e", digits, x);
-  return buf;
-}
-std::string fixed(double x, int digits = 3) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  return buf;
-}
 
 void ensure_dir(const std::string& dir) {
   std::error_code ec;
@@ -78,6 +69,13 @@ void ensure_dir(const std::string& dir) {
 
 nlohmann::json record(const Problem& pb) {
   return {{"problem", problem_json(pb)}, {"versions", versions_json()}};
+}
+
+/// Writes j plus the record of the problem and versions to path, and says so.
+void write_json(const std::string& path, nlohmann::json j, const Problem& pb) {
+  j.update(record(pb));
+  write_text(path, j.dump(2) + "\n");
+  std::cout << "wrote " << path << "\n";
 }
 
 // ---- Table 1 --------------------------------------------------------------------------
@@ -287,12 +285,11 @@ int cmd_tune(const TuneArgs& a) {
         params[pb.tune.parameters[i].name] = parameter_value(pb.tune.parameters[i], e.x[i]);
       h.push_back({{"evaluation", e.evaluation}, {"cost", e.cost}, {"parameters", params}});
     }
-    nlohmann::json out = {{"optimizer", a.optimizer}, {"seed", a.seed}, {"status", r.opt.status},
-                          {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
-                          {"final_cost", r.after.total}, {"history", h}};
-    out.update(record(pb));
-    write_text(a.json, out.dump(2) + "\n");
-    std::cout << "wrote " << a.json << "\n";
+    write_json(a.json,
+               {{"optimizer", a.optimizer}, {"seed", a.seed}, {"status", r.opt.status},
+                {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
+                {"final_cost", r.after.total}, {"history", h}},
+               pb);
   }
   return r.opt.usable ? 0 : 1;
 }
@@ -385,10 +382,7 @@ int cmd_verify(const VerifyArgs& a) {
   for (const auto& v : verdicts) std::cout << v << "\n";
   std::cout << "These are the worst cases found along these rollouts, not proofs.\n";
   if (!a.json.empty()) {
-    nlohmann::json out = {{"runs", runs}};
-    out.update(record(base));
-    write_text(a.json, out.dump(2) + "\n");
-    std::cout << "wrote " << a.json << "\n";
+    write_json(a.json, {{"runs", runs}}, base);
   }
   return 0;
 }
@@ -443,9 +437,7 @@ int cmd_tolerance(const ToleranceArgs& a) {
                           {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
                           {"seed", s.seed},
                           {"random_runs", s.random_runs}};
-    out.update(record(pb));
-    write_text(a.json, out.dump(2) + "\n");
-    std::cout << "wrote " << a.json << "\n";
+    write_json(a.json, out, pb);
   }
   return 0;
 }
@@ -567,10 +559,7 @@ int cmd_gap(const GapArgs& a) {
   std::cout << "max|db| (m), max|dR| (rad, |log(R_lgvi^T R_cvode)|), max|dW| (rad/s): largest differences between "
                "the LGVI model and the CVODE plant over the rows both runs reached.\n";
   if (!a.json.empty()) {
-    nlohmann::json out = {{"runs", rows}};
-    out.update(record(base));
-    write_text(a.json, out.dump(2) + "\n");
-    std::cout << "wrote " << a.json << "\n";
+    write_json(a.json, {{"runs", rows}}, base);
   }
   return failures ? 1 : 0;
 }
@@ -693,9 +682,7 @@ nlohmann::json study_json(const Problem& base, const std::vector<StudyRun>& stud
     j["significant_positive_increments"] = r.summary.total.significant;
     runs_json.push_back(j);
   }
-  nlohmann::json out = {{"runs", runs_json}, {"table1", table_path}};
-  out.update(record(base));
-  return out;
+  return {{"runs", runs_json}, {"table1", table_path}};
 }
 
 int cmd_reproduce(const ReproduceArgs& a) {
@@ -704,8 +691,7 @@ int cmd_reproduce(const ReproduceArgs& a) {
   const std::string text = study_text(base, study);
   std::cout << text;
   if (!a.json.empty()) {
-    write_text(a.json, study_json(base, study).dump(2) + "\n");
-    std::cout << "wrote " << a.json << "\n";
+    write_json(a.json, study_json(base, study), base);
   }
   if (!a.out.empty()) {
     ensure_dir(a.out);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "analysis.hpp"
+#include "format.hpp"
 #include "cvode_plant.hpp"
 #include "ftstune_version.hpp"
 #include "params.hpp"
@@ -21,26 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string g17(double x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
-}
-std::string g10(double x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", x);
-  return b;
-}
-std::string sci(double x, int d = 3) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.*e", d, x);
-  return b;
-}
-std::string fix(double x, int d = 3) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.*f", d, x);
-  return b;
-}
+std::string fix(double x, int d = 3) { return fixed(x, d); }
 std::string run_name(Scheme s, double dt) {
   char b[64];
   std::snprintf(b, sizeof b, "%s_dt%g", to_string(s), dt);
@@ -365,7 +347,7 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
     }
   md << "\n## Tuned gains against the paper's\n\n"
      << "`nlopt:LN_SBPLX`, " << tuned.opt.evaluations << " evaluations, " << fix(tuned.opt.seconds, 2) << " s, "
-     << tuned.opt.status << "; cost " << sci(tuned.before.total) << " → " << sci(tuned.after.total)
+     << tuned.opt.status << "; cost " << sci(tuned.before.total, 3) << " → " << sci(tuned.after.total, 3)
      << " (tuned problem: `tuned-problem.toml`).\n\n| parameter | paper problem | tuned |\n|---|---|---|\n";
   for (size_t i = 0; i < tp.tune.parameters.size(); ++i)
     md << "| " << tp.tune.parameters[i].name << " | " << g10(parameter_value(tp.tune.parameters[i], tuned.u0[i])) << " | "
@@ -388,13 +370,13 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
         "These are the worst cases found along these rollouts, not proofs.\n";
   md << "\n## Disturbance tolerance, eq (82), with the tuned gains\n\n"
      << "N (81): |s_K| ≤ " << tol.s_max << ", |ψ| ≤ " << tol.psi_max << ". Bound (82): |uD| ≤ "
-     << sci(tr.bound.bound_impulse) << " N m s, i.e. |τ_D| ≤ " << sci(tr.bound.bound_torque) << " N m. "
+     << sci(tr.bound.bound_impulse, 3) << " N m s, i.e. |τ_D| ≤ " << sci(tr.bound.bound_torque, 3) << " N m. "
      << "Rays from I leaving {|s_K| ≤ s_max} before π: " << tr.neighbourhood.exits_before_pi << "/"
      << tr.neighbourhood.directions << "; staying inside S (58) until then: " << tr.neighbourhood.stay_in_S << "/"
      << tr.neighbourhood.directions << (tr.neighbourhood.inside_S() ? "" : " (N is not inside S × R³, as Corollary 6.1 assumes)")
      << ".\n\n| class | cases | empirical \\|τ_D\\| (N m) | ratio to the bound | worst case |\n|---|---|---|---|---|\n";
   for (const auto& c : tr.classes)
-    md << "| " << c.name << " | " << c.cases << " | " << sci(c.empirical_torque) << " | "
+    md << "| " << c.name << " | " << c.cases << " | " << sci(c.empirical_torque, 3) << " | "
        << sci(c.empirical_torque / tr.bound.bound_torque, 2) << " | " << cell(c.worst) << " |\n";
   md << "\n## The CVODE gap (" << to_string(coupling) << ")\n\n" << gt.str()
      << "\nFigure: [position error, LGVI against CVODE](figures/cvode_gap.png).\n";

@@ -12,6 +12,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 namespace ftstune {
@@ -84,9 +85,10 @@ class Cvode {
     for (int i = 0; i < kN; ++i) y[i] = NV_Ith_S(y_, i);
     if (flag < 0) {
       ok_ = false;
-      const char* name = CVodeGetReturnFlagName(flag);
+      char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS: ours to free
       message_ = std::string("CVode failed at t = ") + std::to_string(t) + ": " + (name ? name : "?") +
                  (message_.empty() ? "" : " (" + message_ + ")");
+      std::free(name);
     }
     if (flag == CV_TSTOP_RETURN) return CV_SUCCESS;
     return flag;
@@ -451,11 +453,8 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     }
     stats.max_quaternion_drift = std::max(stats.max_quaternion_drift, unpack(y, x));
     pack(x, y);
-    const Vec3d b_err = x.b - ws.ref[k + 1].b;
-    if (!x.b.allFinite() || !x.v.allFinite() || !x.Omega.allFinite() ||
-        b_err.norm() > pb.options.max_position_error || x.Omega.norm() > pb.options.max_angular_velocity) {
-      res = {RolloutStatus::diverged, k + 1,
-             "state left the bounds (options.max_position_error / max_angular_velocity) or is not finite", k + 1};
+    if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
+      res = {RolloutStatus::diverged, k + 1, kLeftBounds, k + 1};
       return res;
     }
   }

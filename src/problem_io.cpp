@@ -180,7 +180,8 @@ const toml::table* subtable(const toml::table& root, const std::string& key, con
   return n->as_table();
 }
 
-/// The value a tuning parameter name refers to in the problem, or false if unknown.
+}  // namespace
+
 bool tune_parameter_value(const Problem& pb, const std::string& name, double& value) {
   const DiscreteGains& d = pb.discrete;
   const ContinuousGains& c = pb.continuous;
@@ -205,6 +206,8 @@ bool tune_parameter_value(const Problem& pb, const std::string& name, double& va
   else return false;
   return true;
 }
+
+namespace {
 
 void read_tune(const std::string& file, const toml::table& t, Problem& pb) {
   Section s(file, "tune", &t);

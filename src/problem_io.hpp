@@ -21,6 +21,10 @@ Problem parse_problem(const std::string& text, const std::string& name,
 /// values (17 significant digits). `header` lines are written first as comments.
 std::string problem_to_toml(const Problem& pb, const std::vector<std::string>& header = {});
 
+/// The problem's current value of a tunable parameter ("discrete.kl", ...; K_scale is 1),
+/// or false for an unknown name: the one list of tunable names.
+bool tune_parameter_value(const Problem& pb, const std::string& name, double& value);
+
 /// Writes text to `path` atomically: a temporary file beside it, then a rename.
 void write_file_atomic(const std::string& path, const std::string& text);
 

@@ -151,6 +151,21 @@ T continuous_translational_V(const ContinuousGainsT<T>& cg, const Vec3<T>& b_err
 
 }  // namespace detail
 
+/// False when the state is not finite or has left the problem's bounds
+/// (options.max_position_error from the reference bd, options.max_angular_velocity).
+template <class T>
+bool state_within_bounds(const Problem& pb, const RigidBodyState<T>& x, const Vec3d& bd) {
+  const Vec3<T> b_err = x.b - bd.template cast<T>();
+  const double pmax = pb.options.max_position_error, wmax = pb.options.max_angular_velocity;
+  return detail::all_finite(x.b) && detail::all_finite(x.v) && detail::all_finite(x.R) &&
+         detail::all_finite(x.Omega) && !(b_err.squaredNorm() > T(pmax * pmax)) &&
+         !(x.Omega.squaredNorm() > T(wmax * wmax));
+}
+
+/// The status message of a rollout that left the bounds.
+inline constexpr const char* kLeftBounds =
+    "state left the bounds (options.max_position_error / max_angular_velocity) or is not finite";
+
 /// Evaluates the chosen scheme at step k and writes the law's quantities into `row`;
 /// returns the force vector the plant receives and sets F = exp(Δt Ω_k^).
 template <class T>
@@ -396,15 +411,10 @@ RolloutResult rollout(const Problem& pb, Scheme scheme, const PlantT<T>& plant,
     const Vec3<T> fd = pb.disturbance.force.at(t, k).cast<T>();
     const Vec3<T> td = pb.disturbance.torque.at(t, k).cast<T>();
     x = lgvi_step(plant, J_inv, dt, x, F, applied_force, row.tau, fd, td);
-    const Vec3<T> b_err = x.b - ws.ref[k + 1].b.template cast<T>();
-    using std::sqrt;
-    if (!detail::all_finite(x.b) || !detail::all_finite(x.v) || !detail::all_finite(x.R) ||
-        !detail::all_finite(x.Omega) ||
-        b_err.squaredNorm() > T(pb.options.max_position_error * pb.options.max_position_error) ||
-        x.Omega.squaredNorm() > T(pb.options.max_angular_velocity * pb.options.max_angular_velocity)) {
+    if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
       res.status = RolloutStatus::diverged;
       res.step = k + 1;
-      res.message = "state left the bounds (options.max_position_error / max_angular_velocity) or is not finite";
+      res.message = kLeftBounds;
       res.rows = k + 1;
       return res;
     }

@@ -147,7 +147,7 @@ TEST_CASE("continuous translational law (91): V̇ along the closed loop is the a
   }
 }
 
-TEST_CASE("continuous attitude torque (derived form) gives the analytic V̇; the literal (90) does not", "[laws]") {
+TEST_CASE("continuous attitude torque (derived form) gives the analytic V̇ and the literal (90) does not", "[laws]") {
   // Jω̇ = τ + J(ω × QᵀΩ_d − QᵀΩ̇_d) − Ω × JΩ (14); Ψ̇ = ω̇ + κ_r ż_K;
   // V = ½ΨᵀJΨ + k_p<I − Q, K> ⇒ V̇ = ΨᵀJΨ̇ + k_p ωᵀ s_K.
   Rng rng{17};

@@ -118,7 +118,7 @@ TEST_CASE("autodiff gradient of the least-squares cost = central differences, in
   }
 }
 
-TEST_CASE("a diverging candidate gets the finite penalty; the optimiser never sees NaN", "[tuning]") {
+TEST_CASE("a diverging candidate gets the finite penalty and the optimiser never sees NaN", "[tuning]") {
   Problem pb = load_problem(kTune, {"scenario.dt=0.1", "scenario.tf=50", "options.max_position_error=100"});
   pb.tune.scheme = Scheme::continuous;
   pb.tune.parameters = {{"continuous.kt", 0.1, 100.0, true}};
@@ -135,7 +135,7 @@ TEST_CASE("a diverging candidate gets the finite penalty; the optimiser never se
   if (c2.status != RolloutStatus::ok) CHECK(c2.total <= c.total);
 }
 
-TEST_CASE("same seed, same result; the thread count does not change costs", "[tuning]") {
+TEST_CASE("same seed same result and the thread count does not change costs", "[tuning]") {
   const Problem pb = load_problem(kTune);
   TuneSettings ts;
   ts.optimizer = "nlopt:GN_CRS2_LM";

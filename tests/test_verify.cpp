@@ -90,7 +90,7 @@ TEST_CASE("rounding threshold: rounding-level increments are not significant, 1e
   CHECK(increments_of(tiny).significant == 1);
 }
 
-TEST_CASE("eq (82): the bound equals the hand-computed value; bad arguments are refused", "[verify]") {
+TEST_CASE("eq (82): the bound equals the hand-computed value and bad arguments are refused", "[verify]") {
   // kl = 0.5, dt = 0.01, p = 1.2: (0.5^(5/3) + 0.1^(5/3)) = 0.314980262 + 0.0215443469 = 0.336524609
   const ToleranceBound b = tolerance_bound(0.5, 0.01, 1.2, 0.1, 0.5);
   CHECK(b.bound_impulse == Approx(0.5 * 0.01 * 0.336524609 / 0.5).epsilon(1e-8));

@@ -4,31 +4,15 @@
 #include <cmath>
 
 #include "params.hpp"
+#include "problem_io.hpp"
 
 namespace ftstune {
 
 std::vector<double> initial_variables(const Problem& pb) {
   std::vector<double> u;
   for (const TuneParameter& p : pb.tune.parameters) {
-    double value = 1.0;  // K_scale
-    const std::string& n = p.name;
-    const DiscreteGains& d = pb.discrete;
-    const ContinuousGains& c = pb.continuous;
-    if (n == "discrete.p") value = d.p;
-    else if (n == "discrete.beta") value = d.beta;
-    else if (n == "discrete.kappa") value = d.kappa;
-    else if (n == "discrete.kl") value = d.kl;
-    else if (n == "discrete.Gamma") value = d.Gamma;
-    else if (n == "discrete.kp") value = d.kp;
-    else if (n == "discrete.P" || n == "discrete.P_x") value = d.P(0, 0);
-    else if (n == "discrete.P_y") value = d.P(1, 1);
-    else if (n == "discrete.P_z") value = d.P(2, 2);
-    else if (n == "continuous.p") value = c.p;
-    else if (n == "continuous.kt") value = c.kt;
-    else if (n == "continuous.kr") value = c.kr;
-    else if (n == "continuous.kp") value = c.kp;
-    else if (n == "continuous.Pr") value = c.Pr(0, 0);
-    else if (n == "continuous.L") value = c.L(0, 0);
+    double value = 1.0;
+    tune_parameter_value(pb, p.name, value);  // names were checked by the loader
     u.push_back(parameter_variable(p, value));
   }
   return u;
