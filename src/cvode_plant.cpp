@@ -388,14 +388,7 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
   pack(x, y);
   for (long k = 0; k <= N; ++k) {
     StepRecord<double>& row = ws.rows[k];
-    row.k = k;
-    row.t = k * dt;
-    row.b = x.b;
-    row.v = x.v;
-    row.R = x.R;
-    row.Omega = x.Omega;
-    row.bd = ws.ref[k].b;
-    row.vd = ws.ref[k].v;
+    begin_row(row, k, k * dt, x, ws.ref[k]);
     const double orth = orthogonality_error(x.R);
     stats.max_orthogonality_error = std::max(stats.max_orthogonality_error, orth);
     stats.final_orthogonality_error = orth;

@@ -162,6 +162,19 @@ bool state_within_bounds(const Problem& pb, const RigidBodyState<T>& x, const Ve
          !(x.Omega.squaredNorm() > T(wmax * wmax));
 }
 
+/// Writes the state at step k and its reference into a row (the rest is the law's).
+template <class T>
+void begin_row(StepRecord<T>& row, long k, double t, const RigidBodyState<T>& x, const ReferenceSample& ref) {
+  row.k = k;
+  row.t = t;
+  row.b = x.b;
+  row.v = x.v;
+  row.R = x.R;
+  row.Omega = x.Omega;
+  row.bd = ref.b;
+  row.vd = ref.v;
+}
+
 /// The status message of a rollout that left the bounds.
 inline constexpr const char* kLeftBounds =
     "state left the bounds (options.max_position_error / max_angular_velocity) or is not finite";
@@ -382,14 +395,7 @@ RolloutResult rollout(const Problem& pb, Scheme scheme, const PlantT<T>& plant,
   RigidBodyState<T> x = x0;
   for (long k = 0; k <= N; ++k) {
     StepRecord<T>& row = ws.rows[k];
-    row.k = k;
-    row.t = k * pb.scenario.dt;
-    row.b = x.b;
-    row.v = x.v;
-    row.R = x.R;
-    row.Omega = x.Omega;
-    row.bd = ws.ref[k].b;
-    row.vd = ws.ref[k].v;
+    begin_row(row, k, k * pb.scenario.dt, x, ws.ref[k]);
     Vec3<T> applied_force;
     Mat3<T> F;
     if (const char* err = loop.control(k, x, mem, row, applied_force, F)) {
