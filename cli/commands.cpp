@@ -671,7 +671,7 @@ std::string study_text(const Problem& base, const std::vector<StudyRun>& study) 
   return os.str();
 }
 
-nlohmann::json study_json(const Problem& base, const std::vector<StudyRun>& study) {
+nlohmann::json study_json(const std::vector<StudyRun>& study) {
   const std::string table_path = source_file("data/table1.csv");
   const std::vector<PaperRow> table1 = read_table1(table_path);
   nlohmann::json runs_json = nlohmann::json::array();
@@ -691,7 +691,7 @@ int cmd_reproduce(const ReproduceArgs& a) {
   const std::string text = study_text(base, study);
   std::cout << text;
   if (!a.json.empty()) {
-    write_json(a.json, study_json(base, study), base);
+    write_json(a.json, study_json(study), base);
   }
   if (!a.out.empty()) {
     ensure_dir(a.out);
