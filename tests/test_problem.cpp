@@ -12,13 +12,6 @@ using namespace ftstune;
 namespace {
 const std::string kPaper = std::string(FTSTUNE_SOURCE_DIR) + "/problems/paper-helix.toml";
 
-std::string paper_text() {
-  std::ifstream in(kPaper);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
 /// Loads the paper problem with one override and returns the error message ("" if none).
 std::string error_of(const std::string& set) {
   try {
