@@ -9,7 +9,7 @@
 #   CLI11          libcli11-dev         command line
 #   toml++ 3       libtomlplusplus-dev  problem files
 #   nlohmann-json  nlohmann-json3-dev   machine-readable output
-#   (gnuplot-nox, run-time only: figures)
+#   (gnuplot-nox, run-time only: figures; python3, test-time only: the CLI test)
 
 macro(ftstune_find name debian_package)
   find_package(${name} ${ARGN} QUIET)
