@@ -338,45 +338,32 @@ nlohmann::json verify_json(const VerifyRun& v) {
 
 int cmd_verify(const VerifyArgs& a) {
   const Problem base = load_with_overrides(a.problem);
+  const std::vector<StudyRun> study = run_study(base, true);
+  const std::vector<VerifiedRun> verified = verify_study(study, a.cvode, a.quiet);
   nlohmann::json runs = nlohmann::json::array();
   std::printf("%-10s %-6s %-14s %5s %5s %-12s %10s %6s %6s %6s %6s %9s %7s %9s %9s %s\n", "scheme", "plant", "coupling",
               "dt", "T", "status", "dV_max", "at_k", "pos", "signif", "alpha", "gamma_min", "settle", "|b_err|_T",
               "att_T", "stall");
   std::vector<std::string> verdicts;
-  for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
-    for (const StudyCase& sc : base.scenario.study)
-      for (const char* plant : {"lgvi", "cvode"}) {
-        if (std::string(plant) == "cvode" && !a.cvode) continue;
-        for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
-          Problem pb = base;
-          pb.scenario.dt = sc.dt;
-          pb.scenario.tf = sc.tf;
-          pb.options.coupling = coupling;
-          RolloutWorkspace<double> ws;
-          ws.prepare(pb);
-          CvodeStats st;
-          const RolloutResult res = std::string(plant) == "cvode"
-                                        ? rollout_cvode(pb, scheme, CvodeMode::sampled, ws, st)
-                                        : rollout(pb, scheme, ws);
-          const VerifyRun v = analyze_run(pb, scheme, plant, res, ws);
-          const auto& t = v.components[0];
-          std::printf("%-10s %-6s %-14s %5g %5g %-12s %10s %6ld %6ld %6ld %6s %9s %7s %9s %9s %s\n", to_string(scheme),
-                      plant, to_string(coupling), sc.dt, sc.tf,
-                      (std::string(to_string(res.status)) + (res.status != RolloutStatus::ok ? "@" + std::to_string(res.step) : "")).c_str(),
-                      sci(t.inc.dV_max, 2).c_str(), t.inc.argmax_step, t.inc.positive, t.inc.significant,
-                      t.rate.available ? fixed(t.rate.alpha, 2).c_str() : "-",
-                      t.rate.available ? sci(t.rate.gamma_min, 1).c_str() : "-",
-                      v.convergence.settle_step_position ? std::to_string(*v.convergence.settle_step_position).c_str() : "-",
-                      sci(v.convergence.final_position_error, 1).c_str(), sci(v.convergence.final_attitude_error, 1).c_str(),
-                      v.convergence.stalled ? "yes" : "no");
-          char line[400];
-          std::snprintf(line, sizeof line, "  %s/%s/%s dt=%g: %s", to_string(scheme), plant, to_string(coupling), sc.dt,
-                        v.verdict.c_str());
-          verdicts.push_back(line);
-          if (!a.quiet) std::fprintf(stderr, "[verify] %s %s %s dt=%g done\n", to_string(scheme), plant, to_string(coupling), sc.dt);
-          runs.push_back(verify_json(v));
-        }
-      }
+  for (const VerifiedRun& vr : verified) {
+    const VerifyRun& v = vr.verify;
+    const RolloutResult& res = vr.res;
+    const auto& t = v.components[0];
+    std::printf("%-10s %-6s %-14s %5g %5g %-12s %10s %6ld %6ld %6ld %6s %9s %7s %9s %9s %s\n", to_string(v.scheme),
+                vr.plant.c_str(), to_string(v.coupling), v.dt, v.tf,
+                (std::string(to_string(res.status)) + (res.status != RolloutStatus::ok ? "@" + std::to_string(res.step) : "")).c_str(),
+                sci(t.inc.dV_max, 2).c_str(), t.inc.argmax_step, t.inc.positive, t.inc.significant,
+                t.rate.available ? fixed(t.rate.alpha, 2).c_str() : "-",
+                t.rate.available ? sci(t.rate.gamma_min, 1).c_str() : "-",
+                v.convergence.settle_step_position ? std::to_string(*v.convergence.settle_step_position).c_str() : "-",
+                sci(v.convergence.final_position_error, 1).c_str(), sci(v.convergence.final_attitude_error, 1).c_str(),
+                v.convergence.stalled ? "yes" : "no");
+    char line[400];
+    std::snprintf(line, sizeof line, "  %s/%s/%s dt=%g: %s", to_string(v.scheme), vr.plant.c_str(), to_string(v.coupling),
+                  v.dt, v.verdict.c_str());
+    verdicts.push_back(line);
+    runs.push_back(verify_json(v));
+  }
   std::cout << "\nVerdicts (V = V_pos (35) + V_att (66), eq 97; 'significant' = above " << IncrementStats::kRoundingFactor
             << " eps max(|V_k|, |V_k+1|); alpha, gamma_min: fitted V_{k+1} - V_k <= -gamma V_k^alpha, Lemma 3.1):\n";
   for (const auto& v : verdicts) std::cout << v << "\n";
@@ -524,12 +511,8 @@ int cmd_gap(const GapArgs& a) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (rc.status != RolloutStatus::ok && !st.message.empty()) ++failures;
       const RunSummary sl = summarize(pb, scheme, rl, wl), sc = summarize(pb, scheme, rc, wc);
-      double db = 0, dR = 0, dW = 0;
-      for (long k = 0; k < std::min(rl.rows, rc.rows); ++k) {
-        db = std::max(db, (wl.rows[k].b - wc.rows[k].b).norm());
-        dR = std::max(dR, so3_log(Mat3d(wl.rows[k].R.transpose() * wc.rows[k].R)).norm());
-        dW = std::max(dW, (wl.rows[k].Omega - wc.rows[k].Omega).norm());
-      }
+      const TrajectoryDifference diff = compare_trajectories(wl, rl.rows, wc, rc.rows);
+      const double db = diff.position, dR = diff.attitude, dW = diff.angular_velocity;
       auto status = [](const RunSummary& s) {
         std::string x = to_string(s.result.status);
         if (s.result.status != RolloutStatus::ok) x += "@" + std::to_string(s.result.step);
@@ -553,7 +536,7 @@ int cmd_gap(const GapArgs& a) {
                       {"max_position_difference", db},
                       {"max_attitude_difference", dR},
                       {"max_angular_velocity_difference", dW},
-                      {"compared_rows", std::min(rl.rows, rc.rows)}});
+                      {"compared_rows", diff.rows}});
     }
   }
   std::cout << "max|db| (m), max|dR| (rad, |log(R_lgvi^T R_cvode)|), max|dW| (rad/s): largest differences between "
@@ -565,31 +548,6 @@ int cmd_gap(const GapArgs& a) {
 }
 
 // ---- reproduce ------------------------------------------------------------------------
-
-std::vector<StudyRun> run_study(const Problem& base, bool quiet) {
-  std::vector<StudyRun> runs;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
-    for (const StudyCase& c : base.scenario.study)
-      for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
-        StudyRun r;
-        r.pb = base;
-        r.pb.scenario.dt = c.dt;
-        r.pb.scenario.tf = c.tf;
-        r.pb.options.coupling = coupling;
-        r.scheme = scheme;
-        r.ws.prepare(r.pb);
-        r.res = rollout(r.pb, scheme, r.ws);
-        r.summary = summarize(r.pb, scheme, r.res, r.ws);
-        if (!quiet) {
-          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          std::cerr << "[" << fixed(el, 2) << " s] " << to_string(scheme) << " " << to_string(coupling) << " dt=" << c.dt
-                    << " T=" << c.tf << ": " << to_string(r.res.status) << "\n";
-        }
-        runs.push_back(std::move(r));
-      }
-  return runs;
-}
 
 std::string study_text(const Problem& base, const std::vector<StudyRun>& study) {
   const std::string table_path = source_file("data/table1.csv");

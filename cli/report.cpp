@@ -22,7 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string fix(double x, int d = 3) { return fixed(x, d); }
 std::string run_name(Scheme s, double dt) {
   char b[64];
   std::snprintf(b, sizeof b, "%s_dt%g", to_string(s), dt);
@@ -162,12 +161,10 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
   if (!tp.tune.present) {
     tp.tune.present = true;
     tp.tune.scheme = Scheme::discrete;
-    auto clampb = [](double v, double lo, double hi) { return std::min(std::max(v, lo), hi); };
     tp.tune.parameters = {{"discrete.kl", std::min(0.005, base.discrete.kl), 1.0, true},
                           {"discrete.Gamma", std::min(1e-3, base.discrete.Gamma), std::max(10.0, base.discrete.Gamma), true},
                           {"discrete.beta", std::min(1e-3, base.discrete.beta), std::max(1.0, base.discrete.beta), true},
                           {"discrete.kappa", std::min(1e-3, base.discrete.kappa), std::max(1.0, base.discrete.kappa), true}};
-    (void)clampb;
     tp.tune.weights.position = 1.0;
     tp.tune.weights.attitude = 0.1;
     tp.tune.weights.terminal = 100.0;
@@ -204,7 +201,7 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
     const std::string c = "'../data/" + run_name(Scheme::continuous, first_continuous->pb.scenario.dt) + ".csv'";
     const std::string body =
         "  set title 'Trajectory of the vehicle against the desired helix (the paper''s Fig 3), dt = " +
-        fix(first_discrete->pb.scenario.dt, 3) + " s'\n"
+        fixed(first_discrete->pb.scenario.dt, 3) + " s'\n"
         "  set xlabel 'x (m)'\n  set ylabel 'y (m)'\n  set zlabel 'z (m, e3 down)'\n  set view 60,30\n"
         "  splot " + d + " every ::1 using 17:18:19 with lines lw 3 lc rgb 'black' dt 2 title 'desired b_d', " + d +
         " every ::1 using 14:15:16 with lines lw 2 lc rgb '#1f77b4' title 'discrete FTS (paper gains)', " + c +
@@ -218,22 +215,17 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
   std::ostringstream vt;
   vt << "| scheme | plant | coupling | Δt | status | ΔV_max | at step | significant | α | γ_min | final \\|b̃\\| | final Φ | verdict |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const StudyRun& r : study) {
-    for (const char* plant : {"lgvi", "cvode"}) {
-      RolloutWorkspace<double> ws;
-      ws.prepare(r.pb);
-      CvodeStats st;
-      const RolloutResult res = std::string(plant) == "cvode" ? rollout_cvode(r.pb, r.scheme, CvodeMode::sampled, ws, st)
-                                                              : rollout(r.pb, r.scheme, ws);
-      const VerifyRun v = analyze_run(r.pb, r.scheme, plant, res, ws);
-      const ComponentAnalysis& t = v.components[0];
-      vt << "| " << to_string(r.scheme) << " | " << plant << " | " << to_string(r.pb.options.coupling) << " | "
-         << r.pb.scenario.dt << " | " << to_string(res.status) << " | " << sci(t.inc.dV_max, 2) << " | "
-         << t.inc.argmax_step << " | " << t.inc.significant << " | "
-         << (t.rate.available ? fix(t.rate.alpha, 2) : "-") << " | " << (t.rate.available ? sci(t.rate.gamma_min, 1) : "-")
-         << " | " << sci(v.convergence.final_position_error, 1) << " | " << sci(v.convergence.final_attitude_error, 1)
-         << " | " << cell(v.verdict) << " |\n";
-    }
+  const std::vector<VerifiedRun> verified = verify_study(study, true, true);
+  for (const VerifiedRun& vr : verified) {
+    const StudyRun& r = *vr.run;
+    const VerifyRun& v = vr.verify;
+    const ComponentAnalysis& t = v.components[0];
+    vt << "| " << to_string(r.scheme) << " | " << vr.plant << " | " << to_string(r.pb.options.coupling) << " | "
+       << r.pb.scenario.dt << " | " << to_string(vr.res.status) << " | " << sci(t.inc.dV_max, 2) << " | "
+       << t.inc.argmax_step << " | " << t.inc.significant << " | "
+       << (t.rate.available ? fixed(t.rate.alpha, 2) : "-") << " | " << (t.rate.available ? sci(t.rate.gamma_min, 1) : "-")
+       << " | " << sci(v.convergence.final_position_error, 1) << " | " << sci(v.convergence.final_attitude_error, 1)
+       << " | " << cell(v.verdict) << " |\n";
   }
   progress("verify done");
 
@@ -250,28 +242,24 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
   std::ostringstream gt;
   gt << "| scheme | Δt | LGVI ΔV_max | CVODE ΔV_max | LGVI \\|b̃\\|_T | CVODE \\|b̃\\|_T | max \\|Δb\\| (m) | CVODE steps |\n"
         "|---|---|---|---|---|---|---|---|\n";
-  for (const StudyRun& r : study) {
-    if (r.pb.options.coupling != coupling) continue;
-    RolloutWorkspace<double> wc;
-    wc.prepare(r.pb);
-    CvodeStats st;
-    const RolloutResult rc = rollout_cvode(r.pb, r.scheme, CvodeMode::sampled, wc, st);
-    const RunSummary sc = summarize(r.pb, r.scheme, rc, wc);
-    double db = 0;
-    for (long k = 0; k < std::min(rc.rows, r.res.rows); ++k) db = std::max(db, (r.ws.rows[k].b - wc.rows[k].b).norm());
+  for (const VerifiedRun& vr : verified) {  // the CVODE runs of the verify table, reused
+    const StudyRun& r = *vr.run;
+    if (vr.plant != "cvode" || r.pb.options.coupling != coupling) continue;
+    const RunSummary sc = summarize(r.pb, r.scheme, vr.res, vr.cvode_ws);
+    const TrajectoryDifference diff = compare_trajectories(r.ws, r.res.rows, vr.cvode_ws, vr.res.rows);
     gt << "| " << to_string(r.scheme) << " | " << r.pb.scenario.dt << " | " << sci(r.summary.total.dV_max, 2) << " | "
        << sci(sc.total.dV_max, 2) << " | " << sci(r.summary.final_position_error, 2) << " | "
-       << sci(sc.final_position_error, 2) << " | " << sci(db, 2) << " | " << st.steps << " |\n";
+       << sci(sc.final_position_error, 2) << " | " << sci(diff.position, 2) << " | " << vr.stats.steps << " |\n";
     if (&r == first_discrete || &r == first_continuous)
       write_file_atomic((data / ("cvode_" + run_name(r.scheme, r.pb.scenario.dt) + ".csv")).string(),
-                        figure_csv(wc, rc.rows));
+                        figure_csv(vr.cvode_ws, vr.res.rows));
   }
   if (first_discrete && first_continuous) {
     const std::string dn = run_name(Scheme::discrete, first_discrete->pb.scenario.dt);
     const std::string cn = run_name(Scheme::continuous, first_continuous->pb.scenario.dt);
     const std::string body =
         "  set title 'Position error on the LGVI model and on the CVODE plant (sampled-data), dt = " +
-        fix(first_discrete->pb.scenario.dt, 3) + " s'\n  set logscale y\n  set xlabel 't (s)'\n  set ylabel '|b - b_d| (m)'\n"
+        fixed(first_discrete->pb.scenario.dt, 3) + " s'\n  set logscale y\n  set xlabel 't (s)'\n  set ylabel '|b - b_d| (m)'\n"
         "  plot '../data/" + dn + ".csv' every ::1 using 1:2 with lines lw 2 title 'discrete, LGVI', '../data/cvode_" + dn +
         ".csv' every ::1 using 1:2 with lines lw 2 dt 2 title 'discrete, CVODE', '../data/" + cn +
         ".csv' every ::1 using 1:2 with lines lw 2 title 'continuous, LGVI', '../data/cvode_" + cn +
@@ -346,7 +334,7 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
       break;
     }
   md << "\n## Tuned gains against the paper's\n\n"
-     << "`nlopt:LN_SBPLX`, " << tuned.opt.evaluations << " evaluations, " << fix(tuned.opt.seconds, 2) << " s, "
+     << "`nlopt:LN_SBPLX`, " << tuned.opt.evaluations << " evaluations, " << fixed(tuned.opt.seconds, 2) << " s, "
      << tuned.opt.status << "; cost " << sci(tuned.before.total, 3) << " → " << sci(tuned.after.total, 3)
      << " (tuned problem: `tuned-problem.toml`).\n\n| parameter | paper problem | tuned |\n|---|---|---|\n";
   for (size_t i = 0; i < tp.tune.parameters.size(); ++i)
@@ -358,10 +346,10 @@ void write_report(const Problem& base, const std::vector<StudyRun>& study, const
     const RunSummary& p = paper_run->summary;
     md << "| final position error (m) | " << sci(p.final_position_error, 2) << " | " << sci(tsum.final_position_error, 2) << " |\n"
        << "| final attitude error (rad) | " << sci(p.final_attitude_error, 2) << " | " << sci(tsum.final_attitude_error, 2) << " |\n"
-       << "| settling time (s) | " << (p.settling_time ? fix(*p.settling_time, 2) : "-") << " | "
-       << (tsum.settling_time ? fix(*tsum.settling_time, 2) : "-") << " |\n"
-       << "| max thrust (N) | " << fix(p.max_thrust, 1) << " | " << fix(tsum.max_thrust, 1) << " |\n"
-       << "| max torque (N m) | " << fix(p.max_torque, 2) << " | " << fix(tsum.max_torque, 2) << " |\n"
+       << "| settling time (s) | " << (p.settling_time ? fixed(*p.settling_time, 2) : "-") << " | "
+       << (tsum.settling_time ? fixed(*tsum.settling_time, 2) : "-") << " |\n"
+       << "| max thrust (N) | " << fixed(p.max_thrust, 1) << " | " << fixed(tsum.max_thrust, 1) << " |\n"
+       << "| max torque (N m) | " << fixed(p.max_torque, 2) << " | " << fixed(tsum.max_torque, 2) << " |\n"
        << "| ΔV_max (97) | " << sci(p.total.dV_max, 2) << " | " << sci(tsum.total.dV_max, 2) << " |\n";
   }
   md << "\nFigure: [errors with tuned gains](figures/errors_tuned_discrete.png).\n";

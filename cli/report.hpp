@@ -8,23 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "increments.hpp"
-#include "problem.hpp"
-#include "rollout.hpp"
+#include "study.hpp"
 
 namespace ftstune {
-
-/// One run of the paper's study, kept whole so reports can draw it.
-struct StudyRun {
-  Problem pb;
-  Scheme scheme = Scheme::discrete;
-  RolloutResult res;
-  RolloutWorkspace<double> ws;
-  RunSummary summary;
-};
-
-/// Every (scheme, (Δt, T), coupling) of the problem's study; progress on stderr unless quiet.
-std::vector<StudyRun> run_study(const Problem& base, bool quiet);
 
 /// Writes the report; `study_text` is what reproduce printed (embedded in report.md).
 void write_report(const Problem& base, const std::vector<StudyRun>& study, const std::string& study_text,

@@ -69,6 +69,18 @@ ComponentAnalysis component(const std::string& name, const std::vector<double>& 
 }
 }  // namespace
 
+TrajectoryDifference compare_trajectories(const RolloutWorkspace<double>& a, long rows_a,
+                                          const RolloutWorkspace<double>& b, long rows_b) {
+  TrajectoryDifference d;
+  d.rows = std::min(rows_a, rows_b);
+  for (long k = 0; k < d.rows; ++k) {
+    d.position = std::max(d.position, (a.rows[k].b - b.rows[k].b).norm());
+    d.attitude = std::max(d.attitude, so3_log(Mat3d(a.rows[k].R.transpose() * b.rows[k].R)).norm());
+    d.angular_velocity = std::max(d.angular_velocity, (a.rows[k].Omega - b.rows[k].Omega).norm());
+  }
+  return d;
+}
+
 VerifyRun analyze_run(const Problem& pb, Scheme scheme, const std::string& plant, const RolloutResult& res,
                       const RolloutWorkspace<double>& ws, double tol_position, double tol_attitude) {
   VerifyRun v;

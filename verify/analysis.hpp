@@ -49,6 +49,15 @@ struct VerifyRun {
   std::string verdict;
 };
 
+/// The largest differences between two rollouts of the same problem over the rows both
+/// reached (the discretisation gap): position (m), attitude |log(R_aᵀR_b)| (rad), Ω (rad/s).
+struct TrajectoryDifference {
+  double position = 0, attitude = 0, angular_velocity = 0;
+  long rows = 0;
+};
+TrajectoryDifference compare_trajectories(const RolloutWorkspace<double>& a, long rows_a,
+                                          const RolloutWorkspace<double>& b, long rows_b);
+
 VerifyRun analyze_run(const Problem& pb, Scheme scheme, const std::string& plant, const RolloutResult& res,
                       const RolloutWorkspace<double>& ws, double tol_position = 1e-3, double tol_attitude = 1e-3);
 

@@ -1,0 +1,57 @@
+#include "study.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+namespace ftstune {
+
+std::vector<StudyRun> run_study(const Problem& base, bool quiet) {
+  std::vector<StudyRun> runs;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
+    for (const StudyCase& c : base.scenario.study)
+      for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
+        StudyRun r;
+        r.pb = base;
+        r.pb.scenario.dt = c.dt;
+        r.pb.scenario.tf = c.tf;
+        r.pb.options.coupling = coupling;
+        r.scheme = scheme;
+        r.ws.prepare(r.pb);
+        r.res = rollout(r.pb, scheme, r.ws);
+        r.summary = summarize(r.pb, scheme, r.res, r.ws);
+        if (!quiet) {
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          std::fprintf(stderr, "[%.2f s] %s %s dt=%g T=%g: %s\n", el, to_string(scheme), to_string(coupling), c.dt, c.tf,
+                       to_string(r.res.status));
+        }
+        runs.push_back(std::move(r));
+      }
+  return runs;
+}
+
+std::vector<VerifiedRun> verify_study(const std::vector<StudyRun>& study, bool cvode, bool quiet) {
+  std::vector<VerifiedRun> out;
+  for (const StudyRun& r : study) {
+    for (const char* plant : {"lgvi", "cvode"}) {
+      VerifiedRun v;
+      v.run = &r;
+      v.plant = plant;
+      if (v.plant == "cvode") {
+        if (!cvode) continue;
+        v.cvode_ws.prepare(r.pb);
+        v.res = rollout_cvode(r.pb, r.scheme, CvodeMode::sampled, v.cvode_ws, v.stats);
+      } else {
+        v.res = r.res;
+      }
+      v.verify = analyze_run(r.pb, r.scheme, plant, v.res, v.ws());
+      if (!quiet)
+        std::fprintf(stderr, "[verify] %s %s %s dt=%g done\n", to_string(r.scheme), plant,
+                     to_string(r.pb.options.coupling), r.pb.scenario.dt);
+      out.push_back(std::move(v));
+    }
+  }
+  return out;
+}
+
+}  // namespace ftstune
