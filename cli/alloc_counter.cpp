@@ -1,5 +1,5 @@
 // Replaces the global allocation functions with counting wrappers over malloc/free.
-#include "alloc_counter.hpp"
+#include "cli/alloc_counter.hpp"
 
 #include <atomic>
 #include <cstdlib>

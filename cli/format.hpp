@@ -15,6 +15,12 @@ inline std::string fixed(double x, int digits = 3) {
   std::snprintf(b, sizeof b, "%.*f", digits, x);
   return b;
 }
+/// printf's %g (6 significant digits, trailing zeros dropped).
+inline std::string gen(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
 /// Round-trip precision (17 significant digits).
 inline std::string g17(double x) {
   char b[40];

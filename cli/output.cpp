@@ -1,13 +1,15 @@
-#include "output.hpp"
+#include "cli/output.hpp"
 
 #include <CLI/Version.hpp>
 #include <Eigen/Core>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <toml++/toml.h>
 
+#include "cli/problem_file.hpp"
 #include "ftstune_version.hpp"
-#include "problem_io.hpp"
+#include "src/problem_io.hpp"
 
 namespace ftstune {
 namespace {
@@ -31,10 +33,6 @@ void put_rowmajor(std::string& s, const Mat3d& M) {
     }
 }
 
-nlohmann::json vec(const Vec3d& v) { return {v(0), v(1), v(2)}; }
-nlohmann::json mat(const Mat3d& M) {
-  return {vec(M.row(0).transpose()), vec(M.row(1).transpose()), vec(M.row(2).transpose())};
-}
 nlohmann::json increments_json(const IncrementStats& s) {
   return {{"dV_max", s.dV_max},
           {"argmax_step", s.argmax_step},
@@ -43,11 +41,6 @@ nlohmann::json increments_json(const IncrementStats& s) {
           {"V_max", s.V_max},
           {"rounding_level_of_run", s.rounding_level_of_run()}};
 }
-nlohmann::json disturbance_json(const Disturbance& d) {
-  return {{"kind", to_string(d.kind)}, {"vector", vec(d.vector)}, {"omega", d.omega},
-          {"phase", d.phase},           {"bound", d.bound},        {"seed", d.seed}};
-}
-
 }  // namespace
 
 std::string trajectory_csv(const RolloutWorkspace<double>& ws, long rows) {
@@ -89,46 +82,6 @@ std::string trajectory_csv(const RolloutWorkspace<double>& ws, long rows) {
   return s;
 }
 
-nlohmann::json problem_json(const Problem& pb) {
-  const Reference& r = pb.scenario.reference;
-  nlohmann::json traj = {{"kind", to_string(r.kind)}};
-  if (r.kind == TrajectoryKind::helix)
-    traj.update({{"center", vec(r.center)}, {"radius", {r.radius_x, r.radius_y}},
-                 {"omega", r.omega}, {"climb", r.climb}});
-  else if (r.kind == TrajectoryKind::hover)
-    traj["point"] = vec(r.point);
-  else
-    traj.update({{"start", vec(r.start)}, {"velocity", vec(r.velocity)}});
-  nlohmann::json study = nlohmann::json::array();
-  for (const auto& c : pb.scenario.study) study.push_back({c.dt, c.tf});
-  const DiscreteGains& d = pb.discrete;
-  const ContinuousGains& c = pb.continuous;
-  const Options& o = pb.options;
-  return {
-      {"source", pb.source},
-      {"plant", {{"m", pb.plant.m}, {"g", pb.plant.g}, {"J", mat(pb.plant.J)}}},
-      {"scenario",
-       {{"trajectory", traj}, {"dt", pb.scenario.dt}, {"tf", pb.scenario.tf},
-        {"b0", vec(pb.scenario.b0)}, {"v0", vec(pb.scenario.v0)}, {"R0", mat(pb.scenario.R0)},
-        {"Omega0", vec(pb.scenario.Omega0)}, {"study", study}}},
-      {"options",
-       {{"thrust", to_string(o.thrust)}, {"desired_attitude", to_string(o.desired_attitude)},
-        {"coupling", to_string(o.coupling)}, {"continuous_torque", to_string(o.continuous_torque)},
-        {"desired_rates", to_string(o.desired_rates)}, {"heading", vec(o.heading)},
-        {"max_position_error", o.max_position_error},
-        {"max_angular_velocity", o.max_angular_velocity}}},
-      {"discrete",
-       {{"p", d.p}, {"P", mat(d.P)}, {"beta", d.beta}, {"kappa", d.kappa}, {"kl", d.kl},
-        {"Gamma", d.Gamma}, {"K", vec(d.K)}, {"kp", d.kp}}},
-      {"continuous",
-       {{"p", c.p}, {"Pr", mat(c.Pr)}, {"kt", c.kt}, {"L", mat(c.L)}, {"kp", c.kp},
-        {"kr", c.kr}, {"K", vec(c.K)}}},
-      {"disturbance",
-       {{"force", disturbance_json(pb.disturbance.force)},
-        {"torque", disturbance_json(pb.disturbance.torque)}}},
-  };
-}
-
 nlohmann::json versions_json() {
   return {{"ftstune", FTSTUNE_VERSION},
           {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
@@ -151,7 +104,7 @@ nlohmann::json run_json(const RunSummary& s) {
       {"steps", s.steps},
       {"status", to_string(s.result.status)},
       {"failure_step", s.result.step},
-      {"message", s.result.message},
+      {"message", s.result.status.message()},
       {"dV_max", s.total.dV_max},
       {"dV_max_pos", s.pos.dV_max},
       {"dV_max_att", s.att.dV_max},
@@ -172,6 +125,42 @@ nlohmann::json run_json(const RunSummary& s) {
   };
   j["settling_time"] = s.settling_time ? nlohmann::json(*s.settling_time) : nlohmann::json(nullptr);
   return j;
+}
+
+std::string status_cell(const RolloutResult& r) {
+  std::string s = to_string(r.status);
+  if (!r.ok()) s += "@" + std::to_string(r.step);
+  return s;
+}
+
+nlohmann::json record_json(const Problem& pb, const TuneSpec* tune) {
+  return {{"problem", problem_json(pb, tune)}, {"versions", versions_json()}};
+}
+
+nlohmann::json cvode_stats_json(const CvodeStats& st, const CvodeSettings& cv, CvodeMode mode) {
+  return {{"integrator", "SUNDIALS CVODE"},
+          {"mode", to_string(mode)},
+          {"method", to_string(cv.method)},
+          {"rtol", cv.rtol},
+          {"atol", cv.atol},
+          {"jacobian", "CVODE difference quotient (dense)"},
+          {"steps", st.steps},
+          {"rhs_evals", st.rhs_evals},
+          {"error_test_failures", st.error_test_failures},
+          {"nonlinear_failures", st.nonlinear_failures},
+          {"restarts", st.restarts},
+          {"max_orthogonality_error", st.max_orthogonality_error},
+          {"final_orthogonality_error", st.final_orthogonality_error},
+          {"max_quaternion_drift", st.max_quaternion_drift},
+          {"stopped_at_v_stop", st.converged_early},
+          {"stop_time", st.stop_time},
+          {"message", st.message}};
+}
+
+void write_json(const std::string& path, nlohmann::json j, const Problem& pb, const TuneSpec* tune) {
+  j.update(record_json(pb, tune));
+  write_text(path, j.dump(2) + "\n");
+  std::cout << "wrote " << path << "\n";
 }
 
 void write_text(const std::string& path, const std::string& text) {

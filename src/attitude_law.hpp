@@ -2,8 +2,9 @@
 // Attitude laws: the discrete FTS law of section 5 (eqs 57-80) and the continuous
 // FTS torque of section 7 (eq 90, in the spec's derived form and as printed).
 
-#include "gains.hpp"
-#include "position_law.hpp"  // LawStatus
+#include "src/gains.hpp"
+#include "src/names.hpp"
+#include "src/status.hpp"
 
 namespace ftstune {
 
@@ -50,6 +51,7 @@ struct DiscreteAttitudeOut {
   T Phi = T(0);       // Φ_k, eq (69)
   T V_psi = T(0);     // ½ ψᵀJψ (eq 66, J-weighted as in (67))
   T V_morse = T(0);   // k_p <I − Q, K>
+  Status status;      // singular when the torque is not finite
 };
 
 /// u_k = J(Φ_k ψ_k − k_l z_K(Q_{k+1}) + Q_{k+1}ᵀ Ω_d,k+1) − F_kᵀ J Ω_k, eqs (61)/(80).
@@ -70,6 +72,8 @@ DiscreteAttitudeOut<T> discrete_attitude_law(const DiscreteGainsT<T>& gains, con
   out.tau = out.u / dt;
   out.V_psi = x / T(2);
   out.V_morse = gains.kp * morse(in.Q, gains.K);
+  if (!all_finite(out.u))
+    out.status = Status::failure(StatusCode::singular, "discrete attitude law (80): the torque u_k is not finite");
   return out;
 }
 
@@ -90,6 +94,11 @@ Vec3<T> s_K_rate(const Mat3<T>& Q, const Vec3<T>& omega, const Vec3<T>& K) {
 }
 
 enum class ContinuousTorque { derived, literal };
+template <>
+struct EnumNames<ContinuousTorque> {
+  static constexpr std::pair<ContinuousTorque, const char*> list[] = {{ContinuousTorque::derived, "derived"},
+                                                                      {ContinuousTorque::literal, "literal"}};
+};
 
 template <class T>
 struct ContinuousAttitudeOut {
@@ -99,7 +108,7 @@ struct ContinuousAttitudeOut {
   T V_psi = T(0);     // ½ ΨᵀJΨ
   T V_morse = T(0);   // k_p <I − Q, K>
   T Vdot = T(0);      // analytic −(ΨᵀLΨ)^{1/p} − k_p κ_r (s_Kᵀs_K)^{1/p}
-  LawStatus status = LawStatus::ok;
+  Status status;      // singular where ż_K is unbounded or the torque is not finite
 };
 
 /// derived: τ_c = Ω × JΩ − J(ω × QᵀΩ_d) + J QᵀΩ̇_d − κ_r J ż_K − k_p s_K − LΨ/(ΨᵀLΨ)^q,
@@ -112,7 +121,6 @@ ContinuousAttitudeOut<T> continuous_attitude_law(const ContinuousGainsT<T>& gain
                                                  const Mat3<T>& Q, const Vec3<T>& Omega,
                                                  const Vec3<T>& Omegad, const Vec3<T>& Omegad_dot,
                                                  ContinuousTorque form) {
-  using std::isfinite;
   ContinuousAttitudeOut<T> out;
   const T q = gains.q();
   const Vec3<T> Od = Q.transpose() * Omegad;  // QᵀΩ_d
@@ -126,7 +134,7 @@ ContinuousAttitudeOut<T> continuous_attitude_law(const ContinuousGainsT<T>& gain
     const Mat3<T> H = Mat3<T>::Identity() - T(2) * q * s * s.transpose() / s2;  // (93)
     zdot = H * w / pow_q(s2, q);
   } else if (!(w.squaredNorm() == T(0))) {
-    out.status = LawStatus::singular;  // ż_K unbounded at s_K = 0 with ṡ_K ≠ 0
+    out.status = Status::failure(StatusCode::singular, "continuous attitude law (90) singular: s_K = 0 with ds_K/dt != 0");
     out.tau.setZero();
     return out;
   }
@@ -146,10 +154,8 @@ ContinuousAttitudeOut<T> continuous_attitude_law(const ContinuousGainsT<T>& gain
   out.V_psi = out.Psi.dot(J * out.Psi) / T(2);
   out.V_morse = gains.kp * morse(Q, gains.K);
   out.Vdot = -pow_q(y, T(1) - q) - gains.kp * gains.kr * pow_q(s2, T(1) - q);
-  bool finite = true;
-  for (int i = 0; i < 3; ++i) finite = finite && isfinite(out.tau(i));
-  if (!finite) {
-    out.status = LawStatus::singular;
+  if (!all_finite(out.tau)) {
+    out.status = Status::failure(StatusCode::singular, "continuous attitude law (90): the torque is not finite");
     out.tau.setZero();
   }
   return out;

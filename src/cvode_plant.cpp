@@ -2,8 +2,8 @@
 // The SUNDIALS objects are owned by one RAII class; every return code is checked; no
 // exception crosses the C right-hand side (it returns −1 and records the message).
 
-#include "cvode_plant.hpp"
-#include "taylor2.hpp"
+#include "src/cvode_plant.hpp"
+#include "src/taylor2.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 namespace ftstune {
@@ -33,7 +34,7 @@ constexpr int kN = 13;  // b(3) v(3) q(4) Ω(3)
 
 class Cvode {
  public:
-  Cvode(const CvodeSettings& s, CVRhsFn rhs, void* user) : settings_(s) {
+  Cvode(const CvodeSettings& s, CVRhsFn rhs, void* user) {
     ok_ = check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create");
     if (!ok_) return;
     y_ = N_VNew_Serial(kN, ctx_);
@@ -118,7 +119,6 @@ class Cvode {
     message_ = what;
   }
 
-  CvodeSettings settings_;
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr;
   SUNMatrix A_ = nullptr;
@@ -183,8 +183,7 @@ Vec3<Taylor2> taylor2(const Vec3d& x0, const Vec3d& x1, const Vec3d& x2) {
 }
 
 struct ContinuousEval {
-  bool ok = false;
-  const char* error = nullptr;
+  Status status;  // singular where the law is
   Vec3d phi, applied, tau, Omegad, Omegad_dot;
   Mat3d Rd;
   ContinuousPositionOut<double> pos;
@@ -198,13 +197,14 @@ struct ContinuousEval {
 /// and τ_c (90).
 ContinuousEval continuous_law(const Problem& pb, double t, const RigidBodyState<double>& x, long k) {
   ContinuousEval e;
+  e.status = Status::failure(StatusCode::singular, "");  // until every part is defined
   const Plant& plant = pb.plant;
   const ContinuousGains& cg = pb.continuous;
   const ReferenceSample r = pb.scenario.reference.at(t);
   const Vec3d b_err = x.b - r.b, v_err = x.v - r.v;
   e.pos = continuous_position_law(cg, plant, b_err, v_err, r.a);
-  if (e.pos.status != LawStatus::ok) {
-    e.error = "continuous position law (91) singular: b_err = 0 with v_err != 0";
+  if (!e.pos.status.ok()) {
+    e.status = e.pos.status;
     return e;
   }
   e.phi = e.pos.phi;
@@ -234,8 +234,8 @@ ContinuousEval continuous_law(const Problem& pb, double t, const RigidBodyState<
   const auto o2 = continuous_position_law(g2, p2, taylor2(b_err, v_err, v_err_dot),
                                           taylor2(v_err, v_err_dot, v_err_ddot), taylor2(r.a, r.j, r.s));
   const DesiredAttitude<Taylor2> d2 = desired_attitude(o2.phi, pb.options.heading);
-  if (!d2.ok) {
-    e.error = "desired attitude undefined (|phi| = 0 or b3d parallel to heading)";
+  if (!d2.status.ok()) {
+    e.status = d2.status;
     return e;
   }
   Mat3d Rd_dot, Rd_ddot;
@@ -244,18 +244,18 @@ ContinuousEval continuous_law(const Problem& pb, double t, const RigidBodyState<
     Rd_dot(i) = d2.Rd(i).d;
     Rd_ddot(i) = d2.Rd(i).dd;
   }
-  e.Omegad = vee(Mat3d(e.Rd.transpose() * Rd_dot));        // Ω_d^ = R_dᵀṘ_d
-  e.Omegad_dot = vee(Mat3d(e.Rd.transpose() * Rd_ddot));   // skew part of Ṙ_dᵀṘ_d + R_dᵀR̈_d
+  e.Omegad = vee(e.Rd.transpose() * Rd_dot);        // Ω_d^ = R_dᵀṘ_d
+  e.Omegad_dot = vee(e.Rd.transpose() * Rd_ddot);   // skew part of Ṙ_dᵀṘ_d + R_dᵀR̈_d
   const Mat3d Q = e.Rd.transpose() * x.R;
   e.att = continuous_attitude_law(cg, plant.J, Q, x.Omega, e.Omegad, e.Omegad_dot, pb.options.continuous_torque);
-  if (e.att.status != LawStatus::ok) {
-    e.error = "continuous attitude law (90) singular: s_K = 0 with ds_K/dt != 0";
+  if (!e.att.status.ok()) {
+    e.status = e.att.status;
     return e;
   }
   e.tau = e.att.tau;
   e.V = e.pos.V_ct + e.att.V_psi + e.att.V_morse;
   e.Vdot = e.pos.Vdot + e.att.Vdot;
-  e.ok = true;
+  e.status = Status{};
   return e;
 }
 
@@ -266,7 +266,7 @@ struct LoopData {
   CvodeMode mode = CvodeMode::sampled;
   long k = 0;              // current sample interval
   Vec3d force, torque;     // held inputs (sampled mode)
-  const char* error = nullptr;
+  std::string error;
   // open loop
   OpenLoopInput input = nullptr;
   const void* input_ctx = nullptr;
@@ -286,8 +286,8 @@ int loop_rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
       RigidBodyState<double> x;
       unpack(tmp, x);
       const ContinuousEval e = continuous_law(pb, t, x, d->k);
-      if (!e.ok) {
-        d->error = e.error;
+      if (!e.status.ok()) {
+        d->error = e.status.message();
         return -1;
       }
       force = e.applied;
@@ -319,7 +319,7 @@ int stop_root(realtype t, N_Vector y, realtype* g, void* user) {
     const ContinuousEval e = continuous_law(*d->pb, t, x, d->k);
     // stop once either part has converged: past that the law's |b̃|^{−2q}-type terms make
     // the right-hand side non-Lipschitz and CVODE's steps collapse
-    g[0] = e.ok ? std::min(e.pos.V_ct, e.att.V_psi + e.att.V_morse) - d->pb->cvode.v_stop : 1.0;
+    g[0] = e.status.ok() ? std::min(e.pos.V_ct, e.att.V_psi + e.att.V_morse) - d->pb->cvode.v_stop : 1.0;
     return 0;
   } catch (...) {
     return -1;
@@ -342,29 +342,23 @@ int open_rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
 void score_row(const Problem& pb, const RolloutWorkspace<double>& ws, long k, StepRecord<double>& row) {
   const PositionErrors<double> e =
       discrete_position_errors(row.b, row.v, ws.ref[k].b, ws.ref[k + 1].b, ws.ref[k + 2].b, pb.scenario.dt);
-  const DiscretePositionOut<double> pd = discrete_position_law(pb.discrete, pb.plant, e, row.v, pb.scenario.dt);
-  row.V_pos = e.b_err.dot(pb.discrete.P * e.b_err) / 2;
-  row.l = pd.status == LawStatus::ok ? pd.l : Vec3d::Zero();
-  row.V_l = pd.status == LawStatus::ok ? pd.V_l : 0.0;
+  record_position_scores(row, e, discrete_position_law(pb.discrete, pb.plant, e, row.v, pb.scenario.dt), pb.discrete.P);
 }
 
 }  // namespace
 
 ContinuousLyapunov continuous_lyapunov(const Problem& pb, double t, const RigidBodyState<double>& x) {
   const ContinuousEval e = continuous_law(pb, t, x, std::lround(t / pb.scenario.dt));
-  return {e.ok, e.V, e.Vdot};
+  return {e.status, e.V, e.Vdot};
 }
 
 RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, RolloutWorkspace<double>& ws,
                             CvodeStats& stats) {
   stats = CvodeStats{};
-  RolloutResult res;
-  if (mode == CvodeMode::continuous && scheme != Scheme::continuous) {
-    res.status = RolloutStatus::singular;
-    res.step = 0;
-    res.message = "continuous mode runs the continuous scheme only (the discrete law has no continuous-time form)";
-    return res;
-  }
+  if (mode == CvodeMode::continuous && scheme != Scheme::continuous)
+    throw std::invalid_argument(
+        "continuous mode runs the continuous scheme only (the discrete law has no continuous-time form)");
+  ws.require_fits(pb);
   LoopData data;
   data.pb = &pb;
   data.mode = mode;
@@ -374,14 +368,12 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
   if (cv.ok() && mode == CvodeMode::continuous && pb.cvode.v_stop > 0) cv.set_root(&stop_root);
   if (!cv.ok()) {
     stats.message = cv.message();
-    res.status = RolloutStatus::diverged;
-    res.step = 0;
-    res.message = "CVODE could not be set up";
-    return res;
+    return RolloutResult::failed(StatusCode::solver_failed, "CVODE could not be set up: " + cv.message(), 0, 0);
   }
   const long N = ws.steps;
   const double dt = pb.scenario.dt;
-  const ClosedLoop<double> loop(pb, scheme, pb.plant, pb.discrete, pb.continuous, ws.ref);
+  const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
+  const ClosedLoop<double> loop(model, ws.ref);
   ControllerMemory<double> mem;
   RigidBodyState<double> x = initial_state<double>(pb);
   double y[kN];
@@ -395,50 +387,41 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     if (mode == CvodeMode::sampled) {
       Mat3d F;
       Vec3d applied;
-      if (const char* err = loop.control(k, x, mem, row, applied, F)) {
-        res = {RolloutStatus::singular, k, err, k};
-        return res;
-      }
+      if (Status st = loop.control(k, x, mem, row, applied, F); !st.ok()) return {std::move(st), k, k};
       data.force = applied;
       data.torque = row.tau;
     } else {
       const ContinuousEval e = continuous_law(pb, row.t, x, k);
-      if (!e.ok) {
-        res = {RolloutStatus::singular, k, e.error, k};
-        return res;
-      }
+      if (!e.status.ok()) return {e.status, k, k};
       score_row(pb, ws, k, row);
       row.phi = e.phi;
       row.f = thrust_magnitude(e.phi, x.R, pb.options.thrust);
-      row.tau = e.tau;
-      row.Rd = e.Rd;
-      row.Omegad = e.Omegad;
-      row.omega = e.att.omega;
-      row.psi = e.att.Psi;
-      row.Phi = 0;
-      row.V_psi = e.att.V_psi;
-      row.V_morse = e.att.V_morse;
+      record_attitude(row, e.att, e.Rd, e.Omegad, Mat3d(e.Rd.transpose() * x.R));
       row.V_ct = e.pos.V_ct;
-      row.att_err = attitude_error_angle(Mat3d(e.Rd.transpose() * x.R));
     }
+    RolloutResult res;
     if (k == N || stats.converged_early) {
       res.rows = k + 1;
       if (stats.converged_early)
-        res.message = "continuous mode: the translational or attitude V fell below cvode.v_stop; the rest of the grid is not integrated";
+        res.status = Status(StatusCode::ok,
+                            "continuous mode: the translational or attitude V fell below cvode.v_stop; the rest of the "
+                            "grid is not integrated");
       return res;
     }
     data.k = k;
-    data.error = nullptr;
-    if (!cv.restart(row.t, y)) break;
+    data.error.clear();
+    if (!cv.restart(row.t, y)) {
+      stats.message = cv.message();
+      return RolloutResult::failed(StatusCode::solver_failed, "CVODE restart failed: " + cv.message(), k, k + 1);
+    }
     ++stats.restarts;
     double t_reached = row.t;
     const int flag = cv.advance((k + 1) * dt, y, t_reached);
     cv.accumulate(stats);
     if (flag < 0) {
       stats.message = cv.message();
-      if (data.error) stats.message += std::string(" [") + data.error + "]";
-      res = {RolloutStatus::diverged, k + 1, "CVODE failed (see the solver message)", k + 1};
-      return res;
+      if (!data.error.empty()) stats.message += " [" + data.error + "]";
+      return RolloutResult::failed(StatusCode::solver_failed, stats.message, k + 1, k + 1);
     }
     if (flag == CV_ROOT_RETURN) {
       stats.converged_early = true;
@@ -446,17 +429,13 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     }
     stats.max_quaternion_drift = std::max(stats.max_quaternion_drift, unpack(y, x));
     pack(x, y);
-    if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
-      res = {RolloutStatus::diverged, k + 1, kLeftBounds, k + 1};
-      return res;
-    }
+    if (!state_within_bounds(pb, x, ws.ref[k + 1].b))
+      return RolloutResult::failed(StatusCode::diverged, kLeftBounds, k + 1, k + 1);
   }
-  stats.message = cv.message();
-  res = {RolloutStatus::diverged, 0, "CVODE restart failed", 0};
-  return res;
+  return RolloutResult{};  // not reached: the loop returns at k == N
 }
 
-bool integrate_open_loop(const Plant& plant, const CvodeSettings& settings, const RigidBodyState<double>& x0,
+Status integrate_open_loop(const Plant& plant, const CvodeSettings& settings, const RigidBodyState<double>& x0,
                          const std::vector<double>& times, OpenLoopInput input, const void* ctx,
                          std::vector<RigidBodyState<double>>& out, CvodeStats& stats) {
   stats = CvodeStats{};
@@ -465,24 +444,21 @@ bool integrate_open_loop(const Plant& plant, const CvodeSettings& settings, cons
   data.input_ctx = ctx;
   data.plant = &plant;
   Cvode cv(settings, &open_rhs, &data);
-  if (!cv.ok()) {
+  auto failed = [&] {
     stats.message = cv.message();
-    return false;
-  }
+    return Status::failure(StatusCode::solver_failed, "CVODE: " + cv.message());
+  };
+  if (!cv.ok()) return failed();
   double y[kN];
   pack(x0, y);
-  if (!cv.restart(0.0, y)) {
-    stats.message = cv.message();
-    return false;
-  }
+  if (!cv.restart(0.0, y)) return failed();
   out.clear();
   for (double t : times) {
     double t_reached = 0;
     const int flag = cv.advance(t, y, t_reached);
     if (flag < 0) {
       cv.accumulate(stats);
-      stats.message = cv.message();
-      return false;
+      return failed();
     }
     RigidBodyState<double> x;
     double tmp[kN];
@@ -494,7 +470,7 @@ bool integrate_open_loop(const Plant& plant, const CvodeSettings& settings, cons
     out.push_back(x);
   }
   cv.accumulate(stats);
-  return true;
+  return {};
 }
 
 }  // namespace ftstune

@@ -20,8 +20,8 @@
 
 #include <string>
 
-#include "problem.hpp"
-#include "rollout.hpp"
+#include "src/problem.hpp"
+#include "src/rollout.hpp"
 
 namespace ftstune {
 
@@ -40,8 +40,10 @@ struct CvodeStats {
 };
 
 /// Closed loop on the CVODE plant, sampled on the problem's Δt grid into `ws` (same rows
-/// as the discrete rollout). Failures of CVODE come back as status `diverged` with
-/// `stats.message` holding CVODE's flag name and text; nothing is thrown through CVODE.
+/// as the discrete rollout). A failure of CVODE is status `solver_failed` at the sample
+/// where it happened, its message (and `stats.message`) holding CVODE's flag name and
+/// text; nothing is thrown through CVODE. Throws std::invalid_argument for the continuous
+/// mode with the discrete scheme (it has no continuous-time form).
 RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode,
                             RolloutWorkspace<double>& ws, CvodeStats& stats);
 
@@ -49,17 +51,17 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode,
 /// functions of time from x0 to each time in `times`; states written to `out`.
 /// Used by the tests (torque-free body, free fall, convergence order).
 using OpenLoopInput = void (*)(double t, const void* ctx, Vec3d& force, Vec3d& torque);
-bool integrate_open_loop(const Plant& plant, const CvodeSettings& settings,
+Status integrate_open_loop(const Plant& plant, const CvodeSettings& settings,
                          const RigidBodyState<double>& x0, const std::vector<double>& times,
                          OpenLoopInput input, const void* ctx,
                          std::vector<RigidBodyState<double>>& out, CvodeStats& stats);
 
 /// The continuous-time law at (t, x) as the continuous mode evaluates it: its V
 /// (½b̃ᵀb̃ + σᵀσ/2κ_t + ½ΨᵀJΨ + k_p<I − Q, K>) and the analytic V̇
-/// −κ_t(b̃ᵀb̃)^{1/p} − (σᵀP_rσ)^{1/p} − (ΨᵀLΨ)^{1/p} − k_pκ_r(s_Kᵀs_K)^{1/p}. ok = false where
-/// the law is singular.
+/// −κ_t(b̃ᵀb̃)^{1/p} − (σᵀP_rσ)^{1/p} − (ΨᵀLΨ)^{1/p} − k_pκ_r(s_Kᵀs_K)^{1/p}; a singular status
+/// where the law is.
 struct ContinuousLyapunov {
-  bool ok = false;
+  Status status;  // singular where the law is
   double V = 0, Vdot = 0;
 };
 ContinuousLyapunov continuous_lyapunov(const Problem& pb, double t, const RigidBodyState<double>& x);

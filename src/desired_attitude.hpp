@@ -3,16 +3,27 @@
 //   b3d = φ/|φ|,  b2d = (b3d × b1c)/|b3d × b1c|,  R_d = [b2d × b3d, b2d, b3d],
 // and the thrust magnitude the underactuated plant applies along R e3.
 
-#include "so3.hpp"
+#include "src/names.hpp"
+#include "src/so3.hpp"
+#include "src/status.hpp"
 
 namespace ftstune {
 
 enum class ThrustMode { norm, projection };
+template <>
+struct EnumNames<ThrustMode> {
+  static constexpr std::pair<ThrustMode, const char*> list[] = {{ThrustMode::norm, "norm"},
+                                                                {ThrustMode::projection, "projection"}};
+};
 
 template <class T>
 struct DesiredAttitude {
   Mat3<T> Rd = Mat3<T>::Identity();
-  bool ok = false;  // false when |φ| = 0 or b3d ∥ b1c (no attitude defined)
+  Status status;  // singular when |φ| = 0 or b3d ∥ b1c (no attitude defined)
+
+  static Status undefined() {
+    return Status::failure(StatusCode::singular, "desired attitude undefined (|phi| = 0 or b3d parallel to heading)");
+  }
 };
 
 template <class T>
@@ -20,16 +31,21 @@ DesiredAttitude<T> desired_attitude(const Vec3<T>& phi, const Vec3d& heading) {
   using std::sqrt;
   DesiredAttitude<T> out;
   const T n2 = phi.squaredNorm();
-  if (!(n2 > T(0))) return out;
+  if (!(n2 > T(0))) {
+    out.status = DesiredAttitude<T>::undefined();
+    return out;
+  }
   const Vec3<T> b3 = phi / sqrt(n2);
   const Vec3<T> c = b3.cross(heading.template cast<T>());
   const T c2 = c.squaredNorm();
-  if (!(c2 > T(0))) return out;
+  if (!(c2 > T(0))) {
+    out.status = DesiredAttitude<T>::undefined();
+    return out;
+  }
   const Vec3<T> b2 = c / sqrt(c2);
   out.Rd.col(0) = b2.cross(b3);
   out.Rd.col(1) = b2;
   out.Rd.col(2) = b3;
-  out.ok = true;
   return out;
 }
 

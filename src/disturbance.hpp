@@ -5,11 +5,19 @@
 #include <cmath>
 #include <cstdint>
 
-#include "so3.hpp"
+#include "src/names.hpp"
+#include "src/so3.hpp"
 
 namespace ftstune {
 
 enum class DisturbanceKind { none, constant, sinusoidal, random };
+template <>
+struct EnumNames<DisturbanceKind> {
+  static constexpr std::pair<DisturbanceKind, const char*> list[] = {{DisturbanceKind::none, "none"},
+                                                                     {DisturbanceKind::constant, "constant"},
+                                                                     {DisturbanceKind::sinusoidal, "sinusoidal"},
+                                                                     {DisturbanceKind::random, "random"}};
+};
 
 /// constant:   d(t) = vector
 /// sinusoidal: d(t) = vector · sin(omega t + phase)
@@ -56,15 +64,5 @@ struct Disturbance {
     return Vec3d::Zero();  // probability 0.48^64 ≈ 3e-21
   }
 };
-
-inline const char* to_string(DisturbanceKind k) {
-  switch (k) {
-    case DisturbanceKind::none: return "none";
-    case DisturbanceKind::constant: return "constant";
-    case DisturbanceKind::sinusoidal: return "sinusoidal";
-    case DisturbanceKind::random: return "random";
-  }
-  return "?";
-}
 
 }  // namespace ftstune

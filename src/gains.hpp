@@ -3,7 +3,8 @@
 // the scalar only so that tuning can differentiate a rollout with respect to
 // them (ceres::Jet); the toolkit stores and validates them as double.
 
-#include "so3.hpp"
+#include "src/numeric.hpp"
+#include "src/so3.hpp"
 
 namespace ftstune {
 
@@ -64,14 +65,5 @@ struct ContinuousGainsT {
 using Plant = PlantT<double>;
 using DiscreteGains = DiscreteGainsT<double>;
 using ContinuousGains = ContinuousGainsT<double>;
-
-/// x^q for x >= 0, returning exactly 0 at x <= 0 so that neither the value nor a
-/// Jet derivative (q x^{q−1}) is evaluated at zero.
-template <class T>
-T pow_q(const T& x, const T& q) {
-  using std::pow;
-  if (x <= T(0)) return T(0);
-  return pow(x, q);
-}
 
 }  // namespace ftstune

@@ -1,10 +1,12 @@
+// The NLopt driver: one RAII owner per nlopt_opt, every nlopt_set_* code checked.
 #include <nlopt.h>
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
-#include "optimize.hpp"
+#include "src/optimize.hpp"
 
 namespace ftstune {
 namespace {
@@ -57,6 +59,18 @@ nlopt_algorithm algorithm_named(const std::string& name) {
   return a;
 }
 
+using Opt = std::unique_ptr<nlopt_opt_s, decltype(&nlopt_destroy)>;
+
+Opt create(const std::string& name, unsigned n) {
+  Opt o(nlopt_create(algorithm_named(name), n), &nlopt_destroy);
+  if (!o) throw std::runtime_error("nlopt_create failed for " + name);
+  return o;
+}
+
+void check(nlopt_result r, const char* what) {
+  if (r < 0) throw std::invalid_argument(std::string("NLopt rejected ") + what + " (" + nlopt_result_to_string(r) + ")");
+}
+
 }  // namespace
 
 OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,
@@ -64,38 +78,35 @@ OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<
                               const std::vector<double>& upper, const OptimizeSettings& s) {
   OptimizeResult r;
   const unsigned n = static_cast<unsigned>(x0.size());
-  const nlopt_algorithm alg = algorithm_named(algorithm);
+  Opt opt = create(algorithm, n);
+  Opt local(nullptr, &nlopt_destroy);
+  if (algorithm.rfind("G_MLSL", 0) == 0 || algorithm.rfind("AUGLAG", 0) == 0) local = create(s.local, n);
   nlopt_srand(static_cast<unsigned long>(s.seed));
-  nlopt_opt opt = nlopt_create(alg, n);
-  nlopt_opt local = nullptr;
-  if (!opt) throw std::runtime_error("nlopt_create failed for " + algorithm);
   Data d{&f, &r, &s, std::chrono::steady_clock::now(), {}, false};
-  nlopt_set_min_objective(opt, &objective, &d);
-  nlopt_set_lower_bounds(opt, lower.data());
-  nlopt_set_upper_bounds(opt, upper.data());
-  nlopt_set_maxeval(opt, static_cast<int>(s.max_evals));
-  nlopt_set_maxtime(opt, s.time_limit);
-  nlopt_set_xtol_rel(opt, s.xtol_rel);
-  nlopt_set_ftol_rel(opt, s.ftol_rel);
-  if (algorithm.rfind("G_MLSL", 0) == 0 || algorithm.rfind("AUGLAG", 0) == 0) {
-    local = nlopt_create(algorithm_named(s.local), n);
-    nlopt_set_xtol_rel(local, s.xtol_rel);
-    nlopt_set_ftol_rel(local, s.ftol_rel);
-    nlopt_set_local_optimizer(opt, local);
+  check(nlopt_set_min_objective(opt.get(), &objective, &d), "the objective");
+  check(nlopt_set_lower_bounds(opt.get(), lower.data()), "the lower bounds");
+  check(nlopt_set_upper_bounds(opt.get(), upper.data()), "the upper bounds");
+  check(nlopt_set_maxeval(opt.get(), static_cast<int>(s.max_evals)), "the evaluation budget");
+  check(nlopt_set_maxtime(opt.get(), s.time_limit), "the time limit");
+  check(nlopt_set_xtol_rel(opt.get(), s.xtol_rel), "xtol_rel");
+  check(nlopt_set_ftol_rel(opt.get(), s.ftol_rel), "ftol_rel");
+  if (local) {
+    check(nlopt_set_xtol_rel(local.get(), s.xtol_rel), "the local xtol_rel");
+    check(nlopt_set_ftol_rel(local.get(), s.ftol_rel), "the local ftol_rel");
+    check(nlopt_set_local_optimizer(opt.get(), local.get()), "the local optimizer");
   }
   std::vector<double> x = x0;
   for (unsigned i = 0; i < n; ++i) x[i] = std::min(std::max(x[i], lower[i]), upper[i]);
   double minf = 0;
-  const nlopt_result res = nlopt_optimize(opt, x.data(), &minf);
+  const nlopt_result res = nlopt_optimize(opt.get(), x.data(), &minf);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - d.t0).count();
   const char* name = nlopt_result_to_string(res);
-  r.status = std::string("NLOPT_") + (name ? name : "?");
-  r.usable = d.have_best && (res > 0 || res == NLOPT_ROUNDOFF_LIMITED || res == NLOPT_FORCED_STOP);
-  r.message = res > 0 ? "converged or stopped by a limit"
-              : res == NLOPT_ROUNDOFF_LIMITED ? "roundoff-limited: the best point found is returned"
-                                              : "NLopt failed";
-  if (local) nlopt_destroy(local);
-  nlopt_destroy(opt);
+  r.termination = std::string("NLOPT_") + (name ? name : "?");
+  const bool usable = d.have_best && (res > 0 || res == NLOPT_ROUNDOFF_LIMITED || res == NLOPT_FORCED_STOP);
+  r.status = Status(usable ? StatusCode::ok : StatusCode::solver_failed,
+                    res > 0                         ? "converged or stopped by a limit"
+                    : res == NLOPT_ROUNDOFF_LIMITED ? "roundoff-limited: the best point found is returned"
+                                                    : "NLopt failed");
   return r;
 }
 

@@ -1,12 +1,14 @@
 #pragma once
 // Derivative-free optimiser driver (NLopt) shared by tuning and verify (falsification), with
-// Ceres-like results: options in, a summary out (status, message,
-// evaluations, best point), never an exception through the library's callbacks.
+// Ceres-like results: settings in, a result out (status, termination, evaluations, best
+// point), never an exception through the library's callbacks.
 
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "src/status.hpp"
 
 namespace ftstune {
 
@@ -32,15 +34,18 @@ struct OptimizeResult {
   double cost = 0;            // its cost
   long evaluations = 0;
   double seconds = 0;
-  std::string status;         // NLopt result name / Ceres termination type
-  std::string message;
-  bool usable = false;        // the best point is a result (also when roundoff-limited or stopped)
+  std::string termination;    // NLopt result name / Ceres termination type
+  Status status;              // ok: the best point is a result (also when roundoff-limited or
+                              // stopped by a limit; the message says which); else solver_failed
   std::vector<HistoryEntry> history;
+
+  bool usable() const { return status.ok(); }
 };
 
 /// Minimises f over the box [lower, upper] with the NLopt algorithm of that name
-/// (e.g. "LN_BOBYQA", "GN_CRS2_LM", "G_MLSL_LDS"). Derivative-based (LD_/GD_) names are
-/// refused (use Ceres). f must return a finite value (the tuner's costs always do).
+/// (e.g. "LN_BOBYQA", "GN_CRS2_LM", "G_MLSL_LDS"). Derivative-based (LD_/GD_) names and
+/// unknown names throw std::invalid_argument (use Ceres for gradients). A non-finite or
+/// throwing objective is handed to NLopt as 1e300.
 OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,
                               const std::vector<double>& x0, const std::vector<double>& lower,
                               const std::vector<double>& upper, const OptimizeSettings& s);

@@ -7,8 +7,8 @@
 // The underactuated plant applies φ̄_k = Δt f_k R_k e3; the fully actuated
 // (diagnostic) plant applies φ̄_k = Δt φ_k.
 
-#include "gains.hpp"
-#include "so3.hpp"
+#include "src/gains.hpp"
+#include "src/so3.hpp"
 
 namespace ftstune {
 

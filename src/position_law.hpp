@@ -8,11 +8,10 @@
 // with a = (l_kᵀl_k)^q, c = (b̃_{k+1}ᵀPb̃_{k+1})^q, d = (b̃_kᵀPb̃_k)^q, q = 1 − 1/p.
 // (47) prints ṽd_{k+1}; it is the desired velocity v_d,k+1 (spec §4).
 
-#include "gains.hpp"
+#include "src/gains.hpp"
+#include "src/status.hpp"
 
 namespace ftstune {
-
-enum class LawStatus { ok, singular };
 
 /// Discrete position tracking errors at step k, in the discrete reading of the spec:
 /// v_d,k = (b_d,k+1 − b_d,k)/Δt makes b̃_{k+1} = b̃_k + Δt ṽ_k exact.
@@ -46,17 +45,16 @@ struct DiscretePositionOut {
   T V_l = T(0);         // ½ lᵀl, eq (46)
   T B = T(0);           // B(b̃_k), eq (38)
   T Lk = T(0);          // L_k, eq (50)
-  LawStatus status = LawStatus::ok;
+  Status status;      // singular where the law is undefined or its output is not finite
 };
 
 /// The law in the form that stays finite where b̃_{k+1} or l_k is exactly zero.
 /// The true singularity of (37), b̃_k = 0 with b̃_{k+1} + b̃_k ≠ 0 (ṽ_k ≠ 0), and any
-/// overflow of β(...)/d, is reported as LawStatus::singular with φ = 0.
+/// overflow of β(...)/d, is reported as a singular status with φ = 0.
 template <class T>
 DiscretePositionOut<T> discrete_position_law(const DiscreteGainsT<T>& gains, const PlantT<T>& plant,
                                              const PositionErrors<T>& e, const Vec3<T>& v,
                                              const T& dt) {
-  using std::isfinite;
   DiscretePositionOut<T> out;
   const T q = gains.q();
   const Vec3<T> sum = e.b_err_next + e.b_err;
@@ -71,7 +69,7 @@ DiscretePositionOut<T> discrete_position_law(const DiscreteGainsT<T>& gains, con
   if (d > T(0)) {
     pull = gains.beta * sum / d;
   } else if (!(sum.squaredNorm() == T(0))) {
-    out.status = LawStatus::singular;
+    out.status = Status::failure(StatusCode::singular, "position law (37) singular: b_err = 0 with v_err != 0");
     out.phi.setZero();
     return out;
   }
@@ -84,10 +82,8 @@ DiscretePositionOut<T> discrete_position_law(const DiscreteGainsT<T>& gains, con
   const Vec3<T> e3(T(0), T(0), T(1));
   // eq (47) divided by Δt: φ_k = (m/Δt)(v_k + Δt g e3 − v_d,k+1 − ṽ_{k+1})
   out.phi = plant.m * (v + dt * plant.g * e3 - e.vd_next - out.v_err_next) / dt;
-  bool finite = true;
-  for (int i = 0; i < 3; ++i) finite = finite && isfinite(out.phi(i)) && isfinite(out.l(i));
-  if (!finite) {
-    out.status = LawStatus::singular;
+  if (!all_finite(out.phi) || !all_finite(out.l)) {
+    out.status = Status::failure(StatusCode::singular, "position law (47): the force phi_k or l_k (37) is not finite");
     out.phi.setZero();
   }
   return out;
@@ -125,7 +121,7 @@ struct ContinuousPositionOut {
   Vec3<T> sigma;   // σ
   T V_ct = T(0);   // ½b̃ᵀb̃ + σᵀσ/(2κ_t)
   T Vdot = T(0);   // analytic −κ_t (b̃ᵀb̃)^{1/p} − (σᵀP_rσ)^{1/p}
-  LawStatus status = LawStatus::ok;
+  Status status;      // singular where the law is undefined or its output is not finite
 };
 
 /// b_err, v_err against the analytic reference at t; ad = v̇_d(t).
@@ -133,7 +129,6 @@ template <class T>
 ContinuousPositionOut<T> continuous_position_law(const ContinuousGainsT<T>& gains,
                                                  const PlantT<T>& plant, const Vec3<T>& b_err,
                                                  const Vec3<T>& v_err, const Vec3<T>& ad) {
-  using std::isfinite;
   ContinuousPositionOut<T> out;
   const T q = gains.q();
   const T x = b_err.squaredNorm();
@@ -143,7 +138,7 @@ ContinuousPositionOut<T> continuous_position_law(const ContinuousGainsT<T>& gain
     z = b_err / xq;                                                        // (94)
     zdot = v_err / xq - T(2) * q * b_err.dot(v_err) * b_err / (xq * x);    // (95)
   } else if (!(v_err.squaredNorm() == T(0))) {
-    out.status = LawStatus::singular;
+    out.status = Status::failure(StatusCode::singular, "continuous position law (91) singular: b_err = 0 with v_err != 0");
     out.phi.setZero();
     return out;
   }
@@ -156,10 +151,8 @@ ContinuousPositionOut<T> continuous_position_law(const ContinuousGainsT<T>& gain
   out.phi = plant.m * phic;
   out.V_ct = x / T(2) + out.sigma.squaredNorm() / (T(2) * gains.kt);
   out.Vdot = -gains.kt * pow_q(x, T(1) - q) - pow_q(y, T(1) - q);
-  bool finite = true;
-  for (int i = 0; i < 3; ++i) finite = finite && isfinite(out.phi(i));
-  if (!finite) {
-    out.status = LawStatus::singular;
+  if (!all_finite(out.phi)) {
+    out.status = Status::failure(StatusCode::singular, "continuous position law (91): the force is not finite");
     out.phi.setZero();
   }
   return out;

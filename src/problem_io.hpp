@@ -1,13 +1,26 @@
 #pragma once
-// Problem files (TOML): load, validate, override with --set, write back.
-// Every error is a ProblemError naming the file, the key and the rule.
+// Problem files (TOML): the core's sections described once (problem_sections), loaded,
+// validated, overridden with --set and written back. Every error is a ProblemError naming
+// the file, the key and the rule. Sections of higher layers ([tune], [report], ...) are
+// read from the same ProblemDocument by their own descriptions.
 
 #include <string>
 #include <vector>
 
-#include "problem.hpp"
+#include "src/problem.hpp"
+#include "src/schema.hpp"
 
 namespace ftstune {
+
+/// The core's sections, bound to pb, in file order: plant, scenario, trajectory, options,
+/// discrete, continuous, disturbance (force, torque), cvode.
+std::vector<Section> problem_sections(Problem& pb);
+
+/// Top-level sections that higher layers read from the same file (the core accepts them).
+const std::vector<std::string>& extension_sections();
+
+/// Reads the core's sections; the file may hold only those and extension_sections().
+Problem read_problem(const ProblemDocument& doc);
 
 /// Loads and validates a problem file; `overrides` are "section.key=value" strings
 /// applied to the file's contents before validation (same rules as the file).
@@ -17,13 +30,9 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
 Problem parse_problem(const std::string& text, const std::string& name,
                       const std::vector<std::string>& overrides = {});
 
-/// The problem as a complete TOML document that load_problem reads back to the same
-/// values (17 significant digits). `header` lines are written first as comments.
+/// The core's sections as TOML that load_problem reads back to the same values (17
+/// significant digits). `header` lines are written first as comments.
 std::string problem_to_toml(const Problem& pb, const std::vector<std::string>& header = {});
-
-/// The problem's current value of a tunable parameter ("discrete.kl", ...; K_scale is 1),
-/// or false for an unknown name: the one list of tunable names.
-bool tune_parameter_value(const Problem& pb, const std::string& name, double& value);
 
 /// Writes text to `path` atomically: a temporary file beside it, then a rename.
 void write_file_atomic(const std::string& path, const std::string& text);

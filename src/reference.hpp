@@ -5,11 +5,17 @@
 #include <cmath>
 #include <string>
 
-#include "so3.hpp"
+#include "src/names.hpp"
+#include "src/so3.hpp"
 
 namespace ftstune {
 
 enum class TrajectoryKind { helix, hover, line };
+template <>
+struct EnumNames<TrajectoryKind> {
+  static constexpr std::pair<TrajectoryKind, const char*> list[] = {
+      {TrajectoryKind::helix, "helix"}, {TrajectoryKind::hover, "hover"}, {TrajectoryKind::line, "line"}};
+};
 
 /// b_d and its time derivatives at one instant.
 struct ReferenceSample {
@@ -26,6 +32,12 @@ struct Reference {
   Vec3d point = Vec3d::Zero();
   Vec3d start = Vec3d::Zero();
   Vec3d velocity = Vec3d::Zero();
+
+  bool operator==(const Reference& o) const {
+    return kind == o.kind && center == o.center && radius_x == o.radius_x && radius_y == o.radius_y &&
+           omega == o.omega && climb == o.climb && point == o.point && start == o.start && velocity == o.velocity;
+  }
+  bool operator!=(const Reference& o) const { return !(*this == o); }
 
   ReferenceSample at(double t) const {
     ReferenceSample r;
@@ -51,14 +63,5 @@ struct Reference {
     return r;
   }
 };
-
-inline const char* to_string(TrajectoryKind k) {
-  switch (k) {
-    case TrajectoryKind::helix: return "helix";
-    case TrajectoryKind::hover: return "hover";
-    case TrajectoryKind::line: return "line";
-  }
-  return "?";
-}
 
 }  // namespace ftstune

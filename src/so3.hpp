@@ -2,6 +2,8 @@
 // SO(3) maps: hat (eq 3), vee, exp (Rodrigues), log, attitude error angle (eq 96).
 // Templated on the scalar so ceres::Jet passes through; every branch avoids
 // sqrt/atan2 at exactly zero so Jet derivatives stay finite at the identity.
+// Arguments are Eigen expressions (MatrixBase): so3_log(A * B) needs no wrapper; each
+// function evaluates its argument once.
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -14,8 +16,10 @@ using Vec3d = Vec3<double>;
 using Mat3d = Mat3<double>;
 
 /// x^ : R^3 -> so(3), eq (3): hat(x) y = x × y.
-template <class T>
-Mat3<T> hat(const Vec3<T>& x) {
+template <class D>
+Mat3<typename D::Scalar> hat(const Eigen::MatrixBase<D>& x_in) {
+  using T = typename D::Scalar;
+  const Vec3<T> x = x_in;
   Mat3<T> X;
   X << T(0), -x(2), x(1),
        x(2), T(0), -x(0),
@@ -24,19 +28,22 @@ Mat3<T> hat(const Vec3<T>& x) {
 }
 
 /// Inverse of hat; for a general matrix it returns vee of its skew part.
-template <class T>
-Vec3<T> vee(const Mat3<T>& X) {
-  return Vec3<T>((X(2, 1) - X(1, 2)) / T(2), (X(0, 2) - X(2, 0)) / T(2),
-                 (X(1, 0) - X(0, 1)) / T(2));
+template <class D>
+Vec3<typename D::Scalar> vee(const Eigen::MatrixBase<D>& X_in) {
+  using T = typename D::Scalar;
+  const Mat3<T> X = X_in;
+  return Vec3<T>((X(2, 1) - X(1, 2)) / T(2), (X(0, 2) - X(2, 0)) / T(2), (X(1, 0) - X(0, 1)) / T(2));
 }
 
 /// exp : so(3) -> SO(3), Rodrigues: I + (sin θ/θ) W + ((1 − cos θ)/θ²) W².
 /// Below θ = 1e-4 the coefficients use their Taylor series in θ² (error < 1e-27).
-template <class T>
-Mat3<T> so3_exp(const Vec3<T>& w) {
+template <class D>
+Mat3<typename D::Scalar> so3_exp(const Eigen::MatrixBase<D>& w_in) {
+  using T = typename D::Scalar;
   using std::cos;
   using std::sin;
   using std::sqrt;
+  const Vec3<T> w = w_in;
   const T theta2 = w.squaredNorm();
   T A, B;
   if (theta2 < T(1e-8)) {
@@ -55,10 +62,12 @@ Mat3<T> so3_exp(const Vec3<T>& w) {
 /// Three regimes: near 0 the series asin(s)/s = 1 + s²/6 + 3s⁴/40 (s = sin θ,
 /// no sqrt at zero); the generic atan2 form; and near π the axis from the
 /// symmetric part (R + Rᵀ)/2 = cos θ I + (1 − cos θ) n nᵀ, signed by the skew part.
-template <class T>
-Vec3<T> so3_log(const Mat3<T>& R) {
+template <class D>
+Vec3<typename D::Scalar> so3_log(const Eigen::MatrixBase<D>& R_in) {
+  using T = typename D::Scalar;
   using std::atan2;
   using std::sqrt;
+  const Mat3<T> R = R_in;
   const Vec3<T> v = vee(R);  // sin θ · n
   const T s2 = v.squaredNorm();
   T c = (R.trace() - T(1)) / T(2);
@@ -85,10 +94,12 @@ Vec3<T> so3_log(const Mat3<T>& R) {
 /// Principal rotation angle of an attitude error Q, eq (96): acos((tr Q − 1)/2).
 /// Computed as atan2(|vee(Q)|, (tr Q − 1)/2), the same angle without acos's loss
 /// of accuracy near 0 (acos gives ~1e-8 rad of rounding noise at Q = I).
-template <class T>
-T attitude_error_angle(const Mat3<T>& Q) {
+template <class D>
+typename D::Scalar attitude_error_angle(const Eigen::MatrixBase<D>& Q_in) {
+  using T = typename D::Scalar;
   using std::atan2;
   using std::sqrt;
+  const Mat3<T> Q = Q_in;
   const T s2 = vee(Q).squaredNorm();
   const T c = (Q.trace() - T(1)) / T(2);
   if (s2 == T(0)) return c > T(0) ? T(0) : T(M_PI);
@@ -96,8 +107,10 @@ T attitude_error_angle(const Mat3<T>& Q) {
 }
 
 /// ‖RᵀR − I‖ (Frobenius): how far a matrix is from SO(3)'s orthogonality.
-template <class T>
-T orthogonality_error(const Mat3<T>& R) {
+template <class D>
+typename D::Scalar orthogonality_error(const Eigen::MatrixBase<D>& R_in) {
+  using T = typename D::Scalar;
+  const Mat3<T> R = R_in;
   return (R.transpose() * R - Mat3<T>::Identity()).norm();
 }
 

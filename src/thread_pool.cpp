@@ -1,4 +1,4 @@
-#include "thread_pool.hpp"
+#include "src/thread_pool.hpp"
 
 #include <algorithm>
 

@@ -20,7 +20,6 @@ class ThreadPool {
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
   void parallel_for(int n, const std::function<void(int)>& f);
-  int size() const { return static_cast<int>(workers_.size()) + 1; }
 
  private:
   void work();

@@ -8,8 +8,10 @@ add_executable(ftstune_tests
   test_problem.cpp
   test_cvode.cpp
   test_tuning.cpp
-  test_verify.cpp)
-target_link_libraries(ftstune_tests PRIVATE ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2 Ceres::ceres)
+  test_verify.cpp
+  test_architecture.cpp)
+target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
+                                            Ceres::ceres)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(ftstune_tests)
 

@@ -4,8 +4,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "cvode_plant.hpp"
-#include "disturbance.hpp"
+#include "src/cvode_plant.hpp"
+#include "src/disturbance.hpp"
+#include "tests/test_util.hpp"
 
 using namespace ftstune;
 
@@ -38,11 +39,8 @@ std::vector<double> grid(double T, int n) {
 TEST_CASE("torque-free body (non-symmetric J): energy and inertial angular momentum conserved, R orthogonal", "[cvode]") {
   Plant plant;
   plant.J << 0.0820, 0.0031, -0.0012, 0.0031, 0.0845, 0.0020, -0.0012, 0.0020, 0.1377;
-  std::uint64_t s = 31;
-  auto uni = [&]() {
-    s = Disturbance::splitmix64(s);
-    return 2.0 * (static_cast<double>(s >> 11) * 0x1.0p-53) - 1.0;
-  };
+  test::Rng rng{31};
+  auto uni = [&]() { return rng.uniform(-1, 1); };
   for (int trial = 0; trial < 4; ++trial) {
     RigidBodyState<double> x0{Vec3d::Zero(), Vec3d::Zero(), so3_exp(Vec3d(uni(), uni(), uni())),
                               Vec3d(3 * uni(), 3 * uni(), 3 * uni())};
@@ -53,7 +51,7 @@ TEST_CASE("torque-free body (non-symmetric J): energy and inertial angular momen
     cv.method = trial % 2 ? CvodeMethod::adams : CvodeMethod::bdf;
     std::vector<RigidBodyState<double>> out;
     CvodeStats st;
-    REQUIRE(integrate_open_loop(free, cv, x0, grid(10.0, 100), &no_input, nullptr, out, st));
+    REQUIRE(integrate_open_loop(free, cv, x0, grid(10.0, 100), &no_input, nullptr, out, st).ok());
     const double E0 = 0.5 * x0.Omega.dot(plant.J * x0.Omega);
     const Vec3d H0 = x0.R * plant.J * x0.Omega;
     double worst_E = 0, worst_H = 0, worst_R = 0;
@@ -77,7 +75,7 @@ TEST_CASE("free fall and hover match their analytic solutions", "[cvode]") {
   std::vector<RigidBodyState<double>> out;
   CvodeStats st;
   const std::vector<double> t = grid(3.0, 30);
-  REQUIRE(integrate_open_loop(plant, cv, x0, t, &no_input, nullptr, out, st));
+  REQUIRE(integrate_open_loop(plant, cv, x0, t, &no_input, nullptr, out, st).ok());
   double worst = 0;
   for (size_t i = 0; i < t.size(); ++i) {
     const Vec3d b = x0.b + x0.v * t[i] + 0.5 * plant.g * t[i] * t[i] * Vec3d::UnitZ();
@@ -88,7 +86,7 @@ TEST_CASE("free fall and hover match their analytic solutions", "[cvode]") {
   INFO("worst relative error " << worst);
   CHECK(worst <= 1e-9);
   RigidBodyState<double> h0{Vec3d(0, 0, -1), Vec3d::Zero(), Mat3d::Identity(), Vec3d::Zero()};
-  REQUIRE(integrate_open_loop(plant, cv, h0, t, &hover_input, &plant, out, st));
+  REQUIRE(integrate_open_loop(plant, cv, h0, t, &hover_input, &plant, out, st).ok());
   for (const auto& x : out) CHECK((x.b - h0.b).norm() + x.v.norm() + (x.R - h0.R).norm() <= 1e-9);
 }
 
@@ -100,7 +98,7 @@ TEST_CASE("the LGVI model converges to CVODE at first order in dt (open loop, sm
   CvodeStats st;
   CvodeSettings cv;
   cv.rtol = cv.atol = 1e-12;
-  REQUIRE(integrate_open_loop(plant, cv, x0, {T}, &smooth_input, nullptr, ref, st));
+  REQUIRE(integrate_open_loop(plant, cv, x0, {T}, &smooth_input, nullptr, ref, st).ok());
   std::vector<double> dts, errs;
   const Mat3d J_inv = plant.J.inverse();
   for (double dt = 0.02; dt >= 0.02 / 16 - 1e-15; dt /= 2) {
@@ -113,7 +111,7 @@ TEST_CASE("the LGVI model converges to CVODE at first order in dt (open loop, sm
                     Vec3d::Zero().eval(), Vec3d::Zero().eval());
     }
     const double err = (x.b - ref[0].b).norm() + (x.v - ref[0].v).norm() +
-                       so3_log(Mat3d(x.R.transpose() * ref[0].R)).norm() + (x.Omega - ref[0].Omega).norm();
+                       so3_log(x.R.transpose() * ref[0].R).norm() + (x.Omega - ref[0].Omega).norm();
     dts.push_back(dt);
     errs.push_back(err);
   }
@@ -143,14 +141,14 @@ TEST_CASE("continuous closed loop (derived torque): V non-increasing along CVODE
   ws.prepare(pb);
   CvodeStats st;
   const RolloutResult res = rollout_cvode(pb, Scheme::continuous, CvodeMode::continuous, ws, st);
-  INFO(res.message << " " << st.message);
-  REQUIRE(res.status == RolloutStatus::ok);
+  INFO(res.status.message() << " " << st.message);
+  REQUIRE(res.status == StatusCode::ok);
   REQUIRE(res.rows > 900);
   std::vector<double> V(res.rows), Vdot(res.rows);
   for (long k = 0; k < res.rows; ++k) {
     const auto& r = ws.rows[k];
     const ContinuousLyapunov l = continuous_lyapunov(pb, r.t, {r.b, r.v, r.R, r.Omega});
-    REQUIRE(l.ok);
+    REQUIRE(l.status.ok());
     V[k] = l.V;
     Vdot[k] = l.Vdot;
   }
@@ -176,9 +174,9 @@ TEST_CASE("the sampled-data loop on CVODE at small dt approaches the LGVI rollou
   RolloutWorkspace<double> wl, wc;
   wl.prepare(pb);
   wc.prepare(pb);
-  REQUIRE(rollout(pb, Scheme::continuous, wl).status == RolloutStatus::ok);
+  REQUIRE(rollout(pb, Scheme::continuous, wl).status == StatusCode::ok);
   CvodeStats st;
-  REQUIRE(rollout_cvode(pb, Scheme::continuous, CvodeMode::sampled, wc, st).status == RolloutStatus::ok);
+  REQUIRE(rollout_cvode(pb, Scheme::continuous, CvodeMode::sampled, wc, st).status == StatusCode::ok);
   CHECK(st.restarts == wc.steps);
   const double db = (wl.rows.back().b - wc.rows.back().b).norm();
   INFO("|b_lgvi - b_cvode| at T = " << db);
@@ -194,11 +192,13 @@ TEST_CASE("a CVODE failure comes back as a status with CVODE's message", "[cvode
   ws.prepare(pb);
   CvodeStats st;
   const RolloutResult res = rollout_cvode(pb, Scheme::discrete, CvodeMode::sampled, ws, st);
-  CHECK(res.status == RolloutStatus::diverged);
+  CHECK(res.status == StatusCode::solver_failed);  // a solver failure is not a divergence
   CHECK(st.message.find("CV_TOO_MUCH_WORK") != std::string::npos);
+  CHECK(res.status.message().find("CV_TOO_MUCH_WORK") != std::string::npos);
+  CHECK(res.step == 1);  // it failed integrating the first sample interval, [t_0, t_1)
   pb.cvode.max_steps = 100000;
   pb.cvode.rtol = pb.cvode.atol = 1e-300;  // impossible accuracy
   const RolloutResult r2 = rollout_cvode(pb, Scheme::discrete, CvodeMode::sampled, ws, st);
-  CHECK(r2.status == RolloutStatus::diverged);
+  CHECK(r2.status == StatusCode::solver_failed);
   CHECK_FALSE(st.message.empty());
 }

@@ -8,7 +8,7 @@
 #include <catch2/catch.hpp>
 #include <limits>
 
-#include "rollout.hpp"
+#include "src/rollout.hpp"
 
 using namespace ftstune;
 
@@ -34,7 +34,7 @@ void check_l_identities(const Problem& pb, double l_floor) {
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-  REQUIRE(res.status == RolloutStatus::ok);
+  REQUIRE(res.status == StatusCode::ok);
   const double q = pb.discrete.q(), kappa = pb.discrete.kappa, p = pb.discrete.p;
   int checked = 0;
   double worst_l = 0, worst_V = 0;
@@ -92,7 +92,7 @@ TEST_CASE("on l = 0: b_{k+1} = B(b_k) b_k and dV = -gamma V^{1/p} (Lemma 4.1)", 
     RolloutWorkspace<double> ws;
     ws.prepare(pb);
     const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-    REQUIRE(res.status == RolloutStatus::ok);
+    REQUIRE(res.status == StatusCode::ok);
     REQUIRE(ws.rows[0].l.norm() < 1e-15);
     int checked = 0;
     double worst_b = 0, worst_V = 0;
@@ -126,7 +126,7 @@ TEST_CASE("attitude loop: psi_{k+1} = Phi_k psi_k along predictive rollouts, bot
       RolloutWorkspace<double> ws;
       ws.prepare(pb);
       const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-      REQUIRE(res.status == RolloutStatus::ok);
+      REQUIRE(res.status == StatusCode::ok);
       // ψ = Ω − QᵀΩ_d + k_l z_K is a difference of O(|Ω|) terms: its rounding is
       // ~ε(|Ω| + |Ω_d|) in absolute terms, so the relative test applies while |ψ| ≥ 1e-3.
       int checked = 0;
@@ -157,7 +157,7 @@ TEST_CASE("the lagged desired attitude breaks psi_{k+1} = Phi_k psi_k (why it is
   pb.scenario.tf = 1.0;
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
-  REQUIRE(rollout(pb, Scheme::discrete, ws).status == RolloutStatus::ok);
+  REQUIRE(rollout(pb, Scheme::discrete, ws).status == StatusCode::ok);
   double worst = 0;
   for (long k = 1; k + 1 < ws.steps; ++k) {
     const auto& r = ws.rows[k];

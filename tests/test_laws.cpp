@@ -5,23 +5,16 @@
 
 #include <catch2/catch.hpp>
 
-#include "attitude_law.hpp"
-#include "disturbance.hpp"
-#include "position_law.hpp"
-#include "so3.hpp"
+#include "src/attitude_law.hpp"
+#include "src/disturbance.hpp"
+#include "src/position_law.hpp"
+#include "src/so3.hpp"
+#include "tests/test_util.hpp"
 
 using namespace ftstune;
+using ftstune::test::Rng;
 
 namespace {
-struct Rng {
-  std::uint64_t s;
-  double uniform(double lo, double hi) {
-    s = Disturbance::splitmix64(s);
-    return lo + (hi - lo) * (static_cast<double>(s >> 11) * 0x1.0p-53);
-  }
-  Vec3d vec(double a) { return Vec3d(uniform(-a, a), uniform(-a, a), uniform(-a, a)); }
-};
-
 PositionErrors<double> errors_from(const Vec3d& b_err, const Vec3d& v_err, const Vec3d& vd_next,
                                    double dt) {
   return {b_err, v_err, b_err + dt * v_err, vd_next};
@@ -41,7 +34,7 @@ TEST_CASE("safe form of (47) equals the literal (55)/(47) where both are defined
     const auto e = errors_from(rng.vec(scale), rng.vec(scale), rng.vec(1.0), dt);
     const Vec3d v = e.v_err + rng.vec(1.0);
     const auto safe = discrete_position_law(g, plant, e, v, dt);
-    REQUIRE(safe.status == LawStatus::ok);
+    REQUIRE(safe.status == StatusCode::ok);
     const Vec3d lit = discrete_position_law_literal_v_next(g, e, dt);
     const Vec3d phi_lit = plant.m * (v + dt * plant.g * Vec3d::UnitZ() - e.vd_next - lit) / dt;  // (47)
     INFO("trial " << trial << " safe " << safe.v_err_next.transpose() << " literal " << lit.transpose());
@@ -57,7 +50,7 @@ TEST_CASE("exactly-zero errors give finite inputs", "[laws]") {
   const Vec3d vd(0.1, -0.2, 0.4);
   SECTION("b_err = 0 and v_err = 0: the hover force") {
     const auto out = discrete_position_law(g, plant, errors_from(Vec3d::Zero(), Vec3d::Zero(), vd, dt), vd, dt);
-    CHECK(out.status == LawStatus::ok);
+    CHECK(out.status == StatusCode::ok);
     CHECK(out.phi.allFinite());
     CHECK((out.phi - plant.m * plant.g * Vec3d::UnitZ()).norm() < 1e-12);
     CHECK(out.v_err_next.norm() == 0.0);
@@ -67,7 +60,7 @@ TEST_CASE("exactly-zero errors give finite inputs", "[laws]") {
     const auto e = errors_from(b, -b / dt, vd, dt);
     REQUIRE(e.b_err_next.norm() < 1e-17);
     const auto out = discrete_position_law(g, plant, e, Vec3d(vd - b / dt), dt);
-    CHECK(out.status == LawStatus::ok);
+    CHECK(out.status == StatusCode::ok);
     CHECK(out.phi.allFinite());
   }
   SECTION("l_k = 0 exactly (a = 0)") {
@@ -78,7 +71,7 @@ TEST_CASE("exactly-zero errors give finite inputs", "[laws]") {
     const auto e = errors_from(b, (B - 1) * b / dt, vd, dt);
     const auto out = discrete_position_law(g, plant, e, Vec3d(vd + e.v_err), dt);
     CHECK(out.l.norm() < 1e-15);
-    CHECK(out.status == LawStatus::ok);
+    CHECK(out.status == StatusCode::ok);
     CHECK(out.phi.allFinite());
   }
 }
@@ -88,12 +81,12 @@ TEST_CASE("the true singularity b_err = 0, v_err != 0 is reported, never NaN", "
   const DiscreteGains g;
   const auto out = discrete_position_law(g, plant, errors_from(Vec3d::Zero(), Vec3d(0.1, 0, 0), Vec3d::Zero(), 0.01),
                                          Vec3d(0.1, 0, 0), 0.01);
-  CHECK(out.status == LawStatus::singular);
+  CHECK(out.status == StatusCode::singular);
   CHECK(out.phi.allFinite());
   // and the continuous law (91) likewise
   const ContinuousGains cg;
   const auto c = continuous_position_law(cg, plant, Vec3d::Zero().eval(), Vec3d(0.1, 0, 0), Vec3d::Zero().eval());
-  CHECK(c.status == LawStatus::singular);
+  CHECK(c.status == StatusCode::singular);
   CHECK(c.phi.allFinite());
 }
 
@@ -118,7 +111,7 @@ TEST_CASE("z_K and the position law stay finite for Jets at exactly zero errors"
   for (int i = 0; i < 3; ++i) e.b_err(i) = e.b_err_next(i) = Jet(0.0, i);
   e.b_err_next = e.b_err;
   const auto out = discrete_position_law(g, plant, e, Vec3<Jet>::Zero().eval(), Jet(0.01));
-  CHECK(out.status == LawStatus::ok);
+  CHECK(out.status == StatusCode::ok);
   for (int i = 0; i < 3; ++i) {
     CHECK(ceres::isfinite(out.phi(i).a));
     CHECK(out.phi(i).v.allFinite());
@@ -160,7 +153,7 @@ TEST_CASE("continuous attitude torque (derived form) gives the analytic V̇ and 
     const Mat3d Q = so3_exp(rng.vec(1.5));
     const Vec3d Omega = rng.vec(2.0), Od = rng.vec(1.0), Od_dot = rng.vec(1.0);
     const auto out = continuous_attitude_law(g, J, Q, Omega, Od, Od_dot, ContinuousTorque::derived);
-    REQUIRE(out.status == LawStatus::ok);
+    REQUIRE(out.status == StatusCode::ok);
     const Vec3d Odb = Q.transpose() * Od;
     const Vec3d omega = Omega - Odb;
     const Vec3d omega_dot = J.inverse() * (out.tau + J * (omega.cross(Odb) - Q.transpose() * Od_dot) - Omega.cross(J * Omega));

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "problem_io.hpp"
+#include "src/problem_io.hpp"
 
 using namespace ftstune;
 

@@ -5,8 +5,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "increments.hpp"
-#include "rollout.hpp"
+#include "src/run_summary.hpp"
+#include "src/rollout.hpp"
 
 using namespace ftstune;
 
@@ -32,8 +32,8 @@ TEST_CASE("hover: at rest on a hover reference the vehicle stays there to roundi
         RolloutWorkspace<double> ws;
         ws.prepare(pb);
         const RolloutResult res = rollout(pb, scheme, ws);
-        INFO(to_string(scheme) << " " << to_string(coupling) << " " << to_string(thrust) << ": " << res.message);
-        REQUIRE(res.status == RolloutStatus::ok);
+        INFO(to_string(scheme) << " " << to_string(coupling) << " " << to_string(thrust) << ": " << res.status.message());
+        REQUIRE(res.status == StatusCode::ok);
         double worst_b = 0, worst_R = 0, worst_f = 0, worst_tau = 0;
         for (long k = 0; k < res.rows; ++k) {
           const auto& r = ws.rows[k];
@@ -58,10 +58,10 @@ TEST_CASE("a singular law is reported as a status with the step, not NaN", "[rol
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-  CHECK(res.status == RolloutStatus::singular);
+  CHECK(res.status == StatusCode::singular);
   CHECK(res.step == 0);
   CHECK(res.rows == 0);
-  CHECK(std::string(res.message).find("singular") != std::string::npos);
+  CHECK(std::string(res.status.message()).find("singular") != std::string::npos);
 }
 
 TEST_CASE("a diverging rollout stops with status diverged and finite rows", "[rollout]") {
@@ -74,8 +74,8 @@ TEST_CASE("a diverging rollout stops with status diverged and finite rows", "[ro
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   const RolloutResult res = rollout(pb, Scheme::continuous, ws);
-  INFO(res.message);
-  REQUIRE(res.status == RolloutStatus::diverged);
+  INFO(res.status.message());
+  REQUIRE(res.status == StatusCode::diverged);
   CHECK(res.step > 0);
   for (long k = 0; k < res.rows; ++k) {
     CHECK(ws.rows[k].b.allFinite());
@@ -124,7 +124,7 @@ TEST_CASE("Lyapunov columns are the spec's functions of the recorded state", "[r
   pb.scenario.tf = 1.0;
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
-  REQUIRE(rollout(pb, Scheme::discrete, ws).status == RolloutStatus::ok);
+  REQUIRE(rollout(pb, Scheme::discrete, ws).status == StatusCode::ok);
   for (long k = 0; k < ws.steps; k += 7) {
     const auto& r = ws.rows[k];
     const Vec3d b_err = r.b - r.bd;
@@ -149,8 +149,8 @@ TEST_CASE("every option runs: lagged, backward rates, literal torque, projection
     RolloutWorkspace<double> ws;
     ws.prepare(pb);
     const RolloutResult res = rollout(pb, s, ws);
-    INFO(to_string(s) << ": " << res.message);
-    CHECK(res.status == RolloutStatus::ok);
+    INFO(to_string(s) << ": " << res.status.message());
+    CHECK(res.status == StatusCode::ok);
     CHECK(ws.rows[0].Omegad.norm() == 0.0);  // Ω_d,0 = 0 in lagged / backward modes
   }
 }
@@ -162,14 +162,15 @@ TEST_CASE("a Jet rollout equals the double rollout and its derivative matches ce
   pb.scenario.tf = 0.5;
   RolloutWorkspace<double> wd;
   wd.prepare(pb);
-  REQUIRE(rollout(pb, Scheme::discrete, wd).status == RolloutStatus::ok);
+  REQUIRE(rollout(pb, Scheme::discrete, wd).status == StatusCode::ok);
   RolloutWorkspace<Jet> wj;
   wj.prepare(pb);
   DiscreteGainsT<Jet> g = pb.discrete.cast<Jet>();
   g.kl = Jet(pb.discrete.kl, 0);
-  const auto res = rollout<Jet>(pb, Scheme::discrete, pb.plant.cast<Jet>(), g, pb.continuous.cast<Jet>(),
+  const auto res = rollout<Jet>(closed_loop_model<Jet>(pb, Scheme::discrete, pb.plant.cast<Jet>(), g,
+                                                     pb.continuous.cast<Jet>()),
                                 initial_state<Jet>(pb), wj);
-  REQUIRE(res.status == RolloutStatus::ok);
+  REQUIRE(res.status == StatusCode::ok);
   const long N = wd.steps;
   CHECK(std::fabs(wj.rows[N].b(0).a - wd.rows[N].b(0)) < 1e-12);
   CHECK(std::fabs(wj.rows[N].att_err.a - wd.rows[N].att_err) < 1e-12);

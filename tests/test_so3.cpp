@@ -5,8 +5,9 @@
 #include <catch2/catch.hpp>
 #include <random>
 
-#include "disturbance.hpp"
-#include "so3.hpp"
+#include "src/disturbance.hpp"
+#include "tests/test_util.hpp"
+#include "src/so3.hpp"
 
 using namespace ftstune;
 using Jet3 = ceres::Jet<double, 3>;
@@ -15,13 +16,9 @@ namespace {
 // Portable fixed-seed rotation vectors with angle in (0, π).
 std::vector<Vec3d> random_rotvecs(int n, std::uint64_t seed) {
   std::vector<Vec3d> out;
-  std::uint64_t s = seed;
+  test::Rng rng{seed};
   while (static_cast<int>(out.size()) < n) {
-    Vec3d x;
-    for (int i = 0; i < 3; ++i) {
-      s = Disturbance::splitmix64(s);
-      x(i) = 2.0 * (static_cast<double>(s >> 11) * 0x1.0p-53) - 1.0;
-    }
+    const Vec3d x = rng.vec(1.0);
     if (x.norm() < 1.0 && x.norm() > 1e-3) out.push_back(x * (M_PI - 1e-3));
   }
   return out;

@@ -6,11 +6,12 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "cost.hpp"
-#include "optimize.hpp"
-#include "params.hpp"
-#include "problem_io.hpp"
-#include "tuner.hpp"
+#include "tuning/cost.hpp"
+#include "src/optimize.hpp"
+#include "tuning/params.hpp"
+#include "src/problem_io.hpp"
+#include "tuning/tune_spec.hpp"
+#include "tuning/tuner.hpp"
 
 using namespace ftstune;
 
@@ -39,8 +40,9 @@ struct KappaResidual {
     g.kappa = kappa[0];
     RolloutWorkspace<T> ws;
     ws.prepare(pb);
-    if (rollout<T>(pb, Scheme::discrete, pb.plant.cast<T>(), g, pb.continuous.cast<T>(), initial_state<T>(pb), ws)
-            .status != RolloutStatus::ok)
+    if (rollout<T>(closed_loop_model<T>(pb, Scheme::discrete, pb.plant.cast<T>(), g, pb.continuous.cast<T>()),
+                   initial_state<T>(pb), ws)
+            .status != StatusCode::ok)
       return false;
     for (int i = 0; i < 3; ++i) r[i] = ws.rows[1].l(i);
     return true;
@@ -52,7 +54,7 @@ TEST_CASE("a known optimum: NLopt and Ceres both find kappa* = (l_0^T l_0)^q", "
   const Problem pb = kappa_problem();
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
-  REQUIRE(rollout(pb, Scheme::discrete, ws).status == RolloutStatus::ok);
+  REQUIRE(rollout(pb, Scheme::discrete, ws).status == StatusCode::ok);
   const double kappa_star = std::pow(ws.rows[0].l.squaredNorm(), pb.discrete.q());
   const KappaResidual f{pb};
   const std::function<double(const std::vector<double>&)> obj = [&](const std::vector<double>& u) {
@@ -67,8 +69,8 @@ TEST_CASE("a known optimum: NLopt and Ceres both find kappa* = (l_0^T l_0)^q", "
   s.ftol_rel = 0;
   for (const char* alg : {"LN_BOBYQA", "LN_SBPLX"}) {
     const OptimizeResult r = nlopt_minimize(alg, obj, {std::log(0.01)}, {std::log(1e-4)}, {std::log(1.0)}, s);
-    INFO(alg << ": kappa " << std::exp(r.x[0]) << " vs " << kappa_star << ", " << r.status);
-    CHECK(r.usable);
+    INFO(alg << ": kappa " << std::exp(r.x[0]) << " vs " << kappa_star << ", " << r.termination);
+    CHECK(r.usable());
     CHECK(std::exp(r.x[0]) == Approx(kappa_star).epsilon(1e-6));
   }
   double kappa = 0.01;
@@ -87,8 +89,10 @@ TEST_CASE("a known optimum: NLopt and Ceres both find kappa* = (l_0^T l_0)^q", "
 }
 
 TEST_CASE("autodiff gradient of the least-squares cost = central differences, including tiny errors", "[tuning][jet]") {
-  const Problem pb = load_problem(kTune);
-  const std::vector<double> u0 = initial_variables(pb);
+  const TuningProblem tp = load_tuning_problem(kTune);
+  const Problem& pb = tp.problem;
+  const TuneSpec& spec = tp.tune;
+  const std::vector<double> u0 = initial_variables(pb, spec);
   // the paper's gains; a tracking point (kl = 0.9: errors ~1e-9 at T); and a mixed one
   std::vector<std::vector<double>> points = {u0, u0, u0};
   points[1][0] = std::log(0.9);
@@ -97,7 +101,7 @@ TEST_CASE("autodiff gradient of the least-squares cost = central differences, in
     double cost = 0;
     std::vector<double> g;
     INFO("point u = " << u[0] << ", " << u[1] << ", " << u[2] << ", " << u[3]);
-    REQUIRE(least_squares_cost_gradient(pb, u, cost, g));
+    REQUIRE(least_squares_cost_gradient(pb, spec, u, cost, g));
     double gmax = 0;
     for (double x : g) {
       CHECK(std::isfinite(x));
@@ -109,8 +113,8 @@ TEST_CASE("autodiff gradient of the least-squares cost = central differences, in
       up[i] += h;
       um[i] -= h;
       double cp = 0, cm = 0;
-      REQUIRE(least_squares_cost(pb, up, cp));
-      REQUIRE(least_squares_cost(pb, um, cm));
+      REQUIRE(least_squares_cost(pb, spec, up, cp));
+      REQUIRE(least_squares_cost(pb, spec, um, cm));
       const double fd = (cp - cm) / (2 * h);
       INFO("u = " << u[0] << "..., component " << i << ": autodiff " << g[i] << ", central " << fd);
       CHECK(std::fabs(g[i] - fd) <= 1e-6 * std::max(std::fabs(fd), gmax));
@@ -119,29 +123,31 @@ TEST_CASE("autodiff gradient of the least-squares cost = central differences, in
 }
 
 TEST_CASE("a diverging candidate gets the finite penalty and the optimiser never sees NaN", "[tuning]") {
-  Problem pb = load_problem(kTune, {"scenario.dt=0.1", "scenario.tf=50", "options.max_position_error=100"});
-  pb.tune.scheme = Scheme::continuous;
-  pb.tune.parameters = {{"continuous.kt", 0.1, 100.0, true}};
-  CostEvaluator ev(pb, 1);
+  TuningProblem tp = load_tuning_problem(kTune, {"scenario.dt=0.1", "scenario.tf=50", "options.max_position_error=100"});
+  const Problem& pb = tp.problem;
+  tp.tune.scheme = Scheme::continuous;
+  tp.tune.parameters = {{"continuous.kt", 0.1, 100.0, true}};
+  CostEvaluator ev(pb, tp.tune, 1);
   const CostBreakdown c = ev.evaluate({std::log(40.0)});
-  CHECK(c.status != RolloutStatus::ok);
+  CHECK(c.status != StatusCode::ok);
   CHECK(std::isfinite(c.total));
-  CHECK(c.total >= pb.tune.weights.divergence_penalty);
+  CHECK(c.total >= tp.tune.weights.divergence_penalty);
   CHECK(c.terms[kPenalty] == c.total);
   double cost = 0;
-  CHECK_FALSE(least_squares_cost(pb, {std::log(40.0)}, cost));  // Ceres sees an infeasible point
+  CHECK_FALSE(least_squares_cost(pb, tp.tune, {std::log(40.0)}, cost));  // Ceres sees an infeasible point
   // graded: failing later costs less
   const CostBreakdown c2 = ev.evaluate({std::log(8.0)});
-  if (c2.status != RolloutStatus::ok) CHECK(c2.total <= c.total);
+  REQUIRE(c2.status != StatusCode::ok);  // kt = 8 also diverges at this dt, later than kt = 40
+  CHECK(c2.total <= c.total);
 }
 
 TEST_CASE("same seed same result and the thread count does not change costs", "[tuning]") {
-  const Problem pb = load_problem(kTune);
+  const TuningProblem tp = load_tuning_problem(kTune);
   TuneSettings ts;
   ts.optimizer = "nlopt:GN_CRS2_LM";
   ts.opt.max_evals = 150;
   ts.opt.seed = 7;
-  const TuneResult a = run_tune(pb, ts), b = run_tune(pb, ts);
+  const TuneResult a = run_tune(tp.problem, tp.tune, ts), b = run_tune(tp.problem, tp.tune, ts);
   REQUIRE(a.opt.history.size() == b.opt.history.size());
   CHECK(a.u == b.u);
   CHECK(a.after.total == b.after.total);
@@ -149,12 +155,12 @@ TEST_CASE("same seed same result and the thread count does not change costs", "[
   for (size_t i = 0; i < a.opt.history.size(); ++i) same_history = same_history && a.opt.history[i].x == b.opt.history[i].x;
   CHECK(same_history);
   ts.opt.seed = 8;
-  const TuneResult c = run_tune(pb, ts);
+  const TuneResult c = run_tune(tp.problem, tp.tune, ts);
   CHECK(c.opt.history[1].x != a.opt.history[1].x);
 
-  const Problem robust = load_problem(kRobust);
-  CostEvaluator one(robust, 1), two(robust, 2);
-  const std::vector<double> u = initial_variables(robust);
+  const TuningProblem robust = load_tuning_problem(kRobust);
+  CostEvaluator one(robust.problem, robust.tune, 1), two(robust.problem, robust.tune, 2);
+  const std::vector<double> u = initial_variables(robust.problem, robust.tune);
   std::vector<CostBreakdown> s1, s2;
   const CostBreakdown c1 = one.evaluate(u, &s1), c2 = two.evaluate(u, &s2);
   CHECK(s1.size() == 3);
@@ -163,22 +169,23 @@ TEST_CASE("same seed same result and the thread count does not change costs", "[
 }
 
 TEST_CASE("the written problem file loads and reproduces the reported cost", "[tuning]") {
-  const Problem pb = load_problem(kTune);
+  const TuningProblem tp = load_tuning_problem(kTune);
   TuneSettings ts;
   ts.optimizer = "nlopt:LN_SBPLX";
   ts.opt.max_evals = 200;
-  const TuneResult r = run_tune(pb, ts);
+  const TuneResult r = run_tune(tp.problem, tp.tune, ts);
   CHECK(r.after.total < r.before.total);
-  const Problem back = parse_problem(problem_to_toml(r.tuned), "tuned.toml");
-  CostEvaluator ev(back, 1);
-  const CostBreakdown c = ev.evaluate(initial_variables(back));
+  const TuningProblem back =
+      parse_tuning_problem(problem_to_toml(r.tuned) + tune_to_toml(r.tuned_spec, r.tuned), "tuned.toml");
+  CostEvaluator ev(back.problem, back.tune, 1);
+  const CostBreakdown c = ev.evaluate(initial_variables(back.problem, back.tune));
   CHECK(c.total == Approx(r.after.total).epsilon(1e-9));
 }
 
 TEST_CASE("tuning rules: unknown names and bounds that break a law's rule are refused", "[tuning][problem]") {
   auto err = [](const std::string& set) {
     try {
-      load_problem(kTune, {set});
+      load_tuning_problem(kTune, {set});
     } catch (const ProblemError& e) {
       return std::string(e.what());
     }

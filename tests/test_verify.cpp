@@ -5,16 +5,19 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "analysis.hpp"
-#include "falsify.hpp"
-#include "rollout.hpp"
-#include "disturbance.hpp"
-#include "tolerance.hpp"
+#include "verify/analysis.hpp"
+#include "verify/falsify.hpp"
+#include "src/rollout.hpp"
+#include "src/disturbance.hpp"
+#include "verify/tolerance.hpp"
+#include "src/problem_io.hpp"
+#include "src/run_summary.hpp"
+#include "tests/test_util.hpp"
 
 using namespace ftstune;
 
 namespace {
-const ComponentAnalysis& component(const VerifyRun& v, const std::string& name) {
+const ComponentAnalysis& component(const RunVerification& v, const std::string& name) {
   for (const auto& c : v.components)
     if (c.name == name) return c;
   FAIL("no component " << name);
@@ -39,8 +42,8 @@ TEST_CASE("fully actuated translational loop: no significant positive increment 
     RolloutWorkspace<double> ws;
     ws.prepare(pb);
     const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-    REQUIRE(res.status == RolloutStatus::ok);
-    const VerifyRun v = analyze_run(pb, Scheme::discrete, "lgvi", res, ws);
+    REQUIRE(res.status == StatusCode::ok);
+    const RunVerification v = analyze_run(pb, Scheme::discrete, "lgvi", res, ws);
     const ComponentAnalysis& l = component(v, "V_l");
     INFO("p = " << p << ": positive " << l.inc.positive << ", significant " << l.inc.significant);
     CHECK(l.inc.significant == 0);
@@ -62,8 +65,8 @@ TEST_CASE("a large cross term k_p dt psi^T s_K makes the Morse part of V_att ris
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-  REQUIRE(res.status == RolloutStatus::ok);
-  const VerifyRun v = analyze_run(pb, Scheme::discrete, "lgvi", res, ws);
+  REQUIRE(res.status == StatusCode::ok);
+  const RunVerification v = analyze_run(pb, Scheme::discrete, "lgvi", res, ws);
   const ComponentAnalysis& m = component(v, "V_morse");
   INFO("Morse part: positive " << m.inc.positive << ", significant " << m.inc.significant << ", dV_max " << m.inc.dV_max);
   CHECK(m.inc.significant > 0);
@@ -72,10 +75,9 @@ TEST_CASE("a large cross term k_p dt psi^T s_K makes the Morse part of V_att ris
 
 TEST_CASE("rounding threshold: rounding-level increments are not significant, 1e-8 V is", "[verify]") {
   std::vector<double> V;
-  std::uint64_t s = 3;
+  test::Rng rng{3};
   for (int k = 0; k < 200; ++k) {
-    s = Disturbance::splitmix64(s);
-    const double noise = (static_cast<double>(s >> 11) * 0x1.0p-53 - 0.5) * 8 * 2.220446049250313e-16;
+    const double noise = (rng.uniform01() - 0.5) * 8 * kEps;
     V.push_back(3.7 * (1 + noise));  // a constant V up to a few ε of rounding
   }
   const IncrementStats a = increments_of(V);
@@ -97,8 +99,8 @@ TEST_CASE("eq (82): the bound equals the hand-computed value and bad arguments a
   CHECK(b.bound_torque == Approx(0.5 * 0.336524609 / 0.5).epsilon(1e-8));
   CHECK_THROWS_WITH(tolerance_bound(0.5, 0.01, 1.2, 0.1, 1.0), Catch::Contains("psi_max"));
   CHECK_THROWS_WITH(tolerance_bound(0.5, 0.01, 1.2, 0.1, 1.5), Catch::Contains("psi_max"));
-  CHECK_THROWS_WITH(tolerance_bound(0.5, 0.01, 1.2, 0.0, 0.5), Catch::Contains("s-max"));
-  CHECK_THROWS_WITH(tolerance_bound(0.5, 0.01, 1.2, -1.0, 0.5), Catch::Contains("s-max"));
+  CHECK_THROWS_WITH(tolerance_bound(0.5, 0.01, 1.2, 0.0, 0.5), Catch::Contains("s_max"));
+  CHECK_THROWS_WITH(tolerance_bound(0.5, 0.01, 1.2, -1.0, 0.5), Catch::Contains("s_max"));
   // N's sublevel set reaches the other critical points when s_max is large
   CHECK(check_neighbourhood(Vec3d(1.5, 1.25, 1.0), 0.1, 100).well_defined());
   CHECK_FALSE(check_neighbourhood(Vec3d(1.5, 1.25, 1.0), 10.0, 100).well_defined());
@@ -151,8 +153,15 @@ TEST_CASE("the worst case written by falsify replays exactly", "[verify][falsify
   s.objective = FalsifyObjective::dV_max;
   s.budget = 40;
   const FalsifyResult r = falsify(pb, s);
+  // what falsify --out writes, read back as simulate reads it
+  const Problem back = parse_problem(problem_to_toml(r.search.problem), "worst.toml");
+  CHECK(back.scenario.R0 == r.search.problem.scenario.R0);
+  CHECK(back.scenario.Omega0 == r.search.problem.scenario.Omega0);
+  CHECK(back.scenario.b0 == r.search.problem.scenario.b0);
+  CHECK(back.scenario.v0 == r.search.problem.scenario.v0);
   std::string status;
-  CHECK(falsify_objective(r.search.problem, s, &status) == r.search.objective);
+  CHECK(falsify_objective(back, s, &status) == r.search.objective);
+  CHECK(status == "ok");
 }
 
 TEST_CASE("tolerance measurements do not depend on the number of threads", "[verify][tolerance]") {

@@ -1,37 +1,25 @@
-#include "cost.hpp"
+#include "tuning/cost.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "params.hpp"
-#include "problem_io.hpp"
+#include "src/run_summary.hpp"
+#include "tuning/params.hpp"
 
 namespace ftstune {
 
-std::vector<double> initial_variables(const Problem& pb) {
-  std::vector<double> u;
-  for (const TuneParameter& p : pb.tune.parameters) {
-    double value = 1.0;
-    tune_parameter_value(pb, p.name, value);  // names were checked by the loader
-    u.push_back(parameter_variable(p, value));
-  }
-  return u;
-}
-
-std::vector<Problem> tuning_scenarios(const Problem& pb) {
+std::vector<Problem> tuning_scenarios(const Problem& pb, const TuneSpec& spec) {
   std::vector<Problem> out;
-  if (pb.tune.scenarios.empty()) {
+  if (spec.scenarios.empty()) {
     out.push_back(pb);
     return out;
   }
-  for (const TuneScenario& s : pb.tune.scenarios) {
-    Problem p = pb;
-    p.scenario.dt = s.dt;
-    p.scenario.tf = s.tf;
-    if (s.has_b0) p.scenario.b0 = s.b0;
-    if (s.has_v0) p.scenario.v0 = s.v0;
-    if (s.has_Omega0) p.scenario.Omega0 = s.Omega0;
-    if (s.has_seed) p.disturbance.force.seed = p.disturbance.torque.seed = s.seed;
+  for (const ScenarioOverride& s : spec.scenarios) {
+    Problem p = pb.on_grid({s.dt, s.tf});
+    if (s.b0) p.scenario.b0 = *s.b0;
+    if (s.v0) p.scenario.v0 = *s.v0;
+    if (s.Omega0) p.scenario.Omega0 = *s.Omega0;
+    if (s.seed) p.disturbance.force.seed = p.disturbance.torque.seed = *s.seed;
     out.push_back(p);
   }
   return out;
@@ -40,9 +28,9 @@ std::vector<Problem> tuning_scenarios(const Problem& pb) {
 CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const RolloutResult& res,
                            const RolloutWorkspace<double>& ws) {
   CostBreakdown c;
-  c.status = res.status;
+  c.status = res.status.code;
   const long N = ws.steps;
-  if (res.status != RolloutStatus::ok || res.rows < 1) {
+  if (!res.ok() || res.rows < 1) {
     // graded: a rollout that fails later costs less, so an optimiser can climb out
     const double reached = N > 0 ? static_cast<double>(std::max<long>(res.step, 0)) / N : 0.0;
     c.terms[kPenalty] = w.divergence_penalty * (2.0 - reached);
@@ -64,14 +52,12 @@ CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const Rollou
   }
   const StepRecord<double>& last = ws.rows[res.rows - 1];
   const double term = (last.b - last.bd).squaredNorm() + last.att_err * last.att_err;
-  double settle = pb.scenario.tf;
-  for (long k = res.rows - 1; k >= 0 && (ws.rows[k].b - ws.rows[k].bd).norm() < w.settle_tol; --k)
-    settle = ws.rows[k].t;
+  const long settled = position_settled_from(ws, res.rows, w.settle_tol);
+  const double settle = settled >= 0 ? ws.rows[settled].t : pb.scenario.tf;
   double lyap = 0;
-  const double eps = 2.220446049250313e-16;
   for (long k = 0; k + 1 < res.rows; ++k) {
     const double V0 = ws.rows[k].V(), V1 = ws.rows[k + 1].V();
-    if (V1 - V0 > IncrementStats::kRoundingFactor * eps * std::max(std::fabs(V0), std::fabs(V1))) lyap += V1 - V0;
+    if (significant_increment(V0, V1)) lyap += V1 - V0;
   }
   c.terms[kPosition] = w.position * pos;
   c.terms[kAttitude] = w.attitude * att;
@@ -85,34 +71,33 @@ CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const Rollou
   if (!std::isfinite(c.total)) {
     c.terms.fill(0);
     c.terms[kPenalty] = c.total = 2 * w.divergence_penalty;
-    c.status = RolloutStatus::diverged;
+    c.status = StatusCode::diverged;
   }
   return c;
 }
 
 // ---- evaluator ------------------------------------------------------------------------
 
-CostEvaluator::CostEvaluator(const Problem& pb, int threads)
-    : pb_(pb), scenarios_(tuning_scenarios(pb)), workspaces_(scenarios_.size()),
+CostEvaluator::CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads)
+    : pb_(pb), spec_(spec), scenarios_(tuning_scenarios(pb, spec)), workspaces_(scenarios_.size()),
       pool_(std::min<int>(threads, static_cast<int>(scenarios_.size()))) {
   for (size_t i = 0; i < scenarios_.size(); ++i) workspaces_[i].prepare(scenarios_[i]);
 }
 
 CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario) {
-  ++evaluations_;
   std::vector<CostBreakdown> costs(scenarios_.size());
   const std::function<void(int)> job = [&](int i) {
     const Problem& s = scenarios_[i];
     DiscreteGains dg;
     ContinuousGains cg;
-    apply_parameters<double>(pb_.tune.parameters, u.data(), s, dg, cg);
-    const RolloutResult res =
-        rollout<double>(s, pb_.tune.scheme, s.plant, dg, cg, initial_state<double>(s), workspaces_[i]);
-    costs[i] = rollout_cost(s, pb_.tune.weights, res, workspaces_[i]);
+    apply_parameters<double>(spec_.parameters, u.data(), s, dg, cg);
+    const RolloutResult res = rollout<double>(closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg),
+                                              initial_state<double>(s), workspaces_[i]);
+    costs[i] = rollout_cost(s, spec_.weights, res, workspaces_[i]);
   };
   pool_.parallel_for(static_cast<int>(scenarios_.size()), job);
   CostBreakdown agg;
-  if (pb_.tune.worst_case) {
+  if (spec_.worst_case) {
     agg = costs[0];
     for (const auto& c : costs)
       if (c.total > agg.total) agg = c;
@@ -120,7 +105,7 @@ CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<
     for (const auto& c : costs) {
       for (int t = 0; t < kNumTerms; ++t) agg.terms[t] += c.terms[t] / costs.size();
       agg.total += c.total / costs.size();
-      if (c.status != RolloutStatus::ok) agg.status = c.status;
+      if (c.status != StatusCode::ok) agg.status = c.status;
     }
   }
   if (per_scenario) *per_scenario = costs;

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "increments.hpp"
-#include "problem.hpp"
-#include "rollout.hpp"
-#include "thread_pool.hpp"
+#include "src/problem.hpp"
+#include "src/rollout.hpp"
+#include "src/thread_pool.hpp"
+#include "tuning/tune_spec.hpp"
 
 namespace ftstune {
 
@@ -22,16 +22,16 @@ inline const char* cost_term_name(int i) {
   return names[i];
 }
 
-/// Each term's weighted value and the total. `finite` is false only if something upstream
-/// produced a non-finite value; it is then replaced by the divergence penalty.
+/// Each term's weighted value and the total. A diverged, singular or non-finite rollout
+/// costs the divergence penalty (finite) and carries the rollout's status.
 struct CostBreakdown {
   std::array<double, kNumTerms> terms{};
   double total = 0;
-  RolloutStatus status = RolloutStatus::ok;
+  StatusCode status = StatusCode::ok;
 };
 
 /// The scenarios of a tuning problem, each a complete Problem (Δt, T, initial state, seed applied).
-std::vector<Problem> tuning_scenarios(const Problem& pb);
+std::vector<Problem> tuning_scenarios(const Problem& pb, const TuneSpec& spec);
 
 /// Cost of one rollout already in `ws` (rows valid up to res.rows).
 CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const RolloutResult& res,
@@ -40,19 +40,17 @@ CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const Rollou
 /// Evaluates the cost of optimiser variables u over every scenario (double rollouts).
 class CostEvaluator {
  public:
-  CostEvaluator(const Problem& pb, int threads);
+  CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads);
   /// Aggregated cost; per-scenario breakdowns in `per_scenario` if non-null.
   CostBreakdown evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario = nullptr);
   const std::vector<Problem>& scenarios() const { return scenarios_; }
-  const Problem& problem() const { return pb_; }
-  long evaluations() const { return evaluations_; }
 
  private:
   Problem pb_;
+  TuneSpec spec_;
   std::vector<Problem> scenarios_;
   std::vector<RolloutWorkspace<double>> workspaces_;
   ThreadPool pool_;
-  long evaluations_ = 0;
 };
 
 }  // namespace ftstune

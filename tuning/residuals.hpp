@@ -13,9 +13,9 @@
 #include <cmath>
 #include <vector>
 
-#include "cost.hpp"
-#include "params.hpp"
-#include "rollout.hpp"
+#include "src/rollout.hpp"
+#include "tuning/cost.hpp"
+#include "tuning/params.hpp"
 
 namespace ftstune {
 
@@ -24,30 +24,31 @@ class TrajectoryResiduals {
   static constexpr int kPerStep = 13;
   static constexpr int kTerminal = 6;
 
-  explicit TrajectoryResiduals(const Problem& pb) : pb_(pb), scenarios_(tuning_scenarios(pb)) {}
+  TrajectoryResiduals(const Problem& pb, const TuneSpec& spec)
+      : pb_(pb), spec_(spec), scenarios_(tuning_scenarios(pb, spec)) {}
 
   int num_residuals() const {
     int n = 0;
     for (const Problem& s : scenarios_) n += static_cast<int>(s.steps()) * kPerStep + kTerminal;
     return n;
   }
-  int num_parameters() const { return static_cast<int>(pb_.tune.parameters.size()); }
+  int num_parameters() const { return static_cast<int>(spec_.parameters.size()); }
 
   template <class T>
   bool operator()(T const* const* params, T* residuals) const {
     using std::sqrt;
-    const CostWeights& w = pb_.tune.weights;
+    const CostWeights& w = spec_.weights;
     const double scale = 1.0 / std::sqrt(static_cast<double>(scenarios_.size()));
     int at = 0;
     for (const Problem& s : scenarios_) {
       DiscreteGainsT<T> dg;
       ContinuousGainsT<T> cg;
-      apply_parameters<T>(pb_.tune.parameters, params[0], s, dg, cg);
+      apply_parameters<T>(spec_.parameters, params[0], s, dg, cg);
       RolloutWorkspace<T> ws;
       ws.prepare(s);
       const RolloutResult res =
-          rollout<T>(s, pb_.tune.scheme, s.plant.cast<T>(), dg, cg, initial_state<T>(s), ws);
-      if (res.status != RolloutStatus::ok) return false;
+          rollout<T>(closed_loop_model<T>(s, spec_.scheme, s.plant.cast<T>(), dg, cg), initial_state<T>(s), ws);
+      if (!res.ok()) return false;
       const double dt = s.scenario.dt, mg = s.plant.m * s.plant.g;
       const double fmax = w.thrust_max < 0 ? 2 * mg : w.thrust_max;
       const T sp(scale * std::sqrt(w.position * dt)), sa(scale * std::sqrt(w.attitude * dt)),
@@ -57,7 +58,7 @@ class TrajectoryResiduals {
       for (long k = 0; k < N; ++k) {
         const StepRecord<T>& r = ws.rows[k];
         const Vec3<T> b_err = r.b - r.bd.template cast<T>();
-        const Vec3<T> q = vee(Mat3<T>(r.Rd.transpose() * r.R));
+        const Vec3<T> q = vee(r.Rd.transpose() * r.R);
         T* out = residuals + at;
         for (int i = 0; i < 3; ++i) out[i] = sp * b_err(i), out[3 + i] = sa * q(i), out[7 + i] = se * r.tau(i);
         out[6] = se * (r.f - T(mg));
@@ -70,7 +71,7 @@ class TrajectoryResiduals {
       }
       const StepRecord<T>& last = ws.rows[N];
       const Vec3<T> b_err = last.b - last.bd.template cast<T>();
-      const Vec3<T> q = vee(Mat3<T>(last.Rd.transpose() * last.R));
+      const Vec3<T> q = vee(last.Rd.transpose() * last.R);
       for (int i = 0; i < 3; ++i) residuals[at + i] = st * b_err(i), residuals[at + 3 + i] = st * q(i);
       at += kTerminal;
     }
@@ -79,6 +80,7 @@ class TrajectoryResiduals {
 
  private:
   Problem pb_;
+  TuneSpec spec_;
   std::vector<Problem> scenarios_;
 };
 

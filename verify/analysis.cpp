@@ -1,37 +1,19 @@
-#include "analysis.hpp"
+#include "verify/analysis.hpp"
 
 #include <cmath>
 #include <cstdio>
 
 namespace ftstune {
 
-IncrementStats increments_of(const std::vector<double>& V) {
-  IncrementStats s;
-  const double eps = 2.220446049250313e-16;
-  for (size_t k = 0; k + 1 < V.size(); ++k) {
-    s.V_max = std::max({s.V_max, std::fabs(V[k]), std::fabs(V[k + 1])});
-    const double dV = V[k + 1] - V[k];
-    if (dV > 0) {
-      ++s.positive;
-      if (dV > IncrementStats::kRoundingFactor * eps * std::max(std::fabs(V[k]), std::fabs(V[k + 1]))) ++s.significant;
-      if (dV > s.dV_max) {
-        s.dV_max = dV;
-        s.argmax_step = static_cast<long>(k);
-      }
-    }
-  }
-  return s;
-}
-
 DecreaseRate decrease_rate(const std::vector<double>& V) {
   DecreaseRate r;
   double vmax = 0;
   for (double v : V) vmax = std::max(vmax, std::fabs(v));
-  const double floor = 1e6 * 2.220446049250313e-16 * vmax;  // V above rounding
+  const double floor = 1e6 * kEps * vmax;  // V above rounding
   std::vector<double> x, y;
   for (size_t k = 0; k + 1 < V.size(); ++k) {
     const double dV = V[k + 1] - V[k];
-    if (V[k] > floor && dV < 0 && -dV > 1e3 * 2.220446049250313e-16 * V[k]) {
+    if (V[k] > floor && dV < 0 && -dV > 1e3 * kEps * V[k]) {
       x.push_back(std::log(V[k]));
       y.push_back(std::log(-dV));
     }
@@ -58,11 +40,10 @@ ComponentAnalysis component(const std::string& name, const std::vector<double>& 
   c.name = name;
   c.inc = increments_of(V);
   c.rate = decrease_rate(V);
-  const double eps = 2.220446049250313e-16;
   for (size_t k = 0; k + 1 < V.size(); ++k) {
     const double dV = V[k + 1] - V[k];
     const double scale = std::max(std::fabs(V[k]), std::fabs(V[k + 1]));
-    if (dV > IncrementStats::kRoundingFactor * eps * scale && scale > 0)
+    if (significant_increment(V[k], V[k + 1]) && scale > 0)
       c.worst_relative = std::max(c.worst_relative, dV / std::max(std::fabs(V[k]), 1e-300));
   }
   return c;
@@ -75,15 +56,15 @@ TrajectoryDifference compare_trajectories(const RolloutWorkspace<double>& a, lon
   d.rows = std::min(rows_a, rows_b);
   for (long k = 0; k < d.rows; ++k) {
     d.position = std::max(d.position, (a.rows[k].b - b.rows[k].b).norm());
-    d.attitude = std::max(d.attitude, so3_log(Mat3d(a.rows[k].R.transpose() * b.rows[k].R)).norm());
+    d.attitude = std::max(d.attitude, so3_log(a.rows[k].R.transpose() * b.rows[k].R).norm());
     d.angular_velocity = std::max(d.angular_velocity, (a.rows[k].Omega - b.rows[k].Omega).norm());
   }
   return d;
 }
 
-VerifyRun analyze_run(const Problem& pb, Scheme scheme, const std::string& plant, const RolloutResult& res,
-                      const RolloutWorkspace<double>& ws, double tol_position, double tol_attitude) {
-  VerifyRun v;
+RunVerification analyze_run(const Problem& pb, Scheme scheme, const std::string& plant, const RolloutResult& res,
+                            const RolloutWorkspace<double>& ws, double tol_position, double tol_attitude) {
+  RunVerification v;
   v.scheme = scheme;
   v.plant = plant;
   v.coupling = pb.options.coupling;
@@ -104,25 +85,24 @@ VerifyRun analyze_run(const Problem& pb, Scheme scheme, const std::string& plant
   if (n > 0) {
     c.final_position_error = (ws.rows[n - 1].b - ws.rows[n - 1].bd).norm();
     c.final_attitude_error = ws.rows[n - 1].att_err;
-    long kp = -1, ka = -1;
-    for (long k = n - 1; k >= 0 && (ws.rows[k].b - ws.rows[k].bd).norm() < tol_position; --k) kp = k;
-    for (long k = n - 1; k >= 0 && ws.rows[k].att_err < tol_attitude; --k) ka = k;
+    const long kp = position_settled_from(ws, n, tol_position);
+    const long ka = settled_from(n, [&](long k) { return ws.rows[k].att_err < tol_attitude; });
     if (kp >= 0) c.settle_step_position = kp;
     if (ka >= 0) c.settle_step_attitude = ka;
     const long tail = std::max<long>(1, n / 10);
     auto err = [&](long k) { return (ws.rows[k].b - ws.rows[k].bd).norm() + ws.rows[k].att_err; };
     const double e0 = err(n - 1 - std::min(tail, n - 1)), e1 = err(n - 1);
     c.tail_decay = e0 > 0 ? e1 / e0 : 0.0;
-    c.stalled = res.status == RolloutStatus::ok &&
+    c.stalled = res.ok() &&
                 (c.final_position_error >= tol_position || c.final_attitude_error >= tol_attitude) && c.tail_decay > 0.5;
   }
   char buf[256];
   const IncrementStats& t = v.components[0].inc;
-  if (res.status != RolloutStatus::ok) {
-    std::snprintf(buf, sizeof buf, "%s at step %ld (%s)", to_string(res.status), res.step, res.message);
+  if (!res.ok()) {
+    std::snprintf(buf, sizeof buf, "%s at step %ld (%s)", to_string(res.status), res.step, res.status.message().c_str());
   } else if (t.significant == 0) {
     std::snprintf(buf, sizeof buf, "decrease held to rounding (%ld positive increments, none above %g eps |V|)",
-                  t.positive, IncrementStats::kRoundingFactor);
+                  t.positive, kRoundingFactor);
   } else {
     const double Vk = ws.rows[t.argmax_step].V();
     std::snprintf(buf, sizeof buf, "violated at step %ld by dV = %.3e, relative size r = %.2e (%ld significant increments)",

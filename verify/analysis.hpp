@@ -7,12 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "increments.hpp"
+#include "src/rollout.hpp"
+#include "src/run_summary.hpp"
 
 namespace ftstune {
-
-/// Increments of a sequence V_0..V_{n−1} (the same rules as increments() on a workspace).
-IncrementStats increments_of(const std::vector<double>& V);
 
 /// The fitted decrease rate over the steps where V is above rounding and decreasing:
 /// α = slope of log(−ΔV_k) against log V_k (least squares), γ_min = min_k −ΔV_k / V_k^α.
@@ -38,7 +36,9 @@ struct ConvergenceAnalysis {
   bool stalled = false;    // above tolerance at T and the tail shrank by less than 2x
 };
 
-struct VerifyRun {
+/// One rollout verified: its Lyapunov increments per component, decrease rates,
+/// convergence and a verdict.
+struct RunVerification {
   Scheme scheme = Scheme::discrete;
   std::string plant = "lgvi";
   Coupling coupling = Coupling::underactuated;
@@ -58,7 +58,7 @@ struct TrajectoryDifference {
 TrajectoryDifference compare_trajectories(const RolloutWorkspace<double>& a, long rows_a,
                                           const RolloutWorkspace<double>& b, long rows_b);
 
-VerifyRun analyze_run(const Problem& pb, Scheme scheme, const std::string& plant, const RolloutResult& res,
+RunVerification analyze_run(const Problem& pb, Scheme scheme, const std::string& plant, const RolloutResult& res,
                       const RolloutWorkspace<double>& ws, double tol_position = 1e-3, double tol_attitude = 1e-3);
 
 }  // namespace ftstune

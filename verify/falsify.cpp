@@ -1,34 +1,26 @@
-#include "falsify.hpp"
+#include "verify/falsify.hpp"
 
 #include <cmath>
 
-#include "disturbance.hpp"
-#include "increments.hpp"
-#include "optimize.hpp"
-#include "rollout.hpp"
+#include "src/disturbance.hpp"
+#include "src/optimize.hpp"
+#include "src/rollout.hpp"
+#include "src/run_summary.hpp"
 
 namespace ftstune {
 
-const char* to_string(FalsifyObjective o) {
-  switch (o) {
-    case FalsifyObjective::dV_max: return "dV_max";
-    case FalsifyObjective::final_error: return "final_error";
-    case FalsifyObjective::settling_time: return "settling_time";
-  }
-  return "?";
-}
-
 namespace {
 int dimension(const FalsifySettings& s) { return s.box.torque_max > 0 ? 15 : 12; }
+/// The box of the search variables: rotation vector, Ω0, b0 − b_d(0), v0 − v_d(0), and
+/// (when torque_max > 0) a constant torque, in that order.
 void bounds(const FalsifySettings& s, std::vector<double>& lo, std::vector<double>& hi) {
   const FalsifyBox& b = s.box;
   lo.clear();
   hi.clear();
   for (int i = 0; i < 3; ++i) lo.push_back(b.rotation_center(i) - b.rotation_max), hi.push_back(b.rotation_center(i) + b.rotation_max);
-  for (double m : {b.omega_max, b.position_max, b.velocity_max, b.torque_max}) {
-    if (m == b.torque_max && !(b.torque_max > 0)) break;
-    for (int i = 0; i < 3; ++i) lo.push_back(-m), hi.push_back(m);
-  }
+  const double half_widths[] = {b.omega_max, b.position_max, b.velocity_max, b.torque_max};
+  for (int group = 0; group < dimension(s) / 3 - 1; ++group)
+    for (int i = 0; i < 3; ++i) lo.push_back(-half_widths[group]), hi.push_back(half_widths[group]);
 }
 }  // namespace
 
@@ -52,7 +44,7 @@ double falsify_objective(const Problem& p, const FalsifySettings& s, std::string
   ws.prepare(p);
   const RolloutResult res = rollout(p, s.scheme, ws);
   if (status) *status = to_string(res.status);
-  if (res.status != RolloutStatus::ok) {
+  if (!res.ok()) {
     // the worst outcome: above any finite objective, earlier failures worse
     return 1e6 * (2.0 - static_cast<double>(std::max<long>(res.step, 0)) / std::max<long>(ws.steps, 1));
   }
@@ -95,7 +87,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
   const OptimizeResult g = nlopt_minimize(s.optimizer, f, x0, lo, hi, os);
   os.max_evals = std::max<long>(1, s.budget - static_cast<long>(out.search_best_so_far.size()));
   const OptimizeResult l = nlopt_minimize(s.local, f, best_x, lo, hi, os);
-  out.optimizer_status = g.status + " then " + l.status;
+  out.optimizer_status = g.termination + " then " + l.termination;
   out.search_evaluations = static_cast<long>(out.search_best_so_far.size());
   out.search.x = best_x;
   out.search.problem = falsify_problem(pb, s, best_x);
@@ -111,7 +103,6 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
     }
     const double v = falsify_objective(falsify_problem(pb, s, rx), s);
     if (v > rbest) rbest = v, rbest_x = rx;
-    out.random_best_so_far.push_back(rbest);
   }
   out.random_evaluations = out.search_evaluations;
   out.random.x = rbest_x;

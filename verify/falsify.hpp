@@ -10,11 +10,17 @@
 #include <string>
 #include <vector>
 
-#include "problem.hpp"
+#include "src/problem.hpp"
 
 namespace ftstune {
 
 enum class FalsifyObjective { dV_max, final_error, settling_time };
+template <>
+struct EnumNames<FalsifyObjective> {
+  static constexpr std::pair<FalsifyObjective, const char*> list[] = {{FalsifyObjective::dV_max, "dV_max"},
+                                                                      {FalsifyObjective::final_error, "final_error"},
+                                                                      {FalsifyObjective::settling_time, "settling_time"}};
+};
 
 struct FalsifyBox {
   Vec3d rotation_center = Vec3d::Zero();
@@ -45,7 +51,7 @@ struct FalsifyCase {
 struct FalsifyResult {
   FalsifyCase search, random;               // worst found by the search / by random sampling
   long search_evaluations = 0, random_evaluations = 0;
-  std::vector<double> search_best_so_far, random_best_so_far;  // per evaluation
+  std::vector<double> search_best_so_far;   // per evaluation of the search
   std::string optimizer_status;
 };
 
@@ -56,6 +62,5 @@ double falsify_objective(const Problem& pb, const FalsifySettings& s, std::strin
 
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s);
 
-const char* to_string(FalsifyObjective o);
 
 }  // namespace ftstune

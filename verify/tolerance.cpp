@@ -1,17 +1,17 @@
-#include "tolerance.hpp"
+#include "verify/tolerance.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
-#include "rollout.hpp"
-#include "thread_pool.hpp"
+#include "src/rollout.hpp"
+#include "src/thread_pool.hpp"
 
 namespace ftstune {
 
 ToleranceBound tolerance_bound(double kl, double dt, double p, double s_max, double psi_max) {
-  if (!(psi_max > 0 && psi_max < 1)) throw std::invalid_argument("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
-  if (!(s_max > 0)) throw std::invalid_argument("--s-max must be > 0");
+  if (!(psi_max > 0 && psi_max < 1)) throw std::invalid_argument("psi_max must satisfy 0 < psi_max < 1 (eq 81)");
+  if (!(s_max > 0)) throw std::invalid_argument("s_max must be > 0 (eq 81)");
   if (!(kl > 0 && dt > 0 && p > 1 && p < 2)) throw std::invalid_argument("kl, dt must be > 0 and 1 < p < 2");
   ToleranceBound b;
   b.bound_impulse = kl * dt * (std::pow(psi_max, 2 / p) + std::pow(s_max, 2 / p)) / psi_max;  // (82)
@@ -30,7 +30,6 @@ NeighbourhoodCheck check_neighbourhood(const Vec3d& K, double s_max, int directi
     for (double th = 1e-3; th <= M_PI; th += 1e-3) {
       const Mat3d Q = so3_exp(Vec3d(th * n));
       const double sk = s_K(Q, K).norm();
-      c.s_K_max_on_rays = std::max(c.s_K_max_on_rays, sk);
       if (sk > s_max) {
         exited = true;
         break;
@@ -51,7 +50,7 @@ bool enters_neighbourhood(const Problem& pb, double s_max, double psi_max, doubl
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-  if (res.status != RolloutStatus::ok) return false;
+  if (!res.ok()) return false;
   const long N = ws.steps;
   for (long k = static_cast<long>(std::ceil(enter_by * N)); k <= N; ++k) {
     const auto& r = ws.rows[k];

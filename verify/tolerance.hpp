@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "problem.hpp"
+#include "src/problem.hpp"
 
 namespace ftstune {
 
@@ -33,7 +33,6 @@ struct NeighbourhoodCheck {
   int directions = 0;
   int exits_before_pi = 0;    // rays that leave {|s_K| ≤ s_max} before θ = π
   int stay_in_S = 0;          // rays inside S (58) until they leave {|s_K| ≤ s_max}
-  double s_K_max_on_rays = 0; // the largest |s_K| met (a sanity figure)
   bool well_defined() const { return exits_before_pi == directions; }
   bool inside_S() const { return stay_in_S == directions; }
 };

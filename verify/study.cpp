@@ -1,20 +1,18 @@
-#include "study.hpp"
+#include "verify/study.hpp"
 
 #include <chrono>
 #include <cstdio>
 
 namespace ftstune {
 
-std::vector<StudyRun> run_study(const Problem& base, bool quiet) {
-  std::vector<StudyRun> runs;
+std::vector<StudyRollout> run_study(const Problem& base, bool quiet) {
+  std::vector<StudyRollout> runs;
   const auto t0 = std::chrono::steady_clock::now();
   for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
-    for (const StudyCase& c : base.scenario.study)
+    for (const TimeGrid& c : base.scenario.study)
       for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
-        StudyRun r;
-        r.pb = base;
-        r.pb.scenario.dt = c.dt;
-        r.pb.scenario.tf = c.tf;
+        StudyRollout r;
+        r.pb = base.on_grid(c);
         r.pb.options.coupling = coupling;
         r.scheme = scheme;
         r.ws.prepare(r.pb);
@@ -30,11 +28,11 @@ std::vector<StudyRun> run_study(const Problem& base, bool quiet) {
   return runs;
 }
 
-std::vector<VerifiedRun> verify_study(const std::vector<StudyRun>& study, bool cvode, bool quiet) {
-  std::vector<VerifiedRun> out;
-  for (const StudyRun& r : study) {
+std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& study, bool cvode, bool quiet) {
+  std::vector<StudyVerification> out;
+  for (const StudyRollout& r : study) {
     for (const char* plant : {"lgvi", "cvode"}) {
-      VerifiedRun v;
+      StudyVerification v;
       v.run = &r;
       v.plant = plant;
       if (v.plant == "cvode") {

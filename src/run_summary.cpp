@@ -1,6 +1,4 @@
-#include "increments.hpp"
-
-#include <algorithm>
+#include "src/run_summary.hpp"
 
 namespace ftstune {
 
@@ -21,30 +19,24 @@ RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
   s.final_attitude_error = last.att_err;
   // Applied inputs: rows 0..n−2 when the run is complete (the last row's input is only
   // commanded), every valid row otherwise.
-  const long applied = res.status == RolloutStatus::ok ? n - 1 : n;
+  const long applied = res.ok() ? n - 1 : n;
   s.min_thrust = applied > 0 ? ws.rows[0].f : 0.0;
   for (long k = 0; k < applied; ++k) {
     s.max_thrust = std::max(s.max_thrust, ws.rows[k].f);
     s.min_thrust = std::min(s.min_thrust, ws.rows[k].f);
     s.max_torque = std::max(s.max_torque, ws.rows[k].tau.norm());
   }
-  using Row = StepRecord<double>;
-  s.total = increments(ws, n, [](const Row& r) { return r.V(); });
-  s.pos = increments(ws, n, [](const Row& r) { return r.V_pos; });
-  s.att = increments(ws, n, [](const Row& r) { return r.V_att(); });
-  s.l = increments(ws, n, [](const Row& r) { return r.V_l; });
+  const auto& r = ws.rows;
+  s.total = increments(n, [&](long k) { return r[k].V(); });
+  s.pos = increments(n, [&](long k) { return r[k].V_pos; });
+  s.att = increments(n, [&](long k) { return r[k].V_att(); });
+  s.l = increments(n, [&](long k) { return r[k].V_l; });
   if (scheme == Scheme::discrete)
-    s.own = increments(ws, n, [](const Row& r) { return r.V_l + r.V_att(); });
+    s.own = increments(n, [&](long k) { return r[k].V_l + r[k].V_att(); });
   else
-    s.own = increments(ws, n, [](const Row& r) { return r.V_ct + r.V_att(); });
-  if (res.status == RolloutStatus::ok) {
-    long first = -1;
-    for (long k = n - 1; k >= 0; --k) {
-      if ((ws.rows[k].b - ws.rows[k].bd).norm() < settle_tol)
-        first = k;
-      else
-        break;
-    }
+    s.own = increments(n, [&](long k) { return r[k].V_ct + r[k].V_att(); });
+  if (res.ok()) {
+    const long first = position_settled_from(ws, n, settle_tol);
     if (first >= 0) s.settling_time = ws.rows[first].t;
   }
   return s;

@@ -6,17 +6,17 @@
 #include <string>
 #include <vector>
 
-#include "analysis.hpp"
-#include "cvode_plant.hpp"
-#include "increments.hpp"
-#include "problem.hpp"
-#include "rollout.hpp"
+#include "src/cvode_plant.hpp"
+#include "src/problem.hpp"
+#include "src/rollout.hpp"
+#include "src/run_summary.hpp"
+#include "verify/analysis.hpp"
 
 namespace ftstune {
 
-/// One run of the paper's study, kept whole so reports can draw it.
-struct StudyRun {
-  Problem pb;
+/// The LGVI rollout of one case of the study, kept whole so reports can draw it.
+struct StudyRollout {
+  Problem pb;  // the base problem on this case's grid and coupling
   Scheme scheme = Scheme::discrete;
   RolloutResult res;
   RolloutWorkspace<double> ws;
@@ -24,22 +24,22 @@ struct StudyRun {
 };
 
 /// Every (scheme, (Δt, T), coupling) of the problem's study; progress on stderr unless quiet.
-std::vector<StudyRun> run_study(const Problem& base, bool quiet);
+std::vector<StudyRollout> run_study(const Problem& base, bool quiet);
 
-/// A study run verified on one plant: "lgvi" (the study's own rollout) or "cvode"
+/// A study rollout verified on one plant: "lgvi" (the study's own rollout) or "cvode"
 /// (sampled-data, rolled out here).
-struct VerifiedRun {
-  const StudyRun* run = nullptr;
+struct StudyVerification {
+  const StudyRollout* run = nullptr;
   std::string plant;
   RolloutResult res;
   RolloutWorkspace<double> cvode_ws;  // the CVODE rollout (plant "cvode" only)
   CvodeStats stats;
-  VerifyRun verify;
+  RunVerification verify;
   const RolloutWorkspace<double>& ws() const { return plant == "cvode" ? cvode_ws : run->ws; }
 };
 
-/// Each study run on the LGVI model and, if `cvode`, on the CVODE plant (in that order).
+/// Each study rollout on the LGVI model and, if `cvode`, on the CVODE plant (in that order).
 /// The result points into `study`, which must outlive it.
-std::vector<VerifiedRun> verify_study(const std::vector<StudyRun>& study, bool cvode, bool quiet);
+std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& study, bool cvode, bool quiet);
 
 }  // namespace ftstune

@@ -1,0 +1,109 @@
+// ftstune falsify: worst-case search over initial conditions (and a constant torque)
+// against random sampling with the same budget; the worst case as a problem file.
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+#include "cli/command.hpp"
+#include "cli/format.hpp"
+#include "cli/output.hpp"
+#include "ftstune_version.hpp"
+#include "src/problem_io.hpp"
+#include "verify/falsify.hpp"
+
+namespace ftstune {
+namespace {
+
+struct FalsifyArgs {
+  ProblemArgs problem;
+  std::string scheme = "discrete";
+  std::string objective = "dV_max";
+  std::string optimizer = "nlopt:GN_CRS2_LM";
+  long budget = 400;
+  std::uint64_t seed = 1;
+  std::vector<double> rotation_center;
+  double rotation_max = M_PI, omega_max = 1.0, position_max = 1.0, velocity_max = 0.5, torque_max = 0.0;
+  std::string out;
+};
+
+void show(const char* who, const FalsifyCase& c, const std::string& objective) {
+  const Problem& p = c.problem;
+  std::cout << who << ": " << objective << " = " << sci(c.objective) << " (" << c.status << ")\n"
+            << "    rotation vector " << Vec3d(c.x[0], c.x[1], c.x[2]).transpose() << " (angle "
+            << fixed(Vec3d(c.x[0], c.x[1], c.x[2]).norm(), 3) << " rad), Omega0 " << p.scenario.Omega0.transpose()
+            << "\n    b0 - b_d(0) " << Vec3d(c.x[6], c.x[7], c.x[8]).transpose() << ", v0 - v_d(0) "
+            << Vec3d(c.x[9], c.x[10], c.x[11]).transpose();
+  if (c.x.size() == 15) std::cout << ", torque " << Vec3d(c.x[12], c.x[13], c.x[14]).transpose();
+  std::cout << "\n";
+}
+
+int run(const FalsifyArgs& a) {
+  const ProblemFile pf = load_problem_file(a.problem);
+  const Problem& pb = pf.problem;
+  FalsifySettings s;
+  from_string(a.scheme, s.scheme);
+  from_string(a.objective, s.objective);
+  if (a.optimizer.rfind("nlopt:", 0) != 0) throw UsageError("--optimizer must be nlopt:NAME (got " + a.optimizer + ")");
+  s.optimizer = a.optimizer.substr(6);
+  s.budget = a.budget;
+  s.seed = a.seed;
+  if (a.rotation_center.size() == 3)
+    s.box.rotation_center = Vec3d(a.rotation_center[0], a.rotation_center[1], a.rotation_center[2]);
+  s.box.rotation_max = a.rotation_max;
+  s.box.omega_max = a.omega_max;
+  s.box.position_max = a.position_max;
+  s.box.velocity_max = a.velocity_max;
+  s.box.torque_max = a.torque_max;
+  for (double m : {a.rotation_max, a.omega_max, a.position_max, a.velocity_max})
+    if (!(m >= 0)) throw UsageError("box half-widths must be >= 0");
+  FalsifyResult r;
+  try {
+    r = falsify(pb, s);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  std::cout << "ftstune " FTSTUNE_VERSION " falsify " << pb.source << ": maximise " << a.objective << " ("
+            << to_string(s.scheme) << " scheme), " << a.optimizer << " + " << s.local << " polish ("
+            << r.optimizer_status << "), " << r.search_evaluations << " rollouts each, seed " << a.seed << "\n";
+  show("worst case found by the search", r.search, a.objective);
+  show("worst case found by random sampling (baseline)", r.random, a.objective);
+  std::cout << (r.search.objective > r.random.objective
+                    ? "the search beat random sampling"
+                    : "random sampling did as well or better (the search did not beat the baseline)")
+            << "\nThe worst case found, not a proof of the worst case.\n";
+  if (!a.out.empty()) {
+    write_text(a.out, problem_to_toml(r.search.problem,
+                                      {"Worst case found by ftstune " FTSTUNE_VERSION " falsify " + pb.source,
+                                       "objective " + a.objective + " = " + sci(r.search.objective, 10) + ", scheme " +
+                                           to_string(s.scheme) + ", optimizer " + a.optimizer + ", budget " +
+                                           std::to_string(a.budget) + ", seed " + std::to_string(a.seed),
+                                       "replay: ftstune simulate THIS_FILE --scheme " + std::string(to_string(s.scheme)) +
+                                           " --out DIR"}));
+    std::cout << "wrote " << a.out << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_falsify(CLI::App& app, Commands& c) {
+  auto a = std::make_shared<FalsifyArgs>();
+  auto* cmd = app.add_subcommand("falsify", "worst-case search over initial conditions and a constant torque");
+  add_problem_options(cmd, a->problem, false);
+  cmd->add_option("--scheme", a->scheme, "discrete | continuous")->check(CLI::IsMember(enum_choices<Scheme>()));
+  cmd->add_option("--objective", a->objective, "dV_max | final_error | settling_time")
+      ->check(CLI::IsMember(enum_choices<FalsifyObjective>()));
+  cmd->add_option("--optimizer", a->optimizer, "nlopt:GN_... global algorithm (then an LN_BOBYQA polish)");
+  cmd->add_option("--budget", a->budget, "rollouts in all (the random baseline gets the same)")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", a->seed, "seed of the search and of the baseline");
+  cmd->add_option("--rotation-center", a->rotation_center, "centre of the rotation-vector box (3 numbers)")->expected(3);
+  cmd->add_option("--rotation-max", a->rotation_max, "half-width of the rotation-vector box (rad)");
+  cmd->add_option("--omega-max", a->omega_max, "initial angular velocity box (rad/s)");
+  cmd->add_option("--position-max", a->position_max, "initial position error box (m)");
+  cmd->add_option("--velocity-max", a->velocity_max, "initial velocity error box (m/s)");
+  cmd->add_option("--torque-max", a->torque_max, "constant torque disturbance box (N m; 0: not searched)");
+  cmd->add_option("--out", a->out, "write the worst case as a problem file that simulate replays");
+  c.add(cmd, [a] { return run(*a); });
+}
+
+}  // namespace ftstune

@@ -1,0 +1,100 @@
+// ftstune tolerance: the disturbance bound of eq (82) against the tolerance the closed loop shows.
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "cli/command.hpp"
+#include "cli/format.hpp"
+#include "cli/output.hpp"
+#include "cli/table.hpp"
+#include "ftstune_version.hpp"
+#include "verify/tolerance.hpp"
+
+namespace ftstune {
+namespace {
+
+struct ToleranceArgs {
+  ProblemArgs problem;
+  double s_max = 0, psi_max = 0;
+  int random_runs = 16;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string json;
+};
+
+int run(const ToleranceArgs& a) {
+  const ProblemFile pf = load_problem_file(a.problem);
+  const Problem& pb = pf.problem;
+  if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
+  if (!(a.s_max > 0)) throw UsageError("--s-max must be > 0");
+  ToleranceSettings s;
+  s.s_max = a.s_max;
+  s.psi_max = a.psi_max;
+  s.random_runs = a.random_runs;
+  s.seed = a.seed;
+  s.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  ToleranceResult r;
+  try {
+    r = measure_tolerance(pb, s);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const NeighbourhoodCheck& n = r.neighbourhood;
+  std::cout << "ftstune " FTSTUNE_VERSION " tolerance " << pb.source << " (discrete scheme, kl = " << pb.discrete.kl
+            << ", dt = " << pb.scenario.dt << ", p = " << pb.discrete.p << ")\n"
+            << "N (81): |s_K| <= " << s.s_max << ", |psi| <= " << s.psi_max << " (Psi_max < 1: yes)\n"
+            << "  rays from I leaving {|s_K| <= s_max} before theta = pi: " << n.exits_before_pi << " of " << n.directions
+            << (n.well_defined() ? " (a neighbourhood of I alone: well defined)"
+                                 : " (it reaches another critical point: NOT well defined)")
+            << "\n  rays staying inside S (58) until then: " << n.stay_in_S << " of " << n.directions
+            << (n.inside_S() ? "" : " (N is not inside S x R^3 as Corollary 6.1 assumes)") << "\n"
+            << "bound (82): |uD| <= " << sci(r.bound.bound_impulse) << " N m s (torque impulse), i.e. |tau_D| <= "
+            << sci(r.bound.bound_torque) << " N m\n"
+            << "undisturbed closed loop enters N by " << s.enter_by * 100 << "% of T and stays: "
+            << (r.undisturbed_enters ? "yes" : "NO") << "\n\n";
+  const TextTable t({Column::left_aligned("class", 11), Column::right_aligned("cases", 6),
+                     Column::right_aligned("empirical |tau|", 16), Column::right_aligned("ratio", 12),
+                     Column::left_aligned("", 0), Column::left_aligned("worst case", 0)});
+  std::cout << t.header();
+  nlohmann::json classes = nlohmann::json::object();
+  for (const auto& c : r.classes) {
+    const double ratio = c.empirical_torque / r.bound.bound_torque;
+    std::cout << t.row({c.name, std::to_string(c.cases), sci(c.empirical_torque, 3), sci(ratio, 2), "", c.worst});
+    classes[c.name] = {{"empirical_torque", c.empirical_torque}, {"ratio", ratio}, {"worst", c.worst}, {"cases", c.cases}};
+  }
+  std::cout << "\nratio = empirical / bound: > 1 the bound is conservative by that factor; < 1 the bound (82) is violated "
+               "(a disturbance below it kept the errors out of N).\n";
+  if (!a.json.empty()) {
+    nlohmann::json out = {{"bound_impulse", r.bound.bound_impulse},
+                          {"bound_torque", r.bound.bound_torque},
+                          {"s_max", s.s_max},
+                          {"psi_max", s.psi_max},
+                          {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
+                                             {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()}}},
+                          {"undisturbed_enters", r.undisturbed_enters},
+                          {"empirical_torque", classes},
+                          {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
+                          {"seed", s.seed},
+                          {"random_runs", s.random_runs}};
+    write_json(a.json, out, pb);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_tolerance(CLI::App& app, Commands& c) {
+  auto a = std::make_shared<ToleranceArgs>();
+  auto* cmd = app.add_subcommand("tolerance", "the disturbance bound of eq (82) against the tolerance the closed loop shows");
+  add_problem_options(cmd, a->problem, false);
+  cmd->add_option("--s-max", a->s_max, "s_max of the neighbourhood N (81)")->required();
+  cmd->add_option("--psi-max", a->psi_max, "Psi_max of N (81), < 1")->required();
+  cmd->add_option("--random-runs", a->random_runs, "Monte Carlo runs (seeds seed, seed+1, ...)")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", a->seed, "first seed of the random disturbances");
+  cmd->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--json", a->json, "write the result as JSON");
+  c.add(cmd, [a] { return run(*a); });
+}
+
+}  // namespace ftstune

@@ -1,0 +1,67 @@
+#pragma once
+// What every command shares: the problem options (PROBLEM, --set, --dt, --tf), the
+// registry main() dispatches through, and the exit-code convention: 0 ok, 1 numerical
+// failure (with the status printed), 2 bad input (thrown as ProblemError/UsageError).
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cli/problem_file.hpp"
+
+namespace ftstune {
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ProblemArgs {
+  std::string problem;                 // path; empty = the built-in default problem file
+  std::vector<std::string> sets;       // --set section.key=value
+  std::optional<double> dt, tf;        // --dt, --tf
+};
+
+/// Adds PROBLEM (required unless `optional_problem`), --set, --dt, --tf to a command.
+void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool optional_problem);
+
+/// Loads the problem file (default problems/paper-helix.toml), applying --set, --dt, --tf.
+ProblemFile load_problem_file(const ProblemArgs& a);
+
+/// A file of the source tree: `relative` if it exists from the working directory,
+/// else under the source directory the tool was built from.
+std::string source_file(const std::string& relative);
+
+/// Creates an output directory (UsageError when it cannot).
+void ensure_dir(const std::string& dir);
+
+/// The subcommands and what runs each: every cmd_*.cpp adds itself with add_<name>().
+class Commands {
+ public:
+  void add(CLI::App* sub, std::function<int()> run) { list_.emplace_back(sub, std::move(run)); }
+  /// Runs the subcommand that was parsed; 2 when none was.
+  int run() const {
+    for (const auto& [sub, run] : list_)
+      if (*sub) return run();
+    return 2;
+  }
+
+ private:
+  std::vector<std::pair<CLI::App*, std::function<int()>>> list_;
+};
+
+void add_simulate(CLI::App& app, Commands& c);
+void add_reproduce(CLI::App& app, Commands& c);  // reproduce and report
+void add_bench(CLI::App& app, Commands& c);
+void add_tune(CLI::App& app, Commands& c);
+void add_verify(CLI::App& app, Commands& c);
+void add_tolerance(CLI::App& app, Commands& c);
+void add_falsify(CLI::App& app, Commands& c);
+void add_gap(CLI::App& app, Commands& c);
+void add_schema(CLI::App& app, Commands& c);
+
+}  // namespace ftstune

@@ -1,0 +1,105 @@
+#include "cli/figures.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "cli/format.hpp"
+#include "ftstune_version.hpp"
+
+namespace ftstune {
+namespace fs = std::filesystem;
+
+/// The data behind the error and Lyapunov figures: one row per step.
+std::string figure_csv(const RolloutWorkspace<double>& ws, long rows) {
+  std::string s =
+      "t,pos_err,vel_err,omega_err,att_err,f,tau_norm,tau_x,tau_y,tau_z,V,dV_decrease,dV_increase,"
+      "b_x,b_y,b_z,bd_x,bd_y,bd_z\n";
+  for (long k = 0; k < rows; ++k) {
+    const StepRecord<double>& r = ws.rows[k];
+    const double dV = k + 1 < rows ? ws.rows[k + 1].V() - r.V() : 0.0;
+    const double vals[] = {r.t,
+                           (r.b - r.bd).norm(),
+                           (r.v - r.vd).norm(),
+                           r.omega.norm(),
+                           r.att_err,
+                           r.f,
+                           r.tau.norm(),
+                           r.tau(0),
+                           r.tau(1),
+                           r.tau(2),
+                           r.V(),
+                           dV < 0 ? -dV : NAN,
+                           dV > 0 ? dV : NAN,
+                           r.b(0),
+                           r.b(1),
+                           r.b(2),
+                           r.bd(0),
+                           r.bd(1),
+                           r.bd(2)};
+    for (size_t i = 0; i < sizeof vals / sizeof vals[0]; ++i) {
+      if (i) s += ',';
+      s += std::isnan(vals[i]) ? std::string("NaN") : g17(vals[i]);
+    }
+    s += '\n';
+  }
+  return s;
+}
+
+/// A gnuplot script drawing `body` once for PNG and once for SVG.
+std::string gnuplot_script(const std::string& name, const std::string& body, int w, int h) {
+  std::ostringstream os;
+  os << "# " << name << ": written by ftstune " FTSTUNE_VERSION "; run `gnuplot " << name
+     << ".gp` in this folder to redraw\n"
+     << "set datafile separator ','\nset datafile missing 'NaN'\nset grid\n"
+     << "do for [fmt in \"png svg\"] {\n"
+     << "  if (fmt eq \"png\") { set terminal pngcairo size " << w << "," << h << " font ',10'; set output '" << name
+     << ".png' } else { set terminal svg size " << w << "," << h << " font ',10' dynamic; set output '" << name
+     << ".svg' }\n"
+     << body << "  unset output\n}\n";
+  return os.str();
+}
+
+std::string errors_body(const std::string& data, const std::string& title) {
+  const std::string f = "'../data/" + data + "'";
+  return "  set multiplot layout 3,2 title '" + title + "'\n"
+         "  set logscale y\n"
+         "  set xlabel 't (s)'\n"
+         "  set title '(a) position error |b - b_d| (m)'\n  plot " + f + " every ::1 using 1:2 with lines lw 2 notitle\n"
+         "  set title '(b) velocity error |v - v_d(t)| (m/s), against the analytic v_d'\n  plot " + f + " every ::1 using 1:3 with lines lw 2 notitle\n"
+         "  set title '(c) angular velocity error |omega| (rad/s)'\n  plot " + f + " every ::1 using 1:4 with lines lw 2 notitle\n"
+         "  set title '(d) attitude error angle, eq (96) (rad)'\n  plot " + f + " every ::1 using 1:5 with lines lw 2 notitle\n"
+         "  unset logscale y\n"
+         "  set title '(e) thrust f (N)'\n  plot " + f + " every ::1 using 1:6 with lines lw 2 notitle\n"
+         "  set title '(f) torque (N m)'\n  plot " + f + " every ::1 using 1:8 with lines title 'tau_x', '' every ::1 using 1:9 with lines title 'tau_y', '' every ::1 using 1:10 with lines title 'tau_z'\n"
+         "  unset multiplot\n";
+}
+
+std::string lyapunov_body(const std::string& data, const std::string& title) {
+  const std::string f = "'../data/" + data + "'";
+  return "  set multiplot layout 2,1 title '" + title + "'\n"
+         "  set logscale y\n  set format y '10^{%L}'\n  set xlabel 't (s)'\n"
+         "  set title 'V_k = V_{pos} (35) + V_{att} (66)'\n  plot " + f + " every ::1 using 1:11 with lines lw 2 notitle\n"
+         "  set title '|V_{k+1} - V_k|: decreases (blue), increases (red, marked)'\n"
+         "  plot " + f + " every ::1 using 1:12 with lines lc rgb '#1f77b4' title 'decrease', " + f +
+         " every ::1 using 1:13 with points pt 7 ps 0.6 lc rgb '#d62728' title 'increase (dV > 0)'\n"
+         "  unset multiplot\n";
+}
+
+DrawResult draw_figures(const std::string& figures_dir, const std::vector<Figure>& figures) {
+  DrawResult r;
+  r.have_gnuplot = std::system("command -v gnuplot >/dev/null 2>&1") == 0;
+  if (!r.have_gnuplot) return r;
+  std::error_code ec;
+  for (const Figure& f : figures) {
+    const std::string cmd = "cd '" + figures_dir + "' && gnuplot '" + f.name + ".gp' >'" + f.name + ".log' 2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      r.failed.push_back(f.name);
+    else
+      fs::remove(fs::path(figures_dir) / (f.name + ".log"), ec);
+  }
+  return r;
+}
+
+}  // namespace ftstune

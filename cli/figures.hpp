@@ -1,0 +1,32 @@
+#pragma once
+// Figures of the report: the CSV behind each figure and a gnuplot script that draws it
+// (kept beside the images so a user can restyle it), and running gnuplot on them.
+
+#include <string>
+#include <vector>
+
+#include "src/step_record.hpp"
+
+namespace ftstune {
+
+struct Figure {
+  std::string name, caption;  // figures/<name>.gp draws figures/<name>.png and .svg
+};
+
+/// The data behind the error and Lyapunov figures: one row per step.
+std::string figure_csv(const RolloutWorkspace<double>& ws, long rows);
+/// A gnuplot script drawing `body` once for PNG and once for SVG.
+std::string gnuplot_script(const std::string& name, const std::string& body, int w = 1200, int h = 900);
+/// The six panels of the paper's Fig 4 from data/<data>.
+std::string errors_body(const std::string& data, const std::string& title);
+/// V_k and |V_{k+1} − V_k| (decreases and increases) from data/<data>.
+std::string lyapunov_body(const std::string& data, const std::string& title);
+
+struct DrawResult {
+  bool have_gnuplot = false;
+  std::vector<std::string> failed;  // names whose script failed (figures/<name>.log kept)
+};
+/// Runs gnuplot on figures/<name>.gp in `figures_dir` for every figure.
+DrawResult draw_figures(const std::string& figures_dir, const std::vector<Figure>& figures);
+
+}  // namespace ftstune

@@ -1,0 +1,313 @@
+#pragma once
+// The closed loop at one step: a model built once (problem, scheme, plant and gains in the
+// scalar type, Δt) and the controller that evaluates the chosen scheme at step k, writes
+// the law's quantities into the step's row and returns the force vector the plant receives.
+//
+// Step k, discrete scheme (spec §5, "predictive" desired attitude):
+//   φ_k  = position law (47) at (b_k, v_k)           → R_d,k, f_k
+//   R_{k+1} = R_k exp(Δt Ω_k^), (b_{k+1}, v_{k+1}) from (15) with f_k (no disturbance)
+//   φ_{k+1} → R_d,k+1, f_{k+1};  (b_{k+2}, v_{k+2}) → φ_{k+2} → R_d,k+2
+//   Ω_d,k = vee(log(R_d,kᵀR_d,k+1))/Δt,  Ω_d,k+1 = vee(log(R_d,k+1ᵀR_d,k+2))/Δt
+//   Q_k = R_d,kᵀR_k,  Q_{k+1} = R_d,k+1ᵀR_{k+1} (= F_d,kᵀQ_kF_k, eq 17)
+//   u_k  = attitude law (80)
+// "lagged": Ω_d,k = vee(log(R_d,k−1ᵀR_d,k))/Δt (Ω_d,0 = 0), R_d,k+1 ≈ R_d,k exp(ΔtΩ_d,k^),
+//   Ω_d,k+1 ≈ Ω_d,k.
+// Continuous scheme: (91) and (90) at t_k with the analytic b_d, v_d, v̇_d, held over the
+// step; Ω_d,k and Ω̇_d,k = (Ω_d,k+1 − Ω_d,k)/Δt from the same one- and two-step
+// prediction of its own desired attitude, or by backward differences (Ω_d,0 = Ω̇_d,0 = 0).
+
+#include <type_traits>
+#include <vector>
+
+#include "src/attitude_law.hpp"
+#include "src/desired_attitude.hpp"
+#include "src/plant.hpp"
+#include "src/position_law.hpp"
+#include "src/problem.hpp"
+#include "src/so3.hpp"
+#include "src/step_record.hpp"
+
+namespace ftstune {
+
+/// Everything a rollout needs besides the initial state and the workspace, built once:
+/// the problem (options, reference, disturbances), the scheme, and the plant and gains in
+/// the scalar type T (so tuning can differentiate with respect to them).
+template <class T>
+struct ClosedLoopModel {
+  const Problem* problem = nullptr;
+  Scheme scheme = Scheme::discrete;
+  PlantT<T> plant;
+  DiscreteGainsT<T> discrete;
+  ContinuousGainsT<T> continuous;
+  T dt = T(0);
+  long steps = 0;
+  Mat3<T> J_inv;
+
+  const Problem& pb() const { return *problem; }
+};
+
+/// The model of `pb` with its scheme and the given plant and gains (`pb` must outlive it).
+template <class T>
+ClosedLoopModel<T> closed_loop_model(const Problem& pb, Scheme scheme, const PlantT<T>& plant,
+                                     const DiscreteGainsT<T>& discrete, const ContinuousGainsT<T>& continuous) {
+  ClosedLoopModel<T> m;
+  m.problem = &pb;
+  m.scheme = scheme;
+  m.plant = plant;
+  m.discrete = discrete;
+  m.continuous = continuous;
+  m.dt = T(pb.scenario.dt);
+  m.steps = pb.steps();
+  m.J_inv = plant.J.inverse();
+  return m;
+}
+
+/// The model of `pb` with the problem's own plant and gains, in double.
+inline ClosedLoopModel<double> closed_loop_model(const Problem& pb, Scheme scheme) {
+  return closed_loop_model<double>(pb, scheme, pb.plant, pb.discrete, pb.continuous);
+}
+
+/// The scheme's position law and desired attitude evaluated at step j and state (b, v).
+template <class T>
+struct ForceAt {
+  long step = -1;
+  Vec3<T> b, v;
+  Status status;                   // the law and the desired attitude are defined
+  Vec3<T> phi;                     // force vector (N)
+  Mat3<T> Rd;                      // desired attitude from phi
+  DiscretePositionOut<T> pos;      // the discrete law's quantities (discrete scheme)
+};
+
+/// What the controller carries from one step to the next, explicitly: no hidden mutable
+/// state in a law. `memo` caches the last position-law evaluations keyed by (step, b, v)
+/// compared bit for bit: the one- and two-step predictions made at step k are exactly
+/// the evaluations steps k+1 and k+2 need when no disturbance intervened (the plant and
+/// the prediction share translational_step), so reuse changes no bit of the result.
+template <class T>
+struct ControllerMemory {
+  bool has_prev = false;
+  Mat3<T> Rd_prev = Mat3<T>::Identity();
+  Vec3<T> Omegad_prev = Vec3<T>::Zero();
+  bool reuse = true;
+  ForceAt<T> memo[3];
+  int next = 0;
+};
+
+namespace detail {
+/// ½ b̃ᵀb̃ + σᵀσ/(2κ_t), σ = ṽ + κ_t b̃/(b̃ᵀb̃)^q: the continuous scheme's translational V.
+template <class T>
+T continuous_translational_V(const ContinuousGainsT<T>& cg, const Vec3<T>& b_err, const Vec3<T>& v_err) {
+  const T x = b_err.squaredNorm();
+  Vec3<T> sigma = v_err;
+  if (x > T(0)) sigma += cg.kt * b_err / pow_q(x, cg.q());
+  return x / T(2) + sigma.squaredNorm() / (T(2) * cg.kt);
+}
+}  // namespace detail
+
+/// The discrete position scores of a row (spec §8: both schemes are scored with them):
+/// V_pos (35) with the discrete P, l_k (37) and 𝒱_l (46) (zero where the law is singular).
+template <class T>
+void record_position_scores(StepRecord<T>& row, const PositionErrors<T>& e, const DiscretePositionOut<T>& pd,
+                            const Mat3<T>& P) {
+  row.V_pos = e.b_err.dot(P * e.b_err) / T(2);
+  row.l = pd.status.ok() ? pd.l : Vec3<T>::Zero();
+  row.V_l = pd.status.ok() ? pd.V_l : T(0);
+}
+
+/// The attitude part of a row from the discrete law's output.
+template <class T>
+void record_attitude(StepRecord<T>& row, const DiscreteAttitudeOut<T>& att, const Mat3<T>& Rd, const Vec3<T>& Omegad,
+                     const Mat3<T>& Q) {
+  row.tau = att.tau;
+  row.Rd = Rd;
+  row.Omegad = Omegad;
+  row.omega = att.omega;
+  row.psi = att.psi;
+  row.Phi = att.Phi;
+  row.V_psi = att.V_psi;
+  row.V_morse = att.V_morse;
+  row.att_err = attitude_error_angle(Q);
+}
+
+/// The attitude part of a row from the continuous law's output (Φ is the discrete law's only).
+template <class T>
+void record_attitude(StepRecord<T>& row, const ContinuousAttitudeOut<T>& att, const Mat3<T>& Rd,
+                     const Vec3<T>& Omegad, const Mat3<T>& Q) {
+  row.tau = att.tau;
+  row.Rd = Rd;
+  row.Omegad = Omegad;
+  row.omega = att.omega;
+  row.psi = att.Psi;
+  row.Phi = T(0);
+  row.V_psi = att.V_psi;
+  row.V_morse = att.V_morse;
+  row.att_err = attitude_error_angle(Q);
+}
+
+/// Evaluates the model's scheme at step k and writes the law's quantities into `row`.
+template <class T>
+class ClosedLoop {
+ public:
+  ClosedLoop(const ClosedLoopModel<T>& model, const std::vector<ReferenceSample>& ref)
+      : m_(model), pb_(model.pb()), ref_(ref) {}
+
+  /// Sets the force vector the plant receives and F = exp(Δt Ω_k^); a failed status when
+  /// the law is singular at this step.
+  Status control(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
+                 Vec3<T>& applied_force, Mat3<T>& F) const {
+    F = so3_exp(m_.dt * x.Omega);
+    // Scores common to both schemes (spec §8): discrete V_pos, V_l and continuous V_ct.
+    const PositionErrors<T> e = errors(x.b, x.v, k);
+    ForceAt<T> s0;
+    DiscretePositionOut<T> pd;
+    if (m_.scheme == Scheme::discrete) {
+      s0 = law_at(k, x.b, x.v, mem);
+      pd = s0.pos;
+      if (!pd.status.ok()) return pd.status;
+    } else {
+      pd = discrete_position_law(m_.discrete, m_.plant, e, x.v, m_.dt);
+    }
+    record_position_scores(row, e, pd, m_.discrete.P);
+    const Vec3<T> b_err_a = x.b - ref_[k].b.template cast<T>();
+    const Vec3<T> v_err_a = x.v - ref_[k].v.template cast<T>();
+    row.V_ct = detail::continuous_translational_V(m_.continuous, b_err_a, v_err_a);
+    if (m_.scheme == Scheme::continuous) s0 = law_at(k, x.b, x.v, mem);
+    if (!s0.status.ok()) return s0.status;
+    row.phi = s0.phi;
+    row.f = thrust_magnitude(s0.phi, x.R, pb_.options.thrust);
+    applied_force = applied(s0.phi, row.f, x.R);
+    return m_.scheme == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, s0)
+                                         : control_continuous(k, x, mem, row, applied_force, F, s0);
+  }
+
+ private:
+  PositionErrors<T> errors(const Vec3<T>& b, const Vec3<T>& v, long j) const {
+    return discrete_position_errors(b, v, ref_[j].b, ref_[j + 1].b, ref_[j + 2].b, m_.dt);
+  }
+
+  Vec3<T> applied(const Vec3<T>& phi, const T& f, const Mat3<T>& R) const {
+    return pb_.options.coupling == Coupling::underactuated ? Vec3<T>(f * R.col(2)) : phi;
+  }
+
+  /// The scheme's own position law (and the desired attitude it implies) at (b, v), step j.
+  ForceAt<T> law_at(long j, const Vec3<T>& b, const Vec3<T>& v, ControllerMemory<T>& mem) const {
+    if constexpr (std::is_same_v<T, double>) {
+      if (mem.reuse)
+        for (const ForceAt<T>& m : mem.memo)
+          if (m.step == j && (m.b.array() == b.array()).all() && (m.v.array() == v.array()).all()) return m;
+    }
+    ForceAt<T> out;
+    out.step = j;
+    out.b = b;
+    out.v = v;
+    if (m_.scheme == Scheme::discrete) {
+      out.pos = discrete_position_law(m_.discrete, m_.plant, errors(b, v, j), v, m_.dt);
+      out.phi = out.pos.phi;
+      out.status = out.pos.status;
+    } else {
+      const Vec3<T> be = b - ref_[j].b.template cast<T>();
+      const Vec3<T> ve = v - ref_[j].v.template cast<T>();
+      const ContinuousPositionOut<T> o =
+          continuous_position_law(m_.continuous, m_.plant, be, ve, Vec3<T>(ref_[j].a.template cast<T>()));
+      out.phi = o.phi;
+      out.status = o.status;
+    }
+    if (out.status.ok()) {
+      DesiredAttitude<T> d = desired_attitude(out.phi, pb_.options.heading);
+      out.status = std::move(d.status);
+      out.Rd = d.Rd;
+    }
+    if constexpr (std::is_same_v<T, double>) {
+      if (mem.reuse) {
+        mem.memo[mem.next] = out;
+        mem.next = (mem.next + 1) % 3;
+      }
+    }
+    return out;
+  }
+
+  /// One- and two-step prediction of the desired attitude (spec §5): R_d,k+1, R_d,k+2.
+  Status predict(long k, const RigidBodyState<T>& x, const Mat3<T>& F, const Vec3<T>& applied0,
+                 ControllerMemory<T>& mem, Mat3<T>& Rd1, Mat3<T>& Rd2, Mat3<T>& R1) const {
+    R1 = x.R * F;
+    Vec3<T> b1, v1, b2, v2;
+    const Vec3<T> zero = Vec3<T>::Zero();
+    translational_step(m_.plant, m_.dt, x.b, x.v, applied0, zero, b1, v1);
+    const ForceAt<T> s1 = law_at(k + 1, b1, v1, mem);
+    if (!s1.status.ok())
+      return Status::failure(StatusCode::singular,
+                             "law undefined at the predicted step k+1 (singular position law or desired attitude)");
+    const T f1 = thrust_magnitude(s1.phi, R1, pb_.options.thrust);
+    translational_step(m_.plant, m_.dt, b1, v1, applied(s1.phi, f1, R1), zero, b2, v2);
+    const ForceAt<T> s2 = law_at(k + 2, b2, v2, mem);
+    if (!s2.status.ok())
+      return Status::failure(StatusCode::singular,
+                             "law undefined at the predicted step k+2 (singular position law or desired attitude)");
+    Rd1 = s1.Rd;
+    Rd2 = s2.Rd;
+    return {};
+  }
+
+  Status control_discrete(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
+                          const Vec3<T>& applied_force, const Mat3<T>& F, const ForceAt<T>& s0) const {
+    const T dt = m_.dt;
+    AttitudeLawInput<T> in;
+    in.Q = s0.Rd.transpose() * x.R;
+    in.F = F;
+    in.Omega = x.Omega;
+    if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) {
+      Mat3<T> Rd1, Rd2, R1;
+      if (Status st = predict(k, x, F, applied_force, mem, Rd1, Rd2, R1); !st.ok()) return st;
+      in.Omegad = so3_log(s0.Rd.transpose() * Rd1) / dt;
+      in.Omegad_next = so3_log(Rd1.transpose() * Rd2) / dt;
+      in.Q_next = Rd1.transpose() * R1;
+    } else {
+      in.Omegad = mem.has_prev ? Vec3<T>(so3_log(mem.Rd_prev.transpose() * s0.Rd) / dt) : Vec3<T>::Zero();
+      const Mat3<T> Fd = so3_exp(dt * in.Omegad);
+      in.Omegad_next = in.Omegad;
+      in.Q_next = Fd.transpose() * in.Q * F;  // eq (17)
+      mem.has_prev = true;
+      mem.Rd_prev = s0.Rd;
+    }
+    const DiscreteAttitudeOut<T> att = discrete_attitude_law(m_.discrete, m_.plant.J, in, dt);
+    if (!att.status.ok()) return att.status;
+    record_attitude(row, att, s0.Rd, in.Omegad, in.Q);
+    return {};
+  }
+
+  Status control_continuous(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
+                            const Vec3<T>& applied_force, const Mat3<T>& F, const ForceAt<T>& s0) const {
+    const T dt = m_.dt;
+    Vec3<T> Omegad, Omegad_dot;
+    if (pb_.options.desired_rates == DesiredRates::predictive) {
+      Mat3<T> Rd1, Rd2, R1;
+      if (Status st = predict(k, x, F, applied_force, mem, Rd1, Rd2, R1); !st.ok()) return st;
+      Omegad = so3_log(s0.Rd.transpose() * Rd1) / dt;
+      const Vec3<T> Omegad1 = so3_log(Rd1.transpose() * Rd2) / dt;
+      Omegad_dot = (Omegad1 - Omegad) / dt;
+    } else {
+      if (mem.has_prev) {
+        Omegad = so3_log(mem.Rd_prev.transpose() * s0.Rd) / dt;
+        Omegad_dot = (Omegad - mem.Omegad_prev) / dt;
+      } else {
+        Omegad.setZero();
+        Omegad_dot.setZero();
+      }
+      mem.has_prev = true;
+      mem.Rd_prev = s0.Rd;
+      mem.Omegad_prev = Omegad;
+    }
+    const Mat3<T> Q = s0.Rd.transpose() * x.R;
+    const ContinuousAttitudeOut<T> att = continuous_attitude_law(
+        m_.continuous, m_.plant.J, Q, x.Omega, Omegad, Omegad_dot, pb_.options.continuous_torque);
+    if (!att.status.ok()) return att.status;
+    record_attitude(row, att, s0.Rd, Omegad, Q);
+    return {};
+  }
+
+  const ClosedLoopModel<T>& m_;
+  const Problem& pb_;
+  const std::vector<ReferenceSample>& ref_;
+};
+
+}  // namespace ftstune

@@ -1,0 +1,32 @@
+#pragma once
+// Scalar helpers shared by the templated model and laws (double, ceres::Jet, Taylor2).
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+namespace ftstune {
+
+/// Machine epsilon of double, the unit of every rounding threshold.
+inline constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+/// x^q for x >= 0, returning exactly 0 at x <= 0 so that neither the value nor a
+/// Jet derivative (q x^{q−1}) is evaluated at zero.
+template <class T>
+T pow_q(const T& x, const T& q) {
+  using std::pow;
+  if (x <= T(0)) return T(0);
+  return pow(x, q);
+}
+
+/// Every coefficient finite (works for Jet and Taylor2 through their isfinite).
+template <class D>
+bool all_finite(const Eigen::MatrixBase<D>& X) {
+  using std::isfinite;
+  for (Eigen::Index i = 0; i < X.size(); ++i)
+    if (!isfinite(X(i))) return false;
+  return true;
+}
+
+}  // namespace ftstune

@@ -1,0 +1,192 @@
+// The core's problem-file sections, each described once: key, type, unit, rule, default
+// (the default Problem's value unless stated) and meaning. Adding a key is one entry here
+// plus its use.
+#include <cmath>
+
+#include "src/problem_io.hpp"
+
+namespace ftstune {
+namespace {
+
+Section plant_section(Plant& p) {
+  return {"plant",
+          "the rigid body the laws are designed for",
+          {number_key("m", p.m, positive(), "kg", "mass"),
+           number_key("g", p.g, at_least(0), "m/s²", "gravity, along +e3 (e3 points down)"),
+           mat3_key("J", p.J, "kg m²", "symmetric positive definite", "inertia (body frame)", check_spd)},
+          {}};
+}
+
+Section scenario_section(Scenario& sc) {
+  Key dt = number_key("dt", sc.dt, any_number(), "s", "time step");
+  dt.rule = "> 0";
+  Key tf = number_key("tf", sc.tf, any_number(), "s", "horizon");
+  tf.rule = ">= dt, a whole number of steps";
+  Key R0 = mat3_key("R0", sc.R0, "", "rotation matrix (|R0^T R0 - I| <= 1e-6, det > 0; projected onto SO(3))",
+                    "initial attitude, body to inertial", nullptr);
+  R0.set = [&sc](const KeyValue& v) {
+    Mat3d M = std::get<Mat3d>(v);
+    const double orth = orthogonality_error(M);
+    if (!(orth <= 1e-6) || M.determinant() <= 0)
+      return "must be a rotation matrix (|R0^T R0 - I| = " + short_number(orth) + ", det " +
+             short_number(M.determinant()) + ")";
+    // Project to SO(3) (polar factor) so the rollout starts on the group; a matrix already
+    // orthogonal to rounding is kept as written, so a written problem replays bit for bit.
+    if (orth > 1e-14) {
+      Eigen::JacobiSVD<Mat3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      M = svd.matrixU() * svd.matrixV().transpose();
+    }
+    sc.R0 = M;
+    return std::string();
+  };
+  Key study = custom_key("study", ValueType::grid_list, "s", "list of [dt, tf], each as dt, tf",
+                         "the (dt, T) pairs of the paper's study (reproduce, verify, gap, report)");
+  study.default_text = "[[dt, tf]]";
+  study.get = [&sc] { return KeyValue(sc.study); };
+  study.set = [&sc](const KeyValue& v) {
+    const auto& grids = std::get<std::vector<TimeGrid>>(v);
+    for (const TimeGrid& g : grids)
+      if (std::string e = check_time_grid(g.dt, g.tf); !e.empty()) return e;
+    sc.study = grids;
+    return std::string();
+  };
+  study.absent = [&sc] { sc.study = {{sc.dt, sc.tf}}; };
+  study.present = [&sc] { return !sc.study.empty(); };  // a Problem built in code may have none: read back as [[dt, tf]]
+  Section s{"scenario",
+            "the run: trajectory, time grid, initial state",
+            {choice_key("trajectory", sc.reference.kind, "desired trajectory b_d(t) ([trajectory] holds its parameters)"),
+             dt, tf, vec3_key("b0", sc.b0, "m", "3 finite numbers", "initial position"),
+             vec3_key("v0", sc.v0, "m/s", "3 finite numbers", "initial velocity"), R0,
+             vec3_key("Omega0", sc.Omega0, "rad/s", "3 finite numbers", "initial angular velocity (body)"), study},
+            {}};
+  s.finish = [&sc]() -> std::optional<KeyError> {
+    if (std::string e = check_time_grid(sc.dt, sc.tf); !e.empty()) return KeyError{"tf", e};
+    return std::nullopt;
+  };
+  return s;
+}
+
+Section trajectory_section(Scenario& sc) {
+  Reference& r = sc.reference;
+  auto kind = [&r](TrajectoryKind k) { return [&r, k] { return r.kind == k; }; };
+  Key center = vec3_key("center", r.center, "m", "3 finite numbers", "helix: centre");
+  Key radius = custom_key("radius", ValueType::pair, "m", "[r_x, r_y], finite",
+                          "helix: b_d = center + [r_x sin wt, r_y cos wt, climb t]");
+  radius.shape = "[r_x, r_y]";
+  radius.get = [&r] { return KeyValue(std::array<double, 2>{r.radius_x, r.radius_y}); };
+  radius.set = [&r](const KeyValue& v) {
+    const auto& p = std::get<std::array<double, 2>>(v);
+    r.radius_x = p[0];
+    r.radius_y = p[1];
+    return std::string();
+  };
+  Key omega = number_key("omega", r.omega, any_number(), "rad/s", "helix: angular rate w");
+  Key climb = number_key("climb", r.climb, any_number(), "m/s", "helix: climb rate (along +e3, down)");
+  Key point = vec3_key("point", r.point, "m", "3 finite numbers", "hover: the point");
+  point.default_text = "b0";
+  point.absent = [&sc] { sc.reference.point = sc.b0; };
+  Key start = vec3_key("start", r.start, "m", "3 finite numbers", "line: b_d = start + velocity t");
+  start.default_text = "b0";
+  start.absent = [&sc] { sc.reference.start = sc.b0; };
+  Key velocity = vec3_key("velocity", r.velocity, "m/s", "3 finite numbers", "line: velocity");
+  for (Key* k : {&center, &radius, &omega, &climb}) k->applies = kind(TrajectoryKind::helix);
+  point.applies = kind(TrajectoryKind::hover);
+  for (Key* k : {&start, &velocity}) k->applies = kind(TrajectoryKind::line);
+  return {"trajectory", "the parameters of scenario.trajectory's kind only",
+          {center, radius, omega, climb, point, start, velocity}, {}};
+}
+
+Section options_section(Options& o) {
+  return {"options",
+          "the readings of the paper's ambiguities (docs/readings.md) and the divergence bounds",
+          {choice_key("thrust", o.thrust, "f = |phi| (norm, the paper's words) or f = phi^T R e3 (projection)"),
+           choice_key("desired_attitude", o.desired_attitude, "R_d,k+1, R_d,k+2 of the discrete scheme"),
+           choice_key("coupling", o.coupling, "the plant applies f R e3 (underactuated) or phi itself (diagnostic)"),
+           choice_key("continuous_torque", o.continuous_torque, "the spec's derived (90) or the literal one"),
+           choice_key("desired_rates", o.desired_rates, "Omega_d, dOmega_d of the continuous scheme"),
+           vec3_key("heading", o.heading, "", "non-zero", "b1c of the desired attitude",
+                    [](const Vec3d& h) { return h.norm() > 0 ? std::string() : "must be a non-zero vector"; }),
+           number_key("max_position_error", o.max_position_error, positive(), "m", "beyond it a rollout has diverged"),
+           number_key("max_angular_velocity", o.max_angular_velocity, positive(), "rad/s", "likewise")},
+          {}};
+}
+
+Section discrete_section(DiscreteGains& g) {
+  return {"discrete",
+          "gains of the discrete FTS scheme (sections 4-5)",
+          {number_key("p", g.p, open_interval(1, 2, "p"), "", "FTS exponent, q = 1 - 1/p"),
+           mat3_key("P", g.P, "", "symmetric positive definite", "V_pos = 1/2 b~^T P b~ (35)", check_spd),
+           number_key("beta", g.beta, positive(), "", "beta of l_k (37)"),
+           number_key("kappa", g.kappa, positive(), "", "kappa of L_k (50)"),
+           number_key("kl", g.kl, left_open_interval(0, 1, "kl"), "", "k_l of psi (63)"),
+           number_key("Gamma", g.Gamma, positive(), "", "Gamma of Phi (69)"),
+           diag3_key("K", g.K, "k1 > k2 > k3 >= 1", "Morse weights (57), Lemma 5.2", check_morse_K),
+           number_key("kp", g.kp, greater_than(1), "", "k_p of V_att (66), scoring only")},
+          {}};
+}
+
+Section continuous_section(ContinuousGains& g, const Plant& plant) {
+  Key L = mat3_key("L", g.L, "", "symmetric positive definite, L - J >= 0", "L_Psi of (90)", nullptr);
+  L.set = [&g, &plant](const KeyValue& v) {
+    const Mat3d& M = std::get<Mat3d>(v);
+    if (std::string e = check_spd(M); !e.empty()) return e;
+    const double e = smallest_eigenvalue(M - plant.J);
+    if (e < -1e-12 * M.norm())
+      return "L - J must be positive semidefinite (smallest eigenvalue " + short_number(e) + ")";
+    g.L = M;
+    return std::string();
+  };
+  return {"continuous",
+          "gains of the sampled continuous FTS scheme (section 7)",
+          {number_key("p", g.p, open_interval(1, 2, "p"), "", "FTS exponent"),
+           mat3_key("Pr", g.Pr, "", "symmetric positive definite", "P_r of (91)", check_spd),
+           number_key("kt", g.kt, positive(), "", "kappa_t of (91)"), L,
+           number_key("kp", g.kp, greater_than(1), "", "k_p of (90)"),
+           number_key("kr", g.kr, positive(), "", "kappa_r of (92)"),
+           diag3_key("K", g.K, "k1 > k2 > k3 >= 1", "Morse weights", check_morse_K)},
+          {}};
+}
+
+Section disturbance_section(Disturbance& d, const std::string& name, const std::string& unit, const std::string& what) {
+  return {"disturbance." + name,
+          what,
+          {choice_key("kind", d.kind, "none, constant (vector), sinusoidal (vector sin(omega t + phase)), random (uniform in |d| <= bound)"),
+           vec3_key("vector", d.vector, unit, "3 finite numbers", "constant value / amplitude"),
+           number_key("omega", d.omega, any_number(), "rad/s", "sinusoidal: angular frequency"),
+           number_key("phase", d.phase, any_number(), "rad", "sinusoidal: phase"),
+           number_key("bound", d.bound, at_least(0), unit, "random: radius of the ball"),
+           seed_key("seed", d.seed, "random: the sequence is a function of (seed, step) alone")},
+          {}};
+}
+
+Section cvode_section(CvodeSettings& c) {
+  return {"cvode",
+          "SUNDIALS CVODE settings of the continuous-time plant",
+          {number_key("rtol", c.rtol, positive(), "", "relative tolerance"),
+           number_key("atol", c.atol, positive(), "", "absolute tolerance, every component"),
+           choice_key("method", c.method, "linear multistep method"),
+           integer_key("max_steps", c.max_steps, 1, "", "CVODE steps per sample interval"),
+           choice_key("mode", c.mode, "the default of --mode: law held over the sample, or inside the ODE"),
+           number_key("v_stop", c.v_stop, at_least(0), "",
+                      "continuous mode stops once the translational or attitude V is below it (0: never)")},
+          {}};
+}
+
+}  // namespace
+
+std::vector<Section> problem_sections(Problem& pb) {
+  Section disturbance{"disturbance", "additive disturbances of (15)", {}, {}};
+  disturbance.children = {
+      disturbance_section(pb.disturbance.force, "force", "N", "force phi_D (inertial frame), entering as dt phi_D(t_k)"),
+      disturbance_section(pb.disturbance.torque, "torque", "N m", "torque tau_D (body frame), entering as dt tau_D(t_k)")};
+  return {plant_section(pb.plant),
+          scenario_section(pb.scenario),
+          trajectory_section(pb.scenario),
+          options_section(pb.options),
+          discrete_section(pb.discrete),
+          continuous_section(pb.continuous, pb.plant),
+          disturbance,
+          cvode_section(pb.cvode)};
+}
+
+}  // namespace ftstune

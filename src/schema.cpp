@@ -1,0 +1,398 @@
+// The schema machinery: rules, keys, the TOML writer and the docs (the reader is
+// problem_document.cpp).
+#include "src/schema.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace ftstune {
+
+// ---- rules --------------------------------------------------------------------------------
+
+std::string short_number(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", x);
+  return b;
+}
+
+namespace {
+std::string g17(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+}  // namespace
+
+std::string rule_message(const std::string& rule, double got) {
+  const bool comparison = !rule.empty() && (rule[0] == '>' || rule[0] == '<' || rule[0] == '=');
+  return std::string(comparison ? "must be " : "must satisfy ") + rule + " (got " + short_number(got) + ")";
+}
+
+NumberRule positive() { return {"> 0", [](double x) { return x > 0; }}; }
+NumberRule at_least(double lo) {
+  return {">= " + short_number(lo), [lo](double x) { return x >= lo; }};
+}
+NumberRule greater_than(double lo) {
+  return {"> " + short_number(lo), [lo](double x) { return x > lo; }};
+}
+NumberRule open_interval(double lo, double hi, const std::string& var) {
+  return {short_number(lo) + " < " + var + " < " + short_number(hi), [lo, hi](double x) { return x > lo && x < hi; }};
+}
+NumberRule left_open_interval(double lo, double hi, const std::string& var) {
+  return {short_number(lo) + " < " + var + " <= " + short_number(hi),
+          [lo, hi](double x) { return x > lo && x <= hi; }};
+}
+NumberRule any_number() { return {"finite", [](double) { return true; }}; }
+
+double smallest_eigenvalue(const Mat3d& M) {
+  return Eigen::SelfAdjointEigenSolver<Mat3d>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly).eigenvalues()(0);
+}
+
+std::string check_spd(const Mat3d& M) {
+  if (!((M - M.transpose()).norm() <= 1e-12 * std::max(1.0, M.norm()))) return "must be symmetric";
+  const double e = smallest_eigenvalue(M);
+  if (!(e > 0)) return "must be positive definite (smallest eigenvalue " + short_number(e) + ")";
+  return "";
+}
+
+std::string check_morse_K(const Vec3d& k) {
+  if (!(k(0) > k(1) && k(1) > k(2) && k(2) >= 1.0))
+    return "must be diag(k1, k2, k3) with k1 > k2 > k3 >= 1 (got " + short_number(k(0)) + ", " + short_number(k(1)) +
+           ", " + short_number(k(2)) + ")";
+  return "";
+}
+
+std::string check_time_grid(double dt, double tf) {
+  if (!(dt > 0)) return "dt must be > 0 (got " + short_number(dt) + ")";
+  if (!(tf >= dt)) return "tf must be >= dt (got " + short_number(tf) + ")";
+  const double n = tf / dt;
+  if (std::fabs(n - std::round(n)) > 1e-6 * std::max(1.0, n))
+    return "tf must be a whole number of steps dt (tf/dt = " + short_number(n) + ")";
+  return "";
+}
+
+// ---- keys ---------------------------------------------------------------------------------
+
+Key number_key(const std::string& name, double& ref, NumberRule rule, const std::string& unit,
+               const std::string& help) {
+  Key k;
+  k.name = name;
+  k.type = ValueType::number;
+  k.unit = unit;
+  k.rule = rule.text;
+  k.help = help;
+  k.get = [&ref] { return KeyValue(ref); };
+  k.set = [&ref, rule](const KeyValue& v) {
+    const double x = std::get<double>(v);
+    if (!rule.ok(x)) return rule_message(rule.text, x);
+    ref = x;
+    return std::string();
+  };
+  return k;
+}
+
+Key integer_key(const std::string& name, long& ref, std::int64_t min, const std::string& unit,
+                const std::string& help) {
+  Key k;
+  k.name = name;
+  k.type = ValueType::integer;
+  k.unit = unit;
+  k.rule = "integer >= " + std::to_string(min);
+  k.min_integer = min;
+  k.help = help;
+  k.get = [&ref] { return KeyValue(static_cast<std::int64_t>(ref)); };
+  k.set = [&ref](const KeyValue& v) {
+    ref = static_cast<long>(std::get<std::int64_t>(v));
+    return std::string();
+  };
+  return k;
+}
+
+Key seed_key(const std::string& name, std::uint64_t& ref, const std::string& help) {
+  Key k;
+  k.name = name;
+  k.type = ValueType::seed;
+  k.rule = "integer >= 0";
+  k.help = help;
+  k.get = [&ref] { return KeyValue(ref); };
+  k.set = [&ref](const KeyValue& v) {
+    ref = std::get<std::uint64_t>(v);
+    return std::string();
+  };
+  return k;
+}
+
+Key vec3_key(const std::string& name, Vec3d& ref, const std::string& unit, const std::string& rule,
+             const std::string& help, std::function<std::string(const Vec3d&)> check) {
+  Key k;
+  k.name = name;
+  k.type = ValueType::vec3;
+  k.unit = unit;
+  k.rule = rule;
+  k.help = help;
+  k.get = [&ref] { return KeyValue(ref); };
+  k.set = [&ref, check](const KeyValue& v) {
+    const Vec3d& x = std::get<Vec3d>(v);
+    if (check)
+      if (std::string e = check(x); !e.empty()) return e;
+    ref = x;
+    return std::string();
+  };
+  return k;
+}
+
+Key mat3_key(const std::string& name, Mat3d& ref, const std::string& unit, const std::string& rule,
+             const std::string& help, std::function<std::string(const Mat3d&)> check) {
+  Key k;
+  k.name = name;
+  k.type = ValueType::mat3;
+  k.unit = unit;
+  k.rule = rule;
+  k.help = help;
+  k.get = [&ref] { return KeyValue(ref); };
+  k.set = [&ref, check](const KeyValue& v) {
+    const Mat3d& M = std::get<Mat3d>(v);
+    if (check)
+      if (std::string e = check(M); !e.empty()) return e;
+    ref = M;
+    return std::string();
+  };
+  return k;
+}
+
+Key diag3_key(const std::string& name, Vec3d& ref, const std::string& rule, const std::string& help,
+              std::function<std::string(const Vec3d&)> check) {
+  Key k;
+  k.name = name;
+  k.type = ValueType::diag3;
+  k.rule = rule;
+  k.help = help;
+  k.get = [&ref] { return KeyValue(ref); };
+  k.set = [&ref, check](const KeyValue& v) {
+    const Vec3d& d = std::get<Vec3d>(v);
+    if (check)
+      if (std::string e = check(d); !e.empty()) return e;
+    ref = d;
+    return std::string();
+  };
+  return k;
+}
+
+Key text_key(const std::string& name, std::string& ref, const std::string& rule, const std::string& help,
+             std::function<std::string(const std::string&)> check) {
+  Key k;
+  k.name = name;
+  k.type = ValueType::text;
+  k.rule = rule;
+  k.help = help;
+  k.get = [&ref] { return KeyValue(ref); };
+  k.set = [&ref, check](const KeyValue& v) {
+    const std::string& s = std::get<std::string>(v);
+    if (check)
+      if (std::string e = check(s); !e.empty()) return e;
+    ref = s;
+    return std::string();
+  };
+  return k;
+}
+
+Key custom_key(const std::string& name, ValueType type, const std::string& unit, const std::string& rule,
+               const std::string& help) {
+  Key k;
+  k.name = name;
+  k.type = type;
+  k.unit = unit;
+  k.rule = rule;
+  k.help = help;
+  return k;
+}
+
+Key flag_choice_key(const std::string& name, bool& ref, const std::string& off, const std::string& on,
+                    const std::string& help) {
+  Key k = custom_key(name, ValueType::choice, "", "\"" + off + "\", \"" + on + "\"", help);
+  k.choices = {off, on};
+  k.get = [&ref, off, on] { return KeyValue(ref ? on : off); };
+  k.set = [&ref, on](const KeyValue& v) {
+    ref = std::get<std::string>(v) == on;
+    return std::string();
+  };
+  return k;
+}
+
+// ---- writers ------------------------------------------------------------------------------
+
+namespace {
+/// A TOML basic string: "..." with \\, \" and control characters escaped.
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      out += b;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+std::string vec_text(const Vec3d& v, std::string (*num)(double)) {
+  return "[" + num(v(0)) + ", " + num(v(1)) + ", " + num(v(2)) + "]";
+}
+bool applies(const Key& k) { return !k.applies || k.applies(); }
+bool written(const Key& k) { return applies(k) && (!k.present || k.present()); }
+}  // namespace
+
+std::string toml_value(const KeyValue& v, ValueType type) {
+  switch (type) {
+    case ValueType::number: return g17(std::get<double>(v));
+    case ValueType::integer: return std::to_string(std::get<std::int64_t>(v));
+    case ValueType::seed: return std::to_string(std::get<std::uint64_t>(v));
+    case ValueType::boolean: return std::get<bool>(v) ? "true" : "false";
+    case ValueType::choice:
+    case ValueType::text: return quoted(std::get<std::string>(v));
+    case ValueType::vec3:
+    case ValueType::diag3: return vec_text(std::get<Vec3d>(v), g17);
+    case ValueType::mat3: {
+      const Mat3d& M = std::get<Mat3d>(v);
+      std::string s = "[";
+      for (int i = 0; i < 3; ++i) s += (i ? ", " : "") + vec_text(M.row(i).transpose(), g17);
+      return s + "]";
+    }
+    case ValueType::pair: {
+      const auto& p = std::get<std::array<double, 2>>(v);
+      return "[" + g17(p[0]) + ", " + g17(p[1]) + "]";
+    }
+    case ValueType::grid_list: {
+      const auto& g = std::get<std::vector<TimeGrid>>(v);
+      std::string s = "[";
+      for (size_t i = 0; i < g.size(); ++i) s += (i ? ", " : "") + ("[" + g17(g[i].dt) + ", " + g17(g[i].tf) + "]");
+      return s + "]";
+    }
+  }
+  return "";
+}
+
+namespace {
+void write_keys(const Section& s, std::ostringstream& os) {
+  for (const Key& k : s.keys)
+    if (written(k)) os << k.name << " = " << toml_value(k.get(), k.type) << "\n";
+}
+void write_section(const Section& s, std::ostringstream& os);
+void write_children(const Section& s, std::ostringstream& os) {
+  for (const Section& c : s.children) {
+    if (!c.inline_array) continue;  // inline lists belong to the parent's table, before sub-tables
+    const std::string key = c.name.substr(c.name.rfind('.') + 1);
+    os << key << " = [\n";
+    for (size_t i = 0; i < c.count(); ++i) {
+      const Section e = c.element(i);
+      os << "  {";
+      bool first = true;
+      for (const Key& k : e.keys)
+        if (written(k)) {
+          os << (first ? " " : ", ") << k.name << " = " << toml_value(k.get(), k.type);
+          first = false;
+        }
+      os << " },\n";
+    }
+    os << "]\n";
+  }
+  for (const Section& c : s.children)
+    if (!c.inline_array) write_section(c, os);
+}
+void write_section(const Section& s, std::ostringstream& os) {
+  if (s.array) {
+    for (size_t i = 0; i < s.count(); ++i) {
+      const Section e = s.element(i);
+      os << "\n[[" << s.name << "]]\n";
+      write_keys(e, os);
+      write_children(e, os);
+    }
+    return;
+  }
+  if (!s.keys.empty()) os << "\n[" << s.name << "]\n";  // a pure container ([disturbance]) has no header
+  write_keys(s, os);
+  write_children(s, os);
+}
+}  // namespace
+
+std::string section_toml(const Section& s) {
+  std::ostringstream os;
+  write_section(s, os);
+  return os.str();
+}
+
+std::string doc_value(const KeyValue& v, ValueType type) {
+  switch (type) {
+    case ValueType::number: return short_number(std::get<double>(v));
+    case ValueType::vec3:
+    case ValueType::diag3: {
+      const Vec3d& x = std::get<Vec3d>(v);
+      if (type == ValueType::vec3 && x.isZero(0)) return "0";
+      return (type == ValueType::diag3 ? "diag(" : "[") + short_number(x(0)) + ", " + short_number(x(1)) + ", " +
+             short_number(x(2)) + (type == ValueType::diag3 ? ")" : "]");
+    }
+    case ValueType::mat3: {
+      const Mat3d& M = std::get<Mat3d>(v);
+      if (M.isApprox(M(0, 0) * Mat3d::Identity(), 0)) return M(0, 0) == 1 ? "I" : short_number(M(0, 0)) + " I";
+      if (M.isDiagonal(0))
+        return "diag(" + short_number(M(0, 0)) + ", " + short_number(M(1, 1)) + ", " + short_number(M(2, 2)) + ")";
+      return toml_value(v, type);
+    }
+    case ValueType::pair: {
+      const auto& p = std::get<std::array<double, 2>>(v);
+      return "[" + short_number(p[0]) + ", " + short_number(p[1]) + "]";
+    }
+    case ValueType::grid_list: {
+      const auto& g = std::get<std::vector<TimeGrid>>(v);
+      std::string s = "[";
+      for (size_t i = 0; i < g.size(); ++i)
+        s += (i ? ", " : "") + ("[" + short_number(g[i].dt) + ", " + short_number(g[i].tf) + "]");
+      return s + "]";
+    }
+    default: return toml_value(v, type);
+  }
+}
+
+namespace {
+std::string cell(const std::string& x) {
+  std::string out;
+  for (char c : x) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+void doc_rows(const Section& s, const std::string& prefix, std::ostringstream& os) {
+  if (s.array) {
+    if (s.count() == 0) s.resize(1);
+    const Section e = s.element(0);
+    for (const Key& k : e.keys) {
+      const std::string def = k.required ? "required" : !k.default_text.empty() ? k.default_text : doc_value(k.get(), k.type);
+      os << "| `" << s.name << "." << k.name << "` | " << cell(k.unit) << " | " << cell(k.rule) << " | " << cell(def)
+         << " | " << cell(k.help) << " |\n";
+    }
+    for (const Section& c : e.children) doc_rows(c, prefix, os);
+    return;
+  }
+  for (const Key& k : s.keys) {
+    const std::string def = k.required ? "required" : !k.default_text.empty() ? k.default_text : doc_value(k.get(), k.type);
+    std::string name = s.name + "." + k.name;
+    os << "| `" << name << "` | " << cell(k.unit) << " | " << cell(k.rule) << " | " << cell(def) << " | " << cell(k.help)
+       << " |\n";
+  }
+  for (const Section& c : s.children) doc_rows(c, prefix, os);
+}
+}  // namespace
+
+std::string key_table_markdown(const std::vector<Section>& sections) {
+  std::ostringstream os;
+  os << "| key | unit | rule | default | meaning |\n|---|---|---|---|---|\n";
+  for (const Section& s : sections) doc_rows(s, "", os);
+  return os.str();
+}
+
+}  // namespace ftstune

@@ -1,0 +1,89 @@
+#pragma once
+// What a closed-loop rollout records: one row per step (the state at step k, its
+// reference, and the inputs and Lyapunov values of the law at k), the preallocated
+// workspace that holds the rows, and the rollout's result.
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "src/problem.hpp"
+#include "src/status.hpp"
+
+namespace ftstune {
+
+/// One row of the trajectory: the state at step k and the inputs applied from k to k+1.
+template <class T>
+struct StepRecord {
+  long k = 0;
+  double t = 0;
+  Vec3<T> b, v;       // state
+  Mat3<T> R;
+  Vec3<T> Omega;
+  Vec3d bd, vd;       // analytic b_d(t_k), v_d(t_k)
+  Vec3<T> phi;        // force vector the position law asks for (N, inertial)
+  T f = T(0);         // thrust magnitude (N)
+  Vec3<T> tau;        // torque (N m, body)
+  Mat3<T> Rd;         // desired attitude R_d,k
+  Vec3<T> Omegad;     // desired angular velocity Ω_d,k
+  Vec3<T> omega;      // angular velocity error ω_k, eq (9)
+  Vec3<T> psi;        // ψ_k (63) for the discrete scheme, Ψ (92) for the continuous one
+  Vec3<T> l;          // l_k (37), discrete gains
+  T Phi = T(0);       // Φ_k (69), discrete scheme only
+  T V_pos = T(0);     // ½ b̃ᵀPb̃ (35), discrete P, discrete b̃
+  T V_l = T(0);       // ½ lᵀl (46), discrete gains
+  T V_psi = T(0);     // ½ ψᵀJψ of the scheme's own attitude variable
+  T V_morse = T(0);   // k_p <I − Q, K> with the scheme's own k_p, K
+  T V_ct = T(0);      // ½ b̃ᵀb̃ + σᵀσ/(2κ_t), section 7, analytic reference
+  T att_err = T(0);   // eq (96)
+
+  T V_att() const { return V_psi + V_morse; }  // eq (66), J-weighted
+  T V() const { return V_pos + V_att(); }       // the V of eq (97)
+};
+
+/// How a rollout ended: rows 0..rows−1 of the workspace are valid; `step` is the step of
+/// the failure (−1 when ok).
+struct RolloutResult {
+  Status status;
+  long step = -1;
+  long rows = 0;
+
+  bool ok() const { return status.ok(); }
+  static RolloutResult failed(StatusCode code, std::string why, long step, long rows) {
+    return {Status::failure(code, std::move(why)), step, rows};
+  }
+};
+
+/// The rows of one rollout and the reference samples it reads, allocated once by
+/// prepare(); a rollout checks that the workspace was prepared for its time grid and
+/// reference (fits) and allocates nothing per step.
+template <class T>
+struct RolloutWorkspace {
+  long steps = 0;
+  double dt = 0;
+  Reference reference;                // what ref was sampled from
+  std::vector<ReferenceSample> ref;   // t_j, j = 0 .. steps + 4
+  std::vector<StepRecord<T>> rows;    // steps + 1
+
+  void prepare(const Problem& pb) {
+    steps = pb.steps();
+    dt = pb.scenario.dt;
+    reference = pb.scenario.reference;
+    ref.resize(static_cast<size_t>(steps + 5));
+    for (long j = 0; j < steps + 5; ++j) ref[j] = reference.at(j * dt);
+    rows.resize(static_cast<size_t>(steps + 1));
+  }
+  bool fits(const Problem& pb) const {
+    return steps == pb.steps() && dt == pb.scenario.dt && reference == pb.scenario.reference &&
+           ref.size() == static_cast<size_t>(steps + 5) && rows.size() == static_cast<size_t>(steps + 1);
+  }
+  /// Throws std::logic_error (a caller's bug) unless the workspace fits pb.
+  void require_fits(const Problem& pb) const {
+    if (!fits(pb))
+      throw std::logic_error("rollout workspace prepared for " + std::to_string(steps) + " steps of dt = " +
+                             std::to_string(dt) + " does not fit the problem (" + std::to_string(pb.steps()) +
+                             " steps of dt = " + std::to_string(pb.scenario.dt) + "): call prepare(problem)");
+  }
+};
+
+}  // namespace ftstune

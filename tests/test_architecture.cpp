@@ -1,0 +1,96 @@
+// The architecture's promises: the README's key table is the schema's (one description of
+// each section), a rollout refuses a workspace prepared for another problem, Taylor2's
+// derivatives are exact, and the text table pads like the printf formats it replaced.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "cli/problem_file.hpp"
+#include "cli/table.hpp"
+#include "src/problem_io.hpp"
+#include "src/rollout.hpp"
+#include "src/taylor2.hpp"
+
+using namespace ftstune;
+
+TEST_CASE("the README's key table is the one the schema produces (ftstune schema)", "[architecture]") {
+  std::ifstream in(std::string(FTSTUNE_SOURCE_DIR) + "/README.md");
+  REQUIRE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string readme = ss.str();
+  const std::string begin = "<!-- keys:begin (ftstune schema) -->\n", end = "<!-- keys:end -->";
+  const size_t a = readme.find(begin), b = readme.find(end);
+  REQUIRE(a != std::string::npos);
+  REQUIRE(b != std::string::npos);
+  const std::string table = readme.substr(a + begin.size(), b - a - begin.size());
+  // a mismatch prints both: regenerate the README's table with `build/ftstune schema`
+  CHECK(table == all_keys_markdown());
+}
+
+TEST_CASE("every schema key writes and reads back to the same value", "[architecture]") {
+  ProblemFile pf = load_problem_file(std::string(FTSTUNE_SOURCE_DIR) + "/problems/paper-helix-tune-robust.toml",
+                                     {"report.s_max=0.2", "disturbance.torque.kind=random", "disturbance.torque.seed=9"});
+  const std::string text = problem_file_toml(pf);
+  const ProblemFile back = read_problem_file(ProblemDocument::parse(text, "roundtrip.toml"));
+  CHECK(problem_file_toml(back) == text);
+  REQUIRE(back.report.has_value());
+  CHECK(back.report->s_max == 0.2);
+  REQUIRE(back.tune.has_value());
+  CHECK(back.tune->scenarios.size() == 3);
+  CHECK(back.problem.disturbance.torque.seed == 9);
+}
+
+TEST_CASE("a rollout refuses a workspace prepared for another time grid", "[architecture]") {
+  Problem pb;
+  pb.scenario.tf = 1.0;
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  CHECK(rollout(pb, Scheme::discrete, ws).ok());
+  Problem other = pb;
+  other.scenario.dt = 0.02;
+  CHECK_THROWS_AS(rollout(other, Scheme::discrete, ws), std::logic_error);
+  other = pb;
+  other.scenario.reference.omega = 2.0;  // same grid, another reference
+  CHECK_THROWS_AS(rollout(other, Scheme::discrete, ws), std::logic_error);
+}
+
+TEST_CASE("Taylor2: first and second derivatives of products, quotients, powers and roots are exact", "[architecture]") {
+  // x(s) = 2 + 3s + 5s²/2 (x' = 3, x'' = 5 at s = 0), y(s) = 1.5 − s + 4s²/2
+  const Taylor2 x(2, 3, 5), y(1.5, -1, 4);
+  const Taylor2 p = x * y, q = x / y, r = pow(x, Taylor2(0.7)), s = sqrt(x);
+  CHECK(p.v == Approx(3.0));
+  CHECK(p.d == Approx(3 * 1.5 + 2 * -1));
+  CHECK(p.dd == Approx(5 * 1.5 + 2 * 3 * -1 + 2 * 4));
+  CHECK(q.v == Approx(2 / 1.5));
+  CHECK(q.d == Approx((3 * 1.5 - 2 * -1) / (1.5 * 1.5)));
+  // (x/y)'' = (x'' y − x y'')/y² − 2 y' (x' y − x y')/y³
+  CHECK(q.dd == Approx((5 * 1.5 - 2 * 4) / (1.5 * 1.5) - 2 * -1 * (3 * 1.5 - 2 * -1) / (1.5 * 1.5 * 1.5)));
+  CHECK(r.v == Approx(std::pow(2.0, 0.7)));
+  CHECK(r.d == Approx(0.7 * std::pow(2.0, -0.3) * 3));
+  CHECK(r.dd == Approx(0.7 * -0.3 * std::pow(2.0, -1.3) * 9 + 0.7 * std::pow(2.0, -0.3) * 5));
+  CHECK(s.d == Approx(3 / (2 * std::sqrt(2.0))));
+  CHECK(s.dd == Approx(5 / (2 * std::sqrt(2.0)) - 9 / (4 * std::pow(2.0, 1.5))));
+  // against central differences of the composed function f(s) = sqrt(x(s)) / y(s)
+  auto f = [](double h) {
+    const double xs = 2 + 3 * h + 2.5 * h * h, ys = 1.5 - h + 2 * h * h;
+    return std::sqrt(xs) / ys;
+  };
+  const Taylor2 g = sqrt(x) / y;
+  const double h = 1e-4;
+  CHECK(g.d == Approx((f(h) - f(-h)) / (2 * h)).epsilon(1e-7));
+  CHECK(g.dd == Approx((f(h) - 2 * f(0) + f(-h)) / (h * h)).epsilon(1e-5));
+}
+
+TEST_CASE("the text table pads like printf and refuses a wrong number of cells", "[architecture]") {
+  const TextTable t({Column::left_aligned("a", 5), Column::right_aligned("b", 4), Column::sep("|"),
+                     Column::left_aligned("c", 0)});
+  char expect[64];
+  std::snprintf(expect, sizeof expect, "%-5s %4s | %s\n", "a", "b", "c");
+  CHECK(t.header() == expect);
+  std::snprintf(expect, sizeof expect, "%-5s %4g | %s\n", "long-cell", 2.5, "x");
+  CHECK(t.row({"long-cell", "2.5", "x"}) == expect);
+  CHECK_THROWS(t.row({"a", "b"}));
+  CHECK_THROWS(t.row({"a", "b", "c", "d"}));
+}

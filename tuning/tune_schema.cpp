@@ -1,0 +1,180 @@
+// [tune], [tune.cost], [[tune.scenario]] and tune.parameters, each key described once.
+#include <cmath>
+
+#include "src/problem_io.hpp"
+#include "tuning/tune_spec.hpp"
+#include "tuning/tunables.hpp"
+
+namespace ftstune {
+namespace {
+
+Section parameter_element(TuneParameter& p, const TuneSpec& spec, size_t index, const Problem& pb) {
+  Key name = text_key("name", p.name, "a tunable name", "one of " + tunable_names());
+  name.required = true;
+  name.set = [&p](const KeyValue& v) {
+    const std::string& s = std::get<std::string>(v);
+    if (!tunable_named(s)) return "unknown tunable parameter \"" + s + "\" (" + tunable_names() + ")";
+    p.name = s;
+    return std::string();
+  };
+  Key lower = number_key("lower", p.lower, any_number(), "", "lower bound (the law's rule must hold on it)");
+  Key upper = number_key("upper", p.upper, any_number(), "", "upper bound");
+  lower.required = upper.required = true;
+  Key scale = flag_choice_key("scale", p.log_scale, "linear", "log", "searched as x or as log(x)");
+  scale.rule += " (log needs lower > 0)";
+  Section s{"tune.parameters[" + std::to_string(index) + "]", "", {name, lower, upper, scale}, {}};
+  s.finish = [&p, &spec, index, &pb]() -> std::optional<KeyError> {
+    if (!(p.lower < p.upper))
+      return KeyError{"upper", "must be > lower (got [" + short_number(p.lower) + ", " + short_number(p.upper) + "])"};
+    if (p.log_scale && !(p.lower > 0)) return KeyError{"lower", "must be > 0 on a log scale"};
+    const Tunable t = *tunable_named(p.name);
+    if (std::string e = check_tunable_bounds(t, p.lower, p.upper, pb); !e.empty()) return KeyError{"lower", e};
+    const double value = tunable_value(pb, t);
+    if (value < p.lower || value > p.upper)
+      return KeyError{"name", "the problem's value of " + p.name + " (" + short_number(value) + ") is outside [" +
+                                  short_number(p.lower) + ", " + short_number(p.upper) + "]"};
+    for (size_t j = 0; j < index; ++j)
+      if (spec.parameters[j].name == p.name) return KeyError{"name", p.name + " is listed twice"};
+    return std::nullopt;
+  };
+  return s;
+}
+
+Section cost_section(CostWeights& w) {
+  std::vector<Key> keys;
+  for (auto [key, ref, help] : std::initializer_list<std::tuple<const char*, double*, const char*>>{
+           {"position", &w.position, "weight of the integral of |b_err|^2"},
+           {"attitude", &w.attitude, "weight of the integral of the attitude error angle (96)"},
+           {"effort", &w.effort, "weight of the integral of (f - m g)^2 + |tau|^2"},
+           {"settling", &w.settling, "weight of the settling time to settle_tol"},
+           {"terminal", &w.terminal, "weight of |b_err(T)|^2 + att_err(T)^2"},
+           {"actuator", &w.actuator, "weight of the squared excess over the thrust and torque limits"},
+           {"lyapunov", &w.lyapunov, "weight of the significant positive increments of V (97)"}}) {
+    Key k = number_key(key, *ref, at_least(0), "", help);
+    k.set = [ref](const KeyValue& v) {
+      const double x = std::get<double>(v);
+      if (!(x >= 0)) return "weights must be >= 0 (got " + short_number(x) + ")";
+      *ref = x;
+      return std::string();
+    };
+    keys.push_back(k);
+  }
+  Key thrust_max = number_key("thrust_max", w.thrust_max, any_number(), "N", "thrust limit of the actuator term (< 0: 2 m g)");
+  thrust_max.rule = "> thrust_min, or < 0";
+  thrust_max.default_text = "2 m g";
+  keys.push_back(number_key("settle_tol", w.settle_tol, positive(), "m", "settling tolerance on |b_err|"));
+  keys.push_back(number_key("thrust_min", w.thrust_min, any_number(), "N", "thrust floor of the actuator term"));
+  keys.push_back(thrust_max);
+  keys.push_back(number_key("torque_max", w.torque_max, positive(), "N m", "torque limit of the actuator term"));
+  keys.push_back(number_key("divergence_penalty", w.divergence_penalty, positive(), "",
+                            "finite cost of a diverged or singular rollout (graded by the fraction completed)"));
+  Section s{"tune.cost", "weights of the cost terms", keys, {}};
+  s.finish = [&w]() -> std::optional<KeyError> {
+    if (w.thrust_max >= 0 && !(w.thrust_max > w.thrust_min))
+      return KeyError{"thrust_max", "must be > thrust_min (or < 0 for 2 m g)"};
+    return std::nullopt;
+  };
+  return s;
+}
+
+/// An optional 3-vector key: absent means "the problem's value", and it is written only
+/// when given.
+Key optional_vec3(const std::string& name, std::optional<Vec3d>& ref, const std::string& unit, const std::string& help) {
+  Key k = custom_key(name, ValueType::vec3, unit, "3 finite numbers", help);
+  k.default_text = "the problem's";
+  k.get = [&ref] { return KeyValue(ref.value_or(Vec3d::Zero())); };
+  k.set = [&ref](const KeyValue& v) {
+    ref = std::get<Vec3d>(v);
+    return std::string();
+  };
+  k.present = [&ref] { return ref.has_value(); };
+  return k;
+}
+
+Section scenario_element(ScenarioOverride& sc, size_t index, const Problem& pb) {
+  Key dt = number_key("dt", sc.dt, any_number(), "s", "this scenario's time step");
+  dt.rule = "as scenario.dt";
+  dt.default_text = "scenario.dt";
+  dt.absent = [&sc, &pb] { sc.dt = pb.scenario.dt; };
+  Key tf = number_key("tf", sc.tf, any_number(), "s", "this scenario's horizon");
+  tf.rule = "as scenario.tf";
+  tf.default_text = "scenario.tf";
+  tf.absent = [&sc, &pb] { sc.tf = pb.scenario.tf; };
+  Key seed = custom_key("seed", ValueType::seed, "", "integer >= 0", "replaces both disturbances' seeds");
+  seed.default_text = "the problem's";
+  seed.get = [&sc] { return KeyValue(sc.seed.value_or(0)); };
+  seed.set = [&sc](const KeyValue& v) {
+    sc.seed = std::get<std::uint64_t>(v);
+    return std::string();
+  };
+  seed.present = [&sc] { return sc.seed.has_value(); };
+  Section s{"tune.scenario[" + std::to_string(index) + "]",
+            "",
+            {dt, tf, optional_vec3("b0", sc.b0, "m", "initial position"), optional_vec3("v0", sc.v0, "m/s", "initial velocity"),
+             optional_vec3("Omega0", sc.Omega0, "rad/s", "initial angular velocity"), seed},
+            {}};
+  s.finish = [&sc]() -> std::optional<KeyError> {
+    if (std::string e = check_time_grid(sc.dt, sc.tf); !e.empty()) return KeyError{"tf", e};
+    return std::nullopt;
+  };
+  return s;
+}
+
+}  // namespace
+
+Section tune_section(TuneSpec& spec, const Problem& pb) {
+  Key aggregate = flag_choice_key("aggregate", spec.worst_case, "mean", "worst", "how the scenarios' costs combine");
+  Section parameters{"tune.parameters", "the parameters to tune", {}, {}};
+  parameters.array = parameters.inline_array = true;
+  parameters.count = [&spec] { return spec.parameters.size(); };
+  parameters.resize = [&spec](size_t n) { spec.parameters.resize(n); };
+  parameters.element = [&spec, &pb](size_t i) { return parameter_element(spec.parameters[i], spec, i, pb); };
+  Section scenarios{"tune.scenario", "the scenarios of a robust tuning", {}, {}};
+  scenarios.array = true;
+  scenarios.count = [&spec] { return spec.scenarios.size(); };
+  scenarios.resize = [&spec](size_t n) { spec.scenarios.resize(n); };
+  scenarios.element = [&spec, &pb](size_t i) { return scenario_element(spec.scenarios[i], i, pb); };
+  Section s{"tune",
+            "what ftstune tune tunes and the cost it minimises",
+            {choice_key("scheme", spec.scheme, "the scheme whose gains are tuned"), aggregate},
+            {parameters, cost_section(spec.weights), scenarios}};
+  s.finish = [&spec]() -> std::optional<KeyError> {
+    if (spec.parameters.empty()) return KeyError{"parameters", "at least one parameter to tune is required"};
+    return std::nullopt;
+  };
+  return s;
+}
+
+std::optional<TuneSpec> read_tune(const ProblemDocument& doc, const Problem& pb) {
+  if (!doc.has("tune")) return std::nullopt;
+  TuneSpec spec;
+  Section s = tune_section(spec, pb);
+  doc.read(s);
+  return spec;
+}
+
+std::string tune_to_toml(const TuneSpec& spec, const Problem& pb) {
+  TuneSpec copy = spec;
+  return section_toml(tune_section(copy, pb));
+}
+
+TuningProblem parse_tuning_problem(const std::string& text, const std::string& name,
+                                   const std::vector<std::string>& overrides) {
+  const ProblemDocument doc = ProblemDocument::parse(text, name, overrides);
+  TuningProblem tp{read_problem(doc), {}};
+  std::optional<TuneSpec> spec = read_tune(doc, tp.problem);
+  if (!spec) throw ProblemError(name + ": no [tune] section: nothing to tune");
+  tp.tune = *spec;
+  return tp;
+}
+
+TuningProblem load_tuning_problem(const std::string& path, const std::vector<std::string>& overrides) {
+  const ProblemDocument doc = ProblemDocument::load(path, overrides);
+  TuningProblem tp{read_problem(doc), {}};
+  std::optional<TuneSpec> spec = read_tune(doc, tp.problem);
+  if (!spec) throw ProblemError(path + ": no [tune] section: nothing to tune");
+  tp.tune = *spec;
+  return tp;
+}
+
+}  // namespace ftstune
