@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(FTSTUNE_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(FTSTUNE_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(FTSTUNE_FUZZ "Build the libFuzzer target fuzz_problem (needs clang)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -35,4 +36,21 @@ add_subdirectory(cli)
 if(FTSTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# The problem loader and --set under libFuzzer, with address and undefined-behaviour
+# sanitizers: the loader's sources only (no solver is linked). Run it with
+#   build-fuzz/fuzz_problem -max_total_time=60 CORPUS tests/fuzz/corpus problems
+if(FTSTUNE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FTSTUNE_FUZZ needs clang: CXX=clang++ cmake ... -DFTSTUNE_FUZZ=ON")
+  endif()
+  configure_file(cli/version.hpp.in ${CMAKE_BINARY_DIR}/fuzz/ftstune_version.hpp @ONLY)
+  add_executable(fuzz_problem tests/fuzz/fuzz_main.cpp tests/fuzz/problem_fuzz.cpp
+    src/schema.cpp src/problem_document.cpp src/problem_schema.cpp src/problem_io.cpp
+    tuning/tunables.cpp tuning/tune_schema.cpp cli/problem_file.cpp)
+  target_include_directories(fuzz_problem PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
+  target_compile_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  target_link_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_problem PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 endif()

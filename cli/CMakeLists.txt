@@ -2,7 +2,7 @@
 # whole, outputs, the report, one file per command) and the executable build/ftstune.
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/ftstune_version.hpp @ONLY)
 add_library(ftstune_app STATIC
-  command.cpp problem_file.cpp output.cpp paper_table.cpp figures.cpp report.cpp alloc_counter.cpp
+  command.cpp problem_file.cpp output.cpp outputs.cpp process.cpp paper_table.cpp figures.cpp report.cpp alloc_counter.cpp
   cmd_simulate.cpp cmd_reproduce.cpp cmd_bench.cpp cmd_tune.cpp cmd_verify.cpp cmd_tolerance.cpp
   cmd_falsify.cpp cmd_gap.cpp cmd_schema.cpp)
 add_library(ftstune::app ALIAS ftstune_app)

@@ -138,7 +138,7 @@ void add_bench(CLI::App& app, Commands& c) {
       ->check(CLI::IsMember({"lgvi", "cvode"}));
   cmd->add_flag("--cost", a->cost,
                 "time the tuning cost of the problem's [tune]: evaluations/s on 1 and 2 threads, Jet vs double");
-  cmd->add_option("--repeats", a->repeats, "timed rollouts (after 5 warm-up runs)")->check(CLI::PositiveNumber);
+  cmd->add_option("--repeats", a->repeats, "timed rollouts (after 5 warm-up runs)")->check(integer_in(1, 10000000));
   c.add(cmd, [a] { return run(*a); });
 }
 

@@ -7,6 +7,7 @@
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/outputs.hpp"
 #include "ftstune_version.hpp"
 #include "src/problem_io.hpp"
 #include "verify/falsify.hpp"
@@ -20,7 +21,7 @@ struct FalsifyArgs {
   std::string objective = "dV_max";
   std::string optimizer = "nlopt:GN_CRS2_LM";
   long budget = 400;
-  std::uint64_t seed = 1;
+  std::int64_t seed = 1;
   std::vector<double> rotation_center;
   double rotation_max = M_PI, omega_max = 1.0, position_max = 1.0, velocity_max = 0.5, torque_max = 0.0;
   std::string out;
@@ -38,7 +39,9 @@ void show(const char* who, const FalsifyCase& c, const std::string& objective) {
 }
 
 int run(const FalsifyArgs& a) {
+  Outputs out("falsify");
   const ProblemFile pf = load_problem_file(a.problem);
+  out.file(a.out);
   const Problem& pb = pf.problem;
   FalsifySettings s;
   from_string(a.scheme, s.scheme);
@@ -46,7 +49,7 @@ int run(const FalsifyArgs& a) {
   if (a.optimizer.rfind("nlopt:", 0) != 0) throw UsageError("--optimizer must be nlopt:NAME (got " + a.optimizer + ")");
   s.optimizer = a.optimizer.substr(6);
   s.budget = a.budget;
-  s.seed = a.seed;
+  s.seed = static_cast<std::uint64_t>(a.seed);
   if (a.rotation_center.size() == 3)
     s.box.rotation_center = Vec3d(a.rotation_center[0], a.rotation_center[1], a.rotation_center[2]);
   s.box.rotation_max = a.rotation_max;
@@ -54,8 +57,6 @@ int run(const FalsifyArgs& a) {
   s.box.position_max = a.position_max;
   s.box.velocity_max = a.velocity_max;
   s.box.torque_max = a.torque_max;
-  for (double m : {a.rotation_max, a.omega_max, a.position_max, a.velocity_max})
-    if (!(m >= 0)) throw UsageError("box half-widths must be >= 0");
   FalsifyResult r;
   try {
     r = falsify(pb, s);
@@ -72,15 +73,16 @@ int run(const FalsifyArgs& a) {
                     : "random sampling did as well or better (the search did not beat the baseline)")
             << "\nThe worst case found, not a proof of the worst case.\n";
   if (!a.out.empty()) {
-    write_text(a.out, problem_to_toml(r.search.problem,
+    out.stage(a.out, problem_to_toml(r.search.problem,
                                       {"Worst case found by ftstune " FTSTUNE_VERSION " falsify " + pb.source,
                                        "objective " + a.objective + " = " + sci(r.search.objective, 10) + ", scheme " +
                                            to_string(s.scheme) + ", optimizer " + a.optimizer + ", budget " +
                                            std::to_string(a.budget) + ", seed " + std::to_string(a.seed),
                                        "replay: ftstune simulate THIS_FILE --scheme " + std::string(to_string(s.scheme)) +
                                            " --out DIR"}));
-    std::cout << "wrote " << a.out << "\n";
   }
+  out.commit();
+  if (!a.out.empty()) std::cout << "wrote " << a.out << "\n";
   return 0;
 }
 
@@ -94,14 +96,19 @@ void add_falsify(CLI::App& app, Commands& c) {
   cmd->add_option("--objective", a->objective, "dV_max | final_error | settling_time")
       ->check(CLI::IsMember(enum_choices<FalsifyObjective>()));
   cmd->add_option("--optimizer", a->optimizer, "nlopt:GN_... global algorithm (then an LN_BOBYQA polish)");
-  cmd->add_option("--budget", a->budget, "rollouts in all (the random baseline gets the same)")->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", a->seed, "seed of the search and of the baseline");
-  cmd->add_option("--rotation-center", a->rotation_center, "centre of the rotation-vector box (3 numbers)")->expected(3);
-  cmd->add_option("--rotation-max", a->rotation_max, "half-width of the rotation-vector box (rad)");
-  cmd->add_option("--omega-max", a->omega_max, "initial angular velocity box (rad/s)");
-  cmd->add_option("--position-max", a->position_max, "initial position error box (m)");
-  cmd->add_option("--velocity-max", a->velocity_max, "initial velocity error box (m/s)");
-  cmd->add_option("--torque-max", a->torque_max, "constant torque disturbance box (N m; 0: not searched)");
+  cmd->add_option("--budget", a->budget, "rollouts in all (the random baseline gets the same)")
+      ->check(integer_in(1, 1000000000));
+  cmd->add_option("--seed", a->seed, "seed of the search and of the baseline (0 .. 2^63 - 1)")
+      ->check(integer_in(0, 9223372036854775807LL));
+  cmd->add_option("--rotation-center", a->rotation_center, "centre of the rotation-vector box (3 numbers)")
+      ->expected(3)
+      ->check(finite_number());
+  cmd->add_option("--rotation-max", a->rotation_max, "half-width of the rotation-vector box (rad)")->check(finite_at_least(0));
+  cmd->add_option("--omega-max", a->omega_max, "initial angular velocity box (rad/s)")->check(finite_at_least(0));
+  cmd->add_option("--position-max", a->position_max, "initial position error box (m)")->check(finite_at_least(0));
+  cmd->add_option("--velocity-max", a->velocity_max, "initial velocity error box (m/s)")->check(finite_at_least(0));
+  cmd->add_option("--torque-max", a->torque_max, "constant torque disturbance box (N m; 0: not searched)")
+      ->check(finite_at_least(0));
   cmd->add_option("--out", a->out, "write the worst case as a problem file that simulate replays");
   c.add(cmd, [a] { return run(*a); });
 }

@@ -8,8 +8,10 @@
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/outputs.hpp"
 #include "cli/table.hpp"
 #include "src/cvode_plant.hpp"
+#include "src/interrupt.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
 #include "verify/analysis.hpp"
@@ -24,7 +26,9 @@ struct GapArgs {
 };
 
 int run(const GapArgs& a) {
+  Outputs out("gap");
   const ProblemFile pf = load_problem_file(a.problem);
+  out.file(a.json);
   const Problem& base = pf.problem;
   nlohmann::json rows = nlohmann::json::array();
   const TextTable t({Column::left_aligned("scheme", 10), Column::right_aligned("dt", 5), Column::right_aligned("T", 5),
@@ -39,6 +43,7 @@ int run(const GapArgs& a) {
   int failures = 0;
   for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
     for (const TimeGrid& c : base.scenario.study) {
+      throw_if_interrupted("gap");
       const Problem pb = base.on_grid(c);
       RolloutWorkspace<double> wl, wc;
       wl.prepare(pb);
@@ -73,7 +78,9 @@ int run(const GapArgs& a) {
   }
   std::cout << "max|db| (m), max|dR| (rad, |log(R_lgvi^T R_cvode)|), max|dW| (rad/s): largest differences between "
                "the LGVI model and the CVODE plant over the rows both runs reached.\n";
-  if (!a.json.empty()) write_json(a.json, {{"runs", rows}}, base);
+  if (!a.json.empty()) out.stage(a.json, json_text({{"runs", rows}}, base));
+  out.commit();
+  if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
   return failures ? 1 : 0;
 }
 

@@ -11,6 +11,7 @@
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/outputs.hpp"
 #include "cli/paper_table.hpp"
 #include "cli/report.hpp"
 #include "cli/table.hpp"
@@ -128,32 +129,36 @@ nlohmann::json study_json(const std::vector<StudyRollout>& study) {
 }
 
 /// Each run's trajectory.csv and summary.json under DIR/runs/<scheme>_<coupling>_dt<dt>_T<T>/.
-void write_runs(const std::vector<StudyRollout>& study, const std::string& out) {
+void write_runs(const std::vector<StudyRollout>& study, const std::string& out, Outputs& outputs) {
   for (const StudyRollout& r : study) {
     const std::string name = std::string(to_string(r.scheme)) + "_" + to_string(r.pb.options.coupling) + "_dt" +
                              gen(r.pb.scenario.dt) + "_T" + gen(r.pb.scenario.tf);
     const fs::path dir = fs::path(out) / "runs" / name;
-    ensure_dir(dir.string());
     nlohmann::json j = run_json(r.summary);
     j.update(record_json(r.pb));
-    write_text((dir / "trajectory.csv").string(), trajectory_csv(r.ws, r.res.rows));
-    write_text((dir / "summary.json").string(), j.dump(2) + "\n");
+    outputs.put((dir / "trajectory.csv").string(), trajectory_csv(r.ws, r.res.rows));
+    outputs.put((dir / "summary.json").string(), j.dump(2) + "\n");
   }
   std::cout << "wrote each run's trajectory.csv and summary.json under " << (fs::path(out) / "runs").string() << "\n";
 }
 
 int run_reproduce(const ReproduceArgs& a) {
+  Outputs outputs("reproduce");
   const ProblemFile pf = load_problem_file(a.problem);
+  outputs.file(a.json);
+  outputs.directory(a.out);
   const std::vector<StudyRollout> study = run_study(pf.problem, a.quiet);
   const std::string text = study_text(pf.problem, study);
   std::cout << text;
-  if (!a.json.empty()) write_json(a.json, study_json(study), pf.problem);
+  if (!a.json.empty()) outputs.stage(a.json, json_text(study_json(study), pf.problem));
+  int rc = 0;
   if (!a.out.empty()) {
-    ensure_dir(a.out);
-    write_runs(study, a.out);
-    make_report(pf, study, text, a.out, a.quiet);
+    write_runs(study, a.out, outputs);
+    rc = make_report(pf, study, text, a.out, a.quiet, outputs);
   }
-  return 0;
+  outputs.commit(rc == 0 ? "complete" : "complete, but gnuplot failed on some figures (see report.md)");
+  if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
+  return rc;
 }
 
 struct ReportArgs {
@@ -163,10 +168,13 @@ struct ReportArgs {
 };
 
 int run_report(const ReportArgs& a) {
+  Outputs outputs("report");
   const ProblemFile pf = load_problem_file(a.problem);
+  outputs.directory(a.out);
   const std::vector<StudyRollout> study = run_study(pf.problem, a.quiet);
-  make_report(pf, study, study_text(pf.problem, study), a.out, a.quiet);
-  return 0;
+  const int rc = make_report(pf, study, study_text(pf.problem, study), a.out, a.quiet, outputs);
+  outputs.commit(rc == 0 ? "complete" : "complete, but gnuplot failed on some figures (see report.md)");
+  return rc;
 }
 
 }  // namespace

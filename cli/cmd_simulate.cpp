@@ -7,6 +7,7 @@
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/outputs.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
@@ -24,7 +25,9 @@ struct SimulateArgs {
 };
 
 int run(const SimulateArgs& a) {
+  Outputs out("simulate");
   const ProblemFile pf = load_problem_file(a.problem);
+  out.directory(a.out);
   const Problem& pb = pf.problem;
   Scheme scheme;
   from_string(a.scheme, scheme);
@@ -39,13 +42,13 @@ int run(const SimulateArgs& a) {
   CvodeStats stats;
   const RolloutResult res = cvode ? rollout_cvode(pb, scheme, mode, ws, stats) : rollout(pb, scheme, ws);
   const RunSummary s = summarize(pb, scheme, res, ws);
-  ensure_dir(a.out);
   nlohmann::json j = run_json(s);
   j["plant"] = cvode ? "cvode" : "lgvi";
   if (cvode) j["solver"] = cvode_stats_json(stats, pb.cvode, mode);
   j.update(record_json(pb));
-  write_text((fs::path(a.out) / "trajectory.csv").string(), trajectory_csv(ws, res.rows));
-  write_text((fs::path(a.out) / "summary.json").string(), j.dump(2) + "\n");
+  out.put((fs::path(a.out) / "trajectory.csv").string(), trajectory_csv(ws, res.rows));
+  out.put((fs::path(a.out) / "summary.json").string(), j.dump(2) + "\n");
+  out.commit(std::string("run status: ") + to_string(res.status));
   std::cout << "scheme " << to_string(scheme) << ", coupling " << to_string(pb.options.coupling) << ", dt "
             << pb.scenario.dt << " s, T " << pb.scenario.tf << " s: " << to_string(res.status);
   if (!res.ok()) std::cout << " at step " << res.step << " (" << res.status.message() << ")";

@@ -2,13 +2,14 @@
 #include <algorithm>
 #include <iostream>
 #include <memory>
-#include <thread>
 
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/outputs.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
+#include "src/thread_pool.hpp"
 #include "verify/tolerance.hpp"
 
 namespace ftstune {
@@ -18,13 +19,15 @@ struct ToleranceArgs {
   ProblemArgs problem;
   double s_max = 0, psi_max = 0;
   int random_runs = 16;
-  std::uint64_t seed = 1;
+  std::int64_t seed = 1;
   int threads = 0;
   std::string json;
 };
 
 int run(const ToleranceArgs& a) {
+  Outputs out("tolerance");
   const ProblemFile pf = load_problem_file(a.problem);
+  out.file(a.json);
   const Problem& pb = pf.problem;
   if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
   if (!(a.s_max > 0)) throw UsageError("--s-max must be > 0");
@@ -32,8 +35,8 @@ int run(const ToleranceArgs& a) {
   s.s_max = a.s_max;
   s.psi_max = a.psi_max;
   s.random_runs = a.random_runs;
-  s.seed = a.seed;
-  s.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  s.seed = static_cast<std::uint64_t>(a.seed);
+  s.threads = thread_count(a.threads);
   ToleranceResult r;
   try {
     r = measure_tolerance(pb, s);
@@ -66,7 +69,7 @@ int run(const ToleranceArgs& a) {
   std::cout << "\nratio = empirical / bound: > 1 the bound is conservative by that factor; < 1 the bound (82) is violated "
                "(a disturbance below it kept the errors out of N).\n";
   if (!a.json.empty()) {
-    nlohmann::json out = {{"bound_impulse", r.bound.bound_impulse},
+    const nlohmann::json j = {{"bound_impulse", r.bound.bound_impulse},
                           {"bound_torque", r.bound.bound_torque},
                           {"s_max", s.s_max},
                           {"psi_max", s.psi_max},
@@ -77,8 +80,10 @@ int run(const ToleranceArgs& a) {
                           {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
                           {"seed", s.seed},
                           {"random_runs", s.random_runs}};
-    write_json(a.json, out, pb);
+    out.stage(a.json, json_text(j, pb));
   }
+  out.commit();
+  if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
   return 0;
 }
 
@@ -88,11 +93,13 @@ void add_tolerance(CLI::App& app, Commands& c) {
   auto a = std::make_shared<ToleranceArgs>();
   auto* cmd = app.add_subcommand("tolerance", "the disturbance bound of eq (82) against the tolerance the closed loop shows");
   add_problem_options(cmd, a->problem, false);
-  cmd->add_option("--s-max", a->s_max, "s_max of the neighbourhood N (81)")->required();
-  cmd->add_option("--psi-max", a->psi_max, "Psi_max of N (81), < 1")->required();
-  cmd->add_option("--random-runs", a->random_runs, "Monte Carlo runs (seeds seed, seed+1, ...)")->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", a->seed, "first seed of the random disturbances");
-  cmd->add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--s-max", a->s_max, "s_max of the neighbourhood N (81)")->required()->check(finite_number());
+  cmd->add_option("--psi-max", a->psi_max, "Psi_max of N (81), < 1")->required()->check(finite_number());
+  cmd->add_option("--random-runs", a->random_runs, "Monte Carlo runs (seeds seed, seed+1, ...)")
+      ->check(integer_in(1, 1000000));
+  cmd->add_option("--seed", a->seed, "first seed of the random disturbances (0 .. 2^63 - 1)")
+      ->check(integer_in(0, 9223372036854775807LL));
+  cmd->add_option("--threads", a->threads, "threads (0: all cores; at most 4 x the cores)")->check(thread_range());
   cmd->add_option("--json", a->json, "write the result as JSON");
   c.add(cmd, [a] { return run(*a); });
 }

@@ -6,15 +6,16 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <thread>
 
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/outputs.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
+#include "src/thread_pool.hpp"
 #include "tuning/params.hpp"
 #include "tuning/tuner.hpp"
 
@@ -26,7 +27,7 @@ struct TuneArgs {
   std::string optimizer = "nlopt:LN_SBPLX";
   long max_evals = 2000;
   double time_limit = 300;
-  std::uint64_t seed = 1;
+  std::int64_t seed = 1;
   int threads = 0;  // 0: hardware concurrency
   std::string out, json;
   bool quiet = false;
@@ -57,16 +58,19 @@ void print_scenarios(const Problem& before_pb, const Problem& after_pb, const Tu
 }
 
 int run(const TuneArgs& a) {
+  Outputs out("tune");
   const ProblemFile pf = load_problem_file(a.problem);
+  out.file(a.json);
+  out.file(a.out);
   const Problem& pb = pf.problem;
   if (!pf.tune) throw UsageError(pb.source + ": no [tune] section: nothing to tune");
   const TuneSpec& spec = *pf.tune;
   TuneSettings ts;
   ts.optimizer = a.optimizer;
-  ts.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  ts.threads = thread_count(a.threads);
   ts.opt.max_evals = a.max_evals;
   ts.opt.time_limit = a.time_limit;
-  ts.opt.seed = a.seed;
+  ts.opt.seed = static_cast<std::uint64_t>(a.seed);
   if (!a.quiet)
     ts.opt.progress = [](long evals, double best, double secs) {
       std::fprintf(stderr, "[tune] %6ld evaluations  best cost %.6e  %.1f s\n", evals, best, secs);
@@ -109,10 +113,9 @@ int run(const TuneArgs& a) {
          << "\nevaluations = " << r.opt.evaluations << "\nstatus = \"" << r.opt.termination << "\"\nfinal_cost = "
          << std::setprecision(17) << r.after.total << "\ninitial_cost = " << r.before.total
          << "\nftstune_version = \"" FTSTUNE_VERSION "\"\n";
-    write_text(a.out, problem_file_toml(tuned, {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
-                                                "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)}) +
-                          meta.str());
-    std::cout << "\nwrote " << a.out << "\n";
+    out.stage(a.out, problem_file_toml(tuned, {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
+                                               "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)}) +
+                         meta.str());
   }
   if (!a.json.empty()) {
     nlohmann::json h = nlohmann::json::array();
@@ -122,12 +125,14 @@ int run(const TuneArgs& a) {
         params_j[spec.parameters[i].name] = parameter_value(spec.parameters[i], e.x[i]);
       h.push_back({{"evaluation", e.evaluation}, {"cost", e.cost}, {"parameters", params_j}});
     }
-    write_json(a.json,
-               {{"optimizer", a.optimizer}, {"seed", a.seed}, {"status", r.opt.termination},
-                {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
-                {"final_cost", r.after.total}, {"history", h}},
-               pb, &spec);
+    out.stage(a.json, json_text({{"optimizer", a.optimizer}, {"seed", a.seed}, {"status", r.opt.termination},
+                                 {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
+                                 {"final_cost", r.after.total}, {"history", h}},
+                                pb, &spec));
   }
+  out.commit();
+  for (const std::string& f : {a.out, a.json})
+    if (!f.empty()) std::cout << "\nwrote " << f << "\n";
   return r.opt.usable() ? 0 : 1;
 }
 
@@ -139,10 +144,13 @@ void add_tune(CLI::App& app, Commands& c) {
   add_problem_options(cmd, a->problem, false);
   cmd->add_option("--optimizer", a->optimizer,
                   "nlopt:NAME (e.g. nlopt:LN_BOBYQA, nlopt:GN_CRS2_LM, nlopt:G_MLSL_LDS) | ceres | ceres:numeric");
-  cmd->add_option("--max-evals", a->max_evals, "evaluation budget (NLopt) / iterations (Ceres)")->check(CLI::PositiveNumber);
-  cmd->add_option("--time-limit", a->time_limit, "wall-time limit (s)")->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", a->seed, "seed of NLopt's stochastic algorithms");
-  cmd->add_option("--threads", a->threads, "threads for scenario rollouts (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-evals", a->max_evals, "evaluation budget (NLopt) / iterations (Ceres)")
+      ->check(integer_in(1, 2147483647));
+  cmd->add_option("--time-limit", a->time_limit, "wall-time limit (s)")->check(finite_above(0));
+  cmd->add_option("--seed", a->seed, "seed of NLopt's stochastic algorithms (0 .. 2^63 - 1)")
+      ->check(integer_in(0, 9223372036854775807LL));
+  cmd->add_option("--threads", a->threads, "threads for scenario rollouts (0: all cores; at most 4 x the cores)")
+      ->check(thread_range());
   cmd->add_option("--out", a->out, "write the tuned problem file here (atomically)");
   cmd->add_option("--json", a->json, "write the history (evaluation, cost, parameters) as JSON");
   cmd->add_flag("--quiet", a->quiet, "no progress lines on stderr");

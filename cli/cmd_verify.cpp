@@ -6,6 +6,7 @@
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/outputs.hpp"
 #include "cli/table.hpp"
 #include "verify/study.hpp"
 
@@ -62,7 +63,9 @@ nlohmann::json verification_json(const RunVerification& v) {
 }
 
 int run(const VerifyArgs& a) {
+  Outputs out("verify");
   const ProblemFile pf = load_problem_file(a.problem);
+  out.file(a.json);
   const std::vector<StudyRollout> study = run_study(pf.problem, true);
   const std::vector<StudyVerification> verified = verify_study(study, a.cvode, a.quiet);
   nlohmann::json runs = nlohmann::json::array();
@@ -96,7 +99,9 @@ int run(const VerifyArgs& a) {
             << " eps max(|V_k|, |V_k+1|); alpha, gamma_min: fitted V_{k+1} - V_k <= -gamma V_k^alpha, Lemma 3.1):\n";
   for (const auto& v : verdicts) std::cout << v << "\n";
   std::cout << "These are the worst cases found along these rollouts, not proofs.\n";
-  if (!a.json.empty()) write_json(a.json, {{"runs", runs}}, pf.problem);
+  if (!a.json.empty()) out.stage(a.json, json_text({{"runs", runs}}, pf.problem));
+  out.commit();
+  if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
   return 0;
 }
 

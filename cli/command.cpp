@@ -1,9 +1,12 @@
 #include "cli/command.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "ftstune_version.hpp"
+#include "src/thread_pool.hpp"
 
 namespace ftstune {
 namespace fs = std::filesystem;
@@ -14,8 +17,8 @@ void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool optional_problem) {
   cmd->add_option("--set", p.sets, "override a problem field: section.key=value (repeatable)")
       ->take_all()
       ->allow_extra_args(false);
-  cmd->add_option("--dt", p.dt, "time step (s); sets scenario.dt");
-  cmd->add_option("--tf", p.tf, "horizon (s); sets scenario.tf");
+  cmd->add_option("--dt", p.dt, "time step (s); sets scenario.dt")->check(finite_number());
+  cmd->add_option("--tf", p.tf, "horizon (s); sets scenario.tf")->check(finite_number());
 }
 
 std::string source_file(const std::string& relative) {
@@ -40,10 +43,69 @@ ProblemFile load_problem_file(const ProblemArgs& a) {
   return load_problem_file(path, sets);
 }
 
-void ensure_dir(const std::string& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw UsageError(dir + ": cannot create the output directory (" + ec.message() + ")");
+namespace {
+/// The option's text as a number, or nullopt when it is not one (CLI11 reports that itself).
+std::optional<double> number_of(const std::string& s) {
+  try {
+    size_t used = 0;
+    const double x = std::stod(s, &used);
+    if (used != s.size()) return std::nullopt;
+    return x;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
 }
+std::string shortnum(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", x);
+  return b;
+}
+}  // namespace
+
+CLI::Validator finite_at_least(double lo) {
+  return CLI::Validator(
+      [lo](std::string& s) -> std::string {
+        const auto x = number_of(s);
+        if (!x || !std::isfinite(*x) || !(*x >= lo)) return "must be a finite number >= " + shortnum(lo) + " (got " + s + ")";
+        return "";
+      },
+      ">= " + shortnum(lo));
+}
+
+CLI::Validator finite_above(double lo) {
+  return CLI::Validator(
+      [lo](std::string& s) -> std::string {
+        const auto x = number_of(s);
+        if (!x || !std::isfinite(*x) || !(*x > lo)) return "must be a finite number > " + shortnum(lo) + " (got " + s + ")";
+        return "";
+      },
+      "> " + shortnum(lo));
+}
+
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const auto x = number_of(s);
+        if (!x || !std::isfinite(*x)) return "must be a finite number (got " + s + ")";
+        return "";
+      },
+      "finite");
+}
+
+CLI::Validator integer_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        try {
+          size_t used = 0;
+          const long long x = std::stoll(s, &used);
+          if (used == s.size() && x >= lo && x <= hi) return "";
+        } catch (const std::exception&) {
+        }
+        return "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " + s + ")";
+      },
+      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+CLI::Validator thread_range() { return integer_in(0, max_threads()); }
 
 }  // namespace ftstune

@@ -36,8 +36,14 @@ ProblemFile load_problem_file(const ProblemArgs& a);
 /// else under the source directory the tool was built from.
 std::string source_file(const std::string& relative);
 
-/// Creates an output directory (UsageError when it cannot).
-void ensure_dir(const std::string& dir);
+/// Validators of numeric options: finite and in range, else CLI11's exit-2 error naming
+/// the option and the rule (short: never DBL_MAX printed in full).
+CLI::Validator finite_at_least(double lo);   // finite, >= lo
+CLI::Validator finite_above(double lo);      // finite, > lo
+CLI::Validator finite_number();
+CLI::Validator integer_in(long long lo, long long hi);
+/// --threads: 0 (all cores) .. max_threads().
+CLI::Validator thread_range();
 
 /// The subcommands and what runs each: every cmd_*.cpp adds itself with add_<name>().
 class Commands {

@@ -1,11 +1,12 @@
 #include "cli/figures.hpp"
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
 #include "cli/format.hpp"
+#include "cli/process.hpp"
+#include "src/interrupt.hpp"
 #include "ftstune_version.hpp"
 
 namespace ftstune {
@@ -89,15 +90,19 @@ std::string lyapunov_body(const std::string& data, const std::string& title) {
 
 DrawResult draw_figures(const std::string& figures_dir, const std::vector<Figure>& figures) {
   DrawResult r;
-  r.have_gnuplot = std::system("command -v gnuplot >/dev/null 2>&1") == 0;
+  const std::string gnuplot = find_program("gnuplot");
+  r.have_gnuplot = !gnuplot.empty();
   if (!r.have_gnuplot) return r;
   std::error_code ec;
+  const fs::path dir = fs::absolute(figures_dir);  // the child opens its log after changing directory
   for (const Figure& f : figures) {
-    const std::string cmd = "cd '" + figures_dir + "' && gnuplot '" + f.name + ".gp' >'" + f.name + ".log' 2>&1";
-    if (std::system(cmd.c_str()) != 0)
+    const std::string log = (dir / (f.name + ".log")).string();
+    const int status = run_program(gnuplot, {"gnuplot", f.name + ".gp"}, dir.string(), log);
+    throw_if_interrupted("drawing the figures");
+    if (status != 0)
       r.failed.push_back(f.name);
     else
-      fs::remove(fs::path(figures_dir) / (f.name + ".log"), ec);
+      fs::remove(log, ec);
   }
   return r;
 }

@@ -26,7 +26,8 @@ struct DrawResult {
   bool have_gnuplot = false;
   std::vector<std::string> failed;  // names whose script failed (figures/<name>.log kept)
 };
-/// Runs gnuplot on figures/<name>.gp in `figures_dir` for every figure.
+/// Runs gnuplot (found on PATH, started without a shell) on <name>.gp in `figures_dir` for
+/// every figure; throws Interrupted when a signal arrives meanwhile.
 DrawResult draw_figures(const std::string& figures_dir, const std::vector<Figure>& figures);
 
 }  // namespace ftstune

@@ -1,12 +1,28 @@
 // ftstune: tune and verify finite-time-stable tracking controllers on SE(3).
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <iostream>
+#include <new>
 
 #include "cli/command.hpp"
+#include "cli/outputs.hpp"
 #include "ftstune_version.hpp"
+#include "src/interrupt.hpp"
+
+namespace {
+/// The first SIGINT/SIGTERM asks the computation to stop at its next check; a second one
+/// gets the default action (the process ends at once).
+void on_signal(int sig) {
+  ftstune::interrupt_signal().store(sig);
+  std::signal(sig, SIG_DFL);
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace ftstune;
+  for (int i = 0; i < argc; ++i) command_line() += (i ? " " : "") + std::string(argv[i]);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   CLI::App app{"ftstune " FTSTUNE_VERSION
                ": tune and verify discrete-time finite-time-stable tracking controllers on SE(3)"};
   app.require_subcommand(1);
@@ -24,7 +40,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "ftstune: error: " << e.what() << " (see --help)\n";
+    std::cerr << "ftstune: error: " << shorten(e.what(), 300) << " (see --help)\n";
     return 2;
   }
   try {
@@ -35,6 +51,13 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "ftstune: error: " << e.what() << "\n";
     return 2;
+  } catch (const Interrupted& e) {
+    std::cerr << "ftstune: " << e.what() << " (signal " << interrupt_signal().load() << "); "
+              << output_ledger().describe() << "\n";
+    return 130;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "ftstune: error: out of memory; " << output_ledger().describe() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "ftstune: error: " << e.what() << "\n";
     return 1;

@@ -157,10 +157,9 @@ nlohmann::json cvode_stats_json(const CvodeStats& st, const CvodeSettings& cv, C
           {"message", st.message}};
 }
 
-void write_json(const std::string& path, nlohmann::json j, const Problem& pb, const TuneSpec* tune) {
+std::string json_text(nlohmann::json j, const Problem& pb, const TuneSpec* tune) {
   j.update(record_json(pb, tune));
-  write_text(path, j.dump(2) + "\n");
-  std::cout << "wrote " << path << "\n";
+  return j.dump(2) + "\n";
 }
 
 void write_text(const std::string& path, const std::string& text) {

@@ -28,7 +28,7 @@ nlohmann::json cvode_stats_json(const CvodeStats& st, const CvodeSettings& cv, C
 
 /// Writes text atomically (temporary file, then rename), creating parent folders; throws on failure.
 void write_text(const std::string& path, const std::string& text);
-/// Writes j plus the record of the problem and versions to path, and says so on stdout.
-void write_json(const std::string& path, nlohmann::json j, const Problem& pb, const TuneSpec* tune = nullptr);
+/// j plus the record of the problem and versions, as the text of a JSON file.
+std::string json_text(nlohmann::json j, const Problem& pb, const TuneSpec* tune = nullptr);
 
 }  // namespace ftstune

@@ -1,5 +1,6 @@
 #include "cli/report.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
 #include "src/problem_io.hpp"
+#include "src/interrupt.hpp"
 #include "tuning/params.hpp"
 #include "verify/analysis.hpp"
 
@@ -57,14 +59,15 @@ std::string run_name(Scheme s, double dt) { return std::string(to_string(s)) + "
 /// run's, the 3-D trajectory and the CVODE gap; returns them in report order.
 struct FigureWriter {
   fs::path figs, data;
+  Outputs& outputs;
   std::vector<Figure> figures;
 
+  void put(const fs::path& path, const std::string& text) { outputs.put(path.string(), text); }
   void errors_and_lyapunov(const std::string& name, const std::string& title) {
-    write_file_atomic((figs / ("errors_" + name + ".gp")).string(),
-                      gnuplot_script("errors_" + name, errors_body(name + ".csv", title)));
+    put(figs / ("errors_" + name + ".gp"), gnuplot_script("errors_" + name, errors_body(name + ".csv", title)));
     figures.push_back({"errors_" + name, "Tracking errors and inputs (the six panels of the paper's Fig 4): " + title});
-    write_file_atomic((figs / ("lyapunov_" + name + ".gp")).string(),
-                      gnuplot_script("lyapunov_" + name, lyapunov_body(name + ".csv", title), 1200, 800));
+    put(figs / ("lyapunov_" + name + ".gp"),
+        gnuplot_script("lyapunov_" + name, lyapunov_body(name + ".csv", title), 1200, 800));
     figures.push_back({"lyapunov_" + name, "Lyapunov function and its increments (what Table 1 summarises): " + title});
   }
 };
@@ -82,7 +85,7 @@ StudyPicks write_study_figures(const Problem& base, const std::vector<StudyRollo
     if (r.scheme == Scheme::discrete && !picks.discrete) picks.discrete = &r;
     if (r.scheme == Scheme::continuous && !picks.continuous) picks.continuous = &r;
     const std::string name = run_name(r.scheme, r.pb.scenario.dt);
-    write_file_atomic((w.data / (name + ".csv")).string(), figure_csv(r.ws, r.res.rows));
+    w.put(w.data / (name + ".csv"), figure_csv(r.ws, r.res.rows));
     char title[200];
     std::snprintf(title, sizeof title, "%s FTS scheme, %s, dt = %g s, T = %g s (%s)",
                   r.scheme == Scheme::discrete ? "discrete-time" : "sampled continuous", to_string(coupling),
@@ -93,12 +96,12 @@ StudyPicks write_study_figures(const Problem& base, const std::vector<StudyRollo
 }
 
 void write_tuned_figure(const ReportData& d, Coupling coupling, FigureWriter& w) {
-  write_file_atomic((w.data / "tuned_discrete.csv").string(), figure_csv(d.tuned_ws, d.tuned_res.rows));
+  w.put(w.data / "tuned_discrete.csv", figure_csv(d.tuned_ws, d.tuned_res.rows));
   char title[200];
   std::snprintf(title, sizeof title, "tuned discrete-time FTS scheme, %s, dt = %g s, T = %g s", to_string(coupling),
                 d.tuned_problem.scenario.dt, d.tuned_problem.scenario.tf);
-  write_file_atomic((w.figs / "errors_tuned_discrete.gp").string(),
-                    gnuplot_script("errors_tuned_discrete", errors_body("tuned_discrete.csv", title)));
+  w.put(w.figs / "errors_tuned_discrete.gp",
+        gnuplot_script("errors_tuned_discrete", errors_body("tuned_discrete.csv", title)));
   w.figures.push_back({"errors_tuned_discrete", std::string("Tracking errors and inputs with tuned gains: ") + title});
 }
 
@@ -117,7 +120,7 @@ void write_trajectory_figure(const StudyPicks& picks, FigureWriter& w) {
       " every ::1 using 14:15:16 with lines lw 2 lc rgb '#ff7f0e' title 'sampled continuous FTS', "
       "'../data/tuned_discrete.csv' every ::1 using 14:15:16 with lines lw 2 lc rgb '#2ca02c' title 'discrete FTS "
       "(tuned gains)'\n";
-  write_file_atomic((w.figs / "trajectory3d.gp").string(), gnuplot_script("trajectory3d", body, 1000, 800));
+  w.put(w.figs / "trajectory3d.gp", gnuplot_script("trajectory3d", body, 1000, 800));
   w.figures.insert(w.figures.begin(), {"trajectory3d", "The 3-D trajectory against the desired helix (the paper's Fig 3)"});
 }
 
@@ -137,8 +140,7 @@ std::string write_gap(const Problem& base, const ReportData& d, const StudyPicks
             sci(r.summary.final_position_error, 2), sci(sc.final_position_error, 2), sci(diff.position, 2),
             std::to_string(vr.stats.steps)});
     if (&r == picks.discrete || &r == picks.continuous)
-      write_file_atomic((w.data / ("cvode_" + run_name(r.scheme, r.pb.scenario.dt) + ".csv")).string(),
-                        figure_csv(vr.cvode_ws, vr.res.rows));
+      w.put(w.data / ("cvode_" + run_name(r.scheme, r.pb.scenario.dt) + ".csv"), figure_csv(vr.cvode_ws, vr.res.rows));
   }
   if (picks.discrete && picks.continuous) {
     const std::string dn = run_name(Scheme::discrete, picks.discrete->pb.scenario.dt);
@@ -152,7 +154,7 @@ std::string write_gap(const Problem& base, const ReportData& d, const StudyPicks
         ".csv' every ::1 using 1:2 with lines lw 2 dt 2 title 'discrete, CVODE', '../data/" + cn +
         ".csv' every ::1 using 1:2 with lines lw 2 title 'continuous, LGVI', '../data/cvode_" + cn +
         ".csv' every ::1 using 1:2 with lines lw 2 dt 2 title 'continuous, CVODE'\n";
-    write_file_atomic((w.figs / "cvode_gap.gp").string(), gnuplot_script("cvode_gap", body, 1100, 600));
+    w.put(w.figs / "cvode_gap.gp", gnuplot_script("cvode_gap", body, 1100, 600));
     w.figures.push_back({"cvode_gap", "The discretisation gap: the same laws on the LGVI model and on the continuous plant"});
   }
   return gt.str();
@@ -270,11 +272,11 @@ std::string tolerance_section(const ReportData& d) {
 
 }  // namespace
 
-void write_report(const Problem& base, const std::vector<StudyRollout>& study, const ReportData& d,
-                  const std::string& study_text, const std::string& dir,
-                  const std::function<void(const std::string&)>& progress) {
+std::vector<std::string> write_report(const Problem& base, const std::vector<StudyRollout>& study,
+                                      const ReportData& d, const std::string& study_text, const std::string& dir,
+                                      const std::function<void(const std::string&)>& progress, Outputs& outputs) {
   const fs::path root(dir);
-  FigureWriter w{root / "figures", root / "data", {}};
+  FigureWriter w{root / "figures", root / "data", outputs, {}};
   std::error_code ec;
   fs::create_directories(w.figs, ec);
   fs::create_directories(w.data, ec);
@@ -282,13 +284,14 @@ void write_report(const Problem& base, const std::vector<StudyRollout>& study, c
   const Coupling coupling = base.options.coupling;
   const StudyPicks picks = write_study_figures(base, study, w);
   write_tuned_figure(d, coupling, w);
-  Problem tuned_file = d.tuned_problem;
-  write_file_atomic((root / "tuned-problem.toml").string(),
-                    problem_to_toml(tuned_file, {"Discrete gains tuned by ftstune " FTSTUNE_VERSION " report (" +
-                                                 d.optimizer + ")"}));
+  w.put(root / "tuned-problem.toml",
+        problem_to_toml(d.tuned_problem, {"Discrete gains tuned by ftstune " FTSTUNE_VERSION " report (" + d.optimizer + ")"}));
   write_trajectory_figure(picks, w);
   const std::string gap = write_gap(base, d, picks, w);
   const DrawResult drawn = draw_figures(w.figs.string(), w.figures);
+  for (const Figure& f : w.figures)
+    if (drawn.have_gnuplot && std::find(drawn.failed.begin(), drawn.failed.end(), f.name) == drawn.failed.end())
+      for (const char* ext : {".png", ".svg"}) outputs.wrote((w.figs / (f.name + ext)).string());
   if (drawn.have_gnuplot) {
     if (progress)
       progress("figures drawn with gnuplot (" + std::to_string(w.figures.size() - drawn.failed.size()) + " of " +
@@ -326,13 +329,14 @@ void write_report(const Problem& base, const std::vector<StudyRollout>& study, c
   md << tolerance_section(d);
   md << "\n## The CVODE gap (" << to_string(coupling) << ")\n\n" << gap
      << "\nFigure: [position error, LGVI against CVODE](figures/cvode_gap.png).\n";
-  write_file_atomic((root / "report.md").string(), md.str());
+  w.put(root / "report.md", md.str());
   std::cout << "wrote the report: " << (root / "report.md").string() << " (" << w.figures.size() << " figures in "
             << w.figs.string() << (drawn.have_gnuplot ? "" : ", scripts only: install gnuplot-nox for the images") << ")\n";
+  return drawn.failed;
 }
 
-void make_report(const ProblemFile& pf, const std::vector<StudyRollout>& study, const std::string& study_text,
-                 const std::string& dir, bool quiet) {
+int make_report(const ProblemFile& pf, const std::vector<StudyRollout>& study, const std::string& study_text,
+                const std::string& dir, bool quiet, Outputs& outputs) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::function<void(const std::string&)> progress = [&](const std::string& what) {
     if (quiet) return;
@@ -340,7 +344,10 @@ void make_report(const ProblemFile& pf, const std::vector<StudyRollout>& study, 
     std::fprintf(stderr, "[report %6.2f s] %s\n", el, what.c_str());
   };
   const ReportData data = compute_report(pf, study, progress);
-  write_report(pf.problem, study, data, study_text, dir, progress);
+  const std::vector<std::string> failed = write_report(pf.problem, study, data, study_text, dir, progress, outputs);
+  for (const auto& f : failed)
+    std::cerr << "ftstune: error: gnuplot failed on " << (fs::path(dir) / "figures" / (f + ".gp")).string() << " (see its .log)\n";
+  return failed.empty() ? 0 : 1;
 }
 
 }  // namespace ftstune

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/outputs.hpp"
 #include "cli/problem_file.hpp"
 #include "src/run_summary.hpp"
 #include "tuning/tuner.hpp"
@@ -34,13 +35,15 @@ struct ReportData {
 ReportData compute_report(const ProblemFile& pf, const std::vector<StudyRollout>& study,
                           const std::function<void(const std::string&)>& progress);
 
-/// Writes the report into dir; `study_text` is what reproduce printed (embedded in report.md).
-void write_report(const Problem& base, const std::vector<StudyRollout>& study, const ReportData& data,
-                  const std::string& study_text, const std::string& dir,
-                  const std::function<void(const std::string&)>& progress);
+/// Writes the report into dir (each file recorded in `outputs`); `study_text` is what
+/// reproduce printed (embedded in report.md). Returns the figures gnuplot failed on.
+std::vector<std::string> write_report(const Problem& base, const std::vector<StudyRollout>& study,
+                                      const ReportData& data, const std::string& study_text, const std::string& dir,
+                                      const std::function<void(const std::string&)>& progress, Outputs& outputs);
 
-/// compute_report then write_report, with progress on stderr unless quiet; says where it wrote.
-void make_report(const ProblemFile& pf, const std::vector<StudyRollout>& study, const std::string& study_text,
-                 const std::string& dir, bool quiet);
+/// compute_report then write_report, with progress on stderr unless quiet; says where it
+/// wrote. Returns 0, or 1 when gnuplot failed on a figure (named on stderr).
+int make_report(const ProblemFile& pf, const std::vector<StudyRollout>& study, const std::string& study_text,
+                const std::string& dir, bool quiet, Outputs& outputs);
 
 }  // namespace ftstune

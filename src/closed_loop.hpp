@@ -234,15 +234,11 @@ class ClosedLoop {
     const Vec3<T> zero = Vec3<T>::Zero();
     translational_step(m_.plant, m_.dt, x.b, x.v, applied0, zero, b1, v1);
     const ForceAt<T> s1 = law_at(k + 1, b1, v1, mem);
-    if (!s1.status.ok())
-      return Status::failure(StatusCode::singular,
-                             "law undefined at the predicted step k+1 (singular position law or desired attitude)");
+    if (!s1.status.ok()) return Status::failure(s1.status.code, "at the predicted step k+1: " + s1.status.message());
     const T f1 = thrust_magnitude(s1.phi, R1, pb_.options.thrust);
     translational_step(m_.plant, m_.dt, b1, v1, applied(s1.phi, f1, R1), zero, b2, v2);
     const ForceAt<T> s2 = law_at(k + 2, b2, v2, mem);
-    if (!s2.status.ok())
-      return Status::failure(StatusCode::singular,
-                             "law undefined at the predicted step k+2 (singular position law or desired attitude)");
+    if (!s2.status.ok()) return Status::failure(s2.status.code, "at the predicted step k+2: " + s2.status.message());
     Rd1 = s1.Rd;
     Rd2 = s2.Rd;
     return {};

@@ -368,7 +368,7 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
   if (cv.ok() && mode == CvodeMode::continuous && pb.cvode.v_stop > 0) cv.set_root(&stop_root);
   if (!cv.ok()) {
     stats.message = cv.message();
-    return RolloutResult::failed(StatusCode::solver_failed, "CVODE could not be set up: " + cv.message(), 0, 0);
+    return RolloutResult::failed(StatusCode::solver_failed, "CVODE could not be set up: " + cv.message(), 0, 0, false);
   }
   const long N = ws.steps;
   const double dt = pb.scenario.dt;
@@ -376,6 +376,13 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
   const ClosedLoop<double> loop(model, ws.ref);
   ControllerMemory<double> mem;
   RigidBodyState<double> x = initial_state<double>(pb);
+  if (ws.reference_non_finite >= 0)
+    return RolloutResult::failed(StatusCode::non_finite, "the reference b_d(t) or its derivatives overflow", 0, 0,
+                                 false);
+  if (!state_within_bounds(pb, x, ws.ref[0].b)) {
+    begin_row(ws.rows[0], 0, 0.0, x, ws.ref[0]);
+    return RolloutResult::failed(StatusCode::diverged, std::string("initial state: ") + kLeftBounds, 0, 0);
+  }
   double y[kN];
   pack(x, y);
   for (long k = 0; k <= N; ++k) {
@@ -387,21 +394,25 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     if (mode == CvodeMode::sampled) {
       Mat3d F;
       Vec3d applied;
-      if (Status st = loop.control(k, x, mem, row, applied, F); !st.ok()) return {std::move(st), k, k};
+      if (Status st = loop.control(k, x, mem, row, applied, F); !st.ok()) return {std::move(st), k, k, k + 1};
+      if (const char* what = row.first_non_finite())
+        return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
       data.force = applied;
       data.torque = row.tau;
     } else {
       const ContinuousEval e = continuous_law(pb, row.t, x, k);
-      if (!e.status.ok()) return {e.status, k, k};
+      if (!e.status.ok()) return {e.status, k, k, k + 1};
       score_row(pb, ws, k, row);
       row.phi = e.phi;
       row.f = thrust_magnitude(e.phi, x.R, pb.options.thrust);
       record_attitude(row, e.att, e.Rd, e.Omegad, Mat3d(e.Rd.transpose() * x.R));
       row.V_ct = e.pos.V_ct;
+      if (const char* what = row.first_non_finite())
+        return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
     }
     RolloutResult res;
     if (k == N || stats.converged_early) {
-      res.rows = k + 1;
+      res.rows = res.state_rows = k + 1;
       if (stats.converged_early)
         res.status = Status(StatusCode::ok,
                             "continuous mode: the translational or attitude V fell below cvode.v_stop; the rest of the "
@@ -412,7 +423,7 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     data.error.clear();
     if (!cv.restart(row.t, y)) {
       stats.message = cv.message();
-      return RolloutResult::failed(StatusCode::solver_failed, "CVODE restart failed: " + cv.message(), k, k + 1);
+      return RolloutResult::failed(StatusCode::solver_failed, "CVODE restart failed: " + cv.message(), k, k + 1, false);
     }
     ++stats.restarts;
     double t_reached = row.t;
@@ -421,7 +432,7 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     if (flag < 0) {
       stats.message = cv.message();
       if (!data.error.empty()) stats.message += " [" + data.error + "]";
-      return RolloutResult::failed(StatusCode::solver_failed, stats.message, k + 1, k + 1);
+      return RolloutResult::failed(StatusCode::solver_failed, stats.message, k + 1, k + 1, false);
     }
     if (flag == CV_ROOT_RETURN) {
       stats.converged_early = true;
@@ -429,8 +440,10 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     }
     stats.max_quaternion_drift = std::max(stats.max_quaternion_drift, unpack(y, x));
     pack(x, y);
-    if (!state_within_bounds(pb, x, ws.ref[k + 1].b))
+    if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
+      begin_row(ws.rows[k + 1], k + 1, (k + 1) * dt, x, ws.ref[k + 1]);
       return RolloutResult::failed(StatusCode::diverged, kLeftBounds, k + 1, k + 1);
+    }
   }
   return RolloutResult{};  // not reached: the loop returns at k == N
 }

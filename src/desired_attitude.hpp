@@ -30,12 +30,26 @@ template <class T>
 DesiredAttitude<T> desired_attitude(const Vec3<T>& phi, const Vec3d& heading) {
   using std::sqrt;
   DesiredAttitude<T> out;
-  const T n2 = phi.squaredNorm();
-  if (!(n2 > T(0))) {
+  T n2 = phi.squaredNorm();
+  Vec3<T> dir = phi;
+  if (!(n2 > T(0)) || !(n2 < T(1e300))) {
+    // |φ|² under- or overflows though φ may be a fine direction: rescale by its largest entry
+    // (only here, so ordinary runs keep every bit)
+    T big = T(0);
+    for (int i = 0; i < 3; ++i) {
+      using std::abs;
+      if (abs(phi(i)) > big) big = abs(phi(i));
+    }
+    if (big > T(0)) {
+      dir = phi / big;
+      n2 = dir.squaredNorm();
+    }
+  }
+  if (!(n2 > T(0)) || !(n2 < T(1e300))) {
     out.status = DesiredAttitude<T>::undefined();
     return out;
   }
-  const Vec3<T> b3 = phi / sqrt(n2);
+  const Vec3<T> b3 = dir / sqrt(n2);
   const Vec3<T> c = b3.cross(heading.template cast<T>());
   const T c2 = c.squaredNorm();
   if (!(c2 > T(0))) {

@@ -6,12 +6,14 @@
 #include <memory>
 #include <stdexcept>
 
+#include "src/interrupt.hpp"
 #include "src/optimize.hpp"
 
 namespace ftstune {
 namespace {
 
 struct Data {
+  nlopt_opt opt;
   const std::function<double(const std::vector<double>&)>* f;
   OptimizeResult* r;
   const OptimizeSettings* s;
@@ -32,6 +34,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
     cost = HUGE_VAL;
   }
   if (!std::isfinite(cost)) cost = 1e300;  // never hand NLopt a NaN
+  if (interrupted()) nlopt_force_stop(d->opt);  // raised as Interrupted once NLopt returns
   OptimizeResult& r = *d->r;
   ++r.evaluations;
   r.history.push_back({r.evaluations, cost, d->x});
@@ -82,7 +85,7 @@ OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<
   Opt local(nullptr, &nlopt_destroy);
   if (algorithm.rfind("G_MLSL", 0) == 0 || algorithm.rfind("AUGLAG", 0) == 0) local = create(s.local, n);
   nlopt_srand(static_cast<unsigned long>(s.seed));
-  Data d{&f, &r, &s, std::chrono::steady_clock::now(), {}, false};
+  Data d{opt.get(), &f, &r, &s, std::chrono::steady_clock::now(), {}, false};
   check(nlopt_set_min_objective(opt.get(), &objective, &d), "the objective");
   check(nlopt_set_lower_bounds(opt.get(), lower.data()), "the lower bounds");
   check(nlopt_set_upper_bounds(opt.get(), upper.data()), "the upper bounds");
@@ -99,6 +102,7 @@ OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<
   for (unsigned i = 0; i < n; ++i) x[i] = std::min(std::max(x[i], lower[i]), upper[i]);
   double minf = 0;
   const nlopt_result res = nlopt_optimize(opt.get(), x.data(), &minf);
+  throw_if_interrupted("an NLopt search");
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - d.t0).count();
   const char* name = nlopt_result_to_string(res);
   r.termination = std::string("NLOPT_") + (name ? name : "?");

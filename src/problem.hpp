@@ -71,6 +71,7 @@ struct Scenario {
   Mat3d R0 = Mat3d::Identity();
   Vec3d Omega0 = Vec3d::Zero();
   std::vector<TimeGrid> study;  // the (Δt, T) pairs of the paper's study
+  long max_steps = 1000000;     // refuse grids with more steps (a run holds ~0.8 kB per step)
 };
 
 struct Options {

@@ -1,6 +1,7 @@
 // The problem document: TOML parsed with toml++, --set overrides applied to it, and
 // sections read from it through their descriptions (src/schema.hpp).
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -27,7 +28,7 @@ namespace {
 void apply_override(toml::table& root, const std::string& assignment, const std::string& file) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ProblemError(file + ": --set " + assignment + ": must be section.key=value");
+    throw ProblemError(file + ": --set " + shorten(assignment) + ": must be section.key=value");
   const std::string path = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
   std::vector<std::string> parts;
@@ -37,7 +38,9 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
-  if (parts.size() < 2) throw ProblemError(file + ": --set " + assignment + ": key must be section.key");
+  if (parts.size() < 2) throw ProblemError(file + ": --set " + shorten(assignment) + ": key must be section.key");
+  for (const auto& p : parts)
+    if (p.empty()) throw ProblemError(file + ": --set " + shorten(path) + ": key must be section.key (an empty part)");
   toml::table* t = &root;
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
     toml::node* n = t->get(parts[i]);
@@ -45,9 +48,11 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
       t->insert_or_assign(parts[i], toml::table{});
       n = t->get(parts[i]);
     }
-    if (!n->is_table()) throw ProblemError(file + ": --set " + path + ": " + parts[i] + " is not a table");
+    if (!n->is_table()) throw ProblemError(file + ": --set " + shorten(path) + ": " + shorten(parts[i]) + " is not a table");
     t = n->as_table();
   }
+  // The value is one TOML value ("v = <value>" parses to exactly the key v), else a bare
+  // string; anything that parses to more (a newline and another key) is refused, not cut.
   toml::table parsed;
   bool is_toml = true;
   try {
@@ -55,8 +60,11 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
   } catch (const toml::parse_error&) {
     is_toml = false;
   }
-  if (is_toml && parsed.get("v")) {
+  if (is_toml && parsed.size() == 1 && parsed.get("v")) {
     parsed.get("v")->visit([&](auto&& node) { t->insert_or_assign(parts.back(), node); });
+  } else if (is_toml || value.find_first_of("\n\r") != std::string::npos) {
+    throw ProblemError(file + ": --set " + shorten(path) + ": the value must be one TOML value (got \"" +
+                       shorten(value) + "\")");
   } else {
     t->insert_or_assign(parts.back(), value);
   }
@@ -121,7 +129,7 @@ class Reader {
     if (tbl)
       for (auto&& [key, value] : *tbl) {
         (void)value;
-        if (!used.count(std::string(key.str()))) fail(file_, s.name + "." + std::string(key.str()), "unknown key");
+        if (!used.count(std::string(key.str()))) fail(file_, s.name + "." + shorten(std::string(key.str())), "unknown key");
       }
   }
 
@@ -185,7 +193,7 @@ class Reader {
         if (!s) fail(file_, where, "must be one of " + list);
         for (const auto& a : k.choices)
           if (s->get() == a) return a;
-        fail(file_, where, "must be one of " + list + " (got \"" + s->get() + "\")");
+        fail(file_, where, "must be one of " + list + " (got \"" + shorten(s->get()) + "\")");
       }
       case ValueType::text: {
         auto s = n.as_string();
@@ -249,11 +257,21 @@ ProblemDocument ProblemDocument::parse(const std::string& text, const std::strin
 }
 
 ProblemDocument ProblemDocument::load(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw ProblemError(shorten(path) + ": cannot open the problem file");
+  if (!std::filesystem::is_regular_file(status))
+    throw ProblemError(shorten(path) + ": not a regular file (a problem file is a TOML text file)");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ProblemError(path + ": cannot open the problem file");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return parse(os.str(), path, overrides);
+  if (!in) throw ProblemError(shorten(path) + ": cannot open the problem file");
+  // read at most the limit and one byte more: a huge file is refused before it is held
+  std::string text(kMaxProblemFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  if (text.size() > kMaxProblemFileBytes)
+    throw ProblemError(shorten(path) + ": larger than " + std::to_string(kMaxProblemFileBytes / 1024) +
+                       " KiB: not a problem file");
+  return parse(text, path, overrides);
 }
 
 const std::string& ProblemDocument::name() const { return impl_->name; }
@@ -272,7 +290,7 @@ void ProblemDocument::require_known_sections(const std::vector<std::string>& kno
     const std::string key(k.str());
     bool ok = false;
     for (const auto& s : known) ok = ok || s == key;
-    if (!ok) throw ProblemError(impl_->name + ": " + key + ": unknown section (expected " + list + ")");
+    if (!ok) throw ProblemError(impl_->name + ": " + shorten(key) + ": unknown section (expected " + list + ")");
   }
 }
 

@@ -21,7 +21,7 @@ Section scenario_section(Scenario& sc) {
   Key dt = number_key("dt", sc.dt, any_number(), "s", "time step");
   dt.rule = "> 0";
   Key tf = number_key("tf", sc.tf, any_number(), "s", "horizon");
-  tf.rule = ">= dt, a whole number of steps";
+  tf.rule = ">= dt, a whole number of steps, at most max_steps";
   Key R0 = mat3_key("R0", sc.R0, "", "rotation matrix (|R0^T R0 - I| <= 1e-6, det > 0; projected onto SO(3))",
                     "initial attitude, body to inertial", nullptr);
   R0.set = [&sc](const KeyValue& v) {
@@ -46,7 +46,9 @@ Section scenario_section(Scenario& sc) {
   study.set = [&sc](const KeyValue& v) {
     const auto& grids = std::get<std::vector<TimeGrid>>(v);
     for (const TimeGrid& g : grids)
-      if (std::string e = check_time_grid(g.dt, g.tf); !e.empty()) return e;
+      if (auto e = check_time_grid(g.dt, g.tf, sc.max_steps))
+        return "entry [" + short_number(g.dt) + ", " + short_number(g.tf) + "]: " + (e->key == "dt" ? "dt " : "") +
+               e->message;
     sc.study = grids;
     return std::string();
   };
@@ -55,14 +57,15 @@ Section scenario_section(Scenario& sc) {
   Section s{"scenario",
             "the run: trajectory, time grid, initial state",
             {choice_key("trajectory", sc.reference.kind, "desired trajectory b_d(t) ([trajectory] holds its parameters)"),
-             dt, tf, vec3_key("b0", sc.b0, "m", "3 finite numbers", "initial position"),
+             dt, tf,
+             integer_key("max_steps", sc.max_steps, 1, "",
+                         "the largest number of steps of any grid (scenario, study, tune scenarios): more is refused "
+                         "before anything is allocated"),
+             vec3_key("b0", sc.b0, "m", "3 finite numbers", "initial position"),
              vec3_key("v0", sc.v0, "m/s", "3 finite numbers", "initial velocity"), R0,
              vec3_key("Omega0", sc.Omega0, "rad/s", "3 finite numbers", "initial angular velocity (body)"), study},
             {}};
-  s.finish = [&sc]() -> std::optional<KeyError> {
-    if (std::string e = check_time_grid(sc.dt, sc.tf); !e.empty()) return KeyError{"tf", e};
-    return std::nullopt;
-  };
+  s.finish = [&sc]() -> std::optional<KeyError> { return check_time_grid(sc.dt, sc.tf, sc.max_steps); };
   return s;
 }
 
@@ -126,17 +129,8 @@ Section discrete_section(DiscreteGains& g) {
 }
 
 Section continuous_section(ContinuousGains& g, const Plant& plant) {
-  Key L = mat3_key("L", g.L, "", "symmetric positive definite, L - J >= 0", "L_Psi of (90)", nullptr);
-  L.set = [&g, &plant](const KeyValue& v) {
-    const Mat3d& M = std::get<Mat3d>(v);
-    if (std::string e = check_spd(M); !e.empty()) return e;
-    const double e = smallest_eigenvalue(M - plant.J);
-    if (e < -1e-12 * M.norm())
-      return "L - J must be positive semidefinite (smallest eigenvalue " + short_number(e) + ")";
-    g.L = M;
-    return std::string();
-  };
-  return {"continuous",
+  Key L = mat3_key("L", g.L, "", "symmetric positive definite, L - J >= 0", "L_Psi of (90)", check_spd);
+  Section s{"continuous",
           "gains of the sampled continuous FTS scheme (section 7)",
           {number_key("p", g.p, open_interval(1, 2, "p"), "", "FTS exponent"),
            mat3_key("Pr", g.Pr, "", "symmetric positive definite", "P_r of (91)", check_spd),
@@ -145,6 +139,14 @@ Section continuous_section(ContinuousGains& g, const Plant& plant) {
            number_key("kr", g.kr, positive(), "", "kappa_r of (92)"),
            diag3_key("K", g.K, "k1 > k2 > k3 >= 1", "Morse weights", check_morse_K)},
           {}};
+  // checked whether or not the file gives L: a file that changes only J must still keep it
+  s.finish = [&g, &plant]() -> std::optional<KeyError> {
+    const double e = smallest_eigenvalue(g.L - plant.J);
+    if (e < -1e-12 * g.L.cwiseAbs().maxCoeff())
+      return KeyError{"L", "L - J must be positive semidefinite (smallest eigenvalue " + short_number(e) + ")"};
+    return std::nullopt;
+  };
+  return s;
 }
 
 Section disturbance_section(Disturbance& d, const std::string& name, const std::string& unit, const std::string& what) {

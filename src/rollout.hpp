@@ -49,7 +49,8 @@ inline constexpr const char* kLeftBounds =
 /// Runs the closed loop from x0 for model.steps steps; throws std::logic_error unless `ws`
 /// was prepared for the model's problem. Rows 0..result.rows−1 of ws.rows are valid; row k
 /// holds the state at step k and the inputs applied over [t_k, t_{k+1}) (the last row: what
-/// the law commands at t_N). `reuse_predictions` (default) lets a step reuse the law
+/// the law commands at t_N). On a failure at step k (k < steps + 1), row k still holds the
+/// state and reference at step k (begin_row), so the errors at the failure are known. `reuse_predictions` (default) lets a step reuse the law
 /// evaluations its predecessor made for it when the state matches bit for bit; false
 /// recomputes all (same result).
 template <class T>
@@ -59,27 +60,40 @@ RolloutResult rollout(const ClosedLoopModel<T>& model, const RigidBodyState<T>& 
   ws.require_fits(pb);
   RolloutResult res;
   const long N = model.steps;
+  if (ws.reference_non_finite >= 0)
+    return RolloutResult::failed(StatusCode::non_finite,
+                                 "the reference b_d(t) or its derivatives overflow at step " +
+                                     std::to_string(ws.reference_non_finite) + " (trajectory parameters too large)",
+                                 0, 0, false);
   const ClosedLoop<T> loop(model, ws.ref);
   ControllerMemory<T> mem;
   mem.reuse = reuse_predictions;
   RigidBodyState<T> x = x0;
+  if (!state_within_bounds(pb, x, ws.ref[0].b)) {
+    begin_row(ws.rows[0], 0, 0.0, x, ws.ref[0]);
+    return RolloutResult::failed(StatusCode::diverged, std::string("initial state: ") + kLeftBounds, 0, 0);
+  }
   for (long k = 0; k <= N; ++k) {
     StepRecord<T>& row = ws.rows[k];
     begin_row(row, k, k * pb.scenario.dt, x, ws.ref[k]);
     Vec3<T> applied_force;
     Mat3<T> F;
-    if (Status st = loop.control(k, x, mem, row, applied_force, F); !st.ok()) return {std::move(st), k, k};
+    if (Status st = loop.control(k, x, mem, row, applied_force, F); !st.ok()) return {std::move(st), k, k, k + 1};
     if (!all_finite(row.tau) || !all_finite(applied_force))
       return RolloutResult::failed(StatusCode::diverged, "control input is not finite", k, k);
+    if (const char* what = row.first_non_finite())
+      return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
     if (k == N) break;
     const double t = row.t;
     const Vec3<T> fd = pb.disturbance.force.at(t, k).cast<T>();
     const Vec3<T> td = pb.disturbance.torque.at(t, k).cast<T>();
     x = lgvi_step(model.plant, model.J_inv, model.dt, x, F, applied_force, row.tau, fd, td);
-    if (!state_within_bounds(pb, x, ws.ref[k + 1].b))
+    if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
+      begin_row(ws.rows[k + 1], k + 1, (k + 1) * pb.scenario.dt, x, ws.ref[k + 1]);
       return RolloutResult::failed(StatusCode::diverged, kLeftBounds, k + 1, k + 1);
+    }
   }
-  res.rows = N + 1;
+  res.rows = res.state_rows = N + 1;
   return res;
 }
 

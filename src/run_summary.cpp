@@ -1,5 +1,7 @@
 #include "src/run_summary.hpp"
 
+#include <cmath>
+
 namespace ftstune {
 
 RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
@@ -13,10 +15,13 @@ RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
   s.result = res;
   s.settle_tol = settle_tol;
   const long n = res.rows;
+  // The errors at the end: at the failure's step when the run failed (its row holds the
+  // state there, not the law's outputs), else at T. The attitude error needs R_d, which the
+  // failing step may not have: it is the last complete row's (NaN when there is none).
+  const long last_state = std::max(n, res.state_rows) - 1;
+  if (last_state >= 0) s.final_position_error = (ws.rows[last_state].b - ws.rows[last_state].bd).norm();
+  s.final_attitude_error = n > 0 ? ws.rows[n - 1].att_err : NAN;
   if (n == 0) return s;
-  const auto& last = ws.rows[n - 1];
-  s.final_position_error = (last.b - last.bd).norm();
-  s.final_attitude_error = last.att_err;
   // Applied inputs: rows 0..n−2 when the run is complete (the last row's input is only
   // commanded), every valid row otherwise.
   const long applied = res.ok() ? n - 1 : n;

@@ -47,11 +47,16 @@ NumberRule left_open_interval(double lo, double hi, const std::string& var) {
 NumberRule any_number() { return {"finite", [](double) { return true; }}; }
 
 double smallest_eigenvalue(const Mat3d& M) {
-  return Eigen::SelfAdjointEigenSolver<Mat3d>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly).eigenvalues()(0);
+  // scaled so that entries near DBL_MAX do not overflow inside the solver
+  const double scale = M.cwiseAbs().maxCoeff();
+  if (!(scale > 0) || !std::isfinite(scale)) return scale > 0 ? NAN : 0.0;
+  const Mat3d S = M / scale;
+  return scale * Eigen::SelfAdjointEigenSolver<Mat3d>(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly).eigenvalues()(0);
 }
 
 std::string check_spd(const Mat3d& M) {
-  if (!((M - M.transpose()).norm() <= 1e-12 * std::max(1.0, M.norm()))) return "must be symmetric";
+  const double scale = M.cwiseAbs().maxCoeff();
+  if (!((M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, scale))) return "must be symmetric";
   const double e = smallest_eigenvalue(M);
   if (!(e > 0)) return "must be positive definite (smallest eigenvalue " + short_number(e) + ")";
   return "";
@@ -64,13 +69,21 @@ std::string check_morse_K(const Vec3d& k) {
   return "";
 }
 
-std::string check_time_grid(double dt, double tf) {
-  if (!(dt > 0)) return "dt must be > 0 (got " + short_number(dt) + ")";
-  if (!(tf >= dt)) return "tf must be >= dt (got " + short_number(tf) + ")";
+std::optional<KeyError> check_time_grid(double dt, double tf, long max_steps) {
+  if (!(dt > 0)) return KeyError{"dt", "must be > 0 (got " + short_number(dt) + ")"};
+  if (!(tf >= dt)) return KeyError{"tf", "tf must be >= dt (got " + short_number(tf) + ")"};
   const double n = tf / dt;
+  if (!(n <= static_cast<double>(max_steps) * (1 + 1e-9)))
+    return KeyError{"tf", "tf/dt = " + short_number(n) + " steps exceeds scenario.max_steps = " +
+                              std::to_string(max_steps) + " (each step of a run holds ~0.8 kB)"};
   if (std::fabs(n - std::round(n)) > 1e-6 * std::max(1.0, n))
-    return "tf must be a whole number of steps dt (tf/dt = " + short_number(n) + ")";
-  return "";
+    return KeyError{"tf", "tf must be a whole number of steps dt (tf/dt = " + short_number(n) + ")"};
+  return std::nullopt;
+}
+
+std::string shorten(const std::string& s, size_t max) {
+  if (s.size() <= max) return s;
+  return s.substr(0, max) + "... (" + std::to_string(s.size()) + " characters)";
 }
 
 // ---- keys ---------------------------------------------------------------------------------

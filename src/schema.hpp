@@ -45,6 +45,11 @@ enum class ValueType {
 using KeyValue = std::variant<std::monostate, double, std::int64_t, std::uint64_t, bool, std::string, Vec3d, Mat3d,
                               std::array<double, 2>, std::vector<TimeGrid>>;
 
+/// A rule broken by a key of a section: the key's name and the message.
+struct KeyError {
+  std::string key, message;
+};
+
 /// One key of a section, bound to the field it fills.
 struct Key {
   std::string name;
@@ -60,10 +65,6 @@ struct Key {
   std::function<std::string(const KeyValue&)> set;    // validates and stores: "" or the rule broken
   std::function<void()> absent;                       // when the file does not give it (empty: keep)
   std::function<bool()> present;                      // optional keys: written only when true
-};
-
-struct KeyError {
-  std::string key, message;
 };
 
 /// A table of keys ([name]), its sub-tables, or an array of tables ([[name]], or an inline
@@ -102,6 +103,8 @@ NumberRule any_number();                                             // finite
 std::string rule_message(const std::string& rule, double got);
 /// A number for a message: short (10 significant digits), never a 300-digit DBL_MAX.
 std::string short_number(double x);
+/// Text echoed in a message, cut to `max` characters (a 2 MB key is not printed whole).
+std::string shorten(const std::string& s, size_t max = 60);
 
 // ---- keys -------------------------------------------------------------------------------
 
@@ -143,7 +146,9 @@ Key choice_key(const std::string& name, E& ref, const std::string& help) {
 /// Rules shared by several sections.
 std::string check_spd(const Mat3d& M);                  // symmetric positive definite
 std::string check_morse_K(const Vec3d& k);              // k1 > k2 > k3 >= 1 (Lemma 5.2)
-std::string check_time_grid(double dt, double tf);      // dt > 0, tf >= dt, a whole number of steps
+/// dt > 0, tf >= dt, a whole number of steps, at most max_steps of them: the key at fault
+/// ("dt" or "tf") and the rule, or nullopt.
+std::optional<KeyError> check_time_grid(double dt, double tf, long max_steps);
 double smallest_eigenvalue(const Mat3d& M);
 
 // ---- writers and docs ---------------------------------------------------------------------
@@ -163,6 +168,9 @@ std::string key_table_markdown(const std::vector<Section>& sections);
 /// through their descriptions. Errors are ProblemError naming the file, the key and the rule.
 class ProblemDocument {
  public:
+  /// Problem files are small text files; a larger one is refused before it is read whole.
+  static constexpr size_t kMaxProblemFileBytes = 1 << 20;
+
   /// Parses TOML text (`name` appears in error messages), then applies "section.key=value"
   /// overrides (the value parsed as TOML, else taken as a bare string).
   static ProblemDocument parse(const std::string& text, const std::string& name,

@@ -5,6 +5,8 @@
 //   singular      a law is undefined at this state (e.g. b̃ = 0 with ṽ ≠ 0 in (37))
 //   diverged      the state left its bounds or stopped being finite
 //   solver_failed a numerical solver (CVODE, an optimiser) failed; the message says how
+//   non_finite    a computed quantity (a Lyapunov value, the reference) overflowed: the
+//                 message names it
 // A status is copied on every step of a rollout, so an ok status holds no string: the
 // message is shared and allocated only when a status is made with one.
 
@@ -16,14 +18,15 @@
 
 namespace ftstune {
 
-enum class StatusCode { ok, singular, diverged, solver_failed };
+enum class StatusCode { ok, singular, diverged, solver_failed, non_finite };
 
 template <>
 struct EnumNames<StatusCode> {
   static constexpr std::pair<StatusCode, const char*> list[] = {{StatusCode::ok, "ok"},
                                                                 {StatusCode::singular, "singular"},
                                                                 {StatusCode::diverged, "diverged"},
-                                                                {StatusCode::solver_failed, "solver_failed"}};
+                                                                {StatusCode::solver_failed, "solver_failed"},
+                                                                {StatusCode::non_finite, "non_finite"}};
 };
 
 class Status {

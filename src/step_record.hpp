@@ -39,18 +39,37 @@ struct StepRecord {
 
   T V_att() const { return V_psi + V_morse; }  // eq (66), J-weighted
   T V() const { return V_pos + V_att(); }       // the V of eq (97)
+
+  /// The first of the law's scalar outputs that is not finite (an overflow somewhere in the
+  /// law or its Lyapunov values), or nullptr.
+  const char* first_non_finite() const {
+    using std::isfinite;
+    if (!isfinite(f)) return "the thrust f";
+    if (!isfinite(V_pos)) return "V_pos (35)";
+    if (!isfinite(V_l)) return "V_l (46)";
+    if (!isfinite(V_psi)) return "the psi part of V_att (66)";
+    if (!isfinite(V_morse)) return "the Morse part of V_att (66)";
+    if (!isfinite(V_ct)) return "V_ct, the continuous scheme's translational V";
+    if (!isfinite(att_err)) return "the attitude error angle (96)";
+    return nullptr;
+  }
 };
 
-/// How a rollout ended: rows 0..rows−1 of the workspace are valid; `step` is the step of
-/// the failure (−1 when ok).
+/// How a rollout ended: rows 0..rows−1 of the workspace are complete; `step` is the step of
+/// the failure (−1 when ok). When the state at the failing step is known (the law failed
+/// there, or the state left its bounds), row `rows` holds that state and its reference
+/// (not the law's outputs) and state_rows = rows + 1; else state_rows = rows.
 struct RolloutResult {
   Status status;
   long step = -1;
   long rows = 0;
+  long state_rows = 0;
 
   bool ok() const { return status.ok(); }
-  static RolloutResult failed(StatusCode code, std::string why, long step, long rows) {
-    return {Status::failure(code, std::move(why)), step, rows};
+  /// A failure at `step` after `rows` complete rows; `state_known`: row `rows` holds the
+  /// state at the failure.
+  static RolloutResult failed(StatusCode code, std::string why, long step, long rows, bool state_known = true) {
+    return {Status::failure(code, std::move(why)), step, rows, rows + (state_known ? 1 : 0)};
   }
 };
 
@@ -64,13 +83,21 @@ struct RolloutWorkspace {
   Reference reference;                // what ref was sampled from
   std::vector<ReferenceSample> ref;   // t_j, j = 0 .. steps + 4
   std::vector<StepRecord<T>> rows;    // steps + 1
+  long reference_non_finite = -1;     // the first j whose reference sample overflowed (−1: none)
 
   void prepare(const Problem& pb) {
     steps = pb.steps();
     dt = pb.scenario.dt;
     reference = pb.scenario.reference;
     ref.resize(static_cast<size_t>(steps + 5));
-    for (long j = 0; j < steps + 5; ++j) ref[j] = reference.at(j * dt);
+    reference_non_finite = -1;
+    for (long j = 0; j < steps + 5; ++j) {
+      ref[j] = reference.at(j * dt);
+      const ReferenceSample& r = ref[j];
+      if (reference_non_finite < 0 && !(r.b.allFinite() && r.v.allFinite() && r.a.allFinite() && r.j.allFinite() &&
+                                        r.s.allFinite()))
+        reference_non_finite = j;
+    }
     rows.resize(static_cast<size_t>(steps + 1));
   }
   bool fits(const Problem& pb) const {

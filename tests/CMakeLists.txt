@@ -16,3 +16,9 @@ target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_S
 catch_discover_tests(ftstune_tests)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})
+
+# The fuzz harness over the kept corpus and the problems/ files (a crash found by the fuzzer
+# is added to tests/fuzz/corpus and stays a test here).
+add_executable(fuzz_regression fuzz/fuzz_regression.cpp fuzz/problem_fuzz.cpp)
+target_link_libraries(fuzz_regression PRIVATE ftstune::app)
+add_test(NAME fuzz_regression COMMAND fuzz_regression ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/problems)

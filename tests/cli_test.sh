@@ -33,7 +33,7 @@ check missing-file 2 "cannot open" -- "$FT" simulate "$T/none.toml" --out "$T/x"
 check bad-p 2 "discrete.p: must satisfy 1 < p < 2" -- "$FT" simulate "$P" --set discrete.p=2.5 --out "$T/bad"
 [ -e "$T/bad" ] && { echo "FAIL bad-p wrote $T/bad"; fail=$((fail + 1)); }
 check bad-J 2 "plant.J: must be positive definite" -- "$FT" simulate "$P" --set "plant.J=[0.1,-0.1,0.1]" --out "$T/bad"
-check bad-dt 2 "scenario.tf" -- "$FT" simulate "$P" --dt 0 --out "$T/bad"
+check bad-dt 2 "scenario.dt: must be > 0" -- "$FT" simulate "$P" --dt 0 --out "$T/bad"
 printf '[plant]\nm = = 4\n' > "$T/malformed.toml"
 check malformed 2 "malformed.toml:2.*malformed TOML" -- "$FT" simulate "$T/malformed.toml" --out "$T/bad"
 check simulate-ok 0 "wrote" -- "$FT" simulate "$P" --set discrete.kl=1.0 --tf 1 --out "$T/sim"
@@ -109,5 +109,66 @@ PY
 check report-no-gnuplot 0 "install the Debian package gnuplot-nox" -- env PATH=/nonexistent "$FT" report "$P" --set scenario.study="[[0.01,0.5]]" --out "$T/rep2" --quiet
 [ -s "$T/rep2/report.md" ] && [ -s "$T/rep2/figures/trajectory3d.gp" ] && [ ! -e "$T/rep2/figures/trajectory3d.png" ] \
   && grep -q "gnuplot is not installed" "$T/rep2/report.md" && pass=$((pass + 1)) || { echo "FAIL report without gnuplot"; fail=$((fail + 1)); }
+# ---- hostile input and faults (issue 10): one case per defect -----------------------------
+# 1. falsify: non-finite box values are refused; a zero half-width searches (no overflow, no crash)
+check falsify-nan-centre 2 "rotation-center: must be a finite number" -- "$FT" falsify "$P" --budget 4 --tf 0.2 --rotation-center nan 0 0 --out "$T/x.toml"
+[ -e "$T/x.toml" ] && { echo "FAIL falsify-nan-centre wrote x.toml"; fail=$((fail + 1)); }
+check falsify-zero-width 0 "worst case found" -- "$FT" falsify "$P" --budget 6 --tf 0.2 --omega-max 0 --velocity-max 0
+# 2. no shell: a quote in the output directory neither runs a command nor breaks the figures
+check report-quote 0 "wrote the report" -- "$FT" report "$P" --set "scenario.study=[[0.01,0.2]]" --out "$T/x'; touch $T/INJECTED; echo '" --quiet
+[ -e "$T/INJECTED" ] && { echo "FAIL shell injection ran"; fail=$((fail + 1)); }
+ls "$T/x'; touch $T/INJECTED; echo '/figures/"*.png >/dev/null 2>&1 && pass=$((pass + 1)) || { echo "FAIL no figures in a quoted directory"; fail=$((fail + 1)); }
+# a figure gnuplot fails on is an error: a fake gnuplot that fails
+mkdir -p "$T/fakebin" && printf '#!/bin/sh\nexit 3\n' > "$T/fakebin/gnuplot" && chmod +x "$T/fakebin/gnuplot"
+check report-gnuplot-fails 1 "gnuplot failed on" -- env PATH="$T/fakebin:/usr/bin:/bin" "$FT" report "$P" --set "scenario.study=[[0.01,0.2]]" --out "$T/repfail" --quiet
+# 3. threads: capped, said in the message
+check threads-cap 2 "threads: must be an integer in \[0, [0-9]+\]" -- "$FT" tolerance "$P" --s-max 0.1 --psi-max 0.5 --threads 100000
+# 4. unbounded work: step counts and file sizes refused before allocation, naming the key
+check steps-limit 2 "scenario.tf: tf/dt = 1e\+15 steps exceeds scenario.max_steps" -- "$FT" simulate "$P" --dt 1e-9 --tf 1e6 --out "$T/s1"
+check steps-overflow 2 "exceeds scenario.max_steps" -- "$FT" simulate "$P" --dt 1e-300 --tf 1 --out "$T/s2"
+check dev-zero 2 "not a regular file" -- "$FT" simulate /dev/zero --out "$T/s3"
+head -c 1100000 /dev/zero | tr '\0' '#' > "$T/big.toml"
+check big-file 2 "larger than 1024 KiB" -- "$FT" simulate "$T/big.toml" --out "$T/s4"
+# 5. output paths checked before the work; outputs all-or-nothing
+check out-unwritable 2 "/proc/x.toml: cannot write" -- "$FT" tune "$TP" --out /proc/x.toml --max-evals 5 --quiet
+check json-unwritable 2 "/proc/x.json: cannot write" -- "$FT" tune "$TP" --out "$T/t5.toml" --json /proc/x.json --max-evals 5 --quiet
+[ -e "$T/t5.toml" ] && { echo "FAIL tune wrote t5.toml although --json was unwritable"; fail=$((fail + 1)); }
+# 6. seeds the loader can read back; a directory or /dev/null is not a problem file
+check seed-too-big 2 "seed: must be an integer" -- "$FT" tune "$TP" --seed 9223372036854775808 --max-evals 5 --quiet
+check seed-negative 2 "seed: must be an integer" -- "$FT" tune "$TP" --seed -1 --max-evals 5 --quiet
+check dev-null 2 "not a regular file" -- "$FT" simulate /dev/null --out "$T/s6"
+check directory-problem 2 "not a regular file" -- "$FT" simulate "$T" --out "$T/s7"
+# 7. non-finite numbers: refused naming the key or option
+check inf-bound 2 "tune.parameters\[0\].upper: must be finite" -- "$FT" tune "$TP" --set 'tune.parameters=[{name="discrete.kl", lower=0.005, upper=inf}]' --quiet
+check nan-thrust 2 "tune.cost.thrust_max: must be finite" -- "$FT" tune "$TP" --set tune.cost.thrust_max=nan --quiet
+check inf-rotation 2 "rotation-max: must be a finite number" -- "$FT" falsify "$P" --rotation-max inf --budget 4
+check torque-negative 2 "torque-max: must be a finite number >= 0" -- "$FT" falsify "$P" --torque-max -1 --budget 4
+check smax-inf 2 "s-max: must be a finite number" -- "$FT" tolerance "$P" --s-max inf --psi-max 0.5
+check time-limit-nan 2 "time-limit: must be a finite number" -- "$FT" tune "$TP" --time-limit nan --quiet
+# 8. a non-finite value computed anywhere is a failed status naming it, not inf in an ok output
+check overflow-reference 1 "non_finite at step 0: the reference" -- "$FT" simulate "$P" --set trajectory.omega=1e160 --out "$T/n1"
+check overflow-Vct 1 "non_finite at step 0: V_ct" -- "$FT" simulate "$P" --scheme continuous --set continuous.kt=5e-324 --out "$T/n2"
+grep -q '"status": "non_finite"' "$T/n2/summary.json" && ! grep -qi 'inf\|nan' "$T/n2/trajectory.csv" && pass=$((pass + 1)) || { echo "FAIL non-finite outputs"; fail=$((fail + 1)); }
+# 9. a failure at step 0 reports the initial errors and the real cause
+check b0-huge 1 "diverged at step 0: initial state" -- "$FT" simulate "$P" --set "scenario.b0=[1e300,0,0]" --out "$T/m2"
+check singular-initial-error 1 "singular at step 0" -- "$FT" simulate "$P" --set "scenario.b0=[0.0,0.6,0.0]" --set "scenario.v0=[1.0,0.0,0.0]" --out "$T/m3"
+python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if abs(s['final_position_error'] - 0.0) < 1e-12 else 1)" "$T/m3/summary.json" \
+  && pass=$((pass + 1)) || { echo "FAIL initial error of a step-0 failure"; fail=$((fail + 1)); }
+check tiny-mass 0 "" -- "$FT" simulate "$P" --set plant.m=1e-300 --tf 0.2 --out "$T/m1"
+# 10. interrupts: SIGINT stops with 130, says what is complete, leaves no manifest and no staged file
+( setsid "$FT" reproduce "$P" --out "$T/int" --json "$T/int.json" --quiet > "$T/int.out" 2> "$T/int.err"; echo $? > "$T/int.rc" ) &
+sleep 1.5; pkill -INT -f "reproduce $P --out $T/int" ; wait
+[ "$(cat "$T/int.rc")" = 130 ] && grep -q "interrupted" "$T/int.err" && [ ! -e "$T/int/MANIFEST.json" ] && [ ! -e "$T/int.json" ] \
+  && pass=$((pass + 1)) || { echo "FAIL interrupt: rc $(cat "$T/int.rc"), $(cat "$T/int.err" | tail -1)"; fail=$((fail + 1)); }
+ls "$T"/int.json.tmp-* >/dev/null 2>&1 && { echo "FAIL interrupt left a staged temporary"; fail=$((fail + 1)); }
+[ -s "$T/rep/MANIFEST.json" ] && grep -q '"complete": true' "$T/rep/MANIFEST.json" && pass=$((pass + 1)) || { echo "FAIL manifest of a complete report"; fail=$((fail + 1)); }
+# 12. messages: short, and --set takes exactly one value
+check set-two-values 2 "the value must be one TOML value" -- "$FT" simulate "$P" --set "plant.m=4
+foo=1" --out "$T/m4"
+check nan-in-list 2 "trajectory.radius: must be finite \(got nan\)" -- "$FT" simulate "$P" --set "trajectory.radius=[0.4, nan]" --out "$T/m5"
+check big-P-ok 0 "" -- "$FT" simulate "$P" --set discrete.P=1e308 --tf 0.1 --out "$T/m6"
+long=$(head -c 100000 /dev/zero | tr '\0' 'x')
+out=$("$FT" simulate "$P" --set "plant.$long=1" --out "$T/m7" 2>&1); rc=$?
+[ "$rc" = 2 ] && [ "${#out}" -lt 400 ] && pass=$((pass + 1)) || { echo "FAIL long key echoed whole (${#out} characters, rc $rc)"; fail=$((fail + 1)); }
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -10,7 +10,9 @@
 #include "cli/table.hpp"
 #include "src/problem_io.hpp"
 #include "src/rollout.hpp"
+#include "src/run_summary.hpp"
 #include "src/taylor2.hpp"
+#include "src/thread_pool.hpp"
 
 using namespace ftstune;
 
@@ -93,4 +95,63 @@ TEST_CASE("the text table pads like printf and refuses a wrong number of cells",
   CHECK(t.row({"long-cell", "2.5", "x"}) == expect);
   CHECK_THROWS(t.row({"a", "b"}));
   CHECK_THROWS(t.row({"a", "b", "c", "d"}));
+}
+
+TEST_CASE("the thread pool carries a job's exception to its caller and refuses absurd counts", "[architecture]") {
+  ThreadPool pool(2);
+  std::vector<int> done(100, 0);
+  CHECK_THROWS_WITH(pool.parallel_for(100,
+                                      [&](int i) {
+                                        if (i == 37) throw std::runtime_error("job 37 failed");
+                                        done[i] = 1;
+                                      }),
+                    "job 37 failed");
+  // the pool still works afterwards
+  std::vector<int> again(10, 0);
+  pool.parallel_for(10, [&](int i) { again[i] = i; });
+  CHECK(again[9] == 9);
+  CHECK(thread_count(0) >= 1);
+  CHECK(thread_count(1) == 1);
+  CHECK_THROWS_AS(thread_count(-1), std::invalid_argument);
+  CHECK_THROWS_AS(thread_count(max_threads() + 1), std::invalid_argument);
+}
+
+TEST_CASE("a failure at step 0 keeps the initial state, so the summary reports the real initial error", "[architecture]") {
+  Problem pb;
+  pb.scenario.b0 = pb.scenario.reference.at(0.0).b + Vec3d(0.3, 0, 0);
+  pb.scenario.b0 = pb.scenario.reference.at(0.0).b;  // b_err = 0 with v_err != 0: singular at step 0
+  pb.scenario.v0 = Vec3d(0.3, 0.0, 0.0);
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  const RolloutResult res = rollout(pb, Scheme::discrete, ws);
+  REQUIRE(res.status == StatusCode::singular);
+  CHECK(res.rows == 0);
+  CHECK(res.state_rows == 1);
+  const RunSummary s = summarize(pb, Scheme::discrete, res, ws);
+  CHECK(s.final_position_error == 0.0);
+  Problem far = pb;
+  far.scenario.b0 = Vec3d(2e4, 0, 0);  // outside options.max_position_error = 1e4
+  RolloutWorkspace<double> wf;
+  wf.prepare(far);
+  const RolloutResult rf = rollout(far, Scheme::discrete, wf);
+  CHECK(rf.status == StatusCode::diverged);
+  CHECK(rf.status.message().find("initial state") != std::string::npos);
+  CHECK(summarize(far, Scheme::discrete, rf, wf).final_position_error == Approx((far.scenario.b0 - far.scenario.reference.at(0).b).norm()));
+}
+
+TEST_CASE("an overflowing Lyapunov value or reference is a non_finite status, not inf in an ok run", "[architecture]") {
+  Problem pb;
+  pb.scenario.tf = 0.2;
+  pb.continuous.kt = 5e-324;  // σᵀσ/(2κ_t) overflows
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  const RolloutResult res = rollout(pb, Scheme::continuous, ws);
+  CHECK(res.status == StatusCode::non_finite);
+  CHECK(res.status.message().find("V_ct") != std::string::npos);
+  Problem fast;
+  fast.scenario.tf = 0.2;
+  fast.scenario.reference.omega = 1e160;
+  RolloutWorkspace<double> wr;
+  wr.prepare(fast);
+  CHECK(rollout(fast, Scheme::discrete, wr).status == StatusCode::non_finite);
 }

@@ -50,11 +50,12 @@ Section cost_section(CostWeights& w) {
            {"terminal", &w.terminal, "weight of |b_err(T)|^2 + att_err(T)^2"},
            {"actuator", &w.actuator, "weight of the squared excess over the thrust and torque limits"},
            {"lyapunov", &w.lyapunov, "weight of the significant positive increments of V (97)"}}) {
-    Key k = number_key(key, *ref, at_least(0), "", help);
-    k.set = [ref](const KeyValue& v) {
+    double* weight = ref;  // (a structured binding cannot be captured before C++20)
+    Key k = number_key(key, *weight, at_least(0), "", help);
+    k.set = [weight](const KeyValue& v) {
       const double x = std::get<double>(v);
       if (!(x >= 0)) return "weights must be >= 0 (got " + short_number(x) + ")";
-      *ref = x;
+      *weight = x;
       return std::string();
     };
     keys.push_back(k);
@@ -113,10 +114,7 @@ Section scenario_element(ScenarioOverride& sc, size_t index, const Problem& pb) 
             {dt, tf, optional_vec3("b0", sc.b0, "m", "initial position"), optional_vec3("v0", sc.v0, "m/s", "initial velocity"),
              optional_vec3("Omega0", sc.Omega0, "rad/s", "initial angular velocity"), seed},
             {}};
-  s.finish = [&sc]() -> std::optional<KeyError> {
-    if (std::string e = check_time_grid(sc.dt, sc.tf); !e.empty()) return KeyError{"tf", e};
-    return std::nullopt;
-  };
+  s.finish = [&sc, &pb]() -> std::optional<KeyError> { return check_time_grid(sc.dt, sc.tf, pb.scenario.max_steps); };
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "src/interrupt.hpp"
 #include "tuning/params.hpp"
 #include "tuning/residuals.hpp"
 
@@ -31,6 +32,7 @@ class Progress : public ceres::IterationCallback {
  public:
   Progress(const OptimizeSettings& s, std::chrono::steady_clock::time_point t0) : s_(s), t0_(t0) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (interrupted()) return ceres::SOLVER_ABORT;  // raised as Interrupted once Ceres returns
     if (s_.progress && it.cost < best_) {
       best_ = it.cost;
       s_.progress(it.iteration, it.cost,
@@ -83,6 +85,7 @@ OptimizeResult ceres_minimize(const Problem& pb, const TuneSpec& spec, bool nume
   options.callbacks.push_back(&progress);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  throw_if_interrupted("the Ceres tuning");
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.x = x;
   r.cost = summary.final_cost;

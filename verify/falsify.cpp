@@ -1,8 +1,11 @@
 #include "verify/falsify.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "src/disturbance.hpp"
+#include "src/interrupt.hpp"
 #include "src/optimize.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
@@ -57,7 +60,22 @@ double falsify_objective(const Problem& p, const FalsifySettings& s, std::string
   return 0;
 }
 
+namespace {
+void check_box(const FalsifySettings& s) {
+  const FalsifyBox& b = s.box;
+  if (!b.rotation_center.allFinite()) throw std::invalid_argument("the rotation centre must be 3 finite numbers");
+  const std::pair<const char*, double> widths[] = {{"rotation_max", b.rotation_max}, {"omega_max", b.omega_max},
+                                                   {"position_max", b.position_max}, {"velocity_max", b.velocity_max},
+                                                   {"torque_max", b.torque_max}};
+  for (const auto& [name, w] : widths)
+    if (!(w >= 0 && std::isfinite(w)))
+      throw std::invalid_argument(std::string(name) + " must be finite and >= 0 (got " + std::to_string(w) + ")");
+  if (s.budget < 1 || s.budget > 1000000000L) throw std::invalid_argument("the budget must be between 1 and 1e9 rollouts");
+}
+}  // namespace
+
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
+  check_box(s);
   FalsifyResult out;
   std::vector<double> lo, hi;
   bounds(s, lo, hi);
@@ -97,6 +115,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
   double rbest = -HUGE_VAL;
   std::vector<double> rx((size_t)n), rbest_x;
   for (long e = 0; e < out.search_evaluations; ++e) {
+    throw_if_interrupted("the random baseline of falsify");
     for (int i = 0; i < n; ++i) {
       state = Disturbance::splitmix64(state);
       rx[i] = lo[i] + (hi[i] - lo[i]) * (static_cast<double>(state >> 11) * 0x1.0p-53);

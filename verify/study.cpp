@@ -1,5 +1,7 @@
 #include "verify/study.hpp"
 
+#include "src/interrupt.hpp"
+
 #include <chrono>
 #include <cstdio>
 
@@ -11,6 +13,7 @@ std::vector<StudyRollout> run_study(const Problem& base, bool quiet) {
   for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
     for (const TimeGrid& c : base.scenario.study)
       for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
+        throw_if_interrupted("the study's rollouts");
         StudyRollout r;
         r.pb = base.on_grid(c);
         r.pb.options.coupling = coupling;
@@ -32,6 +35,7 @@ std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& stu
   std::vector<StudyVerification> out;
   for (const StudyRollout& r : study) {
     for (const char* plant : {"lgvi", "cvode"}) {
+      throw_if_interrupted("the verification of the study");
       StudyVerification v;
       v.run = &r;
       v.plant = plant;

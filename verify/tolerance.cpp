@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "src/interrupt.hpp"
 #include "src/rollout.hpp"
 #include "src/thread_pool.hpp"
 
@@ -11,7 +12,7 @@ namespace ftstune {
 
 ToleranceBound tolerance_bound(double kl, double dt, double p, double s_max, double psi_max) {
   if (!(psi_max > 0 && psi_max < 1)) throw std::invalid_argument("psi_max must satisfy 0 < psi_max < 1 (eq 81)");
-  if (!(s_max > 0)) throw std::invalid_argument("s_max must be > 0 (eq 81)");
+  if (!(s_max > 0 && std::isfinite(s_max))) throw std::invalid_argument("s_max must be finite and > 0 (eq 81)");
   if (!(kl > 0 && dt > 0 && p > 1 && p < 2)) throw std::invalid_argument("kl, dt must be > 0 and 1 < p < 2");
   ToleranceBound b;
   b.bound_impulse = kl * dt * (std::pow(psi_max, 2 / p) + std::pow(s_max, 2 / p)) / psi_max;  // (82)
@@ -77,7 +78,10 @@ Problem with_torque(const Problem& pb, const Disturbance& unit, double delta) {
 
 /// The largest δ that passes, by bracketing then bisection.
 double bisect(const Problem& pb, const Case& c, double start, const ToleranceSettings& s) {
-  auto pass = [&](double delta) { return enters_neighbourhood(with_torque(pb, c.shape, delta), s.s_max, s.psi_max, s.enter_by); };
+  auto pass = [&](double delta) {
+    throw_if_interrupted("the tolerance measurement");
+    return enters_neighbourhood(with_torque(pb, c.shape, delta), s.s_max, s.psi_max, s.enter_by);
+  };
   double lo = 0, hi = start;
   int expand = 0;
   while (pass(hi) && expand < 12) lo = hi, hi *= 4, ++expand;

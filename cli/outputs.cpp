@@ -1,0 +1,134 @@
+#include "cli/outputs.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+#include "cli/output.hpp"
+#include "ftstune_version.hpp"
+#include "src/schema.hpp"
+
+namespace ftstune {
+namespace fs = std::filesystem;
+
+std::string& command_line() {
+  static std::string line;
+  return line;
+}
+
+OutputLedger& output_ledger() {
+  static OutputLedger ledger;
+  return ledger;
+}
+
+std::string OutputLedger::describe() const {
+  std::vector<std::string> pending;
+  for (const auto& d : declared) {
+    bool done = false;
+    for (const auto& c : committed) done = done || c == d;
+    if (!done) pending.push_back(d);
+  }
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& x : v) s += (s.empty() ? "" : ", ") + shorten(x);
+    return s;
+  };
+  if (declared.empty()) return "no output was asked for";
+  std::string out = committed.empty() ? "nothing is complete" : "complete: " + list(committed);
+  if (!pending.empty()) out += "; not written or partial (no MANIFEST.json): " + list(pending);
+  return out;
+}
+
+namespace {
+
+/// Proves that `dir` can be created and written without creating it: the nearest folder
+/// that exists must be a writable directory (a probe file is created there and removed).
+void check_writable_dir(const fs::path& dir_in, const std::string& what) {
+  fs::path dir = dir_in.empty() ? fs::path(".") : dir_in;
+  std::error_code ec;
+  fs::path existing = dir;
+  while (!existing.empty() && !fs::exists(existing, ec)) existing = existing.parent_path();
+  if (existing.empty()) existing = ".";
+  if (!fs::is_directory(existing, ec))
+    throw UsageError(shorten(what) + ": cannot create the folder " + shorten(dir.string()) + " (" +
+                     shorten(existing.string()) + " is not a directory)");
+  const fs::path probe = existing / (".ftstune-write-test-" + std::to_string(getpid()));
+  {
+    std::ofstream f(probe);
+    if (!f) throw UsageError(shorten(what) + ": cannot write in " + shorten(existing.string()));
+  }
+  fs::remove(probe, ec);
+}
+
+}  // namespace
+
+Outputs::~Outputs() {
+  std::error_code ec;
+  for (const Staged& s : staged_) fs::remove(s.tmp, ec);
+}
+
+void Outputs::file(const std::string& path) {
+  if (path.empty()) return;
+  if (fs::is_directory(path)) throw UsageError(shorten(path) + ": is a directory (expected a file name)");
+  check_writable_dir(fs::path(path).parent_path(), path);
+  declared_files_.push_back(path);
+  output_ledger().declared.push_back(path);
+}
+
+void Outputs::directory(const std::string& path) {
+  if (path.empty()) return;
+  if (fs::exists(path) && !fs::is_directory(path)) throw UsageError(shorten(path) + ": exists and is not a directory");
+  check_writable_dir(fs::path(path), path);
+  std::error_code ec;
+  fs::remove(fs::path(path) / "MANIFEST.json", ec);
+  directories_.push_back(path);
+  output_ledger().declared.push_back(path);
+}
+
+void Outputs::stage(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error(shorten(path) + ": cannot write (could not create " + shorten(tmp) + ")");
+  out << text;
+  out.flush();
+  if (!out) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw std::runtime_error(shorten(path) + ": write failed");
+  }
+  staged_.push_back({path, tmp});
+}
+
+void Outputs::wrote(const std::string& path) { written_.push_back(path); }
+
+void Outputs::put(const std::string& path, const std::string& text) {
+  write_text(path, text);
+  wrote(path);
+}
+
+void Outputs::commit(const std::string& note) {
+  for (const Staged& s : staged_) {
+    if (std::rename(s.tmp.c_str(), s.path.c_str()) != 0)
+      throw std::runtime_error(shorten(s.path) + ": cannot rename " + shorten(s.tmp) + " into place");
+    output_ledger().committed.push_back(s.path);
+  }
+  staged_.clear();
+  for (const std::string& dir : directories_) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const std::string& w : written_) {
+      const fs::path rel = fs::path(w).lexically_relative(dir);
+      if (!rel.empty() && *rel.begin() != "..") files.push_back(rel.generic_string());
+    }
+    const nlohmann::json manifest = {{"complete", true},  {"status", note},
+                                     {"command", command_},  {"command_line", command_line()},
+                                     {"files", files},       {"versions", versions_json()}};
+    write_text((fs::path(dir) / "MANIFEST.json").string(), manifest.dump(2) + "\n");
+    output_ledger().committed.push_back(dir);
+  }
+}
+
+}  // namespace ftstune

@@ -1,0 +1,65 @@
+#pragma once
+// The files one command writes, declared before the work and checked then (exit 2 when a
+// path cannot be written, before anything is computed), and written all-or-nothing:
+//   - single files (--out FILE, --json FILE) are staged as temporaries beside their target
+//     and renamed into place together by commit();
+//   - an output directory (--out DIR) loses its old MANIFEST.json when declared; its files
+//     are written as the command goes, and MANIFEST.json (the files, the command, the
+//     versions) is written last by commit(), so a directory without a manifest is partial.
+// Temporaries not committed are removed when the Outputs object goes away.
+
+#include <string>
+#include <vector>
+
+namespace ftstune {
+
+class Outputs {
+ public:
+  explicit Outputs(std::string command) : command_(std::move(command)) {}
+  ~Outputs();
+  Outputs(const Outputs&) = delete;
+  Outputs& operator=(const Outputs&) = delete;
+
+  /// A file the command will write (empty path: none). Throws UsageError when its folder
+  /// cannot be created or written. Nothing is created yet. Declare outputs after the
+  /// problem is loaded (bad input writes nothing) and before the work.
+  void file(const std::string& path);
+  /// An output directory: checked writable (nothing created yet); its old MANIFEST.json is
+  /// removed, so until commit() it reads as partial.
+  void directory(const std::string& path);
+
+  /// Stages the text of a declared file.
+  void stage(const std::string& path, const std::string& text);
+  /// Records a file written inside a declared directory (for its manifest).
+  void wrote(const std::string& path);
+  /// Writes a file inside a declared directory (atomically) and records it.
+  void put(const std::string& path, const std::string& text);
+
+  /// Renames the staged files into place and writes each directory's manifest; `note` goes
+  /// into the manifests (e.g. the run's status).
+  void commit(const std::string& note = "complete");
+
+
+ private:
+  struct Staged {
+    std::string path, tmp;
+  };
+  std::string command_;
+  std::vector<std::string> declared_files_, directories_;
+  std::vector<Staged> staged_;
+  std::vector<std::string> written_;
+};
+
+/// The command line as one string, for manifests (set by main).
+std::string& command_line();
+
+/// Every output declared by this process and every one committed (for the line main prints
+/// when a command is interrupted).
+struct OutputLedger {
+  std::vector<std::string> declared, committed;
+  /// "complete: a, b; not written or partial (no MANIFEST.json): c" or "nothing was written".
+  std::string describe() const;
+};
+OutputLedger& output_ledger();
+
+}  // namespace ftstune

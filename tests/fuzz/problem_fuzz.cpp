@@ -1,0 +1,43 @@
+#include "tests/fuzz/problem_fuzz.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/problem_file.hpp"
+
+namespace ftstune {
+
+void fuzz_problem_input(const std::uint8_t* data, std::size_t size) {
+  if (size > ProblemDocument::kMaxProblemFileBytes) return;  // the loader refuses these before parsing
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  std::string text = input;
+  std::vector<std::string> sets;
+  if (const size_t marker = input.find("\n%%\n"); marker != std::string::npos) {
+    text = input.substr(0, marker);
+    std::stringstream rest(input.substr(marker + 4));
+    for (std::string line; std::getline(rest, line);) sets.push_back(line);
+  }
+  std::string written;
+  try {
+    const ProblemFile pf = read_problem_file(ProblemDocument::parse(text, "fuzz.toml", sets));
+    written = problem_file_toml(pf);
+  } catch (const ProblemError&) {
+    return;  // refused with a message: what the loader must do with bad input
+  }
+  // a file that loads writes back to text that loads to the same text
+  try {
+    const ProblemFile back = read_problem_file(ProblemDocument::parse(written, "fuzz-roundtrip.toml"));
+    if (problem_file_toml(back) != written) {
+      std::fprintf(stderr, "fuzz: the written problem does not read back to itself:\n%s\n", written.c_str());
+      std::abort();
+    }
+  } catch (const ProblemError& e) {
+    std::fprintf(stderr, "fuzz: the written problem does not load: %s\n%s\n", e.what(), written.c_str());
+    std::abort();
+  }
+}
+
+}  // namespace ftstune
