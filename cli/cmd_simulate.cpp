@@ -40,7 +40,12 @@ int run(const SimulateArgs& a) {
   if (cvode && mode == CvodeMode::continuous && scheme != Scheme::continuous)
     throw UsageError("--mode continuous runs the continuous scheme only: add --scheme continuous");
   CvodeStats stats;
-  const RolloutResult res = cvode ? rollout_cvode(pb, scheme, mode, ws, stats) : rollout(pb, scheme, ws);
+  RolloutResult res;
+  try {
+    res = cvode ? rollout_cvode(pb, scheme, mode, ws, stats) : rollout(pb, scheme, ws);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   const RunSummary s = summarize(pb, scheme, res, ws);
   nlohmann::json j = run_json(s);
   j["plant"] = cvode ? "cvode" : "lgvi";

@@ -50,7 +50,8 @@ std::string trajectory_csv(const RolloutWorkspace<double>& ws, long rows) {
       "f,tau_x,tau_y,tau_z,V_pos,V_att,V_l,att_err,"
       "vd_x,vd_y,vd_z,phi_x,phi_y,phi_z,"
       "Rd_11,Rd_12,Rd_13,Rd_21,Rd_22,Rd_23,Rd_31,Rd_32,Rd_33,Omegad_x,Omegad_y,Omegad_z,"
-      "omega_x,omega_y,omega_z,psi_x,psi_y,psi_z,l_x,l_y,l_z,Phi,V_psi,V_morse,V_ct,V\n";
+      "omega_x,omega_y,omega_z,psi_x,psi_y,psi_z,l_x,l_y,l_z,Phi,V_psi,V_morse,V_ct,V,"
+      "f_applied,tau_applied_x,tau_applied_y,tau_applied_z,clipped\n";
   s.reserve(s.size() + static_cast<size_t>(rows) * 1500);
   for (long k = 0; k < rows; ++k) {
     const StepRecord<double>& r = ws.rows[k];
@@ -73,10 +74,12 @@ std::string trajectory_csv(const RolloutWorkspace<double>& ws, long rows) {
     put(s, r.omega);
     put(s, r.psi);
     put(s, r.l);
-    for (double x : {r.Phi, r.V_psi, r.V_morse, r.V_ct, r.V()}) {
+    for (double x : {r.Phi, r.V_psi, r.V_morse, r.V_ct, r.V(), r.f_applied}) {
       s += ',';
       put(s, x);
     }
+    put(s, r.tau_applied);
+    s += r.clipped ? ",1" : ",0";
     s += '\n';
   }
   return s;
@@ -122,6 +125,9 @@ nlohmann::json run_json(const RunSummary& s) {
       {"max_thrust", s.max_thrust},
       {"min_thrust", s.min_thrust},
       {"max_torque", s.max_torque},
+      {"applied_inputs",
+       {{"max_thrust", s.max_applied_thrust}, {"min_thrust", s.min_applied_thrust},
+        {"max_torque_component", s.max_applied_torque_component}, {"clipped_steps", s.clipped_steps}}},
   };
   j["settling_time"] = s.settling_time ? nlohmann::json(*s.settling_time) : nlohmann::json(nullptr);
   return j;

@@ -36,17 +36,19 @@ template <class T>
 struct ClosedLoopModel {
   const Problem* problem = nullptr;
   Scheme scheme = Scheme::discrete;
-  PlantT<T> plant;
+  PlantT<T> plant;     // the model the laws and their predictions use
+  PlantT<T> vehicle;   // the rigid body the plant step integrates ([vehicle], else the model)
   DiscreteGainsT<T> discrete;
   ContinuousGainsT<T> continuous;
   T dt = T(0);
   long steps = 0;
-  Mat3<T> J_inv;
+  Mat3<T> J_inv;       // the vehicle's J⁻¹
 
   const Problem& pb() const { return *problem; }
 };
 
 /// The model of `pb` with its scheme and the given plant and gains (`pb` must outlive it).
+/// The vehicle is the problem's [vehicle] where it differs from the model, else `plant`.
 template <class T>
 ClosedLoopModel<T> closed_loop_model(const Problem& pb, Scheme scheme, const PlantT<T>& plant,
                                      const DiscreteGainsT<T>& discrete, const ContinuousGainsT<T>& continuous) {
@@ -54,11 +56,12 @@ ClosedLoopModel<T> closed_loop_model(const Problem& pb, Scheme scheme, const Pla
   m.problem = &pb;
   m.scheme = scheme;
   m.plant = plant;
+  m.vehicle = pb.vehicle.m || pb.vehicle.J ? pb.vehicle_plant().cast<T>() : plant;
   m.discrete = discrete;
   m.continuous = continuous;
   m.dt = T(pb.scenario.dt);
   m.steps = pb.steps();
-  m.J_inv = plant.J.inverse();
+  m.J_inv = m.vehicle.J.inverse();
   return m;
 }
 
@@ -150,6 +153,25 @@ class ClosedLoop {
  public:
   ClosedLoop(const ClosedLoopModel<T>& model, const std::vector<ReferenceSample>& ref)
       : m_(model), pb_(model.pb()), ref_(ref) {}
+
+  /// The Lyapunov values of a row scored on the true state x when the law read a noisy
+  /// measurement: V_pos, l_k, 𝒱_l and V_ct at (b, v); ω, ψ (or Ψ), V_psi, V_morse and the
+  /// attitude error with the law's own R_d and Ω_d.
+  void rescore(long k, const RigidBodyState<T>& x, StepRecord<T>& row) const {
+    const PositionErrors<T> e = errors(x.b, x.v, k);
+    record_position_scores(row, e, discrete_position_law(m_.discrete, m_.plant, e, x.v, m_.dt), m_.discrete.P);
+    row.V_ct = detail::continuous_translational_V(m_.continuous, Vec3<T>(x.b - ref_[k].b.template cast<T>()),
+                                                  Vec3<T>(x.v - ref_[k].v.template cast<T>()));
+    const Mat3<T> Q = row.Rd.transpose() * x.R;
+    const bool discrete = m_.scheme == Scheme::discrete;
+    const T q = discrete ? m_.discrete.q() : m_.continuous.q();
+    const Vec3<T>& K = discrete ? m_.discrete.K : m_.continuous.K;
+    row.omega = x.Omega - Q.transpose() * row.Omegad;                                                // (9)
+    row.psi = row.omega + (discrete ? m_.discrete.kl : m_.continuous.kr) * z_K(s_K(Q, K), q);      // (63) / (92)
+    row.V_psi = row.psi.dot(m_.plant.J * row.psi) / T(2);
+    row.V_morse = (discrete ? m_.discrete.kp : m_.continuous.kp) * morse(Q, K);
+    row.att_err = attitude_error_angle(Q);
+  }
 
   /// Sets the force vector the plant receives and F = exp(Δt Ω_k^); a failed status when
   /// the law is singular at this step.

@@ -263,9 +263,14 @@ ContinuousEval continuous_law(const Problem& pb, double t, const RigidBodyState<
 
 struct LoopData {
   const Problem* pb = nullptr;
+  const Plant* vehicle = nullptr;  // the rigid body integrated
   CvodeMode mode = CvodeMode::sampled;
   long k = 0;              // current sample interval
-  Vec3d force, torque;     // held inputs (sampled mode)
+  // sampled mode: what is held over [t_k, t_k+1) (the command after the actuators' delay and
+  // saturation) and, with a lag, the actuator state at t_k
+  AppliedInput<double> held;
+  double t_k = 0;
+  Mat3d R_k = Mat3d::Identity();  // the attitude at t_k (cvode.hold = "force")
   std::string error;
   // open loop
   OpenLoopInput input = nullptr;
@@ -273,13 +278,41 @@ struct LoopData {
   const Plant* plant = nullptr;
 };
 
+/// The force (inertial) and torque (body) over a sample interval at time t: the held command
+/// through the lag (exact: a(t) = c + (a_k − c) e^{−(t − t_k)/τ_m}); the underactuated force
+/// along the integrated thrust axis R(t) e3 (cvode.hold = "thrust"), or along R_k e3
+/// ("force", the LGVI model's assumption); the fully actuated diagnostic's vector φ.
+void held_input(const LoopData& d, double t, const double* y, Vec3d& force, Vec3d& torque) {
+  const Problem& pb = *d.pb;
+  Command<double> a = d.held.hold;
+  const double tau_m = pb.vehicle.actuators.motor_tau;
+  if (tau_m > 0) {
+    const double e = std::exp(-(t - d.t_k) / tau_m);
+    a.f = d.held.hold.f + (d.held.start.f - d.held.hold.f) * e;
+    a.tau = d.held.hold.tau + (d.held.start.tau - d.held.hold.tau) * e;
+    a.phi = d.held.hold.phi + (d.held.start.phi - d.held.hold.phi) * e;
+  }
+  torque = a.tau;
+  if (pb.options.coupling == Coupling::fully_actuated) {
+    force = a.phi;
+  } else if (pb.cvode.hold == CvodeHold::force) {
+    force = a.f * d.R_k.col(2);
+  } else {
+    Eigen::Vector4d q = Eigen::Map<const Eigen::Vector4d>(y + 6);
+    q.normalize();
+    const double w = q(0), x = q(1), yq = q(2), z = q(3);
+    force = a.f * Vec3d(2 * (x * z + w * yq), 2 * (yq * z - w * x), 1 - 2 * (x * x + yq * yq));  // R(q) e3
+  }
+}
+
 int loop_rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
   auto* d = static_cast<LoopData*>(user);
   try {
     const double* yy = N_VGetArrayPointer(y);
     double* yd = N_VGetArrayPointer(ydot);
     const Problem& pb = *d->pb;
-    Vec3d force = d->force, torque = d->torque;
+    Vec3d force, torque;
+    if (d->mode == CvodeMode::sampled) held_input(*d, t, yy, force, torque);
     if (d->mode == CvodeMode::continuous) {
       double tmp[kN];
       for (int i = 0; i < kN; ++i) tmp[i] = yy[i];
@@ -295,7 +328,7 @@ int loop_rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
     }
     force += pb.disturbance.force.at(t, d->k);
     torque += pb.disturbance.torque.at(t, d->k);
-    rigid_body_rhs(pb.plant, yy, force, torque, yd);
+    rigid_body_rhs(*d->vehicle, yy, force, torque, yd);
     for (int i = 0; i < kN; ++i)
       if (!std::isfinite(yd[i])) {
         d->error = "right-hand side is not finite";
@@ -330,8 +363,13 @@ int open_rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
   auto* d = static_cast<LoopData*>(user);
   try {
     Vec3d force, torque;
-    d->input(t, d->input_ctx, force, torque);
-    rigid_body_rhs(*d->plant, N_VGetArrayPointer(y), force, torque, N_VGetArrayPointer(ydot));
+    double tmp[kN];
+    const double* yy = N_VGetArrayPointer(y);
+    for (int i = 0; i < kN; ++i) tmp[i] = yy[i];
+    RigidBodyState<double> x;
+    unpack(tmp, x);
+    d->input(t, x, d->input_ctx, force, torque);
+    rigid_body_rhs(*d->plant, yy, force, torque, N_VGetArrayPointer(ydot));
     return 0;
   } catch (...) {
     return -1;
@@ -359,11 +397,16 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     throw std::invalid_argument(
         "continuous mode runs the continuous scheme only (the discrete law has no continuous-time form)");
   ws.require_fits(pb);
+  const bool sensing = pb.sensor.enabled(), actuating = pb.vehicle.actuators.any();
+  if (mode == CvodeMode::continuous && (sensing || actuating))
+    throw std::invalid_argument(
+        "continuous mode puts the law inside the ODE: it has no samples for [sensor] noise or the actuators' delay, "
+        "saturation and lag; use --mode sampled");
+  const Plant vehicle = pb.vehicle_plant();
   LoopData data;
   data.pb = &pb;
+  data.vehicle = &vehicle;
   data.mode = mode;
-  data.force.setZero();
-  data.torque.setZero();
   Cvode cv(pb.cvode, &loop_rhs, &data);
   if (cv.ok() && mode == CvodeMode::continuous && pb.cvode.v_stop > 0) cv.set_root(&stop_root);
   if (!cv.ok()) {
@@ -376,6 +419,11 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
   const ClosedLoop<double> loop(model, ws.ref);
   ControllerMemory<double> mem;
   RigidBodyState<double> x = initial_state<double>(pb);
+  const bool fully_actuated = pb.options.coupling == Coupling::fully_actuated;
+  Command<double> trim;
+  trim.f = vehicle.m * vehicle.g;
+  trim.phi = Vec3d(0, 0, trim.f);
+  ActuatorChain<double> actuators(pb.vehicle.actuators, trim, dt, ws.delay_line);
   if (ws.reference_non_finite >= 0)
     return RolloutResult::failed(StatusCode::non_finite, "the reference b_d(t) or its derivatives overflow", 0, 0,
                                  false);
@@ -394,11 +442,18 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     if (mode == CvodeMode::sampled) {
       Mat3d F;
       Vec3d applied;
-      if (Status st = loop.control(k, x, mem, row, applied, F); !st.ok()) return {std::move(st), k, k, k + 1};
+      const RigidBodyState<double> xm = sensing ? pb.sensor.measure<double>(x, k) : x;
+      if (Status st = loop.control(k, xm, mem, row, applied, F); !st.ok()) return {std::move(st), k, k, k + 1};
+      if (sensing) loop.rescore(k, x, row);
       if (const char* what = row.first_non_finite())
         return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
-      data.force = applied;
-      data.torque = row.tau;
+      const Command<double> cmd{row.f, row.tau, row.phi};
+      data.held = actuating ? actuators.apply(k, cmd, fully_actuated) : AppliedInput<double>{cmd, cmd, cmd, false};
+      data.t_k = row.t;
+      data.R_k = x.R;
+      row.f_applied = data.held.mean.f;
+      row.tau_applied = data.held.mean.tau;
+      row.clipped = data.held.clipped;
     } else {
       const ContinuousEval e = continuous_law(pb, row.t, x, k);
       if (!e.status.ok()) return {e.status, k, k, k + 1};
@@ -407,6 +462,9 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
       row.f = thrust_magnitude(e.phi, x.R, pb.options.thrust);
       record_attitude(row, e.att, e.Rd, e.Omegad, Mat3d(e.Rd.transpose() * x.R));
       row.V_ct = e.pos.V_ct;
+      row.f_applied = row.f;
+      row.tau_applied = row.tau;
+      row.clipped = false;
       if (const char* what = row.first_non_finite())
         return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
     }

@@ -48,9 +48,10 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode,
                             RolloutWorkspace<double>& ws, CvodeStats& stats);
 
 /// Open loop: the plant driven by given force (inertial, N) and torque (body, N m)
-/// functions of time from x0 to each time in `times`; states written to `out`.
-/// Used by the tests (torque-free body, free fall, convergence order).
-using OpenLoopInput = void (*)(double t, const void* ctx, Vec3d& force, Vec3d& torque);
+/// functions of time and of the current state (so a force may turn with the body) from x0 to
+/// each time in `times`; states written to `out`. Used by the tests (torque-free body, free
+/// fall, convergence order, a thrust along R(t) e3).
+using OpenLoopInput = void (*)(double t, const RigidBodyState<double>& x, const void* ctx, Vec3d& force, Vec3d& torque);
 Status integrate_open_loop(const Plant& plant, const CvodeSettings& settings,
                          const RigidBodyState<double>& x0, const std::vector<double>& times,
                          OpenLoopInput input, const void* ctx,

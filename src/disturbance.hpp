@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "src/names.hpp"
+#include "src/random.hpp"
 #include "src/so3.hpp"
 
 namespace ftstune {
@@ -42,12 +43,7 @@ struct Disturbance {
     return Vec3d::Zero();
   }
 
-  static std::uint64_t splitmix64(std::uint64_t x) {
-    x += 0x9E3779B97F4A7C15ULL;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-    return x ^ (x >> 31);
-  }
+  static std::uint64_t splitmix64(std::uint64_t x) { return ftstune::splitmix64(x); }
 
  private:
   /// A point uniform in the unit ball, by rejection from the cube [-1, 1]³.

@@ -14,6 +14,7 @@
 #include "src/gains.hpp"
 #include "src/names.hpp"
 #include "src/reference.hpp"
+#include "src/vehicle.hpp"
 
 namespace ftstune {
 
@@ -23,6 +24,7 @@ enum class Coupling { underactuated, fully_actuated };
 enum class DesiredRates { predictive, backward };
 enum class CvodeMethod { bdf, adams };
 enum class CvodeMode { sampled, continuous };
+enum class CvodeHold { thrust, force };
 
 template <>
 struct EnumNames<Scheme> {
@@ -48,6 +50,10 @@ template <>
 struct EnumNames<CvodeMethod> {
   static constexpr std::pair<CvodeMethod, const char*> list[] = {{CvodeMethod::bdf, "bdf"},
                                                                  {CvodeMethod::adams, "adams"}};
+};
+template <>
+struct EnumNames<CvodeHold> {
+  static constexpr std::pair<CvodeHold, const char*> list[] = {{CvodeHold::thrust, "thrust"}, {CvodeHold::force, "force"}};
 };
 template <>
 struct EnumNames<CvodeMode> {
@@ -94,6 +100,8 @@ struct CvodeSettings {
   CvodeMode mode = CvodeMode::sampled;
   double v_stop = 1e-8;     // continuous mode: stop once the translational or the attitude V is below
                             // v_stop (the law is not Lipschitz at zero error); 0 = never stop
+  CvodeHold hold = CvodeHold::thrust;  // sampled mode, underactuated: hold f_k and τ_k (the force turns
+                                       // with the body, R(t) e3), or hold the inertial vector f_k R_k e3
 };
 
 struct Disturbances {
@@ -103,13 +111,18 @@ struct Disturbances {
 
 struct Problem {
   std::string source = "<built-in>";  // file it came from
-  Plant plant;
+  Plant plant;                        // the model the laws and their predictions use
   Scenario scenario;
   DiscreteGains discrete;
   ContinuousGains continuous;
   Options options;
   Disturbances disturbance;
   CvodeSettings cvode;
+  VehicleSpec vehicle;   // the vehicle that flies, where it differs from the model
+  SensorNoise sensor;    // what the laws read
+
+  /// The simulated vehicle's rigid body: the model's unless [vehicle] says otherwise.
+  Plant vehicle_plant() const { return {vehicle.m.value_or(plant.m), plant.g, vehicle.J.value_or(plant.J)}; }
 
   TimeGrid grid() const { return {scenario.dt, scenario.tf}; }
   long steps() const { return grid().steps(); }

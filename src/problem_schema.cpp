@@ -170,8 +170,65 @@ Section cvode_section(CvodeSettings& c) {
            integer_key("max_steps", c.max_steps, 1, "", "CVODE steps per sample interval"),
            choice_key("mode", c.mode, "the default of --mode: law held over the sample, or inside the ODE"),
            number_key("v_stop", c.v_stop, at_least(0), "",
-                      "continuous mode stops once the translational or attitude V is below it (0: never)")},
+                      "continuous mode stops once the translational or attitude V is below it (0: never)"),
+           choice_key("hold", c.hold,
+                      "sampled mode: hold f_k and tau_k, the force along R(t) e3 (thrust), or the vector f_k R_k e3 "
+                      "(force, the LGVI model's assumption)")},
           {}};
+}
+
+Section vehicle_section(VehicleSpec& v, const Plant& plant, const Scenario& sc) {
+  Key m = custom_key("m", ValueType::number, "kg", "> 0", "the simulated vehicle's mass");
+  m.default_text = "plant.m";
+  m.get = [&v, &plant] { return KeyValue(v.m.value_or(plant.m)); };  // written resolved: a file records what flew
+  m.set = [&v](const KeyValue& x) {
+    const double y = std::get<double>(x);
+    if (!(y > 0)) return rule_message("> 0", y);
+    v.m = y;
+    return std::string();
+  };
+  Key J = custom_key("J", ValueType::mat3, "kg m²", "symmetric positive definite", "the simulated vehicle's inertia");
+  J.default_text = "plant.J";
+  J.get = [&v, &plant] { return KeyValue(v.J.value_or(plant.J)); };
+  J.set = [&v](const KeyValue& x) {
+    const Mat3d& M = std::get<Mat3d>(x);
+    if (std::string e = check_spd(M); !e.empty()) return e;
+    v.J = M;
+    return std::string();
+  };
+  ActuatorLimits& a = v.actuators;
+  Section s{"vehicle",
+            "the vehicle that flies, where it differs from the model [plant]; its actuators",
+            {m, J,
+             optional_number_key("thrust_min", a.thrust_min, any_number(), "N", "none",
+                                 "thrust saturation: the commanded f is clipped (|phi| when fully actuated)"),
+             optional_number_key("thrust_max", a.thrust_max, positive(), "N", "none", "thrust saturation"),
+             optional_vec3_key("torque_max", a.torque_max, "N m", "3 numbers > 0", "none",
+                               "per-axis torque saturation |tau_i| <= torque_max_i",
+                               [](const Vec3d& t) { return (t.array() > 0).all() ? std::string() : "must be > 0 on every axis"; }),
+             number_key("motor_tau", a.motor_tau, at_least(0), "s",
+                        "first-order lag of thrust and torque, exact over each step (0: none)"),
+             integer_key("delay_steps", a.delay_steps, 0, "", "the input computed at step k is applied at k + d")},
+            {}};
+  s.finish = [&a, &sc]() -> std::optional<KeyError> {
+    if (a.thrust_min && a.thrust_max && !(*a.thrust_max > *a.thrust_min))
+      return KeyError{"thrust_max", "must be > thrust_min (got " + short_number(*a.thrust_max) + ")"};
+    if (a.delay_steps > sc.max_steps)
+      return KeyError{"delay_steps", "must be <= scenario.max_steps (" + std::to_string(sc.max_steps) + ")"};
+    return std::nullopt;
+  };
+  return s;
+}
+
+Section sensor_section(SensorNoise& n) {
+  return {"sensor",
+          "additive noise on what the laws read (the plant evolves, and V is scored on, the true state)",
+          {number_key("position_std", n.position, at_least(0), "m", "standard deviation of the measured b"),
+           number_key("velocity_std", n.velocity, at_least(0), "m/s", "of the measured v"),
+           number_key("attitude_std", n.attitude, at_least(0), "rad",
+                      "RMS angle of the rotation noise R exp(r^), r ~ N(0, std^2/3 I)"),
+           number_key("angular_velocity_std", n.angular_velocity, at_least(0), "rad/s", "of the measured Omega"),
+           seed_key("seed", n.seed, "the noise is a function of (seed, step, channel) alone")}};
 }
 
 }  // namespace
@@ -188,7 +245,9 @@ std::vector<Section> problem_sections(Problem& pb) {
           discrete_section(pb.discrete),
           continuous_section(pb.continuous, pb.plant),
           disturbance,
-          cvode_section(pb.cvode)};
+          cvode_section(pb.cvode),
+          vehicle_section(pb.vehicle, pb.plant, pb.scenario),
+          sensor_section(pb.sensor)};
 }
 
 }  // namespace ftstune

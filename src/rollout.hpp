@@ -68,26 +68,52 @@ RolloutResult rollout(const ClosedLoopModel<T>& model, const RigidBodyState<T>& 
   const ClosedLoop<T> loop(model, ws.ref);
   ControllerMemory<T> mem;
   mem.reuse = reuse_predictions;
-  RigidBodyState<T> x = x0;
+  RigidBodyState<T> x = x0;  // the true state
   if (!state_within_bounds(pb, x, ws.ref[0].b)) {
     begin_row(ws.rows[0], 0, 0.0, x, ws.ref[0]);
     return RolloutResult::failed(StatusCode::diverged, std::string("initial state: ") + kLeftBounds, 0, 0);
   }
+  // the vehicle's actuators and the sensors: off by default, and then the loop below applies
+  // the law's own force and torque to the true state it read, bit for bit as without them
+  const bool sensing = pb.sensor.enabled(), actuating = pb.vehicle.actuators.any();
+  const bool fully_actuated = pb.options.coupling == Coupling::fully_actuated;
+  Command<T> trim;
+  trim.f = model.vehicle.m * model.vehicle.g;  // the vehicle hovered before t = 0
+  trim.phi = Vec3<T>(T(0), T(0), trim.f);
+  ActuatorChain<T> actuators(pb.vehicle.actuators, trim, pb.scenario.dt, ws.delay_line);
   for (long k = 0; k <= N; ++k) {
     StepRecord<T>& row = ws.rows[k];
     begin_row(row, k, k * pb.scenario.dt, x, ws.ref[k]);
-    Vec3<T> applied_force;
-    Mat3<T> F;
-    if (Status st = loop.control(k, x, mem, row, applied_force, F); !st.ok()) return {std::move(st), k, k, k + 1};
-    if (!all_finite(row.tau) || !all_finite(applied_force))
+    Vec3<T> force;  // what the law believes the plant receives: f R e3 (or φ)
+    Mat3<T> F;      // exp(Δt Ω_k^) of the state the law read
+    if (sensing) {
+      const RigidBodyState<T> xm = pb.sensor.measure<T>(x, k);
+      if (Status st = loop.control(k, xm, mem, row, force, F); !st.ok()) return {std::move(st), k, k, k + 1};
+      loop.rescore(k, x, row);  // V on the true state
+      F = so3_exp(model.dt * x.Omega);
+    } else if (Status st = loop.control(k, x, mem, row, force, F); !st.ok()) {
+      return {std::move(st), k, k, k + 1};
+    }
+    row.f_applied = row.f;
+    row.tau_applied = row.tau;
+    row.clipped = false;
+    if (!all_finite(row.tau) || !all_finite(force))
       return RolloutResult::failed(StatusCode::diverged, "control input is not finite", k, k);
     if (const char* what = row.first_non_finite())
       return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
     if (k == N) break;
+    if (actuating || sensing) {
+      const Command<T> cmd{row.f, row.tau, row.phi};
+      const AppliedInput<T> in = actuating ? actuators.apply(k, cmd, fully_actuated) : AppliedInput<T>{cmd, cmd, cmd, false};
+      row.f_applied = in.mean.f;
+      row.tau_applied = in.mean.tau;
+      row.clipped = in.clipped;
+      force = fully_actuated ? in.mean.phi : Vec3<T>(in.mean.f * x.R.col(2));  // along the true thrust axis
+    }
     const double t = row.t;
     const Vec3<T> fd = pb.disturbance.force.at(t, k).cast<T>();
     const Vec3<T> td = pb.disturbance.torque.at(t, k).cast<T>();
-    x = lgvi_step(model.plant, model.J_inv, model.dt, x, F, applied_force, row.tau, fd, td);
+    x = lgvi_step(model.vehicle, model.J_inv, model.dt, x, F, force, row.tau_applied, fd, td);
     if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
       begin_row(ws.rows[k + 1], k + 1, (k + 1) * pb.scenario.dt, x, ws.ref[k + 1]);
       return RolloutResult::failed(StatusCode::diverged, kLeftBounds, k + 1, k + 1);

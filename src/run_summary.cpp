@@ -26,10 +26,16 @@ RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
   // commanded), every valid row otherwise.
   const long applied = res.ok() ? n - 1 : n;
   s.min_thrust = applied > 0 ? ws.rows[0].f : 0.0;
+  s.min_applied_thrust = applied > 0 ? ws.rows[0].f_applied : 0.0;
   for (long k = 0; k < applied; ++k) {
-    s.max_thrust = std::max(s.max_thrust, ws.rows[k].f);
-    s.min_thrust = std::min(s.min_thrust, ws.rows[k].f);
-    s.max_torque = std::max(s.max_torque, ws.rows[k].tau.norm());
+    const StepRecord<double>& r = ws.rows[k];
+    s.max_thrust = std::max(s.max_thrust, r.f);
+    s.min_thrust = std::min(s.min_thrust, r.f);
+    s.max_torque = std::max(s.max_torque, r.tau.norm());
+    s.max_applied_thrust = std::max(s.max_applied_thrust, r.f_applied);
+    s.min_applied_thrust = std::min(s.min_applied_thrust, r.f_applied);
+    s.max_applied_torque_component = std::max(s.max_applied_torque_component, r.tau_applied.cwiseAbs().maxCoeff());
+    s.clipped_steps += r.clipped ? 1 : 0;
   }
   const auto& r = ws.rows;
   s.total = increments(n, [&](long k) { return r[k].V(); });

@@ -81,8 +81,13 @@ struct RunSummary {
   RolloutResult result;
   double final_position_error = 0;  // |b − b_d(t)| at the last valid row (m)
   double final_attitude_error = 0;  // eq (96) at the last valid row (rad)
-  double max_thrust = 0, min_thrust = 0;  // over the applied inputs (N)
-  double max_torque = 0;                  // max |τ| over the applied inputs (N m)
+  double max_thrust = 0, min_thrust = 0;  // over the commanded inputs of the applied steps (N)
+  double max_torque = 0;                  // max |τ| over them (N m)
+  // what the vehicle applied (through its actuators' delay, saturation and lag): the same as
+  // the commanded inputs when [vehicle] has no actuator limits
+  double max_applied_thrust = 0, min_applied_thrust = 0;
+  double max_applied_torque_component = 0;  // max |τ_i| (N m): saturation is per axis
+  long clipped_steps = 0;                   // steps whose command saturation changed
   IncrementStats total;  // V = V_pos (35) + V_att (66)
   IncrementStats pos;    // V_pos (35)
   IncrementStats att;    // V_att (66)

@@ -222,6 +222,38 @@ Key custom_key(const std::string& name, ValueType type, const std::string& unit,
   return k;
 }
 
+Key optional_number_key(const std::string& name, std::optional<double>& ref, NumberRule rule, const std::string& unit,
+                        const std::string& default_text, const std::string& help) {
+  Key k = custom_key(name, ValueType::number, unit, rule.text, help);
+  k.default_text = default_text;
+  k.get = [&ref] { return KeyValue(ref.value_or(0.0)); };
+  k.set = [&ref, rule](const KeyValue& v) {
+    const double x = std::get<double>(v);
+    if (!rule.ok(x)) return rule_message(rule.text, x);
+    ref = x;
+    return std::string();
+  };
+  k.present = [&ref] { return ref.has_value(); };
+  return k;
+}
+
+Key optional_vec3_key(const std::string& name, std::optional<Vec3d>& ref, const std::string& unit,
+                      const std::string& rule, const std::string& default_text, const std::string& help,
+                      std::function<std::string(const Vec3d&)> check) {
+  Key k = custom_key(name, ValueType::vec3, unit, rule, help);
+  k.default_text = default_text;
+  k.get = [&ref] { return KeyValue(ref.value_or(Vec3d::Zero())); };
+  k.set = [&ref, check](const KeyValue& v) {
+    const Vec3d& x = std::get<Vec3d>(v);
+    if (check)
+      if (std::string e = check(x); !e.empty()) return e;
+    ref = x;
+    return std::string();
+  };
+  k.present = [&ref] { return ref.has_value(); };
+  return k;
+}
+
 Key flag_choice_key(const std::string& name, bool& ref, const std::string& off, const std::string& on,
                     const std::string& help) {
   Key k = custom_key(name, ValueType::choice, "", "\"" + off + "\", \"" + on + "\"", help);
@@ -325,7 +357,11 @@ void write_section(const Section& s, std::ostringstream& os) {
       const Section e = s.element(i);
       os << "\n[[" << s.name << "]]\n";
       write_keys(e, os);
-      write_children(e, os);
+      // an element's sub-tables as dotted keys (vehicle.m = 4.4): a [header] would start a new table
+      for (const Section& c : e.children)
+        for (const Key& k : c.keys)
+          if (written(k))
+            os << c.name.substr(c.name.rfind('.') + 1) << "." << k.name << " = " << toml_value(k.get(), k.type) << "\n";
     }
     return;
   }
@@ -379,32 +415,39 @@ std::string cell(const std::string& x) {
   for (char c : x) out += c == '|' ? std::string("\\|") : std::string(1, c);
   return out;
 }
-void doc_rows(const Section& s, const std::string& prefix, std::ostringstream& os) {
+/// A section's name in the docs: array elements' indices dropped (tune.scenario[0].vehicle → tune.scenario.vehicle).
+std::string doc_name(const std::string& name) {
+  std::string out;
+  bool skip = false;
+  for (char c : name) {
+    if (c == '[') skip = true;
+    if (!skip) out += c;
+    if (c == ']') skip = false;
+  }
+  return out;
+}
+void doc_row(const std::string& section, const Key& k, std::ostringstream& os) {
+  const std::string def = k.required ? "required" : !k.default_text.empty() ? k.default_text : doc_value(k.get(), k.type);
+  os << "| `" << doc_name(section) << "." << k.name << "` | " << cell(k.unit) << " | " << cell(k.rule) << " | "
+     << cell(def) << " | " << cell(k.help) << " |\n";
+}
+void doc_rows(const Section& s, std::ostringstream& os) {
   if (s.array) {
     if (s.count() == 0) s.resize(1);
     const Section e = s.element(0);
-    for (const Key& k : e.keys) {
-      const std::string def = k.required ? "required" : !k.default_text.empty() ? k.default_text : doc_value(k.get(), k.type);
-      os << "| `" << s.name << "." << k.name << "` | " << cell(k.unit) << " | " << cell(k.rule) << " | " << cell(def)
-         << " | " << cell(k.help) << " |\n";
-    }
-    for (const Section& c : e.children) doc_rows(c, prefix, os);
+    for (const Key& k : e.keys) doc_row(s.name, k, os);
+    for (const Section& c : e.children) doc_rows(c, os);
     return;
   }
-  for (const Key& k : s.keys) {
-    const std::string def = k.required ? "required" : !k.default_text.empty() ? k.default_text : doc_value(k.get(), k.type);
-    std::string name = s.name + "." + k.name;
-    os << "| `" << name << "` | " << cell(k.unit) << " | " << cell(k.rule) << " | " << cell(def) << " | " << cell(k.help)
-       << " |\n";
-  }
-  for (const Section& c : s.children) doc_rows(c, prefix, os);
+  for (const Key& k : s.keys) doc_row(s.name, k, os);
+  for (const Section& c : s.children) doc_rows(c, os);
 }
 }  // namespace
 
 std::string key_table_markdown(const std::vector<Section>& sections) {
   std::ostringstream os;
   os << "| key | unit | rule | default | meaning |\n|---|---|---|---|---|\n";
-  for (const Section& s : sections) doc_rows(s, "", os);
+  for (const Section& s : sections) doc_rows(s, os);
   return os.str();
 }
 

@@ -120,6 +120,13 @@ Key diag3_key(const std::string& name, Vec3d& ref, const std::string& rule, cons
               std::function<std::string(const Vec3d&)> check);
 Key text_key(const std::string& name, std::string& ref, const std::string& rule, const std::string& help,
              std::function<std::string(const std::string&)> check = {});
+/// Optional keys: absent in the file means "not set" (nullopt, the default described by
+/// `default_text`); written only when set.
+Key optional_number_key(const std::string& name, std::optional<double>& ref, NumberRule rule, const std::string& unit,
+                        const std::string& default_text, const std::string& help);
+Key optional_vec3_key(const std::string& name, std::optional<Vec3d>& ref, const std::string& unit,
+                      const std::string& rule, const std::string& default_text, const std::string& help,
+                      std::function<std::string(const Vec3d&)> check = {});
 /// A key of the given type whose get/set the caller writes (compound or optional values).
 Key custom_key(const std::string& name, ValueType type, const std::string& unit, const std::string& rule,
                const std::string& help);

@@ -9,6 +9,7 @@
 
 #include "src/problem.hpp"
 #include "src/status.hpp"
+#include "src/vehicle.hpp"
 
 namespace ftstune {
 
@@ -36,6 +37,9 @@ struct StepRecord {
   T V_morse = T(0);   // k_p <I − Q, K> with the scheme's own k_p, K
   T V_ct = T(0);      // ½ b̃ᵀb̃ + σᵀσ/(2κ_t), section 7, analytic reference
   T att_err = T(0);   // eq (96)
+  T f_applied = T(0);       // the thrust the vehicle applies over [t_k, t_k+1) (its mean): f unless
+  Vec3<T> tau_applied;      // actuators delay, clip or lag it; likewise the torque
+  bool clipped = false;     // saturation changed the command applied at this step
 
   T V_att() const { return V_psi + V_morse; }  // eq (66), J-weighted
   T V() const { return V_pos + V_att(); }       // the V of eq (97)
@@ -84,6 +88,7 @@ struct RolloutWorkspace {
   std::vector<ReferenceSample> ref;   // t_j, j = 0 .. steps + 4
   std::vector<StepRecord<T>> rows;    // steps + 1
   long reference_non_finite = -1;     // the first j whose reference sample overflowed (−1: none)
+  std::vector<Command<T>> delay_line;  // the actuators' delay line (vehicle.delay_steps + 1)
 
   void prepare(const Problem& pb) {
     steps = pb.steps();
@@ -99,10 +104,12 @@ struct RolloutWorkspace {
         reference_non_finite = j;
     }
     rows.resize(static_cast<size_t>(steps + 1));
+    delay_line.assign(static_cast<size_t>(pb.vehicle.actuators.delay_steps) + 1, Command<T>{});
   }
   bool fits(const Problem& pb) const {
     return steps == pb.steps() && dt == pb.scenario.dt && reference == pb.scenario.reference &&
-           ref.size() == static_cast<size_t>(steps + 5) && rows.size() == static_cast<size_t>(steps + 1);
+           ref.size() == static_cast<size_t>(steps + 5) && rows.size() == static_cast<size_t>(steps + 1) &&
+           delay_line.size() == static_cast<size_t>(pb.vehicle.actuators.delay_steps) + 1;
   }
   /// Throws std::logic_error (a caller's bug) unless the workspace fits pb.
   void require_fits(const Problem& pb) const {

@@ -9,7 +9,8 @@ add_executable(ftstune_tests
   test_cvode.cpp
   test_tuning.cpp
   test_verify.cpp
-  test_architecture.cpp)
+  test_architecture.cpp
+  test_vehicle.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

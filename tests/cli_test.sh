@@ -170,5 +170,18 @@ check big-P-ok 0 "" -- "$FT" simulate "$P" --set discrete.P=1e308 --tf 0.1 --out
 long=$(head -c 100000 /dev/zero | tr '\0' 'x')
 out=$("$FT" simulate "$P" --set "plant.$long=1" --out "$T/m7" 2>&1); rc=$?
 [ "$rc" = 2 ] && [ "${#out}" -lt 400 ] && pass=$((pass + 1)) || { echo "FAIL long key echoed whole (${#out} characters, rc $rc)"; fail=$((fail + 1)); }
+# ---- the vehicle (issue 12) ---------------------------------------------------------------
+"$FT" simulate "$P" --set discrete.kl=1.0 --tf 1 --out "$T/veh0" >/dev/null 2>&1
+"$FT" simulate "$P" --set discrete.kl=1.0 --tf 1 --set vehicle.m=4.0 --set "vehicle.J=[0.0820,0.0845,0.1377]" --set sensor.position_std=0 --out "$T/veh1" >/dev/null 2>&1
+cmp -s "$T/veh0/trajectory.csv" "$T/veh1/trajectory.csv" && cmp -s "$T/veh0/summary.json" "$T/veh1/summary.json" \
+  && pass=$((pass + 1)) || { echo "FAIL [vehicle] equal to [plant] is not byte-identical"; fail=$((fail + 1)); }
+check vehicle-saturated 0 "" -- "$FT" simulate "$P" --set discrete.kl=1.0 --tf 1 --set vehicle.thrust_max=42 --out "$T/veh2"
+python3 -c "import json,sys; a=json.load(open(sys.argv[1]))['applied_inputs']; sys.exit(0 if a['max_thrust'] <= 42 and a['clipped_steps'] > 0 else 1)" "$T/veh2/summary.json" \
+  && pass=$((pass + 1)) || { echo "FAIL saturation in summary.json"; fail=$((fail + 1)); }
+check margins 0 "computation delay" -- "$FT" margins "$SRC/problems/paper-helix-tuned.toml" --json "$T/margins.json"
+grep -q '"first_failing"' "$T/margins.json" && pass=$((pass + 1)) || { echo "FAIL margins json"; fail=$((fail + 1)); }
+check margins-no-track 2 "does not track" -- "$FT" margins "$P"
+check cvode-hold-force 0 "" -- "$FT" simulate "$P" --plant cvode --tf 0.2 --set cvode.hold=force --out "$T/cvf"
+check continuous-mode-actuators 2 "continuous mode puts the law inside the ODE" -- "$FT" simulate "$P" --plant cvode --mode continuous --scheme continuous --set vehicle.delay_steps=1 --tf 0.2 --out "$T/cvm"
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

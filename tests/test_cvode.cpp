@@ -11,11 +11,11 @@
 using namespace ftstune;
 
 namespace {
-void no_input(double, const void*, Vec3d& f, Vec3d& tau) {
+void no_input(double, const RigidBodyState<double>&, const void*, Vec3d& f, Vec3d& tau) {
   f.setZero();
   tau.setZero();
 }
-void hover_input(double, const void* ctx, Vec3d& f, Vec3d& tau) {
+void hover_input(double, const RigidBodyState<double>&, const void* ctx, Vec3d& f, Vec3d& tau) {
   const Plant* p = static_cast<const Plant*>(ctx);
   f = p->m * p->g * Vec3d::UnitZ();
   tau.setZero();
@@ -23,7 +23,7 @@ void hover_input(double, const void* ctx, Vec3d& f, Vec3d& tau) {
 // smooth open-loop inputs for the convergence-order test
 Vec3d smooth_force(double t) { return Vec3d(3 * std::sin(2 * t), -2 * std::cos(1.5 * t), 38 + 4 * std::sin(t)); }
 Vec3d smooth_torque(double t) { return Vec3d(0.02 * std::cos(3 * t), 0.015 * std::sin(2 * t), -0.01 * std::cos(t)); }
-void smooth_input(double t, const void*, Vec3d& f, Vec3d& tau) {
+void smooth_input(double t, const RigidBodyState<double>&, const void*, Vec3d& f, Vec3d& tau) {
   f = smooth_force(t);
   tau = smooth_torque(t);
 }
@@ -168,20 +168,32 @@ TEST_CASE("continuous closed loop (derived torque): V non-increasing along CVODE
 // (the continuous scheme: its gains are in continuous time; the discrete law's act per step,
 // so at dt = 0.001 it commands ~1/dt² forces the underactuated vehicle cannot follow)
 TEST_CASE("the sampled-data loop on CVODE at small dt approaches the LGVI rollout", "[cvode]") {
-  Problem pb;
-  pb.scenario.dt = 0.001;
-  pb.scenario.tf = 0.5;
-  RolloutWorkspace<double> wl, wc;
-  wl.prepare(pb);
-  wc.prepare(pb);
-  REQUIRE(rollout(pb, Scheme::continuous, wl).status == StatusCode::ok);
-  CvodeStats st;
-  REQUIRE(rollout_cvode(pb, Scheme::continuous, CvodeMode::sampled, wc, st).status == StatusCode::ok);
-  CHECK(st.restarts == wc.steps);
-  const double db = (wl.rows.back().b - wc.rows.back().b).norm();
+  // |b_lgvi − b_cvode| at T for a step dt and the hold of the CVODE plant
+  auto gap = [](double dt, CvodeHold hold) {
+    Problem pb;
+    pb.scenario.dt = dt;
+    pb.scenario.tf = 0.5;
+    pb.cvode.hold = hold;
+    RolloutWorkspace<double> wl, wc;
+    wl.prepare(pb);
+    wc.prepare(pb);
+    REQUIRE(rollout(pb, Scheme::continuous, wl).status == StatusCode::ok);
+    CvodeStats st;
+    REQUIRE(rollout_cvode(pb, Scheme::continuous, CvodeMode::sampled, wc, st).status == StatusCode::ok);
+    CHECK(st.restarts == wc.steps);
+    return (wl.rows.back().b - wc.rows.back().b).norm();
+  };
+  // holding the inertial force f_k R_k e3 (the LGVI model's own assumption)
+  const double db = gap(0.001, CvodeHold::force);
   INFO("|b_lgvi - b_cvode| at T = " << db);
   CHECK(db < 1e-3);
   CHECK(db > 0);
+  // holding the thrust magnitude (the force turns with the body): a larger gap, shrinking at first order
+  const double g2 = gap(0.002, CvodeHold::thrust), g1 = gap(0.001, CvodeHold::thrust);
+  INFO("thrust hold: gap " << g2 << " at dt = 0.002, " << g1 << " at dt = 0.001");
+  CHECK(g1 > db);
+  CHECK(g2 / g1 > 1.6);
+  CHECK(g2 / g1 < 2.5);
 }
 
 TEST_CASE("a CVODE failure comes back as a status with CVODE's message", "[cvode]") {

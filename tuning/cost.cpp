@@ -20,6 +20,10 @@ std::vector<Problem> tuning_scenarios(const Problem& pb, const TuneSpec& spec) {
     if (s.v0) p.scenario.v0 = *s.v0;
     if (s.Omega0) p.scenario.Omega0 = *s.Omega0;
     if (s.seed) p.disturbance.force.seed = p.disturbance.torque.seed = *s.seed;
+    if (s.vehicle_m) p.vehicle.m = *s.vehicle_m;
+    if (s.vehicle_J) p.vehicle.J = *s.vehicle_J;
+    if (s.vehicle_motor_tau) p.vehicle.actuators.motor_tau = *s.vehicle_motor_tau;
+    if (s.vehicle_delay_steps) p.vehicle.actuators.delay_steps = static_cast<long>(*s.vehicle_delay_steps);
     out.push_back(p);
   }
   return out;

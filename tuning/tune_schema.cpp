@@ -78,20 +78,6 @@ Section cost_section(CostWeights& w) {
   return s;
 }
 
-/// An optional 3-vector key: absent means "the problem's value", and it is written only
-/// when given.
-Key optional_vec3(const std::string& name, std::optional<Vec3d>& ref, const std::string& unit, const std::string& help) {
-  Key k = custom_key(name, ValueType::vec3, unit, "3 finite numbers", help);
-  k.default_text = "the problem's";
-  k.get = [&ref] { return KeyValue(ref.value_or(Vec3d::Zero())); };
-  k.set = [&ref](const KeyValue& v) {
-    ref = std::get<Vec3d>(v);
-    return std::string();
-  };
-  k.present = [&ref] { return ref.has_value(); };
-  return k;
-}
-
 Section scenario_element(ScenarioOverride& sc, size_t index, const Problem& pb) {
   Key dt = number_key("dt", sc.dt, any_number(), "s", "this scenario's time step");
   dt.rule = "as scenario.dt";
@@ -109,11 +95,37 @@ Section scenario_element(ScenarioOverride& sc, size_t index, const Problem& pb) 
     return std::string();
   };
   seed.present = [&sc] { return sc.seed.has_value(); };
+  Key vm = optional_number_key("m", sc.vehicle_m, positive(), "kg", "the problem's", "this scenario's vehicle mass");
+  Key vJ = custom_key("J", ValueType::mat3, "kg m²", "symmetric positive definite", "this scenario's vehicle inertia");
+  vJ.default_text = "the problem's";
+  vJ.get = [&sc] { return KeyValue(sc.vehicle_J.value_or(Mat3d::Identity())); };
+  vJ.set = [&sc](const KeyValue& v) {
+    const Mat3d& M = std::get<Mat3d>(v);
+    if (std::string e = check_spd(M); !e.empty()) return e;
+    sc.vehicle_J = M;
+    return std::string();
+  };
+  vJ.present = [&sc] { return sc.vehicle_J.has_value(); };
+  Key vd = optional_number_key("delay_steps", sc.vehicle_delay_steps, at_least(0), "", "the problem's",
+                               "this scenario's computation delay (whole steps)");
+  Section vehicle{"tune.scenario[" + std::to_string(index) + "].vehicle",
+                  "",
+                  {vm, vJ,
+                   optional_number_key("motor_tau", sc.vehicle_motor_tau, at_least(0), "s", "the problem's",
+                                       "this scenario's actuator lag"),
+                   vd}};
+  vehicle.finish = [&sc, &pb]() -> std::optional<KeyError> {
+    if (const auto& d = sc.vehicle_delay_steps)
+      if (*d != std::floor(*d) || *d > static_cast<double>(pb.scenario.max_steps))
+        return KeyError{"delay_steps", "must be a whole number of steps <= scenario.max_steps"};
+    return std::nullopt;
+  };
   Section s{"tune.scenario[" + std::to_string(index) + "]",
             "",
-            {dt, tf, optional_vec3("b0", sc.b0, "m", "initial position"), optional_vec3("v0", sc.v0, "m/s", "initial velocity"),
-             optional_vec3("Omega0", sc.Omega0, "rad/s", "initial angular velocity"), seed},
-            {}};
+            {dt, tf, optional_vec3_key("b0", sc.b0, "m", "3 finite numbers", "the problem's", "initial position"), optional_vec3_key("v0", sc.v0, "m/s", "3 finite numbers", "the problem's", "initial velocity"),
+             optional_vec3_key("Omega0", sc.Omega0, "rad/s", "3 finite numbers", "the problem's", "initial angular velocity"),
+             seed},
+            {vehicle}};
   s.finish = [&sc, &pb]() -> std::optional<KeyError> { return check_time_grid(sc.dt, sc.tf, pb.scenario.max_steps); };
   return s;
 }

@@ -44,6 +44,11 @@ struct ScenarioOverride {
   double dt = 0.01, tf = 5.0;
   std::optional<Vec3d> b0, v0, Omega0;
   std::optional<std::uint64_t> seed;  // replaces both disturbances' seeds
+  // the vehicle of this scenario (vehicle.m, vehicle.J, ...): a robust tuning over a range of
+  // vehicles; absent values are the problem's [vehicle]
+  std::optional<double> vehicle_m, vehicle_motor_tau;
+  std::optional<Mat3d> vehicle_J;
+  std::optional<double> vehicle_delay_steps;
 };
 
 struct TuneSpec {
