@@ -137,80 +137,6 @@ Key seed_key(const std::string& name, std::uint64_t& ref, const std::string& hel
   return k;
 }
 
-Key vec3_key(const std::string& name, Vec3d& ref, const std::string& unit, const std::string& rule,
-             const std::string& help, std::function<std::string(const Vec3d&)> check) {
-  Key k;
-  k.name = name;
-  k.type = ValueType::vec3;
-  k.unit = unit;
-  k.rule = rule;
-  k.help = help;
-  k.get = [&ref] { return KeyValue(ref); };
-  k.set = [&ref, check](const KeyValue& v) {
-    const Vec3d& x = std::get<Vec3d>(v);
-    if (check)
-      if (std::string e = check(x); !e.empty()) return e;
-    ref = x;
-    return std::string();
-  };
-  return k;
-}
-
-Key mat3_key(const std::string& name, Mat3d& ref, const std::string& unit, const std::string& rule,
-             const std::string& help, std::function<std::string(const Mat3d&)> check) {
-  Key k;
-  k.name = name;
-  k.type = ValueType::mat3;
-  k.unit = unit;
-  k.rule = rule;
-  k.help = help;
-  k.get = [&ref] { return KeyValue(ref); };
-  k.set = [&ref, check](const KeyValue& v) {
-    const Mat3d& M = std::get<Mat3d>(v);
-    if (check)
-      if (std::string e = check(M); !e.empty()) return e;
-    ref = M;
-    return std::string();
-  };
-  return k;
-}
-
-Key diag3_key(const std::string& name, Vec3d& ref, const std::string& rule, const std::string& help,
-              std::function<std::string(const Vec3d&)> check) {
-  Key k;
-  k.name = name;
-  k.type = ValueType::diag3;
-  k.rule = rule;
-  k.help = help;
-  k.get = [&ref] { return KeyValue(ref); };
-  k.set = [&ref, check](const KeyValue& v) {
-    const Vec3d& d = std::get<Vec3d>(v);
-    if (check)
-      if (std::string e = check(d); !e.empty()) return e;
-    ref = d;
-    return std::string();
-  };
-  return k;
-}
-
-Key text_key(const std::string& name, std::string& ref, const std::string& rule, const std::string& help,
-             std::function<std::string(const std::string&)> check) {
-  Key k;
-  k.name = name;
-  k.type = ValueType::text;
-  k.rule = rule;
-  k.help = help;
-  k.get = [&ref] { return KeyValue(ref); };
-  k.set = [&ref, check](const KeyValue& v) {
-    const std::string& s = std::get<std::string>(v);
-    if (check)
-      if (std::string e = check(s); !e.empty()) return e;
-    ref = s;
-    return std::string();
-  };
-  return k;
-}
-
 Key custom_key(const std::string& name, ValueType type, const std::string& unit, const std::string& rule,
                const std::string& help) {
   Key k;
@@ -221,6 +147,45 @@ Key custom_key(const std::string& name, ValueType type, const std::string& unit,
   k.help = help;
   return k;
 }
+
+namespace {
+/// A key whose value is stored as is, after an optional check (returns "" or the rule broken).
+template <class V>
+Key checked_key(const std::string& name, ValueType type, V& ref, const std::string& unit, const std::string& rule,
+                const std::string& help, std::function<std::string(const V&)> check) {
+  Key k = custom_key(name, type, unit, rule, help);
+  k.get = [&ref] { return KeyValue(ref); };
+  k.set = [&ref, check](const KeyValue& v) {
+    const V& x = std::get<V>(v);
+    if (check)
+      if (std::string e = check(x); !e.empty()) return e;
+    ref = x;
+    return std::string();
+  };
+  return k;
+}
+}  // namespace
+
+Key vec3_key(const std::string& name, Vec3d& ref, const std::string& unit, const std::string& rule,
+             const std::string& help, std::function<std::string(const Vec3d&)> check) {
+  return checked_key(name, ValueType::vec3, ref, unit, rule, help, std::move(check));
+}
+
+Key mat3_key(const std::string& name, Mat3d& ref, const std::string& unit, const std::string& rule,
+             const std::string& help, std::function<std::string(const Mat3d&)> check) {
+  return checked_key(name, ValueType::mat3, ref, unit, rule, help, std::move(check));
+}
+
+Key diag3_key(const std::string& name, Vec3d& ref, const std::string& rule, const std::string& help,
+              std::function<std::string(const Vec3d&)> check) {
+  return checked_key(name, ValueType::diag3, ref, "", rule, help, std::move(check));
+}
+
+Key text_key(const std::string& name, std::string& ref, const std::string& rule, const std::string& help,
+             std::function<std::string(const std::string&)> check) {
+  return checked_key(name, ValueType::text, ref, "", rule, help, std::move(check));
+}
+
 
 Key optional_number_key(const std::string& name, std::optional<double>& ref, NumberRule rule, const std::string& unit,
                         const std::string& default_text, const std::string& help) {
