@@ -2,12 +2,16 @@
 // the parameters, the cost terms and each scenario before and after; write the tuned
 // problem (atomically, with a [meta] record) and the history.
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include <filesystem>
+
 #include "cli/command.hpp"
+#include "cli/figures.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
@@ -22,16 +26,53 @@
 namespace ftstune {
 namespace {
 
+namespace fs = std::filesystem;
+
 struct TuneArgs {
   ProblemArgs problem;
-  std::string optimizer = "nlopt:LN_SBPLX";
+  std::string optimizer;  // empty: nlopt:LN_SBPLX, or nlopt:AUGLAG with requirements or --pareto
   long max_evals = 2000;
   double time_limit = 300;
   std::int64_t seed = 1;
   int threads = 0;  // 0: hardware concurrency
   std::string out, json;
   bool quiet = false;
+  int multistart = 1;
+  std::string local;  // empty: LN_SBPLX for AUGLAG, LN_BOBYQA for G_MLSL*
+  std::string pareto;  // "GOAL_A,GOAL_B"
+  int points = 7;
 };
+
+/// Each requirement re-simulated: value, bound, whether it holds and whether it binds.
+void print_requirements(const std::vector<RequirementCheck>& checks) {
+  if (checks.empty()) return;
+  const TextTable t({Column::left_aligned("requirement", 44), Column::right_aligned("value", 12),
+                     Column::right_aligned("bound", 12), Column::right_aligned("holds", 6),
+                     Column::right_aligned("binds", 6)});
+  std::cout << "\n" << t.header();
+  for (const RequirementCheck& c : checks)
+    std::cout << t.row({c.name, std::isfinite(c.value) ? gen(c.value) : "-", gen(c.bound), c.holds ? "yes" : "NO",
+                        c.binds ? "yes" : "no"});
+}
+
+/// The requirements in the tuned file's [meta] record.
+std::string requirements_meta(const std::vector<RequirementCheck>& checks) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  for (const RequirementCheck& c : checks)
+    os << "\n[[meta.requirement]]\nname = " << nlohmann::json(c.name).dump() << "\nvalue = "
+       << (std::isfinite(c.value) ? g17(c.value) : std::string("nan")) << "\nbound = " << g17(c.bound)
+       << "\nholds = " << (c.holds ? "true" : "false") << "\nbinds = " << (c.binds ? "true" : "false") << "\n";
+  return os.str();
+}
+
+/// "requirements not met: a; b" (exit 1), or empty.
+std::string unmet(const std::vector<RequirementCheck>& checks) {
+  std::string s;
+  for (const RequirementCheck& c : checks)
+    if (!c.holds) s += (s.empty() ? "" : "; ") + c.name + " (value " + (std::isfinite(c.value) ? gen(c.value) : "-") + ")";
+  return s;
+}
 
 /// Each scenario's closed-loop figures with the gains before and after.
 void print_scenarios(const Problem& before_pb, const Problem& after_pb, const TuneSpec& spec) {
@@ -57,24 +98,147 @@ void print_scenarios(const Problem& before_pb, const Problem& after_pb, const Tu
   }
 }
 
-int run(const TuneArgs& a) {
-  Outputs out("tune");
-  const ProblemFile pf = load_problem_file(a.problem);
-  out.file(a.json);
-  out.file(a.out);
-  const Problem& pb = pf.problem;
-  if (!pf.tune) throw UsageError(pb.source + ": no [tune] section: nothing to tune");
-  const TuneSpec& spec = *pf.tune;
+/// "nlopt:AUGLAG (local LN_SBPLX)" where a local algorithm is used, else the optimiser.
+std::string optimizer_text(const TuneArgs& a) {
+  const bool local = a.optimizer.find("AUGLAG") != std::string::npos || a.optimizer.find("G_MLSL") != std::string::npos;
+  return local ? a.optimizer + " (local " + a.local + ")" : a.optimizer;
+}
+
+/// The optimiser and local algorithm left to their defaults, resolved for this problem.
+TuneArgs resolved(TuneArgs a, const ProblemFile& pf) {
+  const bool constrained = !a.pareto.empty() || (pf.tune && !pf.tune->requirements.empty());
+  if (a.optimizer.empty()) a.optimizer = constrained ? "nlopt:AUGLAG" : "nlopt:LN_SBPLX";
+  if (a.local.empty()) a.local = a.optimizer.find("AUGLAG") != std::string::npos ? "LN_SBPLX" : "LN_BOBYQA";
+  return a;
+}
+
+TuneSettings settings_of(const TuneArgs& a) {
   TuneSettings ts;
   ts.optimizer = a.optimizer;
   ts.threads = thread_count(a.threads);
   ts.opt.max_evals = a.max_evals;
   ts.opt.time_limit = a.time_limit;
   ts.opt.seed = static_cast<std::uint64_t>(a.seed);
+  ts.opt.local = a.local;
+  ts.multistart = a.multistart;
   if (!a.quiet)
     ts.opt.progress = [](long evals, double best, double secs) {
       std::fprintf(stderr, "[tune] %6ld evaluations  best cost %.6e  %.1f s\n", evals, best, secs);
     };
+  return ts;
+}
+
+/// The cost term named `name` (its index), or a UsageError naming the choices.
+int cost_term_named(const std::string& name) {
+  for (int t = 0; t < kPenalty; ++t)
+    if (name == cost_term_name(t)) return t;
+  std::string choices;
+  for (int t = 0; t < kPenalty; ++t) choices += std::string(t ? ", " : "") + cost_term_name(t);
+  throw UsageError("--pareto: unknown cost term \"" + name + "\" (one of " + choices + ")");
+}
+
+/// ftstune tune --pareto A,B: the ε-constraint sweep, printed and (with --out DIR) written as
+/// pareto.csv, pareto.gp (+ .png/.svg with gnuplot) and point_NN.toml, one replayable problem
+/// file per point.
+int run_pareto(const TuneArgs& a, const ProblemFile& pf, Outputs& out) {
+  const auto comma = a.pareto.find(',');
+  if (comma == std::string::npos || a.pareto.find(',', comma + 1) != std::string::npos)
+    throw UsageError("--pareto: two cost terms separated by a comma, e.g. effort,settling (got \"" + a.pareto + "\")");
+  const int ga = cost_term_named(a.pareto.substr(0, comma)), gb = cost_term_named(a.pareto.substr(comma + 1));
+  if (ga == gb) throw UsageError("--pareto: two different cost terms (got " + a.pareto + " twice)");
+  const Problem& pb = pf.problem;
+  const TuneSpec& spec = *pf.tune;
+  ParetoResult r;
+  try {
+    r = pareto_front(pb, spec, settings_of(a), ga, gb, a.points);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const std::string A = cost_term_name(ga), B = cost_term_name(gb);
+  std::cout << "ftstune " FTSTUNE_VERSION " tune --pareto " << A << "," << B << " " << pb.source << " ("
+            << to_string(spec.scheme) << " scheme, " << spec.requirements.size() << " requirement"
+            << (spec.requirements.size() == 1 ? "" : "s") << ", optimizer " << optimizer_text(a) << ", seed " << a.seed
+            << ")\nepsilon-constraint sweep: minimise " << A << " subject to " << B << " <= epsilon (raw terms, mean over "
+            << "the scenarios), " << r.candidates << " points solved, " << r.points.size()
+            << " feasible and non-dominated\n\n";
+  std::vector<Column> cols = {Column::right_aligned("point", 5), Column::right_aligned(A, 13),
+                              Column::right_aligned(B, 13), Column::right_aligned("epsilon", 13)};
+  for (const TuneParameter& p : spec.parameters) cols.push_back(Column::right_aligned(p.name, 16));
+  const TextTable t(cols);
+  std::cout << t.header();
+  std::string csv = "point," + A + "," + B + ",epsilon,evaluations";
+  for (const TuneParameter& p : spec.parameters) csv += "," + p.name;
+  csv += ",file\n";
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    const ParetoPoint& q = r.points[i];
+    char name[32];
+    std::snprintf(name, sizeof name, "point_%02zu.toml", i + 1);
+    std::vector<std::string> row = {std::to_string(i + 1), sci(q.a, 5), sci(q.b, 5),
+                                    std::isfinite(q.epsilon) ? sci(q.epsilon, 5) : "-"};
+    csv += std::to_string(i + 1) + "," + g17(q.a) + "," + g17(q.b) + "," +
+           (std::isfinite(q.epsilon) ? g17(q.epsilon) : "inf") + "," + std::to_string(q.evaluations);
+    for (size_t j = 0; j < spec.parameters.size(); ++j) {
+      const double v = parameter_value(spec.parameters[j], q.u[j]);
+      row.push_back(gen(v));
+      csv += "," + g17(v);
+    }
+    csv += std::string(",") + name + "\n";
+    std::cout << t.row(row);
+    if (a.out.empty()) continue;
+    ProblemFile point = pf;
+    point.problem = q.problem;
+    point.tune = q.tuned_spec;
+    std::ostringstream meta;
+    meta << std::setprecision(17) << "\n[meta]\ntuned_from = \"" << pb.source << "\"\npareto = \"" << A << "," << B
+         << "\"\npoint = " << i + 1 << "\n" << A << " = " << g17(q.a) << "\n" << B << " = " << g17(q.b)
+         << "\nepsilon = " << (std::isfinite(q.epsilon) ? g17(q.epsilon) : "inf") << "\noptimizer = \"" << a.optimizer
+         << "\"\nlocal = \"" << a.local << "\"\nseed = " << a.seed << "\nmultistart = " << a.multistart
+         << "\nmax_evals = " << a.max_evals
+         << "\nftstune_version = \"" FTSTUNE_VERSION "\"\n"
+         << requirements_meta(q.requirements);
+    out.put((fs::path(a.out) / name).string(),
+            problem_file_toml(point, {"Pareto point " + std::to_string(i + 1) + " (" + A + ", " + B + ") by ftstune " +
+                                          FTSTUNE_VERSION " tune --pareto " + pb.source}) +
+                meta.str());
+  }
+  if (!a.out.empty()) {
+    out.put((fs::path(a.out) / "pareto.csv").string(), csv);
+    const std::string body = "  set xlabel '" + A + " (raw cost term)'\n  set ylabel '" + B +
+                             " (raw cost term)'\n  set title 'Trade-off " + A + " vs " + B + " under the requirements: " +
+                             pb.source + "'\n  plot 'pareto.csv' every ::1 using 2:3 with linespoints pt 7 lw 2 "
+                             "title 'feasible, non-dominated points'\n";
+    out.put((fs::path(a.out) / "pareto.gp").string(), gnuplot_script("pareto", body, 900, 650));
+    const DrawResult drawn = draw_figures(a.out, {{"pareto", "the trade-off"}});
+    if (drawn.have_gnuplot && drawn.failed.empty())
+      for (const char* ext : {".png", ".svg"}) out.wrote((fs::path(a.out) / (std::string("pareto") + ext)).string());
+    else if (!drawn.have_gnuplot)
+      std::cerr << "ftstune tune: gnuplot not found: wrote pareto.csv and pareto.gp but no image\n";
+  }
+  out.commit(r.points.empty() ? "no feasible point" : "complete");
+  if (!a.out.empty()) std::cout << "\nwrote " << a.out << " (pareto.csv, pareto.gp, point_NN.toml)\n";
+  if (r.points.empty()) {
+    std::cerr << "ftstune tune: no point of the sweep meets every requirement\n";
+    return 1;
+  }
+  return 0;
+}
+
+int run(const TuneArgs& args) {
+  Outputs out("tune");
+  const ProblemFile pf = load_problem_file(args.problem);
+  const TuneArgs a = resolved(args, pf);
+  if (!a.pareto.empty()) {
+    if (!a.out.empty()) out.directory(a.out);
+    if (!a.json.empty()) throw UsageError("--json: not with --pareto (the sweep writes pareto.csv into --out)");
+  } else {
+    out.file(a.json);
+    out.file(a.out);
+  }
+  const Problem& pb = pf.problem;
+  if (!pf.tune) throw UsageError(pb.source + ": no [tune] section: nothing to tune");
+  const TuneSpec& spec = *pf.tune;
+  if (!a.pareto.empty()) return run_pareto(a, pf, out);
+  const TuneSettings ts = settings_of(a);
   TuneResult r;
   try {
     r = run_tune(pb, spec, ts);
@@ -84,7 +248,8 @@ int run(const TuneArgs& a) {
   std::cout << "ftstune " FTSTUNE_VERSION " tune " << pb.source << " (" << to_string(spec.scheme) << " scheme, "
             << r.before_scenarios.size() << " scenario" << (r.before_scenarios.size() > 1 ? "s" : "") << ", "
             << (spec.worst_case ? "worst case" : "mean") << ")\n"
-            << "optimizer " << a.optimizer << ": " << r.opt.termination << " (" << r.opt.status.message() << "), "
+            << "optimizer " << optimizer_text(a) << (a.multistart > 1 ? ", " + std::to_string(a.multistart) + " starts" : "")
+            << ": " << r.opt.termination << " (" << r.opt.status.message() << "), "
             << r.opt.evaluations << " evaluations, " << fixed(r.opt.seconds, 2) << " s, seed " << a.seed << "\n\n";
   const TextTable params({Column::left_aligned("parameter", 20), Column::right_aligned("initial", 14),
                           Column::right_aligned("final", 14)});
@@ -93,6 +258,14 @@ int run(const TuneArgs& a) {
     const TuneParameter& p = spec.parameters[i];
     std::cout << params.row({p.name, gen(parameter_value(p, r.u0[i])), gen(parameter_value(p, r.u[i]))});
   }
+  std::string at_bound;  // a parameter on its box's edge: the box, not a requirement, is active there
+  for (size_t i = 0; i < spec.parameters.size(); ++i) {
+    const TuneParameter& p = spec.parameters[i];
+    const double lo = parameter_variable(p, p.lower), hi = parameter_variable(p, p.upper), tol = 1e-6 * (hi - lo);
+    if (r.u[i] <= lo + tol || r.u[i] >= hi - tol)
+      at_bound += (at_bound.empty() ? "" : ", ") + p.name + (r.u[i] >= hi - tol ? " (upper)" : " (lower)");
+  }
+  if (!at_bound.empty()) std::cout << "at a bound of the box: " << at_bound << "\n";
   const TextTable terms({Column::left_aligned("cost term", 20), Column::right_aligned("before", 14),
                          Column::right_aligned("after", 14)});
   std::cout << "\n" << terms.header();
@@ -103,16 +276,21 @@ int run(const TuneArgs& a) {
     std::cout << "(Ceres minimised the least-squares form, final 0.5*sum r^2 = " << sci(r.opt.cost, 6)
               << "; the table is the tuner's cost)\n";
   print_scenarios(pb, r.tuned, spec);
+  print_requirements(r.requirements);
+  const std::string not_met = unmet(r.requirements);
   if (!a.out.empty()) {
     ProblemFile tuned = pf;
     tuned.problem = r.tuned;
     tuned.tune = r.tuned_spec;
     std::ostringstream meta;
-    meta << "\n[meta]\ntuned_from = \"" << pb.source << "\"\noptimizer = \"" << a.optimizer
+    meta << "\n[meta]\ntuned_from = \"" << pb.source << "\"\noptimizer = \"" << a.optimizer << "\"\nlocal = \"" << a.local
          << "\"\nmax_evals = " << a.max_evals << "\ntime_limit = " << a.time_limit << "\nseed = " << a.seed
          << "\nevaluations = " << r.opt.evaluations << "\nstatus = \"" << r.opt.termination << "\"\nfinal_cost = "
          << std::setprecision(17) << r.after.total << "\ninitial_cost = " << r.before.total
          << "\nftstune_version = \"" FTSTUNE_VERSION "\"\n";
+    if (!r.requirements.empty())
+      meta << "multistart = " << a.multistart << "\nrequirements_met = " << (not_met.empty() ? "true" : "false") << "\n"
+           << requirements_meta(r.requirements);
     out.stage(a.out, problem_file_toml(tuned, {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
                                                "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)}) +
                          meta.str());
@@ -133,7 +311,11 @@ int run(const TuneArgs& a) {
   out.commit();
   for (const std::string& f : {a.out, a.json})
     if (!f.empty()) std::cout << "\nwrote " << f << "\n";
-  return r.opt.usable() ? 0 : 1;
+  if (!not_met.empty()) {
+    std::cerr << "ftstune tune: requirements not met (the least violating point found is reported): " << not_met << "\n";
+    return 1;
+  }
+  return r.opt.usable() || (!r.requirements.empty() && not_met.empty()) ? 0 : 1;
 }
 
 }  // namespace
@@ -143,7 +325,9 @@ void add_tune(CLI::App& app, Commands& c) {
   auto* cmd = app.add_subcommand("tune", "tune the gains of the problem's [tune] section with NLopt or Ceres");
   add_problem_options(cmd, a->problem, false);
   cmd->add_option("--optimizer", a->optimizer,
-                  "nlopt:NAME (e.g. nlopt:LN_BOBYQA, nlopt:GN_CRS2_LM, nlopt:G_MLSL_LDS) | ceres | ceres:numeric");
+                  "nlopt:NAME (e.g. nlopt:LN_BOBYQA, nlopt:GN_CRS2_LM, nlopt:G_MLSL_LDS; with requirements "
+                  "nlopt:LN_COBYLA, nlopt:GN_ISRES, nlopt:AUGLAG) | ceres | ceres:numeric (default: nlopt:LN_SBPLX, "
+                  "or nlopt:AUGLAG with --local LN_SBPLX when the problem has requirements or with --pareto)");
   cmd->add_option("--max-evals", a->max_evals, "evaluation budget (NLopt) / iterations (Ceres)")
       ->check(integer_in(1, 2147483647));
   cmd->add_option("--time-limit", a->time_limit, "wall-time limit (s)")->check(finite_above(0));
@@ -154,6 +338,16 @@ void add_tune(CLI::App& app, Commands& c) {
   cmd->add_option("--out", a->out, "write the tuned problem file here (atomically)");
   cmd->add_option("--json", a->json, "write the history (evaluation, cost, parameters) as JSON");
   cmd->add_flag("--quiet", a->quiet, "no progress lines on stderr");
+  cmd->add_option("--multistart", a->multistart,
+                  "starts: the problem's gains, then N - 1 seeded points of the box; the best (feasible) result is kept")
+      ->check(integer_in(1, 1000));
+  cmd->add_option("--local", a->local,
+                  "the local algorithm of nlopt:AUGLAG (default LN_SBPLX) and nlopt:G_MLSL* (default LN_BOBYQA)");
+  cmd->add_option("--pareto", a->pareto,
+                  "GOAL_A,GOAL_B: the trade-off between two cost terms (position, attitude, effort, settling, terminal, "
+                  "actuator, lyapunov) under the requirements; with --out DIR writes pareto.csv, pareto.gp/png and a "
+                  "problem file per point");
+  cmd->add_option("--points", a->points, "points of the --pareto sweep (ends included)")->check(integer_in(2, 100));
   c.add(cmd, [a] { return run(*a); });
 }
 

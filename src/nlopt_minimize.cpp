@@ -50,6 +50,19 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   return cost;
 }
 
+void constraint_callback(unsigned m, double* g, unsigned n, const double* x, double* grad, void* data) {
+  auto* c = static_cast<const InequalityConstraints*>(data);
+  if (grad)
+    for (unsigned i = 0; i < m * n; ++i) grad[i] = 0;
+  try {
+    c->eval(std::vector<double>(x, x + n), g);
+    for (unsigned i = 0; i < m; ++i)
+      if (!std::isfinite(g[i])) g[i] = 1e300;  // an unknown figure counts as violated
+  } catch (...) {
+    for (unsigned i = 0; i < m; ++i) g[i] = 1e300;
+  }
+}
+
 nlopt_algorithm algorithm_named(const std::string& name) {
   const nlopt_algorithm a = nlopt_algorithm_from_string(name.c_str());
   if (static_cast<int>(a) < 0)
@@ -78,7 +91,8 @@ void check(nlopt_result r, const char* what) {
 
 OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,
                               const std::vector<double>& x0, const std::vector<double>& lower,
-                              const std::vector<double>& upper, const OptimizeSettings& s) {
+                              const std::vector<double>& upper, const OptimizeSettings& s,
+                              const InequalityConstraints* constraints) {
   OptimizeResult r;
   const unsigned n = static_cast<unsigned>(x0.size());
   Opt opt = create(algorithm, n);
@@ -93,6 +107,14 @@ OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<
   check(nlopt_set_maxtime(opt.get(), s.time_limit), "the time limit");
   check(nlopt_set_xtol_rel(opt.get(), s.xtol_rel), "xtol_rel");
   check(nlopt_set_ftol_rel(opt.get(), s.ftol_rel), "ftol_rel");
+  if (constraints && constraints->m > 0) {
+    const std::vector<double> tol(static_cast<size_t>(constraints->m), constraints->tol);
+    if (nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(constraints->m), &constraint_callback,
+                                         const_cast<InequalityConstraints*>(constraints), tol.data()) < 0)
+      throw std::invalid_argument("NLopt algorithm " + algorithm +
+                                  " cannot take inequality constraints ([[tune.requirement]]): use LN_COBYLA, "
+                                  "GN_ISRES, or AUGLAG (with a local algorithm, e.g. --local LN_SBPLX)");
+  }
   if (local) {
     check(nlopt_set_xtol_rel(local.get(), s.xtol_rel), "the local xtol_rel");
     check(nlopt_set_ftol_rel(local.get(), s.ftol_rel), "the local ftol_rel");

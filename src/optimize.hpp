@@ -42,12 +42,23 @@ struct OptimizeResult {
   bool usable() const { return status.ok(); }
 };
 
+/// Inequality constraints g_i(x) <= 0, i < m, evaluated together (one call fills all m).
+struct InequalityConstraints {
+  int m = 0;
+  std::function<void(const std::vector<double>& x, double* g)> eval;
+  double tol = 1e-6;  // NLopt's tolerance on each g_i
+};
+
 /// Minimises f over the box [lower, upper] with the NLopt algorithm of that name
 /// (e.g. "LN_BOBYQA", "GN_CRS2_LM", "G_MLSL_LDS"). Derivative-based (LD_/GD_) names and
 /// unknown names throw std::invalid_argument (use Ceres for gradients). A non-finite or
-/// throwing objective is handed to NLopt as 1e300.
+/// throwing objective is handed to NLopt as 1e300. `constraints` (may be null): an
+/// algorithm that cannot take them (BOBYQA, SBPLX, ...) throws std::invalid_argument naming
+/// those that can (LN_COBYLA, GN_ISRES, AUGLAG); the result's x is then the best cost NLopt
+/// saw, and the caller picks the best feasible point itself (NLopt does not track it).
 OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,
                               const std::vector<double>& x0, const std::vector<double>& lower,
-                              const std::vector<double>& upper, const OptimizeSettings& s);
+                              const std::vector<double>& upper, const OptimizeSettings& s,
+                              const InequalityConstraints* constraints = nullptr);
 
 }  // namespace ftstune

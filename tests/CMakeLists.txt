@@ -10,7 +10,8 @@ add_executable(ftstune_tests
   test_tuning.cpp
   test_verify.cpp
   test_architecture.cpp
-  test_vehicle.cpp)
+  test_vehicle.cpp
+  test_requirements.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -183,5 +183,25 @@ grep -q '"first_failing"' "$T/margins.json" && pass=$((pass + 1)) || { echo "FAI
 check margins-no-track 2 "does not track" -- "$FT" margins "$P"
 check cvode-hold-force 0 "" -- "$FT" simulate "$P" --plant cvode --tf 0.2 --set cvode.hold=force --out "$T/cvf"
 check continuous-mode-actuators 2 "continuous mode puts the law inside the ODE" -- "$FT" simulate "$P" --plant cvode --mode continuous --scheme continuous --set vehicle.delay_steps=1 --tf 0.2 --out "$T/cvm"
+# ---- tuning against requirements (issue 17) ----------------------------------------------
+RQ="$SRC/problems/paper-helix-requirements.toml"
+check req-tune 0 "max_torque <= 10 .* yes" -- "$FT" tune "$RQ" --out "$T/req.toml" --quiet
+grep -q '^requirements_met = true' "$T/req.toml" && grep -q '^\[\[meta.requirement\]\]' "$T/req.toml" \
+  && pass=$((pass + 1)) || { echo "FAIL requirements in the tuned file's [meta]"; fail=$((fail + 1)); }
+"$FT" simulate "$T/req.toml" --out "$T/reqsim" >/dev/null 2>&1
+python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s['settling_time'] is not None and s['settling_time'] <= 1.5 and s['max_torque'] <= 10 and 0 <= s['min_thrust'] and s['max_thrust'] <= 78.48 else 1)" "$T/reqsim/summary.json" \
+  && pass=$((pass + 1)) || { echo "FAIL the tuned requirements file re-simulated misses a requirement"; fail=$((fail + 1)); }
+sed 's/^bound = 1.5 .*/bound = 0.05/' "$RQ" > "$T/infeasible.toml"
+check req-infeasible 1 "requirements not met.*settling_time <= 0.05" -- "$FT" tune "$T/infeasible.toml" --max-evals 50 --out "$T/inf.toml" --quiet
+grep -q '^requirements_met = false' "$T/inf.toml" && pass=$((pass + 1)) || { echo "FAIL infeasible tune's [meta]"; fail=$((fail + 1)); }
+check req-sbplx 2 "cannot take inequality constraints" -- "$FT" tune "$RQ" --optimizer nlopt:LN_SBPLX --quiet
+check req-ceres 2 "takes no constraints" -- "$FT" tune "$RQ" --optimizer ceres --quiet
+sed '0,/^relation = "<="/s//relation = "=="/' "$RQ" > "$T/badrel.toml"
+check req-bad-relation 2 "tune.requirement\[0\].relation.*for counts" -- "$FT" tune "$T/badrel.toml" --quiet
+check pareto-one-goal 2 "two cost terms separated by a comma" -- "$FT" tune "$RQ" --pareto effort --quiet
+check pareto-bad-goal 2 "unknown cost term \"speed\"" -- "$FT" tune "$RQ" --pareto effort,speed --quiet
+check pareto 0 "3 points solved" -- "$FT" tune "$RQ" --pareto effort,settling --points 3 --max-evals 300 --out "$T/par" --quiet
+[ -f "$T/par/MANIFEST.json" ] && [ "$(wc -l < "$T/par/pareto.csv")" -ge 2 ] && pass=$((pass + 1)) || { echo "FAIL pareto outputs"; fail=$((fail + 1)); }
+check pareto-point-replays 0 "wrote" -- "$FT" simulate "$T/par/point_01.toml" --out "$T/parsim"
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -88,8 +88,10 @@ CostEvaluator::CostEvaluator(const Problem& pb, const TuneSpec& spec, int thread
   for (size_t i = 0; i < scenarios_.size(); ++i) workspaces_[i].prepare(scenarios_[i]);
 }
 
-CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario) {
+CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario,
+                                      std::vector<RunSummary>* summaries) {
   std::vector<CostBreakdown> costs(scenarios_.size());
+  if (summaries) summaries->assign(scenarios_.size(), RunSummary{});
   const std::function<void(int)> job = [&](int i) {
     const Problem& s = scenarios_[i];
     DiscreteGains dg;
@@ -98,6 +100,7 @@ CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<
     const RolloutResult res = rollout<double>(closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg),
                                               initial_state<double>(s), workspaces_[i]);
     costs[i] = rollout_cost(s, spec_.weights, res, workspaces_[i]);
+    if (summaries) (*summaries)[i] = summarize(s, spec_.scheme, res, workspaces_[i], spec_.weights.settle_tol);
   };
   pool_.parallel_for(static_cast<int>(scenarios_.size()), job);
   CostBreakdown agg;

@@ -10,6 +10,7 @@
 
 #include "src/problem.hpp"
 #include "src/rollout.hpp"
+#include "src/run_summary.hpp"
 #include "src/thread_pool.hpp"
 #include "tuning/tune_spec.hpp"
 
@@ -41,8 +42,10 @@ CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const Rollou
 class CostEvaluator {
  public:
   CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads);
-  /// Aggregated cost; per-scenario breakdowns in `per_scenario` if non-null.
-  CostBreakdown evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario = nullptr);
+  /// Aggregated cost; per-scenario breakdowns in `per_scenario` and the runs' summaries in
+  /// `summaries` (settling to the cost's settle_tol) if non-null.
+  CostBreakdown evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario = nullptr,
+                         std::vector<RunSummary>* summaries = nullptr);
   const std::vector<Problem>& scenarios() const { return scenarios_; }
 
  private:

@@ -130,6 +130,28 @@ Section scenario_element(ScenarioOverride& sc, size_t index, const Problem& pb) 
   return s;
 }
 
+Section requirement_element(Requirement& r, size_t index) {
+  Key bound = number_key("bound", r.bound, any_number(), "", "the bound (units of the figure: s, m, rad, N, N m, a count)");
+  bound.required = true;
+  Key figure = choice_key("figure", r.figure, "the measured figure of each scenario's run");
+  figure.required = true;
+  Key relation = choice_key("relation", r.relation, "figure <= bound, >= bound, or == bound (counts)");
+  Section s{"tune.requirement[" + std::to_string(index) + "]",
+            "",
+            {figure, relation, bound,
+             choice_key("function", r.function, "the Lyapunov function of significant_increments and dV_max"),
+             choice_key("over", r.over, "every scenario, or the worst or the mean over them")}};
+  s.finish = [&r]() -> std::optional<KeyError> {
+    const bool count = r.figure == RequirementFigure::significant_increments;
+    if (r.relation == Relation::equal && !count)
+      return KeyError{"relation", "\"==\" is for counts (significant_increments); use <= or >="};
+    if (count && !(r.bound >= 0 && r.bound == std::floor(r.bound)))
+      return KeyError{"bound", "a count: a whole number >= 0 (got " + short_number(r.bound) + ")"};
+    return std::nullopt;
+  };
+  return s;
+}
+
 }  // namespace
 
 Section tune_section(TuneSpec& spec, const Problem& pb) {
@@ -144,10 +166,15 @@ Section tune_section(TuneSpec& spec, const Problem& pb) {
   scenarios.count = [&spec] { return spec.scenarios.size(); };
   scenarios.resize = [&spec](size_t n) { spec.scenarios.resize(n); };
   scenarios.element = [&spec, &pb](size_t i) { return scenario_element(spec.scenarios[i], i, pb); };
+  Section requirements{"tune.requirement", "hard requirements on the tuned closed loop", {}, {}};
+  requirements.array = true;
+  requirements.count = [&spec] { return spec.requirements.size(); };
+  requirements.resize = [&spec](size_t n) { spec.requirements.resize(n); };
+  requirements.element = [&spec](size_t i) { return requirement_element(spec.requirements[i], i); };
   Section s{"tune",
             "what ftstune tune tunes and the cost it minimises",
             {choice_key("scheme", spec.scheme, "the scheme whose gains are tuned"), aggregate},
-            {parameters, cost_section(spec.weights), scenarios}};
+            {parameters, cost_section(spec.weights), scenarios, requirements}};
   s.finish = [&spec]() -> std::optional<KeyError> {
     if (spec.parameters.empty()) return KeyError{"parameters", "at least one parameter to tune is required"};
     return std::nullopt;

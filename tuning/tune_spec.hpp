@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "src/names.hpp"
 #include "src/problem.hpp"
 #include "src/schema.hpp"
 
@@ -51,12 +52,62 @@ struct ScenarioOverride {
   std::optional<double> vehicle_delay_steps;
 };
 
+/// A hard requirement on a measured figure of the tuned closed loop ([[tune.requirement]]):
+/// `figure relation bound`, over every scenario (`each`), or their worst or mean.
+enum class RequirementFigure {
+  settling_time, final_position_error, final_attitude_error, max_thrust, min_thrust, max_torque,
+  significant_increments, dV_max
+};
+enum class Relation { at_most, at_least, equal };
+enum class ScenarioAggregate { each, worst, mean };
+
+template <>
+struct EnumNames<RequirementFigure> {
+  static constexpr std::pair<RequirementFigure, const char*> list[] = {
+      {RequirementFigure::settling_time, "settling_time"},
+      {RequirementFigure::final_position_error, "final_position_error"},
+      {RequirementFigure::final_attitude_error, "final_attitude_error"},
+      {RequirementFigure::max_thrust, "max_thrust"},
+      {RequirementFigure::min_thrust, "min_thrust"},
+      {RequirementFigure::max_torque, "max_torque"},
+      {RequirementFigure::significant_increments, "significant_increments"},
+      {RequirementFigure::dV_max, "dV_max"}};
+};
+template <>
+struct EnumNames<Relation> {
+  static constexpr std::pair<Relation, const char*> list[] = {
+      {Relation::at_most, "<="}, {Relation::at_least, ">="}, {Relation::equal, "=="}};
+};
+template <>
+struct EnumNames<ScenarioAggregate> {
+  static constexpr std::pair<ScenarioAggregate, const char*> list[] = {
+      {ScenarioAggregate::each, "each"}, {ScenarioAggregate::worst, "worst"}, {ScenarioAggregate::mean, "mean"}};
+};
+
+/// The Lyapunov function a significant_increments or dV_max requirement reads.
+enum class LyapunovFunction { V, V_pos, V_att, V_l };
+template <>
+struct EnumNames<LyapunovFunction> {
+  static constexpr std::pair<LyapunovFunction, const char*> list[] = {
+      {LyapunovFunction::V, "V"}, {LyapunovFunction::V_pos, "V_pos"}, {LyapunovFunction::V_att, "V_att"},
+      {LyapunovFunction::V_l, "V_l"}};
+};
+
+struct Requirement {
+  RequirementFigure figure = RequirementFigure::settling_time;
+  Relation relation = Relation::at_most;
+  double bound = 0;
+  LyapunovFunction function = LyapunovFunction::V;  // significant_increments, dV_max
+  ScenarioAggregate over = ScenarioAggregate::each;
+};
+
 struct TuneSpec {
   Scheme scheme = Scheme::discrete;
   std::vector<TuneParameter> parameters;
   CostWeights weights;
   std::vector<ScenarioOverride> scenarios;  // empty: the problem's own scenario
   bool worst_case = false;                  // aggregate = "worst" (else "mean")
+  std::vector<Requirement> requirements;    // hard constraints (solved as constraints, not penalties)
 };
 
 /// A problem file with a [tune] section.

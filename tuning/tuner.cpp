@@ -7,7 +7,9 @@
 #include <stdexcept>
 
 #include "src/interrupt.hpp"
+#include "src/random.hpp"
 #include "tuning/params.hpp"
+#include "tuning/requirements.hpp"
 #include "tuning/residuals.hpp"
 
 namespace ftstune {
@@ -112,35 +114,244 @@ TuneSpec rescaled_spec(const TuneSpec& spec, const std::vector<double>& u) {
   return out;
 }
 
+/// The starting points of a search: the problem's own values, then multistart − 1 points drawn
+/// uniformly in the box of the optimiser's variables from (seed, start) alone.
+std::vector<std::vector<double>> start_points(const std::vector<double>& u0, const Bounds& b, int multistart,
+                                              std::uint64_t seed) {
+  std::vector<std::vector<double>> out = {u0};
+  for (int i = 1; i < multistart; ++i) {
+    CounterRng rng(seed, 0x5354415254ULL, static_cast<std::uint64_t>(i));  // "START"
+    std::vector<double> u(u0.size());
+    for (size_t j = 0; j < u.size(); ++j) u[j] = b.lower[j] + (b.upper[j] - b.lower[j]) * rng.uniform();
+    out.push_back(u);
+  }
+  return out;
+}
+
+/// Every point a constrained search evaluated, with its cost and its largest constraint value,
+/// so that the best feasible one (NLopt does not track feasibility) is known; the last point
+/// is cached, since NLopt asks for the objective and the constraints of a point separately.
+class ConstrainedLedger {
+ public:
+  /// eval(u, cost, g): the cost and the m constraint values g (≤ 0 holds) at u.
+  using Eval = std::function<void(const std::vector<double>& u, double& cost, double* g)>;
+  ConstrainedLedger(int m, Eval eval) : m_(m), eval_(std::move(eval)) {}
+  int constraints() const { return m_; }
+  double cost(const std::vector<double>& u) { return at(u).cost; }
+  void constraints(const std::vector<double>& u, double* g) {
+    const Point& p = at(u);
+    std::copy(p.g.begin(), p.g.end(), g);
+  }
+  /// The lowest cost among the feasible points (max g <= 0), else the least violating one.
+  std::vector<double> best() const {
+    const Point* pick = nullptr;
+    for (const Point& p : seen_) {
+      const bool feasible = p.violation <= 0, pick_feasible = pick && pick->violation <= 0;
+      if (!pick || (feasible && !pick_feasible) || (feasible && p.cost < pick->cost) ||
+          (!feasible && !pick_feasible && p.violation < pick->violation))
+        pick = &p;
+    }
+    return pick ? pick->u : std::vector<double>{};
+  }
+
+ private:
+  struct Point {
+    std::vector<double> u;
+    double cost = 0, violation = 0;
+    std::vector<double> g;
+  };
+  const Point& at(const std::vector<double>& u) {
+    if (!seen_.empty() && seen_.back().u == u) return seen_.back();
+    Point p;
+    p.u = u;
+    p.g.assign(static_cast<size_t>(m_), 0.0);
+    eval_(u, p.cost, p.g.data());
+    p.violation = m_ > 0 ? *std::max_element(p.g.begin(), p.g.end()) : 0.0;
+    seen_.push_back(std::move(p));
+    return seen_.back();
+  }
+  int m_ = 0;
+  Eval eval_;
+  std::vector<Point> seen_;
+};
+
+/// Folds the result of one start into the combined one (evaluations, time, history); `better`
+/// says whether this start's point replaces the best so far.
+void merge_start(OptimizeResult& all, const OptimizeResult& r, bool better, int start, int starts) {
+  const long offset = all.evaluations;
+  all.evaluations += r.evaluations;
+  all.seconds += r.seconds;
+  for (HistoryEntry h : r.history) {
+    h.evaluation += offset;
+    all.history.push_back(std::move(h));
+  }
+  if (better) {
+    all.x = r.x;
+    all.cost = r.cost;
+    all.status = r.status;
+    all.termination = starts > 1 ? r.termination + " (start " + std::to_string(start + 1) + " of " +
+                                       std::to_string(starts) + ")"
+                                 : r.termination;
+  }
+}
+
+/// A multistart search (NLopt with the ledger's constraints when it has any, or Ceres) from
+/// the starts; the combined result, and the point it picked (the best feasible one when
+/// constrained).
+struct SearchOutcome {
+  OptimizeResult opt;
+  std::vector<double> u;
+};
+SearchOutcome multistart_search(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings,
+                                const std::vector<std::vector<double>>& starts, const Bounds& b,
+                                ConstrainedLedger& ledger, const std::function<double(const std::vector<double>&)>& f) {
+  const std::string& o = settings.optimizer;
+  const bool nlopt = o.rfind("nlopt:", 0) == 0;
+  InequalityConstraints constraints;
+  constraints.m = ledger.constraints();
+  constraints.eval = [&](const std::vector<double>& u, double* g) { ledger.constraints(u, g); };
+  SearchOutcome out;
+  for (size_t i = 0; i < starts.size(); ++i) {
+    OptimizeSettings os = settings.opt;
+    os.seed = settings.opt.seed + i;
+    const OptimizeResult r = nlopt ? nlopt_minimize(o.substr(6), f, starts[i], b.lower, b.upper, os,
+                                                    constraints.m > 0 ? &constraints : nullptr)
+                                   : ceres_minimize(pb, spec, o == "ceres:numeric", starts[i], b, os);
+    const bool better = i == 0 || (r.usable() && (!out.opt.usable() || r.cost < out.opt.cost));
+    merge_start(out.opt, r, better, static_cast<int>(i), static_cast<int>(starts.size()));
+  }
+  out.u = constraints.m > 0 ? ledger.best() : out.opt.usable() ? out.opt.x : starts[0];
+  return out;
+}
+
+void check_optimizer(const TuneSettings& settings, bool constrained) {
+  const std::string& o = settings.optimizer;
+  const bool nlopt = o.rfind("nlopt:", 0) == 0;
+  const bool ceres = o == "ceres" || o == "ceres:autodiff" || o == "ceres:numeric";
+  if (!nlopt && !ceres)
+    throw std::invalid_argument("the optimizer must be nlopt:NAME, ceres or ceres:numeric (got " + o + ")");
+  if (constrained && ceres)
+    throw std::invalid_argument(
+        "Ceres minimises a sum of squares and takes no constraints ([[tune.requirement]], --pareto): use "
+        "nlopt:LN_COBYLA, nlopt:GN_ISRES or nlopt:AUGLAG (with --local, e.g. LN_SBPLX)");
+  if (settings.multistart < 1) throw std::invalid_argument("multistart must be >= 1");
+}
+
+/// The requirements re-simulated at the problem's own gains.
+std::vector<RequirementCheck> recheck(const Problem& tuned, const TuneSpec& spec) {
+  std::vector<RunSummary> runs;
+  CostEvaluator check(tuned, TuneSpec{spec.scheme, {}, spec.weights, spec.scenarios, spec.worst_case, {}}, 1);
+  check.evaluate({}, nullptr, &runs);
+  return check_requirements(spec, tuning_scenarios(tuned, spec), runs);
+}
+
 }  // namespace
 
 TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings) {
+  const bool constrained = !spec.requirements.empty();
+  check_optimizer(settings, constrained);
   TuneResult out;
   CostEvaluator ev(pb, spec, settings.threads);
   out.u0 = initial_variables(pb, spec);
   out.before = ev.evaluate(out.u0, &out.before_scenarios);
   const Bounds b = bounds_of(spec);
-  const std::string& o = settings.optimizer;
-  if (o.rfind("nlopt:", 0) == 0) {
-    const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) {
-      return ev.evaluate(u).total;
-    };
-    out.opt = nlopt_minimize(o.substr(6), f, out.u0, b.lower, b.upper, settings.opt);
-  } else if (o == "ceres" || o == "ceres:autodiff" || o == "ceres:numeric") {
-    out.opt = ceres_minimize(pb, spec, o == "ceres:numeric", out.u0, b, settings.opt);
-  } else {
-    throw std::invalid_argument("the optimizer must be nlopt:NAME, ceres or ceres:numeric (got " + o + ")");
-  }
-  out.u = out.opt.usable() ? out.opt.x : out.u0;
+  ConstrainedLedger ledger(constraint_count(spec, ev.scenarios().size()),
+                           [&](const std::vector<double>& u, double& cost, double* g) {
+                             std::vector<RunSummary> runs;
+                             cost = ev.evaluate(u, nullptr, &runs).total;
+                             requirement_constraints(spec, runs, g);
+                           });
+  const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) {
+    return constrained ? ledger.cost(u) : ev.evaluate(u).total;
+  };
+  const SearchOutcome found = multistart_search(pb, spec, settings, start_points(out.u0, b, settings.multistart, settings.opt.seed),
+                                                b, ledger, f);
+  out.opt = found.opt;
+  out.u = found.u;
   out.after = ev.evaluate(out.u, &out.after_scenarios);
-  // never return something worse than the start (a global search may end on a worse point)
-  if (!(out.after.total <= out.before.total)) {
+  // never return something worse than the start (a global search may end on a worse point);
+  // with requirements the pick is the best feasible point, which may cost more than the start
+  if (!constrained && !(out.after.total <= out.before.total)) {
     out.u = out.u0;
     out.after = out.before;
     out.after_scenarios = out.before_scenarios;
   }
   out.tuned = with_parameters(pb, spec, out.u);
   out.tuned_spec = rescaled_spec(spec, out.u);
+  if (constrained) out.requirements = recheck(out.tuned, spec);
+  return out;
+}
+
+ParetoResult pareto_front(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings, int goal_a, int goal_b,
+                          int points) {
+  check_optimizer(settings, true);
+  if (goal_a == goal_b || goal_a < 0 || goal_b < 0 || goal_a >= kPenalty || goal_b >= kPenalty)
+    throw std::invalid_argument("--pareto needs two different cost terms");
+  if (points < 2) throw std::invalid_argument("--points must be >= 2");
+  // one evaluator gives both raw terms: every weight 0 but the two goals' (1)
+  TuneSpec two = spec;
+  two.worst_case = false;
+  CostWeights& w = two.weights;
+  w.position = w.attitude = w.effort = w.settling = w.terminal = w.actuator = w.lyapunov = 0;
+  double* weight[] = {&w.position, &w.attitude, &w.effort, &w.settling, &w.terminal, &w.actuator, &w.lyapunov};
+  *weight[goal_a] = *weight[goal_b] = 1;
+  CostEvaluator ev(pb, two, settings.threads);
+  const Bounds b = bounds_of(spec);
+  const std::vector<double> u0 = initial_variables(pb, spec);
+  const int m = constraint_count(spec, ev.scenarios().size());
+  ParetoResult out;
+  out.goal_a = goal_a;
+  out.goal_b = goal_b;
+  // minimise `goal` under the requirements and, if `epsilon` is finite, goal_b <= epsilon
+  auto solve = [&](int goal, double epsilon, double scale) {
+    const bool bounded = std::isfinite(epsilon);
+    ConstrainedLedger ledger(m + (bounded ? 1 : 0), [&](const std::vector<double>& u, double& cost, double* g) {
+      std::vector<RunSummary> runs;
+      const CostBreakdown c = ev.evaluate(u, nullptr, &runs);
+      cost = c.status == StatusCode::ok ? c.terms[goal] : c.total;  // a failed run costs the penalty
+      requirement_constraints(spec, runs, g);
+      if (bounded) g[m] = c.status == StatusCode::ok ? (c.terms[goal_b] - epsilon) / scale : 1e3;
+    });
+    const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) { return ledger.cost(u); };
+    const SearchOutcome found =
+        multistart_search(pb, spec, settings, start_points(u0, b, settings.multistart, settings.opt.seed), b, ledger, f);
+    ParetoPoint p;
+    p.u = found.u;
+    p.epsilon = epsilon;
+    std::vector<CostBreakdown> per;
+    const CostBreakdown c = ev.evaluate(p.u, &per);
+    p.a = c.terms[goal_a];
+    p.b = c.terms[goal_b];
+    p.problem = with_parameters(pb, spec, p.u);
+    p.tuned_spec = rescaled_spec(spec, p.u);
+    p.requirements = recheck(p.problem, spec);
+    p.feasible = c.status == StatusCode::ok && (!bounded || p.b <= epsilon * (1 + 1e-9));
+    for (const auto& r : p.requirements) p.feasible = p.feasible && r.holds;
+    p.evaluations = found.opt.evaluations;
+    return p;
+  };
+  const ParetoPoint best_a = solve(goal_a, HUGE_VAL, 1), best_b = solve(goal_b, HUGE_VAL, 1);
+  const double b_hi = best_a.b, b_lo = best_b.b;
+  const double scale = std::max(std::fabs(b_hi - b_lo), 1e-12 * std::max(1.0, std::fabs(b_hi)));
+  std::vector<ParetoPoint> all = {best_a};
+  for (int i = 1; i + 1 < points; ++i) {
+    throw_if_interrupted("the Pareto sweep");
+    const double eps = b_hi - (b_hi - b_lo) * i / (points - 1);  // from A's optimum towards B's
+    all.push_back(solve(goal_a, eps, scale));
+  }
+  all.push_back(best_b);
+  // keep the feasible points no other feasible point dominates (A and B both no larger, one smaller)
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (!all[i].feasible) continue;
+    bool dominated = false;
+    for (size_t j = 0; j < all.size() && !dominated; ++j)
+      dominated = j != i && all[j].feasible && all[j].a <= all[i].a && all[j].b <= all[i].b &&
+                  (all[j].a < all[i].a || all[j].b < all[i].b);
+    for (const ParetoPoint& q : out.points) dominated = dominated || (q.a == all[i].a && q.b == all[i].b);
+    if (!dominated) out.points.push_back(all[i]);
+  }
+  out.candidates = static_cast<int>(all.size());
+  std::sort(out.points.begin(), out.points.end(), [](const ParetoPoint& x, const ParetoPoint& y) { return x.a < y.a; });
   return out;
 }
 
