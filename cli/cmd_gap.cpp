@@ -54,7 +54,7 @@ int run(const GapArgs& a) {
       const RolloutResult rc = rollout_cvode(pb, scheme, CvodeMode::sampled, wc, st);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (rc.status == StatusCode::solver_failed) ++failures;
-      const RunSummary sl = summarize(pb, scheme, rl, wl), sc = summarize(pb, scheme, rc, wc);
+      const RunSummary sl = summarize(pb, scheme, rl, wl), sc = summarize(pb, scheme, rc, wc, 1e-3, StateSource::integrated);
       const TrajectoryDifference diff = compare_trajectories(wl, rl.rows, wc, rc.rows);
       std::cout << t.row({to_string(scheme), gen(c.dt), gen(c.tf), status_cell(sl.result), sci(sl.final_position_error, 2),
                           sci(sl.final_attitude_error, 2), sci(sl.total.dV_max, 3), status_cell(sc.result),

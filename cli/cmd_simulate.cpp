@@ -29,7 +29,7 @@ int run(const SimulateArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
   out.directory(a.out);
   const Problem& pb = pf.problem;
-  Scheme scheme;
+  Scheme scheme = Scheme::discrete;  // the option is checked against the names by CLI11
   from_string(a.scheme, scheme);
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
@@ -41,7 +41,7 @@ int run(const SimulateArgs& a) {
     throw UsageError("--mode continuous runs the continuous scheme only: add --scheme continuous");
   CvodeStats stats;
   const RolloutResult res = cvode ? rollout_cvode(pb, scheme, mode, ws, stats) : rollout(pb, scheme, ws);
-  const RunSummary s = summarize(pb, scheme, res, ws);
+  const RunSummary s = summarize(pb, scheme, res, ws, 1e-3, cvode ? StateSource::integrated : StateSource::lgvi);
   nlohmann::json j = run_json(s);
   j["plant"] = cvode ? "cvode" : "lgvi";
   if (cvode) j["solver"] = cvode_stats_json(stats, pb.cvode, mode);

@@ -19,10 +19,50 @@ struct ToleranceArgs {
   ProblemArgs problem;
   double s_max = 0, psi_max = 0;
   int random_runs = 16;
+  int initial_conditions = 4;
+  bool strict_S = false;
   std::int64_t seed = 1;
   int threads = 0;
   std::string json;
 };
+
+nlohmann::json class_json(const ToleranceClass& c, double bound) {
+  return {{"empirical_torque", c.empirical_torque}, {"ratio", c.empirical_torque / bound}, {"worst", c.worst},
+          {"cases", c.cases}, {"skipped_above_nyquist", c.skipped}, {"non_monotone", c.non_monotone},
+          {"unbounded", c.unbounded}};
+}
+
+const ToleranceClass* find_class(const std::vector<ToleranceClass>& v, const std::string& name) {
+  for (const auto& c : v)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+nlohmann::json grid_json(const ToleranceGrid& g) {
+  nlohmann::json emp = nlohmann::json::object(), detail = nlohmann::json::object();
+  for (const auto& c : g.classes) {
+    emp[c.name] = c.cases > 0 ? nlohmann::json(c.empirical_torque) : nlohmann::json(nullptr);
+    detail[c.name] = class_json(c, g.bound.bound_torque);
+  }
+  const ToleranceClass* constant = find_class(g.classes, "constant");
+  return {{"dt", g.grid.dt},
+          {"tf", g.grid.tf},
+          {"bound_torque", g.bound.bound_torque},
+          {"bound_impulse", g.bound.bound_impulse},
+          {"bound_readings", {{"printed", g.readings.printed}, {"exponent_1_over_p", g.readings.exponent_1p},
+                              {"J_weighted", g.readings.J_weighted}}},
+          {"steady_state_torque", g.steady_state_torque},
+          {"steady_state_worst", g.steady_state_worst},
+          {"steady_state_ratio", constant && g.steady_state_torque > 0 ? constant->empirical_torque / g.steady_state_torque : 0.0},
+          {"empirical_torque", emp},
+          {"classes", detail},
+          {"undisturbed_enters", g.undisturbed_enters},
+          {"ratio", g.ratio},
+          {"holds", g.holds},
+          {"holds_readings", {{"printed", g.ratio >= 1},
+                              {"exponent_1_over_p", g.ratio * g.bound.bound_torque >= g.readings.exponent_1p},
+                              {"J_weighted", g.ratio * g.bound.bound_torque >= g.readings.J_weighted}}}};
+}
 
 int run(const ToleranceArgs& a) {
   Outputs out("tolerance");
@@ -35,51 +75,88 @@ int run(const ToleranceArgs& a) {
   s.s_max = a.s_max;
   s.psi_max = a.psi_max;
   s.random_runs = a.random_runs;
+  s.initial_conditions = a.initial_conditions;
+  s.strict_S = a.strict_S;
   s.seed = static_cast<std::uint64_t>(a.seed);
   s.threads = thread_count(a.threads);
   ToleranceResult r;
   try {
-    r = measure_tolerance(pb, s);
+    r = measure_tolerance_study(pb, s);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
   const NeighbourhoodCheck& n = r.neighbourhood;
   std::cout << "ftstune " FTSTUNE_VERSION " tolerance " << pb.source << " (discrete scheme, kl = " << pb.discrete.kl
-            << ", dt = " << pb.scenario.dt << ", p = " << pb.discrete.p << ")\n"
+            << ", Gamma = " << pb.discrete.Gamma << ", p = " << pb.discrete.p << ", "
+            << to_string(pb.options.coupling) << ")\n"
             << "N (81): |s_K| <= " << s.s_max << ", |psi| <= " << s.psi_max << " (Psi_max < 1: yes)\n"
             << "  rays from I leaving {|s_K| <= s_max} before theta = pi: " << n.exits_before_pi << " of " << n.directions
             << (n.well_defined() ? " (a neighbourhood of I alone: well defined)"
                                  : " (it reaches another critical point: NOT well defined)")
+            << "; the component around I has radius " << fixed(n.max_exit_angle, 3) << " rad"
             << "\n  rays staying inside S (58) until then: " << n.stay_in_S << " of " << n.directions
             << (n.inside_S() ? "" : " (N is not inside S x R^3 as Corollary 6.1 assumes)") << "\n"
-            << "bound (82): |uD| <= " << sci(r.bound.bound_impulse) << " N m s (torque impulse), i.e. |tau_D| <= "
-            << sci(r.bound.bound_torque) << " N m\n"
-            << "undisturbed closed loop enters N by " << s.enter_by * 100 << "% of T and stays: "
-            << (r.undisturbed_enters ? "yes" : "NO") << "\n\n";
-  const TextTable t({Column::left_aligned("class", 11), Column::right_aligned("cases", 6),
-                     Column::right_aligned("empirical |tau|", 16), Column::right_aligned("ratio", 12),
-                     Column::left_aligned("", 0), Column::left_aligned("worst case", 0)});
-  std::cout << t.header();
-  nlohmann::json classes = nlohmann::json::object();
-  for (const auto& c : r.classes) {
-    const double ratio = c.empirical_torque / r.bound.bound_torque;
-    std::cout << t.row({c.name, std::to_string(c.cases), sci(c.empirical_torque, 3), sci(ratio, 2), "", c.worst});
-    classes[c.name] = {{"empirical_torque", c.empirical_torque}, {"ratio", ratio}, {"worst", c.worst}, {"cases", c.cases}};
+            << "tolerated = from each of " << s.initial_conditions
+            << " initial conditions (the problem's and seeded perturbations of up to " << s.ic_rotation << " rad, "
+            << s.ic_omega << " rad/s), the errors are in N around I (angle <= " << fixed(r.N.theta_max, 3)
+            << " rad, Q_ii >= 0" << (s.strict_S ? ", Q in S" : "") << ") from " << s.enter_by * 100
+            << "% of T to the end (a sinusoid's window covers one period); bisection re-checked at "
+            << s.scan.size() << " magnitudes below the one found\n\n";
+  const TextTable t({Column::right_aligned("dt", 5), Column::right_aligned("T", 5),
+                     Column::right_aligned("bound (82)", 10), Column::right_aligned("(87) 1/p", 9),
+                     Column::right_aligned("J-weighted", 10), Column::right_aligned("steady", 9),
+                     Column::right_aligned("constant", 9), Column::right_aligned("random", 9),
+                     Column::right_aligned("sinusoid", 9), Column::right_aligned("const/ss", 8),
+                     Column::right_aligned("ratio", 8), Column::left_aligned("verdict", 0)});
+  std::cout << "torques in N m; ratio = min over the classes of empirical / bound (82); const/ss = empirical constant / "
+               "steady-state prediction\n"
+            << t.header();
+  nlohmann::json per_dt = nlohmann::json::array();
+  for (const ToleranceGrid& g : r.per_dt) {
+    const auto cell = [&](const char* name) {
+      const ToleranceClass* c = find_class(g.classes, name);
+      return c && c->cases > 0 ? sci(c->empirical_torque, 3) + (c->non_monotone ? "*" : "") : std::string("-");
+    };
+    const ToleranceClass* constant = find_class(g.classes, "constant");
+    std::string verdict = !g.undisturbed_enters ? "undisturbed loop does not enter N"
+                          : g.holds             ? "bound holds"
+                                                : "bound violated";
+    std::cout << t.row({gen(g.grid.dt), gen(g.grid.tf), sci(g.readings.printed, 3), sci(g.readings.exponent_1p, 3),
+                        sci(g.readings.J_weighted, 3), sci(g.steady_state_torque, 3), cell("constant"), cell("random"),
+                        cell("sinusoidal"),
+                        constant && g.steady_state_torque > 0 ? fixed(constant->empirical_torque / g.steady_state_torque, 3)
+                                                              : "-",
+                        fixed(g.ratio, 3), verdict});
+    per_dt.push_back(grid_json(g));
   }
-  std::cout << "\nratio = empirical / bound: > 1 the bound is conservative by that factor; < 1 the bound (82) is violated "
-               "(a disturbance below it kept the errors out of N).\n";
+  std::cout << "('*': a magnitude below the bisection's result failed; the value is the largest passing one below it)\n";
+  std::cout << "\nworst cases:\n";
+  for (const ToleranceGrid& g : r.per_dt)
+    for (const auto& c : g.classes)
+      std::cout << "  dt " << gen(g.grid.dt) << " " << c.name << ": " << c.worst
+                << (c.skipped ? " (" + std::to_string(c.skipped) + " at or above Nyquist not run)" : "")
+                << (c.unbounded ? " (" + std::to_string(c.unbounded) + " never failed: lower bounds)" : "") << "\n";
+  std::cout << "\nratio > 1: the bound is conservative by that factor; < 1: the bound (82) is violated (a disturbance "
+               "below it kept the errors out of N).\n";
   if (!a.json.empty()) {
+    nlohmann::json classes = nlohmann::json::object();
+    for (const auto& c : r.classes) classes[c.name] = class_json(c, r.bound.bound_torque);
     const nlohmann::json j = {{"bound_impulse", r.bound.bound_impulse},
-                          {"bound_torque", r.bound.bound_torque},
-                          {"s_max", s.s_max},
-                          {"psi_max", s.psi_max},
-                          {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
-                                             {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()}}},
-                          {"undisturbed_enters", r.undisturbed_enters},
-                          {"empirical_torque", classes},
-                          {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
-                          {"seed", s.seed},
-                          {"random_runs", s.random_runs}};
+                              {"bound_torque", r.bound.bound_torque},
+                              {"s_max", s.s_max},
+                              {"psi_max", s.psi_max},
+                              {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
+                                                 {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()},
+                                                 {"max_exit_angle", n.max_exit_angle},
+                                                 {"theta_max", r.N.theta_max}}},
+                              {"undisturbed_enters", r.undisturbed_enters},
+                              {"empirical_torque", classes},
+                              {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
+                              {"per_dt", per_dt},
+                              {"initial_conditions", s.initial_conditions},
+                              {"strict_S", s.strict_S},
+                              {"seed", s.seed},
+                              {"random_runs", s.random_runs}};
     out.stage(a.json, json_text(j, pb));
   }
   out.commit();
@@ -91,12 +168,18 @@ int run(const ToleranceArgs& a) {
 
 void add_tolerance(CLI::App& app, Commands& c) {
   auto a = std::make_shared<ToleranceArgs>();
-  auto* cmd = app.add_subcommand("tolerance", "the disturbance bound of eq (82) against the tolerance the closed loop shows");
+  auto* cmd = app.add_subcommand("tolerance", "the disturbance bound of eq (82) against the tolerance the closed loop shows, on every (dt, T) of the study");
   add_problem_options(cmd, a->problem, false);
   cmd->add_option("--s-max", a->s_max, "s_max of the neighbourhood N (81)")->required()->check(finite_number());
   cmd->add_option("--psi-max", a->psi_max, "Psi_max of N (81), < 1")->required()->check(finite_number());
   cmd->add_option("--random-runs", a->random_runs, "Monte Carlo runs (seeds seed, seed+1, ...)")
       ->check(integer_in(1, 1000000));
+  cmd->add_option("--initial-conditions", a->initial_conditions,
+                  "initial conditions a disturbance must be tolerated from (the problem's and seeded perturbations)")
+      ->check(integer_in(1, 1000));
+  cmd->add_flag("--strict-S", a->strict_S,
+                "N around I also requires the product conditions Q_ij Q_ji <= 0 of S (58), which fail near I for "
+                "rotation axes near a coordinate plane");
   cmd->add_option("--seed", a->seed, "first seed of the random disturbances (0 .. 2^63 - 1)")
       ->check(integer_in(0, 9223372036854775807LL));
   cmd->add_option("--threads", a->threads, "threads (0: all cores; at most 4 x the cores)")->check(thread_range());

@@ -8,6 +8,7 @@
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
 #include "cli/table.hpp"
+#include "src/thread_pool.hpp"
 #include "verify/study.hpp"
 
 namespace ftstune {
@@ -18,26 +19,54 @@ struct VerifyArgs {
   std::string json;
   bool cvode = true;  // include the CVODE sampled-data plant
   bool quiet = false;
+  int attitudes = 64;  // Haar-uniform initial attitudes per LGVI case
+  std::int64_t seed = 1;
+  double s_max = 0.1, psi_max = 0.5;
+  int threads = 0;
 };
+
+nlohmann::json basin_json(const AttitudeBasin& b, const AttitudeSampling& s) {
+  nlohmann::json reached = nlohmann::json::object();
+  for (int i = 0; i < 4; ++i) reached[critical_point_name(i)] = b.reached[i];
+  return {{"count", b.count}, {"seed", b.seed}, {"s_max", s.s_max}, {"psi_max", s.psi_max},
+          {"theta_reached", s.theta_reached}, {"into_N", b.into_N}, {"reached", reached}, {"none", b.none},
+          {"failed", b.failed}, {"failed_samples", b.failed_samples}, {"first_failure", b.first_failure}};
+}
 
 nlohmann::json optional_json(const std::optional<long>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
+nlohmann::json lemma_json(const ComponentAnalysis& c) {
+  const LemmaCheck& l = c.lemma;
+  const DecreaseRate& f = c.fitted;
+  return {{"alpha", l.alpha},
+          {"alpha_source", l.alpha_source},
+          {"gamma_min", l.available ? nlohmann::json(l.gamma_min) : nlohmann::json(nullptr)},
+          {"gamma_min_step", l.gamma_min_step},
+          {"holds", l.holds},
+          {"steps", l.steps_used},
+          {"violations", l.violations},
+          {"violation_steps", l.violation_steps},
+          {"alpha_fitted", f.available ? nlohmann::json(f.alpha) : nlohmann::json(nullptr)},
+          {"alpha_fitted_in_unit_interval", f.alpha_in_unit_interval()},
+          {"gamma_min_fitted", f.available ? nlohmann::json(f.gamma_min) : nlohmann::json(nullptr)},
+          {"steps_fitted", f.steps_used}};
+}
+
 nlohmann::json verification_json(const RunVerification& v) {
   const IncrementStats& t = v.components[0].inc;
-  auto find = [&](const char* n) -> const IncrementStats& {
-    for (const auto& c : v.components)
-      if (c.name == n) return c.inc;
-    return t;
-  };
   nlohmann::json comps = nlohmann::json::array();
-  for (const auto& c : v.components) {
-    nlohmann::json r = c.rate.available ? nlohmann::json{{"alpha", c.rate.alpha}, {"gamma_min", c.rate.gamma_min},
-                                                          {"steps", c.rate.steps_used}}
-                                        : nlohmann::json(nullptr);
+  for (const auto& c : v.components)
     comps.push_back({{"name", c.name}, {"dV_max", c.inc.dV_max}, {"argmax_step", c.inc.argmax_step},
                      {"positive", c.inc.positive}, {"significant", c.inc.significant},
-                     {"worst_relative", c.worst_relative}, {"decrease_rate", r}});
-  }
+                     {"noise_floor_max", c.inc.noise_floor_max}, {"threshold_at_argmax", c.inc.floor_at_argmax},
+                     {"dV_max_significant", c.inc.dV_max_significant},
+                     {"argmax_significant_step", c.inc.argmax_significant_step},
+                     {"worst_relative", c.worst_relative}, {"decrease_rate", lemma_json(c)}});
+  nlohmann::json claims = nlohmann::json::array();
+  for (const Claim& c : v.claims)
+    claims.push_back({{"claim", c.claim}, {"function", c.function}, {"statement", c.statement},
+                      {"holds", c.holds ? nlohmann::json(*c.holds) : nlohmann::json(nullptr)},
+                      {"applies", c.holds.has_value()}, {"evidence", c.evidence}});
   const ConvergenceAnalysis& c = v.convergence;
   return {{"scheme", to_string(v.scheme)},
           {"plant", v.plant},
@@ -46,9 +75,9 @@ nlohmann::json verification_json(const RunVerification& v) {
           {"tf", v.tf},
           {"status", to_string(v.result.status)},
           {"dV_max", t.dV_max},
-          {"dV_max_pos", find("V_pos").dV_max},
-          {"dV_max_att", find("V_att").dV_max},
-          {"dV_max_l", find("V_l").dV_max},
+          {"dV_max_pos", v.component("V_pos").inc.dV_max},
+          {"dV_max_att", v.component("V_att").inc.dV_max},
+          {"dV_max_l", v.component("V_l").inc.dV_max},
           {"dV_argmax_step", t.argmax_step},
           {"positive_increments", t.positive},
           {"significant_positive_increments", t.significant},
@@ -59,26 +88,36 @@ nlohmann::json verification_json(const RunVerification& v) {
           {"stalled", c.stalled},
           {"tail_decay", c.tail_decay},
           {"verdict", v.verdict},
-          {"components", comps}};
+          {"components", comps},
+          {"claims", claims}};
 }
 
 int run(const VerifyArgs& a) {
   Outputs out("verify");
   const ProblemFile pf = load_problem_file(a.problem);
   out.file(a.json);
+  if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
+  AttitudeSampling sampling;
+  sampling.count = a.attitudes;
+  sampling.seed = static_cast<std::uint64_t>(a.seed);
+  sampling.s_max = a.s_max;
+  sampling.psi_max = a.psi_max;
+  sampling.threads = thread_count(a.threads);
   const std::vector<StudyRollout> study = run_study(pf.problem, true);
-  const std::vector<StudyVerification> verified = verify_study(study, a.cvode, a.quiet);
+  const std::vector<StudyVerification> verified = verify_study(study, a.cvode, a.quiet, &sampling);
   nlohmann::json runs = nlohmann::json::array();
   const TextTable table({Column::left_aligned("scheme", 10), Column::left_aligned("plant", 6),
                          Column::left_aligned("coupling", 14), Column::right_aligned("dt", 5),
                          Column::right_aligned("T", 5), Column::left_aligned("status", 12),
                          Column::right_aligned("dV_max", 10), Column::right_aligned("at_k", 6),
                          Column::right_aligned("pos", 6), Column::right_aligned("signif", 6),
-                         Column::right_aligned("alpha", 6), Column::right_aligned("gamma_min", 9),
+                         Column::right_aligned("floor_max", 9), Column::right_aligned("Thm4.2", 6),
+                         Column::right_aligned("Thm5.3", 6), Column::right_aligned("Table1", 6),
                          Column::right_aligned("settle", 7), Column::right_aligned("|b_err|_T", 9),
                          Column::right_aligned("att_T", 9), Column::left_aligned("stall", 0)});
   std::cout << table.header();
-  std::vector<std::string> verdicts;
+  std::vector<std::string> verdicts, lemma_lines, basin_lines;
+  const auto claim_cell = [](const Claim& c) { return c.holds ? (*c.holds ? "holds" : "FAILS") : "-"; };
   for (const StudyVerification& vr : verified) {
     const RunVerification& v = vr.verify;
     const RolloutResult& res = vr.res;
@@ -87,16 +126,52 @@ int run(const VerifyArgs& a) {
         {to_string(v.scheme), vr.plant, to_string(v.coupling), gen(v.dt), gen(v.tf),
          status_cell(res), sci(t.inc.dV_max, 2),
          std::to_string(t.inc.argmax_step), std::to_string(t.inc.positive), std::to_string(t.inc.significant),
-         t.rate.available ? fixed(t.rate.alpha, 2) : "-", t.rate.available ? sci(t.rate.gamma_min, 1) : "-",
+         sci(t.inc.noise_floor_max, 1), claim_cell(v.claims[0]), claim_cell(v.claims[1]), claim_cell(v.claims[2]),
          v.convergence.settle_step_position ? std::to_string(*v.convergence.settle_step_position) : "-",
          sci(v.convergence.final_position_error, 1), sci(v.convergence.final_attitude_error, 1),
          v.convergence.stalled ? "yes" : "no"});
-    verdicts.push_back("  " + std::string(to_string(v.scheme)) + "/" + vr.plant + "/" + to_string(v.coupling) +
-                       " dt=" + gen(v.dt) + ": " + v.verdict);
-    runs.push_back(verification_json(v));
+    const std::string name = "  " + std::string(to_string(v.scheme)) + "/" + vr.plant + "/" + to_string(v.coupling) +
+                             " dt=" + gen(v.dt);
+    verdicts.push_back(name + ": " + v.verdict);
+    for (const Claim& c : v.claims)
+      verdicts.push_back("    " + c.claim + " (" + c.function + "): " +
+                         (c.holds ? (*c.holds ? "holds" : "FAILS") : "does not apply") + " -- " + c.evidence);
+    std::string lem = name + ":";
+    for (const auto& c : v.components) {
+      const LemmaCheck& l = c.lemma;
+      lem += " " + c.name.substr(0, c.name.find(' ')) + " " +
+             (l.available ? sci(l.gamma_min, 1) + (l.holds ? "" : "!") : std::string("-"));
+      if (c.fitted.available)
+        lem += " [" + fixed(c.fitted.alpha, 2) + (c.fitted.alpha_in_unit_interval() ? "]" : " OUT]");
+    }
+    lemma_lines.push_back(lem);
+    nlohmann::json j = verification_json(v);
+    if (vr.basin) {
+      const AttitudeBasin& b = *vr.basin;
+      j["convergence_over_SO3"] = basin_json(b, sampling);
+      std::string line = name + ": into N " + std::to_string(b.into_N) + " of " + std::to_string(b.count) + "; reached";
+      for (int i = 0; i < 4; ++i) line += " " + critical_point_name(i) + " " + std::to_string(b.reached[i]);
+      line += ", none " + std::to_string(b.none) + ", failed " + std::to_string(b.failed);
+      if (!b.first_failure.empty()) line += " (first: " + b.first_failure + ")";
+      basin_lines.push_back(line);
+    }
+    runs.push_back(j);
   }
-  std::cout << "\nVerdicts (V = V_pos (35) + V_att (66), eq 97; 'significant' = above " << kRoundingFactor
-            << " eps max(|V_k|, |V_k+1|); alpha, gamma_min: fitted V_{k+1} - V_k <= -gamma V_k^alpha, Lemma 3.1):\n";
+  std::cout << "\nLemma 3.1 per component: gamma_min of V_k+1 - V_k <= -gamma_k V_k^alpha with alpha = 1/p (the theory's), "
+               "over the steps whose increment is above the noise floor ('!': violated or not testable); "
+               "[fitted alpha], OUT when outside (0, 1):\n";
+  for (const auto& l : lemma_lines) std::cout << l << "\n";
+  if (!basin_lines.empty()) {
+    std::cout << "\nConvergence over SO(3) (Remark 5.1, Corollary 6.1): " << sampling.count
+              << " Haar-uniform initial attitudes (seed " << sampling.seed
+              << "), the rest of the initial state as the problem's; 'into N' = in N around I (|s_K| <= " << sampling.s_max
+              << ", |psi| <= " << sampling.psi_max << ") from " << sampling.enter_by * 100
+              << "% of T on; 'reached' = final attitude error to that critical point < " << sampling.theta_reached
+              << " rad:\n";
+    for (const auto& l : basin_lines) std::cout << l << "\n";
+  }
+  std::cout << "\nVerdicts and the paper's claims (V = V_pos (35) + V_att (66), eq 97; 'significant' = above the noise "
+               "floor nu_k + nu_k+1, the precision V can be computed to at those steps, docs/verification.md):\n";
   for (const auto& v : verdicts) std::cout << v << "\n";
   std::cout << "These are the worst cases found along these rollouts, not proofs.\n";
   if (!a.json.empty()) out.stage(a.json, json_text({{"runs", runs}}, pf.problem));
@@ -115,6 +190,14 @@ void add_verify(CLI::App& app, Commands& c) {
   cmd->add_option("--json", a->json, "write the runs as JSON");
   cmd->add_flag("!--no-cvode", a->cvode, "skip the CVODE sampled-data plant");
   cmd->add_flag("--quiet", a->quiet, "no progress lines on stderr");
+  cmd->add_option("--attitudes", a->attitudes,
+                  "Haar-uniform initial attitudes per LGVI case for the convergence over SO(3) (0: none)")
+      ->check(integer_in(0, 100000));
+  cmd->add_option("--seed", a->seed, "seed of the initial attitudes (0 .. 2^63 - 1)")
+      ->check(integer_in(0, 9223372036854775807LL));
+  cmd->add_option("--s-max", a->s_max, "s_max of N (81) for the convergence over SO(3)")->check(finite_above(0));
+  cmd->add_option("--psi-max", a->psi_max, "Psi_max of N (81), < 1")->check(finite_number());
+  cmd->add_option("--threads", a->threads, "threads (0: all cores; at most 4 x the cores)")->check(thread_range());
   c.add(cmd, [a] { return run(*a); });
 }
 

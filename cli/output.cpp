@@ -38,6 +38,7 @@ nlohmann::json increments_json(const IncrementStats& s) {
           {"argmax_step", s.argmax_step},
           {"positive", s.positive},
           {"significant", s.significant},
+          {"noise_floor_max", s.noise_floor_max},
           {"V_max", s.V_max},
           {"rounding_level_of_run", s.rounding_level_of_run()}};
 }

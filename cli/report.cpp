@@ -44,7 +44,7 @@ ReportData compute_report(const ProblemFile& pf, const std::vector<StudyRollout>
   d.tolerance_settings.psi_max = settings.psi_max;
   d.tolerance_settings.random_runs = static_cast<int>(settings.tolerance_random_runs);
   d.tolerance_settings.threads = 2;
-  d.tolerance = measure_tolerance(d.tuned_problem, d.tolerance_settings);
+  d.tolerance = measure_tolerance_study(d.tuned_problem, d.tolerance_settings);
   if (progress) progress("tolerance done");
   return d;
 }
@@ -132,7 +132,7 @@ std::string write_gap(const Problem& base, const ReportData& d, const StudyPicks
   for (const StudyVerification& vr : d.verified) {
     const StudyRollout& r = *vr.run;
     if (vr.plant != "cvode" || r.pb.options.coupling != coupling) continue;
-    const RunSummary sc = summarize(r.pb, r.scheme, vr.res, vr.cvode_ws);
+    const RunSummary sc = summarize(r.pb, r.scheme, vr.res, vr.cvode_ws, 1e-3, StateSource::integrated);
     const TrajectoryDifference diff = compare_trajectories(r.ws, r.res.rows, vr.cvode_ws, vr.res.rows);
     std::ostringstream dt;
     dt << r.pb.scenario.dt;
@@ -171,7 +171,7 @@ std::string verify_table(const ReportData& d) {
     dt << r.pb.scenario.dt;
     vt.add({to_string(r.scheme), vr.plant, to_string(r.pb.options.coupling), dt.str(), to_string(vr.res.status),
             sci(t.inc.dV_max, 2), std::to_string(t.inc.argmax_step), std::to_string(t.inc.significant),
-            t.rate.available ? fixed(t.rate.alpha, 2) : "-", t.rate.available ? sci(t.rate.gamma_min, 1) : "-",
+            fixed(t.lemma.alpha, 3), t.lemma.available ? sci(t.lemma.gamma_min, 1) : "-",
             sci(v.convergence.final_position_error, 1), sci(v.convergence.final_attitude_error, 1), v.verdict});
   }
   return vt.str();

@@ -24,9 +24,31 @@ Vec3<T> z_K(const Vec3<T>& s, const T& q) {
   return s / pow_q(n2, q);
 }
 
-/// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66).
+/// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66), evaluated without cancellation.
+/// For Q = exp(θ n^): <I − Q, K> = (1 − cos θ)(tr K − nᵀKn) = 2 sin²(θ/2) nᵀ(tr K·I − K)n (spec §5).
+/// With v = vee(Q) = sin θ n and c = (tr Q − 1)/2 = cos θ, 1 − cos θ = sin²θ/(1 + cos θ), so
+///   <I − Q, K> = vᵀ(tr K·I − K)v / (1 + c) = Σ_i (tr K − k_i) v_i² / (1 + c)   (K diagonal),
+/// a sum of non-negative terms computed from the skew part of Q, whose entries are O(θ) and
+/// carry O(u) absolute error: the relative error is a few u for every θ < π/2, where
+/// 1 − Q_ii loses every digit as θ → 0 (Q_ii = 1 − O(θ²) rounds to 1 below θ ≈ 1e-8). For
+/// θ ≥ π/2 (c ≤ 0) the direct form has no cancellation that matters: the sum is ≥ k2 + k3
+/// and each 1 − Q_ii is either accurate or negligible against it; 1 + c would cancel there.
+/// Both forms agree exactly on SO(3); no transcendental function is evaluated.
 template <class T>
 T morse(const Mat3<T>& Q, const Vec3<T>& K) {
+  const T c = (Q.trace() - T(1)) / T(2);
+  if (c > T(0)) {
+    const Vec3<T> v = vee(Q);
+    const T trK = K(0) + K(1) + K(2);
+    return ((trK - K(0)) * v(0) * v(0) + (trK - K(1)) * v(1) * v(1) + (trK - K(2)) * v(2) * v(2)) / (T(1) + c);
+  }
+  return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
+}
+
+/// <I − Q, K> from the diagonal, tr K − Σ k_i Q_ii as eq (66) prints it: loses every digit near
+/// Q = I (kept as the reference the accurate form is tested against).
+template <class T>
+T morse_direct(const Mat3<T>& Q, const Vec3<T>& K) {
   return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
 }
 

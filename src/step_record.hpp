@@ -39,6 +39,8 @@ struct StepRecord {
 
   T V_att() const { return V_psi + V_morse; }  // eq (66), J-weighted
   T V() const { return V_pos + V_att(); }       // the V of eq (97)
+  /// The scheme's own V: 𝒱_l + V_att (discrete) or V_ct + V_att (continuous).
+  T V_own(Scheme s) const { return (s == Scheme::discrete ? V_l : V_ct) + V_att(); }
 
   /// The first of the law's scalar outputs that is not finite (an overflow somewhere in the
   /// law or its Lyapunov values), or nullptr.

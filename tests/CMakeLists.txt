@@ -9,6 +9,7 @@ add_executable(ftstune_tests
   test_cvode.cpp
   test_tuning.cpp
   test_verify.cpp
+  test_noise_floor.cpp
   test_architecture.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres)

@@ -25,8 +25,9 @@ std::vector<Problem> tuning_scenarios(const Problem& pb, const TuneSpec& spec) {
   return out;
 }
 
-CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const RolloutResult& res,
+CostBreakdown rollout_cost(const ClosedLoopModel<double>& model, const CostWeights& w, const RolloutResult& res,
                            const RolloutWorkspace<double>& ws) {
+  const Problem& pb = model.pb();
   CostBreakdown c;
   c.status = res.status.code;
   const long N = ws.steps;
@@ -55,9 +56,13 @@ CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const Rollou
   const long settled = position_settled_from(ws, res.rows, w.settle_tol);
   const double settle = settled >= 0 ? ws.rows[settled].t : pb.scenario.tf;
   double lyap = 0;
-  for (long k = 0; k + 1 < res.rows; ++k) {
-    const double V0 = ws.rows[k].V(), V1 = ws.rows[k + 1].V();
-    if (significant_increment(V0, V1)) lyap += V1 - V0;
+  if (w.lyapunov > 0) {  // the floors only when the term counts (they cost a pass over the rows)
+    const std::vector<LyapunovFloor> fl = noise_floors(model, ws, res.rows);
+    for (long k = 0; k + 1 < res.rows; ++k) {
+      const StepRecord<double>& r0 = ws.rows[k];
+      const StepRecord<double>& r1 = ws.rows[k + 1];
+      if (significant_increment(r0.V(), r1.V(), floor_V(r0, fl[k]), floor_V(r1, fl[k + 1]))) lyap += r1.V() - r0.V();
+    }
   }
   c.terms[kPosition] = w.position * pos;
   c.terms[kAttitude] = w.attitude * att;
@@ -91,9 +96,9 @@ CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<
     DiscreteGains dg;
     ContinuousGains cg;
     apply_parameters<double>(spec_.parameters, u.data(), s, dg, cg);
-    const RolloutResult res = rollout<double>(closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg),
-                                              initial_state<double>(s), workspaces_[i]);
-    costs[i] = rollout_cost(s, spec_.weights, res, workspaces_[i]);
+    const ClosedLoopModel<double> model = closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg);
+    const RolloutResult res = rollout<double>(model, initial_state<double>(s), workspaces_[i]);
+    costs[i] = rollout_cost(model, spec_.weights, res, workspaces_[i]);
   };
   pool_.parallel_for(static_cast<int>(scenarios_.size()), job);
   CostBreakdown agg;

@@ -33,8 +33,8 @@ struct CostBreakdown {
 /// The scenarios of a tuning problem, each a complete Problem (Δt, T, initial state, seed applied).
 std::vector<Problem> tuning_scenarios(const Problem& pb, const TuneSpec& spec);
 
-/// Cost of one rollout already in `ws` (rows valid up to res.rows).
-CostBreakdown rollout_cost(const Problem& pb, const CostWeights& w, const RolloutResult& res,
+/// Cost of one rollout of `model` already in `ws` (rows valid up to res.rows).
+CostBreakdown rollout_cost(const ClosedLoopModel<double>& model, const CostWeights& w, const RolloutResult& res,
                            const RolloutWorkspace<double>& ws);
 
 /// Evaluates the cost of optimiser variables u over every scenario (double rollouts).

@@ -1,5 +1,5 @@
 # ftstune::verify: Lyapunov analysis of rollouts, the disturbance bound of eq (82) and its
 # measurement, worst-case searches. Builds on the core only.
-add_library(ftstune_verify STATIC analysis.cpp study.cpp tolerance.cpp falsify.cpp)
+add_library(ftstune_verify STATIC analysis.cpp basin.cpp study.cpp tolerance.cpp falsify.cpp)
 add_library(ftstune::verify ALIAS ftstune_verify)
 target_link_libraries(ftstune_verify PUBLIC ftstune::core)

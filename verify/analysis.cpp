@@ -2,18 +2,46 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace ftstune {
 
-DecreaseRate decrease_rate(const std::vector<double>& V) {
+LemmaCheck lemma_3_1(const std::vector<double>& V, const std::vector<double>& floor, double alpha,
+                     std::string alpha_source) {
+  LemmaCheck c;
+  c.alpha = alpha;
+  c.alpha_source = std::move(alpha_source);
+  c.gamma_min = HUGE_VAL;
+  for (size_t k = 0; k + 1 < V.size(); ++k) {
+    const double dV = V[k + 1] - V[k];
+    const double threshold = floor[k] + floor[k + 1];
+    if (!(std::fabs(dV) > threshold)) continue;  // the increment's sign is not determined
+    // V_k^α with V_k raised to its own floor when below it (a V_k at rounding level has no
+    // determined power; the floor keeps γ_k finite and of the right sign)
+    const double base = std::max({V[k], floor[k], 1e-300});
+    const double gamma = -dV / std::pow(base, alpha);
+    ++c.steps_used;
+    if (gamma < c.gamma_min) {
+      c.gamma_min = gamma;
+      c.gamma_min_step = static_cast<long>(k);
+    }
+    if (dV > 0) {
+      ++c.violations;
+      if (c.violation_steps.size() < kListedSteps) c.violation_steps.push_back(static_cast<long>(k));
+    }
+  }
+  c.available = c.steps_used > 0;
+  if (!c.available) c.gamma_min = 0;
+  c.holds = c.available && c.violations == 0 && c.gamma_min > 0;
+  return c;
+}
+
+DecreaseRate decrease_rate(const std::vector<double>& V, const std::vector<double>& floor) {
   DecreaseRate r;
-  double vmax = 0;
-  for (double v : V) vmax = std::max(vmax, std::fabs(v));
-  const double floor = 1e6 * kEps * vmax;  // V above rounding
   std::vector<double> x, y;
   for (size_t k = 0; k + 1 < V.size(); ++k) {
     const double dV = V[k + 1] - V[k];
-    if (V[k] > floor && dV < 0 && -dV > 1e3 * kEps * V[k]) {
+    if (V[k] > floor[k] && dV < 0 && -dV > floor[k] + floor[k + 1]) {
       x.push_back(std::log(V[k]));
       y.push_back(std::log(-dV));
     }
@@ -34,20 +62,117 @@ DecreaseRate decrease_rate(const std::vector<double>& V) {
   return r;
 }
 
+const ComponentAnalysis& RunVerification::component(const std::string& name) const {
+  for (const auto& c : components)
+    if (c.name == name) return c;
+  throw std::out_of_range("no component " + name);
+}
+
 namespace {
-ComponentAnalysis component(const std::string& name, const std::vector<double>& V) {
+
+ComponentAnalysis component(const std::string& name, const std::vector<double>& V, const std::vector<double>& floor,
+                            double alpha, const std::string& alpha_source) {
   ComponentAnalysis c;
   c.name = name;
-  c.inc = increments_of(V);
-  c.rate = decrease_rate(V);
+  c.inc = increments_of(V, floor);
+  c.lemma = lemma_3_1(V, floor, alpha, alpha_source);
+  c.fitted = decrease_rate(V, floor);
   for (size_t k = 0; k + 1 < V.size(); ++k) {
     const double dV = V[k + 1] - V[k];
-    const double scale = std::max(std::fabs(V[k]), std::fabs(V[k + 1]));
-    if (significant_increment(V[k], V[k + 1]) && scale > 0)
+    if (significant_increment(V[k], V[k + 1], floor[k], floor[k + 1]))
       c.worst_relative = std::max(c.worst_relative, dV / std::max(std::fabs(V[k]), 1e-300));
   }
   return c;
 }
+
+std::string fmt(const char* f, double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+std::string steps_text(const LemmaCheck& l) {
+  std::string s;
+  for (size_t i = 0; i < l.violation_steps.size(); ++i) s += (i ? ", " : "") + std::to_string(l.violation_steps[i]);
+  if (l.violations > static_cast<long>(l.violation_steps.size())) s += ", ...";
+  return s;
+}
+
+/// "name: n of m positive increments above the floor (largest ΔV ... at k, threshold ...); Lemma 3.1 ..."
+std::string increment_evidence(const std::string& label, const ComponentAnalysis& c) {
+  std::string e = label + ": " + std::to_string(c.inc.significant) + " of " + std::to_string(c.inc.positive) +
+                  " positive increments above the noise floor";
+  if (c.inc.significant > 0)
+    e += " (largest " + fmt("%.3e", c.inc.dV_max_significant) + " at k = " +
+         std::to_string(c.inc.argmax_significant_step) + ")";
+  else if (c.inc.positive > 0)
+    e += " (largest " + fmt("%.2e", c.inc.dV_max) + ", threshold there " + fmt("%.2e", c.inc.floor_at_argmax) + ")";
+  const LemmaCheck& l = c.lemma;
+  if (l.available) {
+    e += "; Lemma 3.1 with alpha = " + fmt("%.4g", l.alpha) + ": gamma_min = " + fmt("%.3e", l.gamma_min) +
+         " over " + std::to_string(l.steps_used) + " steps";
+    if (l.violations > 0) e += ", violated at k = " + steps_text(l);
+  } else {
+    e += "; no increment above the noise floor (Lemma 3.1 not testable)";
+  }
+  return e;
+}
+
+std::string setting_text(const Problem& pb, Scheme scheme, const std::string& plant) {
+  char b[200];
+  std::snprintf(b, sizeof b, "%s scheme, %s plant, %s, dt = %g, T = %g", to_string(scheme), plant.c_str(),
+                to_string(pb.options.coupling), pb.scenario.dt, pb.scenario.tf);
+  return b;
+}
+
+std::vector<Claim> claims_of(const Problem& pb, Scheme scheme, const std::string& plant, const RolloutResult& res,
+                             const RunVerification& v) {
+  std::vector<Claim> out;
+  const std::string setting = setting_text(pb, scheme, plant);
+  std::string failed;
+  if (!res.ok())
+    failed = "; the run stopped: " + std::string(to_string(res.status)) + " at step " + std::to_string(res.step) +
+             " (" + res.status.message() + ")";
+  std::string caveat;
+  if (plant != "lgvi") caveat += "; the theorem assumes the LGVI model (15), this plant integrates (10)-(13)";
+  const auto theorem = [&](const char* name, const char* function, const char* statement, const char* label,
+                           const std::string& hypothesis) {
+    Claim c;
+    c.claim = name;
+    c.function = function;
+    c.statement = statement;
+    const ComponentAnalysis& comp = v.component(function);
+    if (scheme != Scheme::discrete) {
+      c.evidence = "not this run's law: the theorem concerns the discrete law; " + setting + "; measured " +
+                   increment_evidence(label, comp);
+    } else {
+      c.holds = res.ok() && comp.inc.significant == 0 && comp.lemma.holds;
+      c.evidence = setting + ": " + increment_evidence(label, comp) + hypothesis + caveat + failed;
+    }
+    out.push_back(c);
+  };
+  theorem("Theorem 4.2", "V_l", "the force law (47) makes V_l (46) decrease to 0 in finite time", "V_l (46)",
+          pb.options.coupling == Coupling::underactuated
+              ? "; the theorem assumes phi_k is applied, this plant applies f_k R_k e3"
+              : "");
+  theorem("Theorem 5.3", "V_att", "the torque law (80) makes V_att (66) decrease to 0 in finite time", "V_att (66)", "");
+  Claim t;
+  t.claim = "Table 1";
+  t.function = "V";
+  const ComponentAnalysis& V = v.components[0];
+  const std::string inc = increment_evidence("V = V_pos + V_att (97)", V) + "; dV_max = " + fmt("%.4e", V.inc.dV_max);
+  if (scheme == Scheme::discrete) {
+    t.statement = "dV_max (97) of the discrete scheme is negligible (to machine precision)";
+    t.holds = res.ok() && V.inc.significant == 0;
+  } else {
+    t.statement = "dV_max (97) of the sampled continuous scheme is significant";
+    t.holds = V.inc.significant > 0;
+  }
+  t.evidence = setting + ": " + inc + failed;
+  out.push_back(t);
+  return out;
+}
+
 }  // namespace
 
 TrajectoryDifference compare_trajectories(const RolloutWorkspace<double>& a, long rows_a,
@@ -73,14 +198,36 @@ RunVerification analyze_run(const Problem& pb, Scheme scheme, const std::string&
   v.result = res;
   const long n = res.rows;
   std::vector<double> V(n), Vp(n), Vl(n), Va(n), Vpsi(n), Vm(n), Vo(n);
+  std::vector<double> fV(n), fp(n), fl(n), fa(n), fpsi(n), fm(n), fo(n);
+  const std::vector<LyapunovFloor> floors = noise_floors(closed_loop_model(pb, scheme), ws, n,
+                                                         plant == "lgvi" ? StateSource::lgvi : StateSource::integrated);
   for (long k = 0; k < n; ++k) {
     const auto& r = ws.rows[k];
+    const LyapunovFloor& f = floors[k];
     V[k] = r.V(), Vp[k] = r.V_pos, Vl[k] = r.V_l, Va[k] = r.V_att(), Vpsi[k] = r.V_psi, Vm[k] = r.V_morse;
-    Vo[k] = (scheme == Scheme::discrete ? r.V_l : r.V_ct) + r.V_att();
+    Vo[k] = r.V_own(scheme);
+    fV[k] = floor_V(r, f), fp[k] = f.pos, fl[k] = f.l, fa[k] = floor_V_att(r, f), fpsi[k] = f.psi, fm[k] = f.morse;
+    fo[k] = floor_V_own(r, f, scheme);
   }
-  v.components = {component("V", V),          component("V_pos", Vp),    component("V_l", Vl),
-                  component("V_att", Va),      component("V_psi", Vpsi),  component("V_morse", Vm),
-                  component(scheme == Scheme::discrete ? "V_own (V_l + V_att)" : "V_own (V_ct + V_att)", Vo)};
+  // α of Lemma 3.1 for each function, from the paper's own decrease relations (each has the
+  // exponent 1/p of its scheme; docs/verification.md): the position part (35) on l = 0,
+  // (43)-(44); 𝒱_l, the exact (52)-(53); ψ, (68) with (72)-(73); the Morse part, (65); V_att,
+  // (74); the sum, the smaller exponent of its parts (both 1/p).
+  const bool d = scheme == Scheme::discrete;
+  const double a_d = 1 / pb.discrete.p, a_s = 1 / (d ? pb.discrete.p : pb.continuous.p);
+  const std::string own_p = d ? "1/p" : "1/p (continuous.p)";
+  v.components = {
+      component("V", V, fV, a_s, own_p + ": (43)-(44) for (35) and (74) for (66), both parts at rate V^(1/p)"),
+      component("V_pos", Vp, fp, a_d, "1/p: (43)-(44), Lemma 4.1 on l = 0"),
+      component("V_l", Vl, fl, a_d, "1/p: the exact identity (52)-(53), V_l,k+1 - V_l,k = -lambda_k V_l,k^(1/p)"),
+      component("V_att", Va, fa, a_s,
+                own_p + (d ? ": (74), Theorem 5.3" : ": (90)-(92), dV/dt = -(Psi^T L Psi)^(1/p) - kp kr |s_K|^(2/p)")),
+      component("V_psi", Vpsi, fpsi, a_s,
+                own_p + (d ? ": psi_k+1 = Phi_k psi_k (68), (72)-(73) with (psi^T J psi / 2)^(1/p)"
+                           : ": (90), dV/dt = -(Psi^T L Psi)^(1/p)")),
+      component("V_morse", Vm, fm, a_s, own_p + (d ? ": (65) on psi = 0" : ": (92), -kp kr |s_K|^(2/p)")),
+      component(d ? "V_own (V_l + V_att)" : "V_own (V_ct + V_att)", Vo, fo, a_s,
+                own_p + (d ? ": (52)-(53) and (74)" : ": (91) and (90), the continuous scheme's own V"))};
   ConvergenceAnalysis& c = v.convergence;
   if (n > 0) {
     c.final_position_error = (ws.rows[n - 1].b - ws.rows[n - 1].bd).norm();
@@ -96,17 +243,23 @@ RunVerification analyze_run(const Problem& pb, Scheme scheme, const std::string&
     c.stalled = res.ok() &&
                 (c.final_position_error >= tol_position || c.final_attitude_error >= tol_attitude) && c.tail_decay > 0.5;
   }
-  char buf[256];
+  v.claims = claims_of(pb, scheme, plant, res, v);
+  char buf[320];
   const IncrementStats& t = v.components[0].inc;
   if (!res.ok()) {
     std::snprintf(buf, sizeof buf, "%s at step %ld (%s)", to_string(res.status), res.step, res.status.message().c_str());
   } else if (t.significant == 0) {
-    std::snprintf(buf, sizeof buf, "decrease held to rounding (%ld positive increments, none above %g eps |V|)",
-                  t.positive, kRoundingFactor);
+    std::snprintf(buf, sizeof buf,
+                  "decrease held to rounding (%ld positive increments, none above the noise floor; largest %.2e, "
+                  "threshold %.2e)",
+                  t.positive, t.dV_max, t.floor_at_argmax);
   } else {
-    const double Vk = ws.rows[t.argmax_step].V();
-    std::snprintf(buf, sizeof buf, "violated at step %ld by dV = %.3e, relative size r = %.2e (%ld significant increments)",
-                  t.argmax_step, t.dV_max, Vk > 0 ? t.dV_max / Vk : 0.0, t.significant);
+    const long k = t.argmax_significant_step;
+    const double Vk = ws.rows[k].V();
+    std::snprintf(buf, sizeof buf,
+                  "violated at step %ld by dV = %.3e, relative size r = %.2e (%ld significant increments, the "
+                  "largest threshold %.2e)",
+                  k, t.dV_max_significant, Vk > 0 ? t.dV_max_significant / Vk : 0.0, t.significant, t.noise_floor_max);
   }
   v.verdict = buf;
   return v;

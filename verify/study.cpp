@@ -31,7 +31,8 @@ std::vector<StudyRollout> run_study(const Problem& base, bool quiet) {
   return runs;
 }
 
-std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& study, bool cvode, bool quiet) {
+std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& study, bool cvode, bool quiet,
+                                            const AttitudeSampling* sampling) {
   std::vector<StudyVerification> out;
   for (const StudyRollout& r : study) {
     for (const char* plant : {"lgvi", "cvode"}) {
@@ -47,6 +48,7 @@ std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& stu
         v.res = r.res;
       }
       v.verify = analyze_run(r.pb, r.scheme, plant, v.res, v.ws());
+      if (sampling && sampling->count > 0 && v.plant == "lgvi") v.basin = attitude_basin(r.pb, r.scheme, *sampling);
       if (!quiet)
         std::fprintf(stderr, "[verify] %s %s %s dt=%g done\n", to_string(r.scheme), plant,
                      to_string(r.pb.options.coupling), r.pb.scenario.dt);

@@ -3,6 +3,7 @@
 // once on the LGVI model, and verified on that model and (optionally) on the CVODE plant.
 // reproduce, verify and report all read these, so no rollout is run twice.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
 #include "verify/analysis.hpp"
+#include "verify/basin.hpp"
 
 namespace ftstune {
 
@@ -35,11 +37,14 @@ struct StudyVerification {
   RolloutWorkspace<double> cvode_ws;  // the CVODE rollout (plant "cvode" only)
   CvodeStats stats;
   RunVerification verify;
+  std::optional<AttitudeBasin> basin;  // convergence over SO(3) (LGVI plant, when sampled)
   const RolloutWorkspace<double>& ws() const { return plant == "cvode" ? cvode_ws : run->ws; }
 };
 
-/// Each study rollout on the LGVI model and, if `cvode`, on the CVODE plant (in that order).
-/// The result points into `study`, which must outlive it.
-std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& study, bool cvode, bool quiet);
+/// Each study rollout on the LGVI model and, if `cvode`, on the CVODE plant (in that order);
+/// with `sampling` (count > 0), each LGVI case also from sampling->count Haar-uniform initial
+/// attitudes. The result points into `study`, which must outlive it.
+std::vector<StudyVerification> verify_study(const std::vector<StudyRollout>& study, bool cvode, bool quiet,
+                                            const AttitudeSampling* sampling = nullptr);
 
 }  // namespace ftstune

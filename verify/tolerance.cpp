@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "src/attitude_law.hpp"
 #include "src/interrupt.hpp"
 #include "src/rollout.hpp"
 #include "src/thread_pool.hpp"
@@ -20,6 +21,29 @@ ToleranceBound tolerance_bound(double kl, double dt, double p, double s_max, dou
   return b;
 }
 
+ToleranceReadings tolerance_readings(const Problem& pb, double s_max, double psi_max) {
+  const double kl = pb.discrete.kl, p = pb.discrete.p;
+  const double lambda_min = Eigen::SelfAdjointEigenSolver<Mat3d>(pb.plant.J).eigenvalues().minCoeff();
+  ToleranceReadings r;
+  r.printed = tolerance_bound(kl, pb.scenario.dt, p, s_max, psi_max).bound_torque;                 // (82)
+  r.exponent_1p = kl * (std::pow(psi_max, 1 / p) + std::pow(s_max, 1 / p)) / psi_max;                // (87)-(88)
+  r.J_weighted = kl * (std::pow(lambda_min * psi_max * psi_max, 1 / p) + std::pow(s_max, 2 / p)) / psi_max;
+  return r;
+}
+
+double steady_state_torque(const Problem& pb, double s_max, double psi_max, const Vec3d& d) {
+  const DiscreteGains& g = pb.discrete;
+  const double q = g.q();
+  // at rest in the steady state ω* = 0, so ψ* = k_l z_K(Q*) and |ψ*| = k_l |s_K|^{1 − 2q}:
+  // N's two conditions bound |ψ*| by k_l s_max^{2/p − 1} and by Ψ_max
+  const double psi_lim = std::min(g.kl * std::pow(s_max, 2 / g.p - 1), psi_max);
+  const Vec3d Jd = pb.plant.J.inverse() * d.normalized();
+  const Vec3d j = Jd.normalized();
+  const double a = std::pow(psi_lim * psi_lim * j.dot(pb.plant.J * j), q);  // (ψ*ᵀJψ*)^q of (69)
+  // (1 − Φ)ψ* = ΔtJ⁻¹τ with 1 − Φ = 2Γ/(a + Γ)
+  return 2 * g.Gamma * psi_lim / (pb.scenario.dt * Jd.norm() * (a + g.Gamma));
+}
+
 NeighbourhoodCheck check_neighbourhood(const Vec3d& K, double s_max, int directions) {
   NeighbourhoodCheck c;
   c.directions = directions;
@@ -27,48 +51,103 @@ NeighbourhoodCheck check_neighbourhood(const Vec3d& K, double s_max, int directi
   for (int i = 0; i < directions; ++i) {
     const double z = 1 - 2 * (i + 0.5) / directions, r = std::sqrt(1 - z * z);
     const Vec3d n(r * std::cos(golden * i), r * std::sin(golden * i), z);
-    bool exited = false, in_S = true;
+    bool exited = false, inside = true;
     for (double th = 1e-3; th <= M_PI; th += 1e-3) {
       const Mat3d Q = so3_exp(Vec3d(th * n));
-      const double sk = s_K(Q, K).norm();
-      if (sk > s_max) {
+      if (s_K(Q, K).norm() > s_max) {
         exited = true;
+        c.max_exit_angle = std::max(c.max_exit_angle, th);
         break;
       }
-      for (int a = 0; a < 3 && in_S; ++a) {
-        if (Q(a, a) < 0) in_S = false;
-        for (int b = a + 1; b < 3; ++b)
-          if (Q(a, b) * Q(b, a) > 0) in_S = false;
-      }
+      if (inside && !in_S(Q)) inside = false;
     }
     c.exits_before_pi += exited;
-    c.stay_in_S += in_S;
+    c.stay_in_S += inside;
   }
   return c;
 }
 
-bool enters_neighbourhood(const Problem& pb, double s_max, double psi_max, double enter_by) {
-  RolloutWorkspace<double> ws;
-  ws.prepare(pb);
-  const RolloutResult res = rollout(pb, Scheme::discrete, ws);
-  if (!res.ok()) return false;
-  const long N = ws.steps;
-  for (long k = static_cast<long>(std::ceil(enter_by * N)); k <= N; ++k) {
-    const auto& r = ws.rows[k];
-    const Mat3d Q = r.Rd.transpose() * r.R;
-    if (s_K(Q, pb.discrete.K).norm() > s_max || r.psi.norm() > psi_max) return false;
+bool in_S(const Mat3d& Q) {
+  for (int a = 0; a < 3; ++a) {
+    if (Q(a, a) < 0) return false;
+    for (int b = a + 1; b < 3; ++b)
+      if (Q(a, b) * Q(b, a) > 0) return false;
   }
   return true;
 }
 
+bool in_N_around_identity(const Mat3d& Q, const Vec3d& psi, const Vec3d& K, const NeighbourhoodN& n) {
+  return s_K(Q, K).norm() <= n.s_max && psi.norm() <= n.psi_max && Q(0, 0) >= 0 && Q(1, 1) >= 0 && Q(2, 2) >= 0 &&
+         attitude_error_angle(Q) <= n.theta_max && (!n.strict_S || in_S(Q));
+}
+
+NeighbourhoodN neighbourhood_of_identity(const Vec3d& K, double s_max, double psi_max) {
+  NeighbourhoodN n;
+  n.s_max = s_max;
+  n.psi_max = psi_max;
+  // one ray step beyond the largest exit angle: every state of the component around I
+  n.theta_max = check_neighbourhood(K, s_max).max_exit_angle + 1e-3;
+  return n;
+}
+
 namespace {
+double uniform01(std::uint64_t& state) {
+  state = Disturbance::splitmix64(state);
+  return static_cast<double>(state >> 11) * 0x1.0p-53;
+}
+}  // namespace
+
+std::vector<Problem> tolerance_initial_conditions(const Problem& pb, const ToleranceSettings& s) {
+  std::vector<Problem> out;
+  out.push_back(pb);
+  for (int i = 1; i < s.initial_conditions; ++i) {
+    std::uint64_t state = Disturbance::splitmix64(s.seed ^ Disturbance::splitmix64(0x1C0FFEEull + i));
+    const double z = 2 * uniform01(state) - 1, phi = 2 * M_PI * uniform01(state);
+    const double r = std::sqrt(std::max(0.0, 1 - z * z));
+    const Vec3d n(r * std::cos(phi), r * std::sin(phi), z);
+    const double theta = s.ic_rotation * uniform01(state);
+    Disturbance ball;  // a point uniform in the ball |w| ≤ ic_omega, from (state, i)
+    ball.kind = DisturbanceKind::random;
+    ball.bound = s.ic_omega;
+    ball.seed = state;
+    Problem p = pb;
+    p.scenario.R0 = pb.scenario.R0 * so3_exp(Vec3d(theta * n));
+    p.scenario.Omega0 = pb.scenario.Omega0 + ball.at(0.0, i);
+    out.push_back(p);
+  }
+  return out;
+}
+
+double tolerance_case_horizon(double tf, double dt, double enter_by, double frequency) {
+  const double t_enter = enter_by * tf;
+  const double window = std::max(tf - t_enter, 1 / frequency);
+  return std::max(tf, std::ceil((t_enter + window) / dt - 1e-9) * dt);
+}
+
+namespace {
+
+/// The rollout of pb in ws (prepared here when it does not fit), scored from t_enter on.
+bool enters(const Problem& pb, const NeighbourhoodN& n, double t_enter, RolloutWorkspace<double>& ws) {
+  if (!ws.fits(pb)) ws.prepare(pb);
+  const RolloutResult res = rollout(pb, Scheme::discrete, ws);
+  if (!res.ok()) return false;
+  const long N = ws.steps;
+  const long k0 = std::min(N, static_cast<long>(std::ceil(t_enter / pb.scenario.dt - 1e-9)));
+  for (long k = k0; k <= N; ++k) {
+    const auto& r = ws.rows[k];
+    if (!in_N_around_identity(Mat3d(r.Rd.transpose() * r.R), r.psi, pb.discrete.K, n)) return false;
+  }
+  return true;
+}
+
 struct Case {
   std::string name;
   Disturbance shape;  // with unit magnitude; scaled by δ
+  double tf = 0;      // this case's horizon (a sinusoid's scored window covers one period)
 };
 
-Problem with_torque(const Problem& pb, const Disturbance& unit, double delta) {
-  Problem p = pb;
+Problem with_torque(const Problem& pb, const Disturbance& unit, double delta, double tf) {
+  Problem p = pb.on_grid({pb.scenario.dt, tf});
   Disturbance d = unit;
   if (d.kind == DisturbanceKind::random) d.bound = delta;
   else d.vector = unit.vector * delta;
@@ -76,32 +155,14 @@ Problem with_torque(const Problem& pb, const Disturbance& unit, double delta) {
   return p;
 }
 
-/// The largest δ that passes, by bracketing then bisection.
-double bisect(const Problem& pb, const Case& c, double start, const ToleranceSettings& s) {
-  auto pass = [&](double delta) {
-    throw_if_interrupted("the tolerance measurement");
-    return enters_neighbourhood(with_torque(pb, c.shape, delta), s.s_max, s.psi_max, s.enter_by);
-  };
-  double lo = 0, hi = start;
-  int expand = 0;
-  while (pass(hi) && expand < 12) lo = hi, hi *= 4, ++expand;
-  if (expand == 12) return hi;  // no failure found up to here
-  for (int i = 0; i < s.iterations; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (pass(mid) ? lo : hi) = mid;
-  }
-  return lo;
-}
-}  // namespace
+struct GridCases {
+  std::vector<std::vector<Case>> classes = std::vector<std::vector<Case>>(3);
+  int skipped_sinusoids = 0;
+};
 
-ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s) {
-  ToleranceResult r;
-  r.bound = tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);
-  r.neighbourhood = check_neighbourhood(pb.discrete.K, s.s_max);
-  Problem clean = pb;
-  clean.disturbance.torque = Disturbance{};
-  r.undisturbed_enters = enters_neighbourhood(clean, s.s_max, s.psi_max, s.enter_by);
-  std::vector<std::vector<Case>> classes(3);
+GridCases cases_of(const Problem& pb, const ToleranceSettings& s) {
+  GridCases g;
+  const double T = pb.scenario.tf, dt = pb.scenario.dt;
   for (int x = -1; x <= 1; ++x)
     for (int y = -1; y <= 1; ++y)
       for (int z = -1; z <= 1; ++z) {
@@ -109,50 +170,150 @@ ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s)
         Case c;
         c.shape.kind = DisturbanceKind::constant;
         c.shape.vector = Vec3d(x, y, z).normalized();
+        c.tf = T;
         char buf[64];
         std::snprintf(buf, sizeof buf, "constant along (%d, %d, %d)/|.|", x, y, z);
         c.name = buf;
-        classes[0].push_back(c);
+        g.classes[0].push_back(c);
       }
   for (int i = 0; i < s.random_runs; ++i) {
     Case c;
     c.shape.kind = DisturbanceKind::random;
     c.shape.seed = s.seed + static_cast<std::uint64_t>(i);
+    c.tf = T;
     c.name = "random, seed " + std::to_string(c.shape.seed);
-    classes[1].push_back(c);
+    g.classes[1].push_back(c);
   }
   for (double f : s.frequencies)
     for (int a = 0; a < 3; ++a) {
+      if (!(f < 0.5 / dt)) {  // at or above Nyquist the samples sin(2πf kΔt) alias (5 Hz at Δt = 0.1: all 0)
+        ++g.skipped_sinusoids;
+        continue;
+      }
       Case c;
       c.shape.kind = DisturbanceKind::sinusoidal;
       c.shape.vector = Vec3d::Unit(a);
       c.shape.omega = 2 * M_PI * f;
-      char buf[64];
+      c.tf = tolerance_case_horizon(T, dt, s.enter_by, f);
+      char buf[80];
       std::snprintf(buf, sizeof buf, "sinusoidal %g Hz about body axis %d", f, a + 1);
       c.name = buf;
-      classes[2].push_back(c);
+      g.classes[2].push_back(c);
     }
+  return g;
+}
+
+ToleranceGrid measure_grid(const Problem& pb, const ToleranceSettings& s, const NeighbourhoodN& n, ThreadPool& pool) {
+  ToleranceGrid out;
+  out.grid = pb.grid();
+  out.bound = tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);
+  out.readings = tolerance_readings(pb, s.s_max, s.psi_max);
+  const double t_enter = s.enter_by * pb.scenario.tf;
+  Problem clean = pb;
+  clean.disturbance.torque = Disturbance{};
+  const std::vector<Problem> ics = tolerance_initial_conditions(clean, s);
+  const GridCases g = cases_of(clean, s);
+  // the steady-state prediction over the constant class's directions
+  out.steady_state_torque = HUGE_VAL;
+  for (const Case& c : g.classes[0]) {
+    const double t = steady_state_torque(pb, s.s_max, s.psi_max, c.shape.vector);
+    if (t < out.steady_state_torque) out.steady_state_torque = t, out.steady_state_worst = c.name;
+  }
+  {
+    RolloutWorkspace<double> ws;
+    out.undisturbed_enters = true;
+    for (const Problem& p : ics) out.undisturbed_enters = out.undisturbed_enters && enters(p, n, t_enter, ws);
+  }
+  struct Job {
+    int cls;
+    const Case* c;
+  };
+  std::vector<Job> jobs;
+  for (int k = 0; k < 3; ++k)
+    for (const Case& c : g.classes[k]) jobs.push_back({k, &c});
+  std::vector<BisectionResult> res(jobs.size());
+  if (out.undisturbed_enters)
+    pool.parallel_for(static_cast<int>(jobs.size()), [&](int i) {
+      const Case& c = *jobs[i].c;
+      RolloutWorkspace<double> ws;
+      auto pass = [&](double delta) {
+        throw_if_interrupted("the tolerance measurement");
+        for (const Problem& p : ics)
+          if (!enters(with_torque(p, c.shape, delta, c.tf), n, t_enter, ws)) return false;
+        return true;
+      };
+      res[i] = bisect_tolerance(pass, std::max(out.bound.bound_torque, 1e-6), s.iterations, s.scan);
+    });
   const char* names[] = {"constant", "random", "sinusoidal"};
-  ThreadPool pool(s.threads);
+  out.ratio = HUGE_VAL;
   for (int k = 0; k < 3; ++k) {
     ToleranceClass tc;
     tc.name = names[k];
-    tc.cases = static_cast<int>(classes[k].size());
-    if (!r.undisturbed_enters) {
-      tc.worst = "the undisturbed closed loop does not enter N";
-      r.classes.push_back(tc);
-      continue;
+    tc.cases = static_cast<int>(g.classes[k].size());
+    if (k == 2) tc.skipped = g.skipped_sinusoids;
+    if (!out.undisturbed_enters) {
+      tc.worst = "the undisturbed closed loop does not enter N around I from every initial condition";
+    } else if (tc.cases > 0) {
+      tc.empirical_torque = HUGE_VAL;
+      for (size_t i = 0; i < jobs.size(); ++i) {
+        if (jobs[i].cls != k) continue;
+        tc.non_monotone += !res[i].monotone;
+        tc.unbounded += res[i].unbounded;
+        if (res[i].value < tc.empirical_torque) tc.empirical_torque = res[i].value, tc.worst = jobs[i].c->name;
+      }
     }
-    std::vector<double> tol(classes[k].size());
-    pool.parallel_for(static_cast<int>(tol.size()),
-                      [&](int i) { tol[i] = bisect(pb, classes[k][i], std::max(r.bound.bound_torque, 1e-6), s); });
-    size_t worst = 0;
-    for (size_t i = 1; i < tol.size(); ++i)
-      if (tol[i] < tol[worst]) worst = i;
-    tc.empirical_torque = tol[worst];
-    tc.worst = classes[k][worst].name;
-    r.classes.push_back(tc);
+    if (tc.cases > 0) out.ratio = std::min(out.ratio, tc.empirical_torque / out.bound.bound_torque);
+    out.classes.push_back(tc);
   }
+  if (!std::isfinite(out.ratio)) out.ratio = 0;
+  out.holds = out.ratio >= 1;
+  return out;
+}
+
+ToleranceResult result_from(const ToleranceGrid& g, const Problem& pb, const ToleranceSettings& s,
+                            const NeighbourhoodN& n) {
+  ToleranceResult r;
+  r.bound = g.bound;
+  r.neighbourhood = check_neighbourhood(pb.discrete.K, s.s_max);
+  r.N = n;
+  r.undisturbed_enters = g.undisturbed_enters;
+  r.classes = g.classes;
+  return r;
+}
+
+}  // namespace
+
+bool enters_neighbourhood(const Problem& pb, const NeighbourhoodN& n, double enter_by) {
+  RolloutWorkspace<double> ws;
+  return enters(pb, n, enter_by * pb.scenario.tf, ws);
+}
+
+ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s) {
+  tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);  // validates the arguments
+  NeighbourhoodN n = neighbourhood_of_identity(pb.discrete.K, s.s_max, s.psi_max);
+  n.strict_S = s.strict_S;
+  ThreadPool pool(s.threads);
+  const ToleranceGrid g = measure_grid(pb, s, n, pool);
+  ToleranceResult r = result_from(g, pb, s, n);
+  r.per_dt.push_back(g);
+  return r;
+}
+
+ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s) {
+  tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);
+  NeighbourhoodN n = neighbourhood_of_identity(pb.discrete.K, s.s_max, s.psi_max);
+  n.strict_S = s.strict_S;
+  ThreadPool pool(s.threads);
+  std::vector<ToleranceGrid> grids;
+  const ToleranceGrid* own = nullptr;
+  for (const TimeGrid& t : pb.scenario.study) {
+    grids.push_back(measure_grid(pb.on_grid(t), s, n, pool));
+  }
+  for (const ToleranceGrid& g : grids)
+    if (g.grid.dt == pb.scenario.dt && g.grid.tf == pb.scenario.tf) own = &g;
+  const ToleranceGrid own_grid = own ? *own : measure_grid(pb, s, n, pool);
+  ToleranceResult r = result_from(own_grid, pb, s, n);
+  r.per_dt = grids;
   return r;
 }
 
