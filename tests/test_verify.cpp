@@ -267,7 +267,7 @@ TEST_CASE("tolerance measurements do not depend on the number of threads", "[ver
   CHECK(a.classes[0].empirical_torque > 0);
 }
 
-TEST_CASE("eq (82) across dt: the steady-state prediction is the measured constant tolerance; the bound fails at 0.05",
+TEST_CASE("eq (82) across dt: the steady-state prediction is the measured constant tolerance, the bound fails at 0.05",
           "[verify][tolerance]") {
   Problem pb;  // the paper problem with k_l = 1 (issue 11's setting)
   pb.discrete.kl = 1.0;
@@ -382,7 +382,7 @@ TEST_CASE("tolerance cases: a sinusoid's window covers a period, Nyquist frequen
   }
 }
 
-TEST_CASE("initial attitudes over SO(3) are Haar-uniform; the basin counts do not depend on the threads",
+TEST_CASE("initial attitudes over SO(3) are Haar-uniform, the basin counts do not depend on the threads",
           "[verify][basin]") {
   // the angle of a Haar-uniform rotation has CDF (θ − sin θ)/π: Kolmogorov-Smirnov against it
   const int n = 4000;
