@@ -16,9 +16,10 @@ std::vector<StateRounding> state_rounding(const ClosedLoopModel<double>& m, cons
     const StepRecord<double>& r1 = ws.rows[k];
     StateRounding& rho = out[k];
     // the plant's update from row k−1 to row k
-    const Vec3d force = (pb.options.coupling == Coupling::underactuated ? Vec3d(r0.f * r0.R.col(2)) : r0.phi) +
+    // (the inputs the vehicle applied: issue 12's actuators may clip, lag or delay the command)
+    const Vec3d force = (pb.options.coupling == Coupling::underactuated ? Vec3d(r0.f_applied * r0.R.col(2)) : r0.phi) +
                         pb.disturbance.force.at(r0.t, k - 1);
-    const Vec3d torque = r0.tau + pb.disturbance.torque.at(r0.t, k - 1);
+    const Vec3d torque = r0.tau_applied + pb.disturbance.torque.at(r0.t, k - 1);
     rho = source == StateSource::lgvi
               ? lgvi_update_rounding(dt, g, mass, fc, r0.v, r0.Omega, force, torque, r1.b, r1.v, r1.Omega)
               : representation_rounding(r1.b, r1.v, r1.Omega);
@@ -95,10 +96,16 @@ RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
   // commanded), every valid row otherwise.
   const long applied = res.ok() ? n - 1 : n;
   s.min_thrust = applied > 0 ? ws.rows[0].f : 0.0;
+  s.min_applied_thrust = applied > 0 ? ws.rows[0].f_applied : 0.0;
   for (long k = 0; k < applied; ++k) {
-    s.max_thrust = std::max(s.max_thrust, ws.rows[k].f);
-    s.min_thrust = std::min(s.min_thrust, ws.rows[k].f);
-    s.max_torque = std::max(s.max_torque, ws.rows[k].tau.norm());
+    const StepRecord<double>& r = ws.rows[k];
+    s.max_thrust = std::max(s.max_thrust, r.f);
+    s.min_thrust = std::min(s.min_thrust, r.f);
+    s.max_torque = std::max(s.max_torque, r.tau.norm());
+    s.max_applied_thrust = std::max(s.max_applied_thrust, r.f_applied);
+    s.min_applied_thrust = std::min(s.min_applied_thrust, r.f_applied);
+    s.max_applied_torque_component = std::max(s.max_applied_torque_component, r.tau_applied.cwiseAbs().maxCoeff());
+    s.clipped_steps += r.clipped ? 1 : 0;
   }
   const auto& r = ws.rows;
   const std::vector<LyapunovFloor> fl = noise_floors(closed_loop_model(pb, scheme), ws, n, source);
