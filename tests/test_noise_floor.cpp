@@ -190,6 +190,39 @@ TEST_CASE("the Morse part <I - Q, K> is accurate near Q = I (against long double
   }
 }
 
+TEST_CASE("robust-tuned gains, dt = 0.01: the Morse part's rounding is gone from V, its genuine rises stay significant",
+          "[floor]") {
+  // the robust tuning of the README (k_l = 1, Gamma = 0.133, beta = 0.0795, kappa = 0.00236): with the
+  // direct 1 - Q_ii form, dV_max was 1.58e-15 (rounding of the Morse part near Q = I); the rises left are
+  // the Morse part's own (the cross term of (74)), of relative size ~1e-4, far above the floor
+  Problem pb = paper(0.01, 5, Coupling::underactuated, 1.0);
+  pb.discrete.Gamma = 0.133;
+  pb.discrete.beta = 0.0795;
+  pb.discrete.kappa = 0.00236;
+  const Run r = run(pb);
+  REQUIRE(r.res.ok());
+  std::vector<double> V, nu, direct;
+  for (long k = 0; k < r.res.rows; ++k) {
+    const StepRecord<double>& row = r.ws.rows[k];
+    V.push_back(row.V());
+    nu.push_back(floor_V(row, r.floors[k]));
+    const Mat3d Q = row.Rd.transpose() * row.R;
+    direct.push_back(row.V_pos + row.V_psi + pb.discrete.kp * morse_direct(Q, pb.discrete.K));
+  }
+  const IncrementStats s = increments_of(V, nu);
+  INFO("significant " << s.significant << " of " << s.positive << ", largest " << s.dV_max_significant);
+  CHECK(s.significant == s.positive);  // every rise is above the floor ...
+  CHECK(s.significant > 50);
+  CHECK(s.dV_max < 5e-16);  // ... and the largest is the genuine 2.0e-16, not the direct form's 1.6e-15
+  double worst_relative = 0, direct_max = 0;
+  for (size_t k = 0; k + 1 < V.size(); ++k) {
+    if (V[k + 1] > V[k] + nu[k] + nu[k + 1]) worst_relative = std::max(worst_relative, (V[k + 1] - V[k]) / V[k]);
+    direct_max = std::max(direct_max, direct[k + 1] - direct[k]);
+  }
+  CHECK(worst_relative > 1e-5);   // relative ~1e-4: a real rise, not rounding
+  CHECK(direct_max > 1e-15);      // the direct form's cancellation, as the issue measured it
+}
+
 TEST_CASE("the tuning cost's Lyapunov term counts the increments above the noise floor", "[floor][tuning]") {
   Problem pb = paper(0.05, 25, Coupling::fully_actuated);
   const ClosedLoopModel<double> model = closed_loop_model(pb, Scheme::discrete);
