@@ -51,7 +51,8 @@ std::string comparison_line(const RunSummary& s, const PaperRow& p, bool& same) 
          << sci(s.final_attitude_error, 2) << " rad)";
   }
   if (s.result.ok() && ours == "rounding" && s.total.significant > 0)
-    os << "; but " << s.total.significant << " increments are significant against V at their own step (V has become tiny)";
+    os << "; but " << s.total.significant
+       << " increments are above the noise floor (genuine rises, below the run's rounding scale; `verify` has the claims)";
   os << "\n";
   return os.str();
 }
@@ -68,8 +69,8 @@ std::string study_text(const Problem& base, const std::vector<StudyRollout>& stu
      << "dV_max (eq 97): max positive V_{k+1} - V_k, V = V_pos (35) + V_att (66).\n"
      << "dV/Vmax: dV_max over the run's largest V; the paper's 'machine precision' reading is dV/Vmax <= "
      << kRoundingFactor << " eps = " << sci(kRoundingFactor * kEps, 1)
-     << ".\nsignif: increments above " << kRoundingFactor
-     << " eps max(|V_k|, |V_k+1|), i.e. significant against V at their own step.\n\n";
+     << ".\nsignif: increments above the noise floor nu_k + nu_k+1, the precision V can be computed to at those steps "
+        "(docs/verification.md).\n\n";
   const TextTable t({Column::left_aligned("scheme", 10), Column::left_aligned("coupling", 14),
                      Column::right_aligned("dt", 5), Column::right_aligned("T", 5), Column::left_aligned("status", 9),
                      Column::right_aligned("dV_max", 11), Column::right_aligned("paper", 11),
