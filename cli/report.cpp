@@ -160,21 +160,39 @@ std::string write_gap(const Problem& base, const ReportData& d, const StudyPicks
   return gt.str();
 }
 
+/// "holds", "FAILS" or "-" (the claim does not concern the run's law).
+std::string claim_cell(const RunVerification& v, size_t i) {
+  if (i >= v.claims.size() || !v.claims[i].holds) return "-";
+  return *v.claims[i].holds ? "holds" : "FAILS";
+}
+
 std::string verify_table(const ReportData& d) {
-  MarkdownTable vt({"scheme", "plant", "coupling", "Δt", "status", "ΔV_max", "at step", "significant", "α", "γ_min",
-                    "final \\|b̃\\|", "final Φ", "verdict"});
+  MarkdownTable vt({"scheme", "plant", "coupling", "Δt", "T", "status", "ΔV_max", "at step", "significant",
+                    "Thm 4.2 (𝒱_l)", "Thm 5.3 (V_att)", "Table 1 (V)", "γ_min (α = 1/p)", "final \\|b̃\\|",
+                    "final Φ"});
   for (const StudyVerification& vr : d.verified) {
     const StudyRollout& r = *vr.run;
     const RunVerification& v = vr.verify;
     const ComponentAnalysis& t = v.components[0];
-    std::ostringstream dt;
+    std::ostringstream dt, tf;
     dt << r.pb.scenario.dt;
-    vt.add({to_string(r.scheme), vr.plant, to_string(r.pb.options.coupling), dt.str(), to_string(vr.res.status),
-            sci(t.inc.dV_max, 2), std::to_string(t.inc.argmax_step), std::to_string(t.inc.significant),
-            fixed(t.lemma.alpha, 3), t.lemma.available ? sci(t.lemma.gamma_min, 1) : "-",
-            sci(v.convergence.final_position_error, 1), sci(v.convergence.final_attitude_error, 1), v.verdict});
+    tf << r.pb.scenario.tf;
+    vt.add({to_string(r.scheme), vr.plant, to_string(r.pb.options.coupling), dt.str(), tf.str(),
+            to_string(vr.res.status), sci(t.inc.dV_max, 2), std::to_string(t.inc.argmax_step),
+            std::to_string(t.inc.significant), claim_cell(v, 0), claim_cell(v, 1), claim_cell(v, 2),
+            t.lemma.available ? sci(t.lemma.gamma_min, 1) : "-", sci(v.convergence.final_position_error, 1),
+            sci(v.convergence.final_attitude_error, 1)});
   }
   return vt.str();
+}
+
+/// Each failed claim with its evidence (the setting is in the evidence).
+std::string failed_claims(const ReportData& d) {
+  std::ostringstream md;
+  for (const StudyVerification& vr : d.verified)
+    for (const Claim& c : vr.verify.claims)
+      if (c.holds && !*c.holds) md << "- **" << c.claim << "** (" << c.statement << "): " << c.evidence << "\n";
+  return md.str();
 }
 
 /// The settings table: each value and whether it is the paper's.
@@ -267,6 +285,33 @@ std::string tolerance_section(const ReportData& d) {
     t.add({c.name, std::to_string(c.cases), sci(c.empirical_torque, 3), sci(c.empirical_torque / tr.bound.bound_torque, 2),
            c.worst});
   md << t.str();
+  if (!tr.per_dt.empty()) {
+    md << "\nEvery (Δt, T) of the study (torques in N m; steady state: the fixed point (1 − Φ)ψ* = ΔtJ⁻¹τ at the edge of "
+          "N, docs/verification.md; ratio: the smallest empirical class over the bound (82)):\n\n";
+    MarkdownTable g({"Δt", "T", "(82)", "(87) 1/p", "J-weighted", "steady state", "constant", "random", "sinusoid",
+                     "constant / steady", "ratio", "verdict"});
+    for (const ToleranceGrid& grid : tr.per_dt) {
+      const auto cell = [&](const char* name) {
+        for (const ToleranceClass& c : grid.classes)
+          if (c.name == name && c.cases > 0) return sci(c.empirical_torque, 3) + (c.non_monotone ? "*" : "");
+        return std::string("-");
+      };
+      double constant = 0;
+      for (const ToleranceClass& c : grid.classes)
+        if (c.name == "constant") constant = c.empirical_torque;
+      std::ostringstream dt, tf;
+      dt << grid.grid.dt;
+      tf << grid.grid.tf;
+      g.add({dt.str(), tf.str(), sci(grid.readings.printed, 3), sci(grid.readings.exponent_1p, 3),
+             sci(grid.readings.J_weighted, 3), sci(grid.steady_state_torque, 3), cell("constant"), cell("random"),
+             cell("sinusoidal"), grid.steady_state_torque > 0 ? fixed(constant / grid.steady_state_torque, 3) : "-",
+             fixed(grid.ratio, 3),
+             !grid.undisturbed_enters ? "undisturbed loop does not enter N"
+             : grid.holds             ? "bound holds"
+                                      : "bound violated"});
+    }
+    md << g.str();
+  }
   return md.str();
 }
 
@@ -324,8 +369,12 @@ std::vector<std::string> write_report(const Problem& base, const std::vector<Stu
     }
   md << tuned_section(d, picks);
   md << "\n## Verification (LGVI model and CVODE plant, sampled-data)\n\n" << verify_table(d)
-     << "\nα, γ_min: the fitted V_{k+1} − V_k ≤ −γ_k V_k^α of Lemma 3.1 over the decreasing steps above rounding. "
-        "These are the worst cases found along these rollouts, not proofs.\n";
+     << "\nsignificant: increments above the noise floor (the precision V can be computed to at those steps); "
+        "γ_min: min_k −(V_{k+1} − V_k)/V_k^α of Lemma 3.1 with α = 1/p over the steps above the floor (negative: "
+        "violated). Each claim is judged on its own function (docs/verification.md); '-': the claim does not concern "
+        "the run's law. These are the worst cases found along these rollouts, not proofs.\n\nThe claims that fail, "
+        "with their evidence:\n\n"
+     << failed_claims(d);
   md << tolerance_section(d);
   md << "\n## The CVODE gap (" << to_string(coupling) << ")\n\n" << gap
      << "\nFigure: [position error, LGVI against CVODE](figures/cvode_gap.png).\n";
