@@ -29,7 +29,7 @@ int run(const SimulateArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
   out.directory(a.out);
   const Problem& pb = pf.problem;
-  Scheme scheme;
+  Scheme scheme = Scheme::discrete;  // the option is checked against the names by CLI11
   from_string(a.scheme, scheme);
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
@@ -46,7 +46,7 @@ int run(const SimulateArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  const RunSummary s = summarize(pb, scheme, res, ws);
+  const RunSummary s = summarize(pb, scheme, res, ws, 1e-3, cvode ? StateSource::integrated : StateSource::lgvi);
   nlohmann::json j = run_json(s);
   j["plant"] = cvode ? "cvode" : "lgvi";
   if (cvode) j["solver"] = cvode_stats_json(stats, pb.cvode, mode);

@@ -9,6 +9,7 @@ add_executable(ftstune_tests
   test_cvode.cpp
   test_tuning.cpp
   test_verify.cpp
+  test_noise_floor.cpp
   test_architecture.cpp
   test_vehicle.cpp
   test_requirements.cpp)
