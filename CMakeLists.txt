@@ -2,7 +2,8 @@ cmake_minimum_required(VERSION 3.20)
 project(ftstune VERSION 0.1.0 LANGUAGES CXX)
 
 # Finite-time-stable tracking controllers on SE(3): model, laws, rollouts (src/),
-# verification (verify/), tuning (tuning/), command line (cli/), tests (tests/).
+# Monte Carlo campaigns (campaign/), verification (verify/), tuning (tuning/), command line
+# (cli/), tests (tests/).
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -30,6 +31,7 @@ endif()
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(src)
+add_subdirectory(campaign)
 add_subdirectory(verify)
 add_subdirectory(tuning)
 add_subdirectory(cli)
@@ -48,7 +50,7 @@ if(FTSTUNE_FUZZ)
   configure_file(cli/version.hpp.in ${CMAKE_BINARY_DIR}/fuzz/ftstune_version.hpp @ONLY)
   add_executable(fuzz_problem tests/fuzz/fuzz_main.cpp tests/fuzz/problem_fuzz.cpp
     src/schema.cpp src/problem_document.cpp src/problem_schema.cpp src/problem_io.cpp
-    tuning/tunables.cpp tuning/tune_schema.cpp cli/problem_file.cpp)
+    tuning/tunables.cpp tuning/tune_schema.cpp campaign/campaign_schema.cpp cli/problem_file.cpp)
   target_include_directories(fuzz_problem PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
   target_compile_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
   target_link_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined)

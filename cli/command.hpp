@@ -70,5 +70,6 @@ void add_falsify(CLI::App& app, Commands& c);
 void add_gap(CLI::App& app, Commands& c);
 void add_margins(CLI::App& app, Commands& c);
 void add_schema(CLI::App& app, Commands& c);
+void add_campaign(CLI::App& app, Commands& c);  // campaign and merge
 
 }  // namespace ftstune

@@ -6,6 +6,7 @@
 
 #include "cli/command.hpp"
 #include "cli/outputs.hpp"
+#include "cli/parallel.hpp"
 #include "ftstune_version.hpp"
 #include "src/interrupt.hpp"
 
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", FTSTUNE_VERSION);
   Commands commands;
   for (auto add : {add_simulate, add_reproduce, add_bench, add_tune, add_verify, add_tolerance, add_falsify, add_gap,
-                   add_margins, add_schema})
+                   add_margins, add_schema, add_campaign})
     add(app, commands);
   try {
     app.parse(argc, argv);
@@ -43,23 +44,28 @@ int main(int argc, char** argv) {
     std::cerr << "ftstune: error: " << shorten(e.what(), 300) << " (see --help)\n";
     return 2;
   }
-  try {
-    return commands.run();
-  } catch (const ProblemError& e) {
-    std::cerr << "ftstune: error: " << e.what() << "\n";
-    return 2;
-  } catch (const UsageError& e) {
-    std::cerr << "ftstune: error: " << e.what() << "\n";
-    return 2;
-  } catch (const Interrupted& e) {
-    std::cerr << "ftstune: " << e.what() << " (signal " << interrupt_signal().load() << "); "
-              << output_ledger().describe() << "\n";
-    return 130;
-  } catch (const std::bad_alloc&) {
-    std::cerr << "ftstune: error: out of memory; " << output_ledger().describe() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "ftstune: error: " << e.what() << "\n";
-    return 1;
-  }
+  // under MPI every rank ends MPI after the command, whatever the command did
+  const int code = [&]() -> int {
+    try {
+      return commands.run();
+    } catch (const ProblemError& e) {
+      std::cerr << "ftstune: error: " << e.what() << "\n";
+      return 2;
+    } catch (const UsageError& e) {
+      std::cerr << "ftstune: error: " << e.what() << "\n";
+      return 2;
+    } catch (const Interrupted& e) {
+      std::cerr << "ftstune: " << e.what() << " (signal " << interrupt_signal().load() << "); "
+                << output_ledger().describe() << "\n";
+      return 130;
+    } catch (const std::bad_alloc&) {
+      std::cerr << "ftstune: error: out of memory; " << output_ledger().describe() << "\n";
+      return 1;
+    } catch (const std::exception& e) {
+      std::cerr << "ftstune: error: " << e.what() << "\n";
+      return 1;
+    }
+  }();
+  finish_mpi();
+  return code;
 }

@@ -66,6 +66,11 @@ void check_writable_dir(const fs::path& dir_in, const std::string& what) {
 
 }  // namespace
 
+void check_output_directory(const std::string& path) {
+  if (fs::exists(path) && !fs::is_directory(path)) throw UsageError(shorten(path) + ": exists and is not a directory");
+  check_writable_dir(fs::path(path), path);
+}
+
 Outputs::~Outputs() {
   std::error_code ec;
   for (const Staged& s : staged_) fs::remove(s.tmp, ec);
@@ -81,8 +86,7 @@ void Outputs::file(const std::string& path) {
 
 void Outputs::directory(const std::string& path) {
   if (path.empty()) return;
-  if (fs::exists(path) && !fs::is_directory(path)) throw UsageError(shorten(path) + ": exists and is not a directory");
-  check_writable_dir(fs::path(path), path);
+  check_output_directory(path);
   std::error_code ec;
   fs::remove(fs::path(path) / "MANIFEST.json", ec);
   directories_.push_back(path);

@@ -50,6 +50,11 @@ class Outputs {
   std::vector<std::string> written_;
 };
 
+/// Throws UsageError unless `path` is a directory that exists and can be written, or can be
+/// created (its nearest existing folder is writable); creates nothing. For output
+/// directories with their own manifest (a campaign's).
+void check_output_directory(const std::string& path);
+
 /// The command line as one string, for manifests (set by main).
 std::string& command_line();
 

@@ -1,6 +1,6 @@
 #pragma once
 // A whole problem file as the command line reads it: the core's problem plus the sections
-// of the layers above it ([tune], [report]); [meta] is a free-form record. One loader, one
+// of the layers above it ([tune], [report], [campaign]); [meta] is a free-form record. One loader, one
 // TOML writer and one JSON record for all of them, produced from the sections' schemas.
 
 #include <nlohmann/json.hpp>
@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "campaign/settings.hpp"
 #include "src/problem.hpp"
 #include "src/schema.hpp"
 #include "tuning/tune_spec.hpp"
@@ -29,6 +30,7 @@ struct ProblemFile {
   Problem problem;
   std::optional<TuneSpec> tune;
   std::optional<ReportSettings> report;  // absent: the defaults (and not written)
+  std::optional<campaign::CampaignSettings> campaign;  // what ftstune campaign samples
 };
 
 ProblemFile read_problem_file(const ProblemDocument& doc);

@@ -9,6 +9,9 @@
 #   CLI11          libcli11-dev         command line
 #   toml++ 3       libtomlplusplus-dev  problem files
 #   nlohmann-json  nlohmann-json3-dev   machine-readable output
+#   Boost 1.74     libboost-dev         campaigns: Clopper–Pearson bounds (Boost.Math beta quantiles, headers only)
+#   Open MPI 4.1   libopenmpi-dev       campaigns across ranks (optional: FTSTUNE_WITH_MPI is on when FindMPI
+#                  openmpi-bin          finds it; mpirun runs the MPI tests)
 #   (gnuplot-nox, run-time only: figures; python3, test-time only: the CLI test)
 
 macro(ftstune_find name debian_package)
@@ -30,6 +33,17 @@ ftstune_find(SUNDIALS libsundials-dev 6.4)
 ftstune_find(CLI11 libcli11-dev)
 ftstune_find(tomlplusplus libtomlplusplus-dev 3)
 ftstune_find(nlohmann_json nlohmann-json3-dev 3.11)
+ftstune_find(Boost libboost-dev 1.74)
+# MPI is optional: without it campaigns run on threads and shards only.
+find_package(MPI COMPONENTS CXX QUIET)
+include(CMakeDependentOption)
+cmake_dependent_option(FTSTUNE_WITH_MPI "Build the MPI executor of campaigns (on when MPI is found)" ON
+                       "MPI_CXX_FOUND" OFF)
+if(FTSTUNE_WITH_MPI)
+  message(STATUS "ftstune: found MPI ${MPI_CXX_VERSION} (libopenmpi-dev): campaigns run under mpirun")
+else()
+  message(STATUS "ftstune: MPI not found or FTSTUNE_WITH_MPI=OFF (install libopenmpi-dev for campaigns under mpirun)")
+endif()
 if(FTSTUNE_BUILD_TESTS)
   ftstune_find(Catch2 catch2 2.13)
 endif()

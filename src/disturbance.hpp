@@ -46,18 +46,10 @@ struct Disturbance {
   static std::uint64_t splitmix64(std::uint64_t x) { return ftstune::splitmix64(x); }
 
  private:
-  /// A point uniform in the unit ball, by rejection from the cube [-1, 1]³.
+  /// A point uniform in the unit ball (uniform_in_unit_ball), the draws a function of (seed, step).
   Vec3d unit_ball(long step) const {
-    std::uint64_t state = splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(step)));
-    for (int attempt = 0; attempt < 64; ++attempt) {
-      Vec3d x;
-      for (int i = 0; i < 3; ++i) {
-        state = splitmix64(state);
-        x(i) = 2.0 * (static_cast<double>(state >> 11) * 0x1.0p-53) - 1.0;
-      }
-      if (x.squaredNorm() <= 1.0) return x;
-    }
-    return Vec3d::Zero();  // probability 0.48^64 ≈ 3e-21
+    CounterRng rng = CounterRng::from_state(splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(step))));
+    return uniform_in_unit_ball(rng);
   }
 };
 

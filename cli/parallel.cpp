@@ -1,0 +1,94 @@
+#include "cli/parallel.hpp"
+
+#include <cstdlib>
+
+#include "cli/command.hpp"
+#include "src/thread_pool.hpp"
+#ifdef FTSTUNE_HAVE_MPI
+#include <mpi.h>
+
+#include "campaign/mpi_executor.hpp"
+#endif
+
+namespace ftstune {
+namespace {
+bool g_mpi_started = false;
+}  // namespace
+
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK", "MPI_LOCALNRANKS"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+bool have_mpi() {
+#ifdef FTSTUNE_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+bool mpi_active() { return g_mpi_started; }
+
+std::unique_ptr<campaign::Executor> make_executor(const ParallelOptions& o) {
+  const bool mpi = o.mpi || launched_by_mpi();
+  if (!mpi) return std::make_unique<campaign::ThreadExecutor>(thread_count(o.threads));
+#ifdef FTSTUNE_HAVE_MPI
+  if (!(o.rank_timeout_s > 0)) throw UsageError("--rank-timeout must be > 0");
+  if (!g_mpi_started) {
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    g_mpi_started = true;
+  }
+  campaign::MpiExecutor::Options mo;
+  mo.threads_per_rank = o.threads == 0 ? 1 : thread_count(o.threads);
+  mo.rank_timeout_s = o.rank_timeout_s;
+  return std::make_unique<campaign::MpiExecutor>(MPI_COMM_WORLD, mo);
+#else
+  throw UsageError(o.mpi ? "--mpi: this ftstune was built without MPI (install libopenmpi-dev and rebuild)"
+                         : "started by an MPI launcher, but this ftstune was built without MPI (install "
+                           "libopenmpi-dev and rebuild, or run it without mpirun)");
+#endif
+}
+
+int mpi_rank() {
+#ifdef FTSTUNE_HAVE_MPI
+  if (g_mpi_started) {
+    int r = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    return r;
+  }
+#endif
+  return 0;
+}
+
+void finish_mpi() {
+#ifdef FTSTUNE_HAVE_MPI
+  if (g_mpi_started) {
+    g_mpi_started = false;
+    MPI_Finalize();
+  }
+#endif
+}
+
+void abort_mpi(int code) {
+#ifdef FTSTUNE_HAVE_MPI
+  if (g_mpi_started) MPI_Abort(MPI_COMM_WORLD, code);
+#else
+  (void)code;
+#endif
+}
+
+void collective_check(campaign::Executor& executor, const std::function<void()>& check) {
+  std::string error;
+  if (executor.is_writer()) try {
+      check();
+    } catch (const UsageError& e) {
+      error = e.what();
+    }
+  executor.broadcast(error);
+  if (!error.empty()) throw UsageError(error);
+}
+
+}  // namespace ftstune
