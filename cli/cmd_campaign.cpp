@@ -31,6 +31,7 @@ struct CampaignArgs {
   std::optional<std::int64_t> seed;
   ParallelOptions parallel;
   bool resume = false, progress = false, no_progress = false, no_fsync = false;
+  double manifest_interval_s = 1.0;
 };
 
 struct MergeArgs {
@@ -41,6 +42,8 @@ struct MergeArgs {
 
 constexpr const char* kProblemAttachment = "problem.toml";
 constexpr const char* kFingerprint = "ftstune " FTSTUNE_VERSION " campaign";
+// no path in it: a merge or a run elsewhere writes the same bytes
+constexpr const char* kWorstHeader = "A sample of a campaign by ftstune " FTSTUNE_VERSION " (its problem: problem.toml in the campaign directory)";
 
 /// 0 complete, 1 sample or I/O failure, 2 bad input, 3 a rank lost, 128+signal stopped.
 int exit_code(const CampaignResult& r) {
@@ -106,9 +109,10 @@ int run(CampaignArgs a) {
 
   const std::string problem_text = problem_file_toml(pf, {"The problem of a campaign (ftstune campaign)"});
   const CampaignSpec spec = model->spec(kFingerprint, {attachment(kProblemAttachment, problem_text)});
-  CampaignReport report(*model, {"A sample of a campaign by " + std::string(kFingerprint) + " on " + pf.problem.source});
+  CampaignReport report(*model, {kWorstHeader});
   co.resume = a.resume;
   co.durable = !a.no_fsync;
+  co.manifest_interval_s = a.manifest_interval_s;
   co.finisher = report.finisher(co.durable);
   const bool draw = writer && !a.no_progress && (a.progress || stderr_is_terminal());
   std::unique_ptr<ProgressBar> bar;
@@ -124,6 +128,9 @@ int run(CampaignArgs a) {
   if (bar) bar->finish();
   const int code = exit_code(r);
   if (writer) {
+    if (a.resume && r.ok())
+      std::cout << "  resumed: " << r.samples_computed << " samples computed now, "
+                << r.samples_done - r.samples_computed << " kept from before\n";
     if (r.blocks_rejected) std::cerr << "ftstune: " << r.blocks_rejected << " corrupt block(s) were recomputed\n";
     if (r.status == CampaignStatus::kComplete) print_summary(*model, r, a.out);
     else if (r.status == CampaignStatus::kShardComplete)
@@ -158,7 +165,7 @@ int run_merge(const MergeArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  CampaignReport report(*model, {"A sample of a campaign by " + std::string(kFingerprint) + " on " + pf.problem.source});
+  CampaignReport report(*model, {kWorstHeader});
   const CampaignResult r = merge_campaigns(a.inputs, a.out, !a.no_fsync, report.finisher(!a.no_fsync));
   std::cout << kFingerprint << " merge: " << a.inputs.size() << " shard(s) into " << a.out << "\n";
   if (r.status == CampaignStatus::kComplete) print_summary(*model, r, a.out);
@@ -188,6 +195,9 @@ void add_campaign(CLI::App& app, Commands& c) {
   cmd->add_option("--rank-timeout", a->parallel.rank_timeout_s, "MPI: a rank silent this long (s) is lost")
       ->check(finite_above(0));
   cmd->add_flag("--no-fsync", a->no_fsync, "do not fsync blocks and outputs (faster; a power loss may lose them)");
+  cmd->add_option("--manifest-interval", a->manifest_interval_s,
+                  "rewrite the manifest at most this often (s): the finished work a SIGKILL may lose")
+      ->check(finite_at_least(0));
   c.add(cmd, [a] { return run(*a); });
 
   auto m = std::make_shared<MergeArgs>();

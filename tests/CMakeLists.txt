@@ -10,7 +10,8 @@ add_executable(ftstune_tests
   test_tuning.cpp
   test_verify.cpp
   test_architecture.cpp
-  test_vehicle.cpp)
+  test_vehicle.cpp
+  test_campaign.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -23,3 +24,31 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_
 add_executable(fuzz_regression fuzz/fuzz_regression.cpp fuzz/problem_fuzz.cpp)
 target_link_libraries(fuzz_regression PRIVATE ftstune::app)
 add_test(NAME fuzz_regression COMMAND fuzz_regression ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/problems)
+
+# ftstune campaign end to end (issue 13): a reference run, then byte identity for 2 threads,
+# shards merged, kill/SIGINT + resume and (when the build has MPI) mpirun -np 2 and 3; the
+# MPI cases exit 77 (skipped) when mpirun is absent.
+set(CAMPAIGN_WORK ${CMAKE_CURRENT_BINARY_DIR}/campaign_work)
+set(CAMPAIGN_MPIRUN mpirun)
+if(FTSTUNE_WITH_MPI AND MPIEXEC_EXECUTABLE)
+  set(CAMPAIGN_MPIRUN ${MPIEXEC_EXECUTABLE})
+endif()
+set(campaign_cases threads2 shards resume_kill resume_sigint checks)
+if(FTSTUNE_WITH_MPI)
+  list(APPEND campaign_cases mpi_np2 mpi_np3)
+endif()
+foreach(c ref ${campaign_cases})
+  add_test(NAME campaign_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh ${c} $<TARGET_FILE:ftstune>
+                                      ${PROJECT_SOURCE_DIR} ${CAMPAIGN_WORK} ${CAMPAIGN_MPIRUN})
+  set_tests_properties(campaign_${c} PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+  if(c STREQUAL ref)
+    set_tests_properties(campaign_ref PROPERTIES FIXTURES_SETUP campaign_reference)
+  else()
+    set_tests_properties(campaign_${c} PROPERTIES FIXTURES_REQUIRED campaign_reference)
+  endif()
+endforeach()
+if(FTSTUNE_WITH_MPI)
+  # mpirun refuses to run as root without these: for the MPI cases only
+  set_tests_properties(campaign_mpi_np2 campaign_mpi_np3 PROPERTIES
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
+endif()

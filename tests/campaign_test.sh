@@ -1,0 +1,167 @@
+#!/usr/bin/env bash
+# ftstune campaign end to end (issue 13): one reference run (1 thread), and each case compares
+# the whole directory byte for byte with it (diff -r): 2 threads, 2 shards merged, a run killed
+# (SIGKILL) or interrupted (SIGINT) part-way and resumed, mpirun -np 2 and -np 3. Also: the
+# worst samples replay with simulate, summary.json agrees with samples.csv and an independent
+# Clopper–Pearson bisection, bad input is exit 2 with one line.
+#   campaign_test.sh CASE FTSTUNE SOURCE_DIR WORK_DIR [MPIRUN]
+# Exit 77 (ctest: skipped) for the MPI cases when mpirun is absent.
+set -euo pipefail
+case_name=$1 ft=$2 src=$3 work=$4 mpirun=${5:-mpirun}
+problem=$src/problems/paper-helix-campaign.toml
+ref=$work/ref
+common=(--samples 3000 --seed 11 --set campaign.block_size=200 --no-progress)
+fail() { echo "FAIL: $*" >&2; exit 1; }
+same() { diff -r "$ref" "$1" > "$work/$case_name.diff" || fail "$1 differs from the reference (see $work/$case_name.diff)"; }
+mkdir -p "$work"
+if [[ $case_name != ref && ! -f $ref/summary.json ]]; then fail "no reference run in $ref"; fi
+d=$work/$case_name
+rm -rf "$d"
+
+case $case_name in
+  ref)
+    rm -rf "$ref"
+    "$ft" campaign "$problem" "${common[@]}" --threads 1 --out "$ref" > "$work/ref.out"
+    grep -q "3000 samples, [0-9]* failed; failure probability" "$work/ref.out" || fail "no summary line"
+    [[ $(wc -l < "$ref/samples.csv") == 3001 ]] || fail "samples.csv must have 3001 lines"
+    ;;
+  threads2)
+    "$ft" campaign "$problem" "${common[@]}" --threads 2 --out "$d" > /dev/null
+    same "$d"
+    ;;
+  shards)
+    "$ft" campaign "$problem" "${common[@]}" --threads 2 --shard 1/2 --out "$d.1" > /dev/null
+    "$ft" campaign "$problem" "${common[@]}" --threads 1 --shard 0/2 --out "$d.0" > "$work/shard0.out"
+    grep -q "shard 0/2 complete" "$work/shard0.out" || fail "shard 0/2 did not say it is complete"
+    [[ ! -e $d.0/samples.csv ]] || fail "a shard must not write samples.csv"
+    set +e
+    "$ft" merge "$d.1" --out "$d.bad" > /dev/null 2> "$work/merge-bad.err"
+    rc=$?
+    set -e
+    [[ $rc == 2 ]] || fail "merging one shard of two must exit 2 (got $rc)"
+    [[ ! -e $d.bad/samples.csv ]] || fail "a refused merge wrote samples.csv"
+    "$ft" merge "$d.1" "$d.0" --out "$d" > /dev/null
+    same "$d"
+    ;;
+  resume_kill | resume_sigint)
+    sig=KILL
+    [[ $case_name == resume_sigint ]] && sig=INT
+    # two interruptions at fixed-seed random times, then a resume on another thread count
+    RANDOM=13
+    for attempt in 1 2; do
+      "$ft" campaign "$problem" "${common[@]}" --threads 1 --resume --manifest-interval 0 --out "$d" > /dev/null \
+        2> "$work/$case_name.err" &
+      pid=$!
+      sleep "0.$((2 + RANDOM % 5))"
+      kill -s "$sig" "$pid" 2> /dev/null || true
+      set +e
+      wait "$pid"
+      rc=$?
+      set -e
+      echo "attempt $attempt: exit $rc" >&2
+      if [[ $rc == 0 ]]; then fail "the run finished before it was interrupted (make it longer)"; fi
+      if [[ $sig == INT ]]; then
+        [[ $rc == 130 ]] || fail "SIGINT must exit 130 (got $rc)"
+        grep -q "continue with --resume" "$work/$case_name.err" || fail "no resume hint after SIGINT"
+      fi
+      grep -q "state partial" "$d/manifest.txt" 2> /dev/null || [[ ! -e $d/manifest.txt ]] || fail "manifest not partial"
+    done
+    [[ ! -e $d/samples.csv ]] || fail "an interrupted run wrote samples.csv"
+    ls "$d/blocks/"*.bin > /dev/null 2>&1 || fail "the interrupted runs left no blocks (nothing to resume)"
+    "$ft" campaign "$problem" "${common[@]}" --threads 2 --resume --out "$d" > "$work/$case_name.out"
+    kept=$(sed -n 's/.*computed now, \([0-9]*\) kept from before/\1/p' "$work/$case_name.out")
+    [[ -n $kept && $kept -gt 0 ]] || fail "the resume kept no samples from the interrupted runs"
+    echo "resume kept $kept samples" >&2
+    same "$d"
+    ;;
+  mpi_np2 | mpi_np3)
+    command -v "$mpirun" > /dev/null 2>&1 || { echo "SKIP: no mpirun" >&2; exit 77; }
+    "$ft" campaign --help | grep -q -- "--mpi" || fail "no --mpi option"
+    np=${case_name#mpi_np}
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    set +e
+    timeout -s KILL 120 "$mpirun" --oversubscribe -np "$np" "$ft" campaign "$problem" "${common[@]}" --out "$d" \
+      > "$work/$case_name.out" 2> "$work/$case_name.err"
+    rc=$?
+    set -e
+    if grep -q "built without MPI" "$work/$case_name.err"; then echo "SKIP: ftstune built without MPI" >&2; exit 77; fi
+    [[ $rc == 0 ]] || { cat "$work/$case_name.err" >&2; fail "mpirun -np $np exited $rc"; }
+    grep -q "mpi: $np rank" "$work/$case_name.out" || fail "not an MPI run of $np ranks"
+    same "$d"
+    ;;
+  checks)
+    # summary.json against samples.csv, and the Clopper–Pearson bounds by bisection on the binomial tails
+    python3 - "$ref" << 'EOF'
+import csv, json, math, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/samples.csv")))
+s = json.load(open(d + "/summary.json"))
+n, k = len(rows), sum(r["pass"] == "0" for r in rows)
+assert s["samples"] == n == 3000, s["samples"]
+assert s["failures"]["overall"] == k, (s["failures"]["overall"], k)
+assert 0 < k < n, "the reference campaign should have some failures and some passes"
+for c in ["completed", "tracked", "attitude_to_identity"]:
+    assert s["failures"][c] == sum(r[c] == "0" for r in rows), c
+assert [int(r["index"]) for r in rows] == list(range(n))
+def tail(lo_hi, p):
+    lc = lambda j: math.lgamma(n + 1) - math.lgamma(j + 1) - math.lgamma(n - j + 1)
+    return sum(math.exp(lc(j) + j * math.log(p) + (n - j) * math.log1p(-p))
+               for j in (range(k, n + 1) if lo_hi else range(0, k + 1)))
+def bis(f):
+    lo, hi = 0.0, 1.0
+    for _ in range(100):
+        m = (lo + hi) / 2
+        lo, hi = (lo, m) if f(m) else (m, hi)
+    return (lo + hi) / 2
+lower = bis(lambda p: tail(True, p) >= 0.025)
+upper = bis(lambda p: tail(False, p) <= 0.025)
+fp = s["failure_probability"]
+assert fp["confidence"] == 0.95 and fp["estimate"] == k / n
+assert abs(fp["lower"] - lower) < 1e-9 * lower, (fp["lower"], lower)
+assert abs(fp["upper"] - upper) < 1e-9 * upper, (fp["upper"], upper)
+print("summary ok:", k, "of", n, "failed, CP", lower, upper)
+EOF
+    # the worst sample replays with simulate to the numbers of its row
+    worst=$(ls "$ref"/worst/rank-01-sample-*.toml)
+    index=${worst##*-sample-}
+    index=${index%.toml}
+    "$ft" simulate "$worst" --out "$d.sim" > /dev/null || true
+    python3 - "$ref/samples.csv" "$index" "$d.sim/summary.json" << 'EOF'
+import csv, json, sys
+row = list(csv.DictReader(open(sys.argv[1])))[int(sys.argv[2])]
+sim = json.load(open(sys.argv[3]))
+for k in ["final_position_error", "final_attitude_error", "dV_max"]:
+    assert float(row[k]) == float(sim[k]), (k, row[k], sim[k])
+assert row["status"] == sim["status"], (row["status"], sim["status"])
+print("replay ok: sample", sys.argv[2], row["final_position_error"])
+EOF
+    # bad input: exit 2, one line naming the problem
+    set +e
+    "$ft" campaign "$src/problems/paper-helix.toml" --out "$d.none" 2> "$work/nocampaign.err"
+    rc=$?
+    "$ft" campaign "$problem" --shard 2/2 --out "$d.shard" 2> "$work/badshard.err"
+    rc2=$?
+    "$ft" campaign "$problem" --set campaign.confidence=1.5 --out "$d.conf" 2> "$work/badconf.err"
+    rc3=$?
+    set -e
+    [[ $rc == 2 && $(wc -l < "$work/nocampaign.err") == 1 ]] && grep -q "no \[campaign\] section" "$work/nocampaign.err" ||
+      fail "a problem without [campaign] must be exit 2 with one line"
+    [[ $rc2 == 2 ]] && grep -q -- "--shard" "$work/badshard.err" || fail "--shard 2/2 must be exit 2 naming --shard"
+    [[ $rc3 == 2 ]] && grep -q "confidence" "$work/badconf.err" || fail "confidence 1.5 must be exit 2 naming it"
+    [[ ! -e $d.none && ! -e $d.shard && ! -e $d.conf ]] || fail "bad input created an output directory"
+    # a finished campaign resumed computes nothing and keeps the bytes; a fresh run into it is refused
+    cp -r "$ref" "$d.again"
+    "$ft" campaign "$problem" "${common[@]}" --resume --out "$d.again" > /dev/null
+    diff -r "$ref" "$d.again" > /dev/null || fail "resuming a complete campaign changed it"
+    set +e
+    "$ft" campaign "$problem" "${common[@]}" --out "$d.again" > /dev/null 2>&1
+    rc=$?
+    "$ft" campaign "$problem" "${common[@]}" --seed 12 --resume --out "$d.again" > /dev/null 2> "$work/otherseed.err"
+    rc2=$?
+    set -e
+    [[ $rc == 2 ]] || fail "a fresh run into an existing campaign must be refused with 2 (got $rc)"
+    [[ $rc2 == 2 ]] && grep -q seed "$work/otherseed.err" || fail "resuming with another seed must be refused naming seed"
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+echo "ok: $case_name"
