@@ -16,7 +16,7 @@ same() { diff -r "$ref" "$1" > "$work/$case_name.diff" || fail "$1 differs from 
 mkdir -p "$work"
 if [[ $case_name != ref && ! -f $ref/summary.json ]]; then fail "no reference run in $ref"; fi
 d=$work/$case_name
-rm -rf "$d"
+rm -rf "$d" "$d".*
 
 case $case_name in
   ref)
@@ -52,7 +52,14 @@ case $case_name in
       "$ft" campaign "$problem" "${common[@]}" --threads 1 --resume --manifest-interval 0 --out "$d" > /dev/null \
         2> "$work/$case_name.err" &
       pid=$!
-      sleep "0.$((2 + RANDOM % 5))"
+      # wait until the manifest lists a block more than before, then a random 0-0.3 s more
+      before=$(grep -c "^block " "$d/manifest.txt" 2> /dev/null || true)
+      for _ in $(seq 400); do
+        now=$(grep -c "^block " "$d/manifest.txt" 2> /dev/null || true)
+        (( ${now:-0} > ${before:-0} )) && break
+        sleep 0.05
+      done
+      sleep "0.$((RANDOM % 4))"
       kill -s "$sig" "$pid" 2> /dev/null || true
       set +e
       wait "$pid"
