@@ -21,7 +21,10 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
-add_compile_options(-Wall -Wextra)
+# -ffp-contract=off: a SIMD lane (batch/) must add and multiply exactly as the scalar code does;
+# GCC would otherwise fuse a*b+c wherever -mfma allows. The baseline x86-64 build has no FMA
+# instructions, so this changes no bit of the scalar results.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
 if(FTSTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -30,6 +33,7 @@ endif()
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(src)
+add_subdirectory(batch)
 add_subdirectory(verify)
 add_subdirectory(tuning)
 add_subdirectory(cli)

@@ -20,8 +20,10 @@ Vec3<T> s_K(const Mat3<T>& Q, const Vec3<T>& K) {
 template <class T>
 Vec3<T> z_K(const Vec3<T>& s, const T& q) {
   const T n2 = s.squaredNorm();
-  if (n2 <= T(0)) return Vec3<T>::Zero();
-  return s / pow_q(n2, q);
+  const mask_t<T> zero = n2 <= T(0);
+  if (all(zero)) return Vec3<T>::Zero();
+  if (none(zero)) return s / pow_q(n2, q);
+  return where(zero, Vec3<T>(Vec3<T>::Zero()), Vec3<T>(s / pow_q(where(zero, T(1), n2), q)));
 }
 
 /// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66).
@@ -51,7 +53,7 @@ struct DiscreteAttitudeOut {
   T Phi = T(0);       // Φ_k, eq (69)
   T V_psi = T(0);     // ½ ψᵀJψ (eq 66, J-weighted as in (67))
   T V_morse = T(0);   // k_p <I − Q, K>
-  Status status;      // singular when the torque is not finite
+  law_status_t<T> status;  // singular when the torque is not finite
 };
 
 /// u_k = J(Φ_k ψ_k − k_l z_K(Q_{k+1}) + Q_{k+1}ᵀ Ω_d,k+1) − F_kᵀ J Ω_k, eqs (61)/(80).
@@ -72,8 +74,8 @@ DiscreteAttitudeOut<T> discrete_attitude_law(const DiscreteGainsT<T>& gains, con
   out.tau = out.u / dt;
   out.V_psi = x / T(2);
   out.V_morse = gains.kp * morse(in.Q, gains.K);
-  if (!all_finite(out.u))
-    out.status = Status::failure(StatusCode::singular, "discrete attitude law (80): the torque u_k is not finite");
+  fail_where(out.status, !finite_mask(out.u), StatusCode::singular,
+             "discrete attitude law (80): the torque u_k is not finite");
   return out;
 }
 

@@ -102,7 +102,11 @@ template <class T>
 T continuous_translational_V(const ContinuousGainsT<T>& cg, const Vec3<T>& b_err, const Vec3<T>& v_err) {
   const T x = b_err.squaredNorm();
   Vec3<T> sigma = v_err;
-  if (x > T(0)) sigma += cg.kt * b_err / pow_q(x, cg.q());
+  const mask_t<T> x_pos = x > T(0);
+  if (all(x_pos))
+    sigma += cg.kt * b_err / pow_q(x, cg.q());
+  else if (any(x_pos))
+    sigma = where(x_pos, Vec3<T>(sigma + cg.kt * b_err / pow_q(where(x_pos, x, T(1)), cg.q())), sigma);
   return x / T(2) + sigma.squaredNorm() / (T(2) * cg.kt);
 }
 }  // namespace detail

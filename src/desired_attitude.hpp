@@ -3,6 +3,7 @@
 //   b3d = φ/|φ|,  b2d = (b3d × b1c)/|b3d × b1c|,  R_d = [b2d × b3d, b2d, b3d],
 // and the thrust magnitude the underactuated plant applies along R e3.
 
+#include "src/lanes.hpp"
 #include "src/names.hpp"
 #include "src/so3.hpp"
 #include "src/status.hpp"
@@ -19,11 +20,9 @@ struct EnumNames<ThrustMode> {
 template <class T>
 struct DesiredAttitude {
   Mat3<T> Rd = Mat3<T>::Identity();
-  Status status;  // singular when |φ| = 0 or b3d ∥ b1c (no attitude defined)
+  law_status_t<T> status;  // singular when |φ| = 0 or b3d ∥ b1c (no attitude defined)
 
-  static Status undefined() {
-    return Status::failure(StatusCode::singular, "desired attitude undefined (|phi| = 0 or b3d parallel to heading)");
-  }
+  static constexpr const char* kUndefined = "desired attitude undefined (|phi| = 0 or b3d parallel to heading)";
 };
 
 template <class T>
@@ -32,34 +31,35 @@ DesiredAttitude<T> desired_attitude(const Vec3<T>& phi, const Vec3d& heading) {
   DesiredAttitude<T> out;
   T n2 = phi.squaredNorm();
   Vec3<T> dir = phi;
-  if (!(n2 > T(0)) || !(n2 < T(1e300))) {
+  const mask_t<T> extreme = !(n2 > T(0)) || !(n2 < T(1e300));
+  if (any(extreme)) {
     // |φ|² under- or overflows though φ may be a fine direction: rescale by its largest entry
     // (only here, so ordinary runs keep every bit)
     T big = T(0);
     for (int i = 0; i < 3; ++i) {
       using std::abs;
-      if (abs(phi(i)) > big) big = abs(phi(i));
+      big = where(abs(phi(i)) > big, T(abs(phi(i))), big);
     }
-    if (big > T(0)) {
-      dir = phi / big;
-      n2 = dir.squaredNorm();
+    const mask_t<T> rescale = extreme && big > T(0);
+    if (any(rescale)) {
+      dir = where(rescale, Vec3<T>(phi / where(rescale, big, T(1))), dir);
+      n2 = where(rescale, T(dir.squaredNorm()), n2);
     }
   }
-  if (!(n2 > T(0)) || !(n2 < T(1e300))) {
-    out.status = DesiredAttitude<T>::undefined();
-    return out;
-  }
-  const Vec3<T> b3 = dir / sqrt(n2);
+  mask_t<T> undefined = !(n2 > T(0)) || !(n2 < T(1e300));
+  fail_where(out.status, undefined, StatusCode::singular, DesiredAttitude<T>::kUndefined);
+  if (all(undefined)) return out;
+  const Vec3<T> b3 = dir / sqrt(where(undefined, T(1), n2));
   const Vec3<T> c = b3.cross(heading.template cast<T>());
   const T c2 = c.squaredNorm();
-  if (!(c2 > T(0))) {
-    out.status = DesiredAttitude<T>::undefined();
-    return out;
-  }
-  const Vec3<T> b2 = c / sqrt(c2);
+  fail_where(out.status, !(c2 > T(0)), StatusCode::singular, DesiredAttitude<T>::kUndefined);
+  undefined = undefined || !(c2 > T(0));
+  if (all(undefined)) return out;
+  const Vec3<T> b2 = c / sqrt(where(undefined, T(1), c2));
   out.Rd.col(0) = b2.cross(b3);
   out.Rd.col(1) = b2;
   out.Rd.col(2) = b3;
+  if (any(undefined)) out.Rd = where(undefined, Mat3<T>(Mat3<T>::Identity()), out.Rd);
   return out;
 }
 

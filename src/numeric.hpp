@@ -6,18 +6,23 @@
 
 #include <Eigen/Core>
 
+#include "src/lanes.hpp"
+
 namespace ftstune {
 
 /// Machine epsilon of double, the unit of every rounding threshold.
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 /// x^q for x >= 0, returning exactly 0 at x <= 0 so that neither the value nor a
-/// Jet derivative (q x^{q−1}) is evaluated at zero.
+/// Jet derivative (q x^{q−1}) is evaluated at zero. Per lane for a lane type: lanes with
+/// x <= 0 get 0 and evaluate pow at 1 instead (NaN is not <= 0: pow(NaN, q) = NaN, as before).
 template <class T>
 T pow_q(const T& x, const T& q) {
   using std::pow;
-  if (x <= T(0)) return T(0);
-  return pow(x, q);
+  const mask_t<T> nonpos = x <= T(0);
+  if (all(nonpos)) return T(0);
+  if (none(nonpos)) return pow(x, q);
+  return where(nonpos, T(0), T(pow(where(nonpos, T(1), x), q)));
 }
 
 /// Every coefficient finite (works for Jet and Taylor2 through their isfinite).

@@ -9,6 +9,7 @@
 // (47) prints ṽd_{k+1}; it is the desired velocity v_d,k+1 (spec §4).
 
 #include "src/gains.hpp"
+#include "src/lanes.hpp"
 #include "src/status.hpp"
 
 namespace ftstune {
@@ -45,7 +46,7 @@ struct DiscretePositionOut {
   T V_l = T(0);         // ½ lᵀl, eq (46)
   T B = T(0);           // B(b̃_k), eq (38)
   T Lk = T(0);          // L_k, eq (50)
-  Status status;      // singular where the law is undefined or its output is not finite
+  law_status_t<T> status;  // singular where the law is undefined or its output is not finite
 };
 
 /// The law in the form that stays finite where b̃_{k+1} or l_k is exactly zero.
@@ -66,12 +67,20 @@ DiscretePositionOut<T> discrete_position_law(const DiscreteGainsT<T>& gains, con
   out.B = (d - gains.beta) / (d + gains.beta);  // eq (38)
 
   Vec3<T> pull = Vec3<T>::Zero();  // β (b̃_{k+1} + b̃_k) / d
-  if (d > T(0)) {
+  const mask_t<T> d_pos = d > T(0);
+  mask_t<T> singular = mask_t<T>(false);
+  if (all(d_pos)) {
     pull = gains.beta * sum / d;
-  } else if (!(sum.squaredNorm() == T(0))) {
-    out.status = Status::failure(StatusCode::singular, "position law (37) singular: b_err = 0 with v_err != 0");
-    out.phi.setZero();
-    return out;
+  } else {
+    singular = !d_pos && !(sum.squaredNorm() == T(0));
+    fail_where(out.status, singular, StatusCode::singular, "position law (37) singular: b_err = 0 with v_err != 0");
+    if (all(singular)) {
+      out.phi.setZero();
+      return out;
+    }
+    // lanes (a plain scalar: none) with d > 0 next to lanes with d = 0; singular lanes go on
+    // with pull = 0 and get φ = 0 below
+    if (any(d_pos)) pull = where(d_pos, Vec3<T>(gains.beta * sum / where(d_pos, d, T(1))), pull);
   }
   out.l = dt * e.v_err + pull;  // eq (37)
   const T a = pow_q(T(out.l.squaredNorm()), q);
@@ -82,10 +91,9 @@ DiscretePositionOut<T> discrete_position_law(const DiscreteGainsT<T>& gains, con
   const Vec3<T> e3(T(0), T(0), T(1));
   // eq (47) divided by Δt: φ_k = (m/Δt)(v_k + Δt g e3 − v_d,k+1 − ṽ_{k+1})
   out.phi = plant.m * (v + dt * plant.g * e3 - e.vd_next - out.v_err_next) / dt;
-  if (!all_finite(out.phi) || !all_finite(out.l)) {
-    out.status = Status::failure(StatusCode::singular, "position law (47): the force phi_k or l_k (37) is not finite");
-    out.phi.setZero();
-  }
+  const mask_t<T> bad = !(finite_mask(out.phi) && finite_mask(out.l));
+  fail_where(out.status, bad, StatusCode::singular, "position law (47): the force phi_k or l_k (37) is not finite");
+  if (any(bad || singular)) out.phi = where(bad || singular, Vec3<T>(Vec3<T>::Zero()), out.phi);
   return out;
 }
 

@@ -8,6 +8,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "src/lanes.hpp"
+
 namespace ftstune {
 
 template <class T> using Vec3 = Eigen::Matrix<T, 3, 1>;
@@ -45,14 +47,19 @@ Mat3<typename D::Scalar> so3_exp(const Eigen::MatrixBase<D>& w_in) {
   using std::sqrt;
   const Vec3<T> w = w_in;
   const T theta2 = w.squaredNorm();
-  T A, B;
-  if (theta2 < T(1e-8)) {
+  const mask_t<T> small = theta2 < T(1e-8);  // per lane; series lanes see θ² = 1 in Rodrigues
+  T A = T(0), B = T(0);
+  if (any(small)) {
     A = T(1) - theta2 / T(6) + theta2 * theta2 / T(120);
     B = T(0.5) - theta2 / T(24) + theta2 * theta2 / T(720);
-  } else {
-    const T theta = sqrt(theta2);
-    A = sin(theta) / theta;
-    B = (T(1) - cos(theta)) / theta2;
+  }
+  if (!all(small)) {
+    const T t2 = where(small, T(1), theta2);
+    const T theta = sqrt(t2);
+    T sin_theta, cos_theta;
+    sin_cos(theta, sin_theta, cos_theta);
+    A = where(small, A, T(sin_theta / theta));
+    B = where(small, B, T((T(1) - cos_theta) / t2));
   }
   const Mat3<T> W = hat(w);
   return Mat3<T>::Identity() + A * W + B * (W * W);
@@ -71,24 +78,41 @@ Vec3<typename D::Scalar> so3_log(const Eigen::MatrixBase<D>& R_in) {
   const Vec3<T> v = vee(R);  // sin θ · n
   const T s2 = v.squaredNorm();
   T c = (R.trace() - T(1)) / T(2);
-  if (c > T(1)) c = T(1);
-  if (c < T(-1)) c = T(-1);
-  if (c > T(0) && s2 < T(1e-6)) {
-    return v * (T(1) + s2 / T(6) + T(3) * s2 * s2 / T(40));
+  c = where(c > T(1), T(1), c);
+  c = where(c < T(-1), T(-1), c);
+  // per lane for a lane type: each regime is evaluated when some lane is in it, on arguments
+  // made benign for the lanes that are not, and every lane selects its own regime
+  const mask_t<T> series = c > T(0) && s2 < T(1e-6);
+  Vec3<T> out_series = Vec3<T>::Zero();
+  if (any(series)) {
+    out_series = v * (T(1) + s2 / T(6) + T(3) * s2 * s2 / T(40));
+    if (all(series)) return out_series;
   }
   const T s = sqrt(s2);
   const T theta = atan2(s, c);
-  if (c > T(-0.99)) {
-    return v * (theta / s);
+  const mask_t<T> generic = !series && c > T(-0.99);
+  Vec3<T> out_generic = Vec3<T>::Zero();
+  if (any(generic)) {
+    out_generic = v * (theta / where(generic, s, T(1)));
+    if (all(generic)) return out_generic;
   }
-  // Near π: n nᵀ = (S − c I)/(1 − c); take the column with the largest diagonal.
-  const Mat3<T> nn = ((R + R.transpose()) / T(2) - c * Mat3<T>::Identity()) / (T(1) - c);
-  int i = 0;
-  if (nn(1, 1) > nn(i, i)) i = 1;
-  if (nn(2, 2) > nn(i, i)) i = 2;
-  Vec3<T> n = nn.col(i) / sqrt(nn(i, i));
-  if (n.dot(v) < T(0)) n = -n;
-  return theta * n;
+  const mask_t<T> near_pi = !series && !generic;
+  // Near π: n nᵀ = (S − c I)/(1 − c); take the column with the largest diagonal (the first on
+  // ties). Lanes not near π see θ = π about e1.
+  const T cp = where(near_pi, c, T(-1));
+  const Mat3<T> Rp = where(near_pi, R, Mat3<T>(Vec3<T>(T(1), T(-1), T(-1)).asDiagonal()));
+  const Vec3<T> vp = where(near_pi, v, Vec3<T>(Vec3<T>::Zero()));
+  const Mat3<T> nn = ((Rp + Rp.transpose()) / T(2) - cp * Mat3<T>::Identity()) / (T(1) - cp);
+  const mask_t<T> pick1 = nn(1, 1) > nn(0, 0);
+  const T d01 = where(pick1, nn(1, 1), nn(0, 0));
+  const mask_t<T> pick2 = nn(2, 2) > d01;
+  const Vec3<T> col = where(pick2, Vec3<T>(nn.col(2)), where(pick1, Vec3<T>(nn.col(1)), Vec3<T>(nn.col(0))));
+  const T dii = where(pick2, nn(2, 2), d01);
+  Vec3<T> n = col / sqrt(dii);
+  n = where(n.dot(vp) < T(0), Vec3<T>(-n), n);
+  const Vec3<T> out_pi = where(near_pi, theta, T(M_PI)) * n;
+  if (all(near_pi)) return out_pi;
+  return where(series, out_series, where(generic, out_generic, out_pi));
 }
 
 /// Principal rotation angle of an attitude error Q, eq (96): acos((tr Q − 1)/2).
@@ -102,8 +126,10 @@ typename D::Scalar attitude_error_angle(const Eigen::MatrixBase<D>& Q_in) {
   const Mat3<T> Q = Q_in;
   const T s2 = vee(Q).squaredNorm();
   const T c = (Q.trace() - T(1)) / T(2);
-  if (s2 == T(0)) return c > T(0) ? T(0) : T(M_PI);
-  return atan2(sqrt(s2), c);
+  const mask_t<T> zero = s2 == T(0);
+  if (all(zero)) return where(c > T(0), T(0), T(M_PI));
+  if (none(zero)) return atan2(sqrt(s2), c);
+  return where(zero, where(c > T(0), T(0), T(M_PI)), T(atan2(sqrt(where(zero, T(1), s2)), c)));
 }
 
 /// ‖RᵀR − I‖ (Frobenius): how far a matrix is from SO(3)'s orthogonality.

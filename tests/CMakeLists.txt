@@ -23,3 +23,9 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_
 add_executable(fuzz_regression fuzz/fuzz_regression.cpp fuzz/problem_fuzz.cpp)
 target_link_libraries(fuzz_regression PRIVATE ftstune::app)
 add_test(NAME fuzz_regression COMMAND fuzz_regression ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/problems)
+
+# The batch rollout against the scalar one (every kernel this CPU runs).
+add_executable(ftstune_batch_tests main.cpp test_batch.cpp)
+target_link_libraries(ftstune_batch_tests PRIVATE ftstune::batch Catch2::Catch2)
+target_compile_definitions(ftstune_batch_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(ftstune_batch_tests)

@@ -1,0 +1,142 @@
+// Run-time choice of the kernel library and the baseline side of a runner (compiled without
+// any -m flag). A kernel is used only when the build has it and the CPU (and the OS, for the
+// register state) supports its instructions: __builtin_cpu_supports checks both.
+
+#include "batch/batch_rollout.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "batch/lane_end.hpp"
+
+extern "C" {
+#ifdef FTSTUNE_HAVE_KERNEL_SSE2
+const ftstune::batch::KernelEntry* ftstune_batch_kernel_sse2();
+#endif
+#ifdef FTSTUNE_HAVE_KERNEL_AVX2
+const ftstune::batch::KernelEntry* ftstune_batch_kernel_avx2();
+#endif
+#ifdef FTSTUNE_HAVE_KERNEL_AVX512
+const ftstune::batch::KernelEntry* ftstune_batch_kernel_avx512();
+#endif
+}
+
+namespace ftstune::batch {
+namespace {
+
+bool cpu_has(Isa isa) {
+  __builtin_cpu_init();
+  switch (isa) {
+    case Isa::sse2: return __builtin_cpu_supports("sse2");
+    case Isa::avx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Isa::avx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }
+  return false;
+}
+
+const KernelEntry* built(Isa isa) {
+  switch (isa) {
+#ifdef FTSTUNE_HAVE_KERNEL_SSE2
+    case Isa::sse2: return ftstune_batch_kernel_sse2();
+#endif
+#ifdef FTSTUNE_HAVE_KERNEL_AVX2
+    case Isa::avx2: return ftstune_batch_kernel_avx2();
+#endif
+#ifdef FTSTUNE_HAVE_KERNEL_AVX512
+    case Isa::avx512: return ftstune_batch_kernel_avx512();
+#endif
+    default: return nullptr;
+  }
+}
+
+const KernelEntry& kernel_for(const std::string& requested) {
+  std::string name = requested;
+  if (name.empty())
+    if (const char* env = std::getenv("FTSTUNE_SIMD_ISA")) name = env;
+  if (name.empty()) {
+    const std::vector<Isa> av = available_isas();
+    if (av.empty()) throw std::runtime_error("no SIMD kernel of this build runs on this CPU");
+    return *built(av.back());
+  }
+  Isa isa;
+  if (name == "sse2") isa = Isa::sse2;
+  else if (name == "avx2") isa = Isa::avx2;
+  else if (name == "avx512") isa = Isa::avx512;
+  else throw std::runtime_error("SIMD ISA '" + name + "': expected sse2, avx2 or avx512");
+  if (!built(isa)) throw std::runtime_error("SIMD kernel '" + name + "' is not part of this build (FTSTUNE_SIMD_KERNELS)");
+  if (!cpu_has(isa)) throw std::runtime_error("this CPU does not support the '" + name + "' SIMD kernel");
+  return *built(isa);
+}
+
+}  // namespace
+
+const char* to_string(Isa i) {
+  switch (i) {
+    case Isa::sse2: return "sse2";
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512";
+  }
+  return "?";
+}
+const char* to_string(BatchMath m) { return m == BatchMath::exact ? "exact" : "fast"; }
+
+std::vector<Isa> available_isas() {
+  std::vector<Isa> out;
+  for (Isa i : {Isa::sse2, Isa::avx2, Isa::avx512})
+    if (built(i) && cpu_has(i)) out.push_back(i);
+  return out;
+}
+
+std::string batch_unsupported(const Problem& pb, Scheme scheme) {
+  if (scheme != Scheme::discrete) return "the batch rollout runs the discrete scheme only";
+  if (pb.sensor.enabled()) return "the batch rollout has no sensor noise ([sensor])";
+  if (pb.vehicle.actuators.any()) return "the batch rollout has no actuator model ([vehicle] saturation, lag, delay)";
+  return {};
+}
+
+BatchRunner::BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, long steps, BatchMath math)
+    : k_(std::move(k)), isa_(isa), lanes_(lanes), steps_(steps), math_(math), ends_(static_cast<size_t>(lanes)) {}
+BatchRunner::~BatchRunner() = default;
+
+void BatchRunner::run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutResult* results) {
+  if (count < 1 || count > lanes_) throw std::invalid_argument("BatchRunner::run: count must be in 1..lanes()");
+  k_->run(x0, gains, count, ends_.data());
+  for (int i = 0; i < count; ++i) {
+    const LaneEnd& e = ends_[static_cast<size_t>(i)];
+    RolloutResult r;
+    if (e.reference_step >= 0) {
+      r = RolloutResult::failed(StatusCode::non_finite,
+                                "the reference b_d(t) or its derivatives overflow at step " +
+                                    std::to_string(e.reference_step) + " (trajectory parameters too large)",
+                                0, 0, false);
+    } else if (e.stopped) {
+      r.status = Status::failure(e.code, std::string(e.prefix) + e.msg + e.suffix);
+      r.step = e.step;
+      r.rows = e.rows;
+      r.state_rows = e.state_rows;
+    } else {
+      r.rows = e.rows;
+      r.state_rows = e.state_rows;
+    }
+    results[i] = std::move(r);
+  }
+}
+
+void BatchRunner::copy_rows(int lane, long first, long n, StepRecord<double>* out) const {
+  if (lane < 0 || lane >= lanes_ || first < 0 || n < 0 || first + n > steps_ + 1)
+    throw std::out_of_range("BatchRunner::copy_rows: lane or row range out of range");
+  k_->copy_rows(lane, first, n, out);
+}
+
+std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt) {
+  if (std::string why = batch_unsupported(pb, scheme); !why.empty()) throw std::invalid_argument(why);
+  const KernelEntry& k = kernel_for(opt.isa);
+  return std::make_unique<BatchRunner>(k.make(pb, scheme, opt.math, opt.reuse_predictions), k.isa, k.lanes,
+                                       pb.steps(), opt.math);
+}
+
+}  // namespace ftstune::batch

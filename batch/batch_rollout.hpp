@@ -1,0 +1,96 @@
+#pragma once
+// rollout_batch (issue 15): W closed-loop rollouts of the discrete scheme in lock-step, one per
+// SIMD lane, each bitwise equal to rollout() of the same sample (BatchMath::exact). ISA-neutral:
+// this is what baseline code includes. The lanes run in a kernel library compiled for one ISA
+// (libftstune_batch_<isa>.so, batch/kernel.cpp); make_batch_runner() picks at run time the best
+// one this CPU supports, so the same executable runs (with fewer lanes) on a CPU without
+// AVX-512 or AVX2 instead of dying with SIGILL. No -march=native anywhere.
+//
+// All samples of a runner share the problem: scheme, Δt, horizon, plant, vehicle, reference,
+// disturbance, options (a batch mixing Δt or horizon cannot be expressed: one runner per
+// problem). They differ by their initial state and, optionally, their discrete gains.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "src/rollout.hpp"
+
+namespace ftstune::batch {
+
+enum class Isa { sse2, avx2, avx512 };
+enum class BatchMath {
+  exact,  // libm per lane for pow/sin/cos/atan2: every lane bitwise equal to the scalar rollout
+  fast    // xsimd's vectorised pow/sin/cos/atan2: a few ulp per call, trajectories drift
+};
+const char* to_string(Isa i);
+const char* to_string(BatchMath m);
+
+struct BatchOptions {
+  BatchMath math = BatchMath::exact;
+  bool reuse_predictions = true;  // as rollout(..., reuse_predictions)
+  // Which kernel: empty = the best this CPU supports (or $FTSTUNE_SIMD_ISA if set);
+  // "sse2", "avx2", "avx512" force one (refused if the CPU or the build lacks it).
+  std::string isa;
+};
+
+/// Why the batch path cannot run (pb, scheme) (empty: it can): the continuous scheme, sensor
+/// noise and the actuator model run only in the scalar rollout.
+std::string batch_unsupported(const Problem& pb, Scheme scheme);
+
+struct LaneEnd;  // a lane's end in static texts (batch/lane_rollout.hpp)
+
+/// The kernel side of a runner (one ISA, one math mode).
+class LaneKernel {
+ public:
+  virtual ~LaneKernel() = default;
+  virtual void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, LaneEnd* ends) = 0;
+  virtual void copy_rows(int lane, long first, long n, StepRecord<double>* out) const = 0;
+};
+
+/// W rollouts in lock-step for one problem and scheme. The workspace (steps + 1 rows of W lanes,
+/// structure of arrays) is allocated once, by make_batch_runner; run() allocates nothing but the
+/// status messages of lanes that failed.
+class BatchRunner {
+ public:
+  BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, long steps, BatchMath math);
+  ~BatchRunner();
+  Isa isa() const { return isa_; }
+  int lanes() const { return lanes_; }
+  long steps() const { return steps_; }
+  BatchMath math() const { return math_; }
+
+  /// Runs `count` (1..lanes()) samples: x0[i] and gains[i] (gains == nullptr: the problem's
+  /// discrete gains for all). results[i] is what rollout() returns for sample i (status,
+  /// message, step, rows, state_rows). Unused lanes run a copy of sample 0 and are ignored.
+  void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutResult* results);
+
+  /// Rows [first, first + n) of lane `lane` of the last run, as the scalar rollout writes them
+  /// (valid for rows < results[lane].state_rows).
+  void copy_rows(int lane, long first, long n, StepRecord<double>* out) const;
+
+ private:
+  std::unique_ptr<LaneKernel> k_;
+  Isa isa_;
+  int lanes_;
+  long steps_;
+  BatchMath math_;
+  std::vector<LaneEnd> ends_;
+};
+
+/// The runner for this CPU (or the kernel `opt.isa` names). Throws std::invalid_argument when
+/// batch_unsupported(pb, scheme) is not empty, std::runtime_error when the named ISA is not
+/// supported by this CPU or not built.
+std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt = {});
+
+/// The ISAs this build has kernels for and this CPU can run, best last.
+std::vector<Isa> available_isas();
+
+/// The kernel libraries' entry points (one per ISA).
+struct KernelEntry {
+  Isa isa;
+  int lanes;
+  std::unique_ptr<LaneKernel> (*make)(const Problem&, Scheme, BatchMath, bool reuse);
+};
+
+}  // namespace ftstune::batch

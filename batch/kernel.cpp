@@ -1,0 +1,157 @@
+// One ISA's kernel: compiled once per ISA (FTSTUNE_KERNEL_ISA_SSE2 | _AVX2 | _AVX512) with that
+// ISA's -m flags, -ffp-contract=off and hidden visibility, into its own shared library that
+// exports one symbol, ftstune_batch_kernel_<isa>. Every inline function and template this file
+// instantiates (Eigen's, the core's, the standard library's) binds inside that library, so no
+// AVX-512 copy of an inline function can be picked by the linker for the baseline code (the
+// ODR hazard of mixing -m flags), and nothing here runs unless the dispatcher calls it on a CPU
+// that has the ISA.
+
+#include <stdexcept>
+
+#include "batch/batch_rollout.hpp"
+#include "batch/lane.hpp"
+#include "batch/lane_rollout.hpp"
+
+#if !defined(FTSTUNE_KERNEL_ISA_SSE2) && !defined(FTSTUNE_KERNEL_ISA_AVX2) && !defined(FTSTUNE_KERNEL_ISA_AVX512)
+#error "define FTSTUNE_KERNEL_ISA_SSE2, _AVX2 or _AVX512"
+#endif
+
+namespace ftstune::batch {
+namespace {
+
+#if defined(FTSTUNE_KERNEL_ISA_AVX512)
+using Arch = xsimd::avx512bw;
+constexpr Isa kIsa = Isa::avx512;
+#elif defined(FTSTUNE_KERNEL_ISA_AVX2)
+using Arch = xsimd::fma3<xsimd::avx2>;
+constexpr Isa kIsa = Isa::avx2;
+#else
+using Arch = xsimd::sse2;
+constexpr Isa kIsa = Isa::sse2;
+#endif
+
+using BExact = simd::Batch<Arch, simd::MathMode::exact>;
+using BFast = simd::Batch<Arch, simd::MathMode::fast>;
+
+}  // namespace
+}  // namespace ftstune::batch
+
+FTSTUNE_EIGEN_MIRROR_PACKET(ftstune::batch::BExact)
+FTSTUNE_EIGEN_MIRROR_PACKET(ftstune::batch::BFast)
+
+namespace ftstune::batch {
+namespace {
+
+constexpr int W = BExact::lanes;
+
+
+template <class B>
+class Kernel final : public LaneKernel {
+ public:
+  Kernel(const Problem& pb, Scheme scheme, bool reuse) : pb_(pb), reuse_(reuse) {
+    // the model in double, then broadcast: J⁻¹ and the vehicle are the scalar rollout's bits
+    const ClosedLoopModel<double> d = closed_loop_model(pb_, scheme);
+    m_.problem = &pb_;
+    m_.scheme = scheme;
+    m_.plant = d.plant.cast<B>();
+    m_.vehicle = d.vehicle.cast<B>();
+    m_.discrete = d.discrete.cast<B>();
+    m_.continuous = d.continuous.cast<B>();
+    m_.dt = B(pb_.scenario.dt);
+    m_.steps = d.steps;
+    m_.J_inv = d.J_inv.cast<B>();
+    ws_.prepare(pb_);
+  }
+
+  void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, LaneEnd* ends) override {
+    RigidBodyState<B> x;
+    for (int l = 0; l < W; ++l) {
+      const int s = l < count ? l : 0;
+      const RigidBodyState<double>& xs = x0[s];
+      for (int i = 0; i < 3; ++i) {
+        x.b(i).set_lane(l, xs.b(i));
+        x.v(i).set_lane(l, xs.v(i));
+        x.Omega(i).set_lane(l, xs.Omega(i));
+      }
+      for (int i = 0; i < 9; ++i) x.R(i).set_lane(l, xs.R(i));
+      if (gains) {
+        const DiscreteGains& g = gains[s];
+        DiscreteGainsT<B>& G = m_.discrete;
+        G.p.set_lane(l, g.p);
+        G.beta.set_lane(l, g.beta);
+        G.kappa.set_lane(l, g.kappa);
+        G.kl.set_lane(l, g.kl);
+        G.Gamma.set_lane(l, g.Gamma);
+        G.kp.set_lane(l, g.kp);
+        for (int i = 0; i < 9; ++i) G.P(i).set_lane(l, g.P(i));
+        for (int i = 0; i < 3; ++i) G.K(i).set_lane(l, g.K(i));
+      }
+    }
+    if (!gains) m_.discrete = pb_.discrete.cast<B>();
+    lane_rollout<B>(m_, x, ws_, reuse_, out_);
+    for (int l = 0; l < count; ++l) ends[l] = out_.end[static_cast<size_t>(l)];
+  }
+
+  void copy_rows(int lane, long first, long n, StepRecord<double>* out) const override {
+    auto v3 = [lane](const Vec3<B>& a, Vec3d& o) { for (int i = 0; i < 3; ++i) o(i) = a(i).lane(lane); };
+    auto m3 = [lane](const Mat3<B>& a, Mat3d& o) { for (int i = 0; i < 9; ++i) o(i) = a(i).lane(lane); };
+    for (long j = 0; j < n; ++j) {
+      const StepRecord<B>& r = ws_.rows[static_cast<size_t>(first + j)];
+      StepRecord<double>& o = out[j];
+      o.k = r.k;
+      o.t = r.t;
+      v3(r.b, o.b);
+      v3(r.v, o.v);
+      m3(r.R, o.R);
+      v3(r.Omega, o.Omega);
+      o.bd = r.bd;
+      o.vd = r.vd;
+      v3(r.phi, o.phi);
+      o.f = r.f.lane(lane);
+      v3(r.tau, o.tau);
+      m3(r.Rd, o.Rd);
+      v3(r.Omegad, o.Omegad);
+      v3(r.omega, o.omega);
+      v3(r.psi, o.psi);
+      v3(r.l, o.l);
+      o.Phi = r.Phi.lane(lane);
+      o.V_pos = r.V_pos.lane(lane);
+      o.V_l = r.V_l.lane(lane);
+      o.V_psi = r.V_psi.lane(lane);
+      o.V_morse = r.V_morse.lane(lane);
+      o.V_ct = r.V_ct.lane(lane);
+      o.att_err = r.att_err.lane(lane);
+      o.f_applied = r.f_applied.lane(lane);
+      v3(r.tau_applied, o.tau_applied);
+      o.clipped = r.clipped;
+    }
+  }
+
+ private:
+  Problem pb_;
+  bool reuse_;
+  ClosedLoopModel<B> m_;
+  RolloutWorkspace<B> ws_;
+  LaneOutcome<B> out_;
+};
+
+std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath math, bool reuse) {
+  if (math == BatchMath::exact) return std::make_unique<Kernel<BExact>>(pb, scheme, reuse);
+  return std::make_unique<Kernel<BFast>>(pb, scheme, reuse);
+}
+
+}  // namespace
+}  // namespace ftstune::batch
+
+#if defined(FTSTUNE_KERNEL_ISA_AVX512)
+#define FTSTUNE_KERNEL_SYMBOL ftstune_batch_kernel_avx512
+#elif defined(FTSTUNE_KERNEL_ISA_AVX2)
+#define FTSTUNE_KERNEL_SYMBOL ftstune_batch_kernel_avx2
+#else
+#define FTSTUNE_KERNEL_SYMBOL ftstune_batch_kernel_sse2
+#endif
+
+extern "C" __attribute__((visibility("default"))) const ftstune::batch::KernelEntry* FTSTUNE_KERNEL_SYMBOL() {
+  static const ftstune::batch::KernelEntry e{ftstune::batch::kIsa, ftstune::batch::W, &ftstune::batch::make};
+  return &e;
+}

@@ -1,0 +1,233 @@
+// The batch rollout (batch/): every lane equals the scalar rollout of the same sample, bit for
+// bit (BatchMath::exact), on every kernel this CPU runs, including lanes that fail at different
+// steps and for different reasons; what the batch path cannot run is refused.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "batch/batch_rollout.hpp"
+#include "src/rollout.hpp"
+#include "tests/test_util.hpp"
+
+using namespace ftstune;
+using namespace ftstune::batch;
+
+namespace {
+
+struct Sample {
+  RigidBodyState<double> x0;
+  DiscreteGains g;
+};
+
+bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
+template <class M>
+long differing(const M& a, const M& b) {
+  long n = 0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) n += !same(a(i), b(i));
+  return n;
+}
+
+/// Number of differing values between the batch lane's rows and the scalar rollout's.
+long compare_rows(const StepRecord<double>& a, const StepRecord<double>& b, bool state_only) {
+  long n = differing(a.b, b.b) + differing(a.v, b.v) + differing(a.R, b.R) + differing(a.Omega, b.Omega);
+  n += a.k != b.k || a.t != b.t;
+  if (state_only) return n;
+  n += differing(a.phi, b.phi) + differing(a.tau, b.tau) + differing(a.Rd, b.Rd) + differing(a.Omegad, b.Omegad) +
+       differing(a.omega, b.omega) + differing(a.psi, b.psi) + differing(a.l, b.l) + differing(a.tau_applied, b.tau_applied);
+  for (auto [x, y] : {std::pair{a.f, b.f}, {a.Phi, b.Phi}, {a.V_pos, b.V_pos}, {a.V_l, b.V_l}, {a.V_psi, b.V_psi},
+                      {a.V_morse, b.V_morse}, {a.V_ct, b.V_ct}, {a.att_err, b.att_err}, {a.f_applied, b.f_applied}})
+    n += !same(x, y);
+  return n;
+}
+
+struct Tally {
+  long ok = 0, failed = 0;
+  std::vector<long> fail_steps;
+};
+
+/// Runs the samples through the batch (lanes at a time) and one by one through rollout();
+/// requires identical results and rows.
+Tally check_against_scalar(const Problem& pb, const std::vector<Sample>& samples, const BatchOptions& opt) {
+  auto runner = make_batch_runner(pb, Scheme::discrete, opt);
+  const int W = runner->lanes();
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  std::vector<StepRecord<double>> rows(static_cast<size_t>(pb.steps() + 1));
+  std::vector<RigidBodyState<double>> x0(static_cast<size_t>(W));
+  std::vector<DiscreteGains> gains(static_cast<size_t>(W));
+  std::vector<RolloutResult> res(static_cast<size_t>(W));
+  Tally t;
+  for (size_t first = 0; first < samples.size(); first += static_cast<size_t>(W)) {
+    const int count = static_cast<int>(std::min<size_t>(static_cast<size_t>(W), samples.size() - first));
+    for (int i = 0; i < count; ++i) {
+      x0[static_cast<size_t>(i)] = samples[first + static_cast<size_t>(i)].x0;
+      gains[static_cast<size_t>(i)] = samples[first + static_cast<size_t>(i)].g;
+    }
+    runner->run(x0.data(), gains.data(), count, res.data());
+    for (int i = 0; i < count; ++i) {
+      const Sample& s = samples[first + static_cast<size_t>(i)];
+      const RolloutResult r = rollout<double>(closed_loop_model<double>(pb, Scheme::discrete, pb.plant, s.g, pb.continuous),
+                                              s.x0, ws, opt.reuse_predictions);
+      const RolloutResult& b = res[static_cast<size_t>(i)];
+      INFO("isa " << to_string(runner->isa()) << " sample " << first + static_cast<size_t>(i) << ": scalar "
+                  << to_string(r.status) << " '" << r.status.message() << "' step " << r.step << ", batch "
+                  << to_string(b.status) << " '" << b.status.message() << "' step " << b.step);
+      REQUIRE(b.status.code == r.status.code);
+      REQUIRE(b.status.message() == r.status.message());
+      REQUIRE(b.step == r.step);
+      REQUIRE(b.rows == r.rows);
+      REQUIRE(b.state_rows == r.state_rows);
+      runner->copy_rows(i, 0, r.state_rows, rows.data());
+      long diff = 0;
+      for (long k = 0; k < r.state_rows; ++k) diff += compare_rows(rows[static_cast<size_t>(k)], ws.rows[static_cast<size_t>(k)], k >= r.rows);
+      CHECK(diff == 0);
+      if (r.ok()) ++t.ok;
+      else {
+        ++t.failed;
+        t.fail_steps.push_back(r.step);
+      }
+    }
+  }
+  return t;
+}
+
+std::vector<Sample> varied_samples(const Problem& pb, int n, std::uint64_t seed, double spread) {
+  test::Rng rng{seed};
+  std::vector<Sample> out;
+  for (int i = 0; i < n; ++i) {
+    Sample s;
+    s.x0 = initial_state<double>(pb);
+    s.x0.b += rng.vec(spread);
+    s.x0.v += rng.vec(spread);
+    s.x0.R = s.x0.R * so3_exp(rng.vec(0.8));
+    s.x0.Omega += rng.vec(0.5);
+    s.g = pb.discrete;
+    s.g.p = rng.uniform(1.1, 1.6);
+    s.g.kl = rng.uniform(0.01, 0.8);
+    s.g.beta = rng.uniform(0.005, 0.05);
+    s.g.kappa = rng.uniform(0.005, 0.05);
+    s.g.Gamma = rng.uniform(0.05, 0.3);
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<std::string> isas() {
+  std::vector<std::string> out;
+  for (Isa i : available_isas()) out.push_back(to_string(i));
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("batch: every lane is bitwise the scalar rollout, varied gains and initial states", "[batch]") {
+  REQUIRE(!isas().empty());
+  Problem pb;
+  const std::vector<Sample> samples = varied_samples(pb, 20, 11, 0.5);
+  for (const std::string& isa : isas()) {
+    BatchOptions opt;
+    opt.isa = isa;
+    const Tally t = check_against_scalar(pb, samples, opt);
+    CHECK(t.ok + t.failed == 20);
+  }
+}
+
+TEST_CASE("batch: lanes failing at different steps and for different reasons, per lane", "[batch]") {
+  Problem pb;
+  pb.options.max_position_error = 1.0;  // lanes with large errors leave the bounds at their own step
+  std::vector<Sample> samples = varied_samples(pb, 14, 5, 0.9);
+  Sample singular;  // b̃_0 = 0 with ṽ_0 ≠ 0: the position law (37) is singular at step 0
+  singular.x0 = initial_state<double>(pb);
+  singular.x0.b = pb.scenario.reference.at(0).b;
+  singular.x0.v = Vec3d(0.3, 0.0, 0.0);
+  singular.g = pb.discrete;
+  samples.insert(samples.begin() + 1, singular);
+  Sample outside = samples[0];  // outside the bounds at t = 0
+  outside.x0.b += Vec3d(5, 0, 0);
+  samples.insert(samples.begin() + 3, outside);
+  Sample fast_spin = samples[0];  // leaves max_angular_velocity
+  fast_spin.x0.Omega = Vec3d(0, 0, 0.99 * pb.options.max_angular_velocity);
+  samples.insert(samples.begin() + 5, fast_spin);
+  for (const std::string& isa : isas()) {
+    BatchOptions opt;
+    opt.isa = isa;
+    const Tally t = check_against_scalar(pb, samples, opt);
+    CHECK(t.ok >= 1);
+    CHECK(t.failed >= 3);
+    std::vector<long> steps = t.fail_steps;
+    std::sort(steps.begin(), steps.end());
+    steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+    CHECK(steps.size() >= 3);  // really different steps
+  }
+}
+
+TEST_CASE("batch: lagged desired attitude, disturbance, fully actuated, no reuse", "[batch]") {
+  Problem pb;
+  pb.options.desired_attitude = DesiredAttitudeMode::lagged;
+  pb.disturbance.force.kind = DisturbanceKind::sinusoidal;
+  pb.disturbance.force.vector = Vec3d(0.5, -0.2, 0.1);
+  pb.disturbance.force.omega = 3.0;
+  pb.disturbance.torque.kind = DisturbanceKind::random;
+  pb.disturbance.torque.bound = 0.05;
+  pb.disturbance.torque.seed = 7;
+  pb.scenario.tf = 2.0;
+  const std::vector<Sample> samples = varied_samples(pb, 9, 3, 0.3);
+  BatchOptions opt;
+  check_against_scalar(pb, samples, opt);
+  Problem fa;
+  fa.options.coupling = Coupling::fully_actuated;
+  fa.options.thrust = ThrustMode::projection;
+  fa.scenario.tf = 2.0;
+  opt.reuse_predictions = false;
+  check_against_scalar(fa, varied_samples(fa, 9, 4, 0.3), opt);
+}
+
+TEST_CASE("batch: fast math stays within 1e-6 m of the scalar trajectory on the paper problem", "[batch]") {
+  Problem pb;
+  BatchOptions opt;
+  opt.math = BatchMath::fast;
+  auto runner = make_batch_runner(pb, Scheme::discrete, opt);
+  const std::vector<Sample> samples = varied_samples(pb, runner->lanes(), 9, 0.1);
+  std::vector<RigidBodyState<double>> x0;
+  std::vector<DiscreteGains> g;
+  for (const Sample& s : samples) {
+    x0.push_back(s.x0);
+    g.push_back(pb.discrete);
+  }
+  std::vector<RolloutResult> res(samples.size());
+  runner->run(x0.data(), g.data(), runner->lanes(), res.data());
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  std::vector<StepRecord<double>> rows(static_cast<size_t>(pb.steps() + 1));
+  double worst = 0;
+  for (int i = 0; i < runner->lanes(); ++i) {
+    const RolloutResult r = rollout<double>(closed_loop_model(pb, Scheme::discrete), x0[static_cast<size_t>(i)], ws);
+    REQUIRE(r.ok());
+    REQUIRE(res[static_cast<size_t>(i)].ok());
+    runner->copy_rows(i, 0, r.rows, rows.data());
+    for (long k = 0; k < r.rows; ++k)
+      worst = std::max(worst, (rows[static_cast<size_t>(k)].b - ws.rows[static_cast<size_t>(k)].b).norm());
+  }
+  CHECK(worst < 1e-6);
+  CHECK(worst > 0);  // not the exact path by accident
+}
+
+TEST_CASE("batch: what it cannot run is refused", "[batch]") {
+  Problem pb;
+  CHECK_THROWS_AS(make_batch_runner(pb, Scheme::continuous), std::invalid_argument);
+  Problem noisy;
+  noisy.sensor.position = 1e-3;
+  CHECK_THROWS_WITH(make_batch_runner(noisy, Scheme::discrete), Catch::Contains("sensor"));
+  Problem lag;
+  lag.vehicle.actuators.motor_tau = 0.02;
+  CHECK_THROWS_WITH(make_batch_runner(lag, Scheme::discrete), Catch::Contains("actuator"));
+  BatchOptions opt;
+  opt.isa = "neon";
+  CHECK_THROWS_WITH(make_batch_runner(pb, Scheme::discrete, opt), Catch::Contains("expected sse2, avx2 or avx512"));
+  auto r = make_batch_runner(pb, Scheme::discrete);
+  std::vector<RolloutResult> res(1);
+  RigidBodyState<double> x0 = initial_state<double>(pb);
+  CHECK_THROWS_AS(r->run(&x0, nullptr, r->lanes() + 1, res.data()), std::invalid_argument);
+}
