@@ -7,7 +7,7 @@ add_library(ftstune_app STATIC
   cmd_falsify.cpp cmd_gap.cpp cmd_margins.cpp cmd_schema.cpp)
 add_library(ftstune::app ALIAS ftstune_app)
 target_include_directories(ftstune_app PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(ftstune_app PUBLIC ftstune::tuning ftstune::verify ftstune::core CLI11::CLI11
+target_link_libraries(ftstune_app PUBLIC ftstune::tuning ftstune::verify ftstune::batch ftstune::core CLI11::CLI11
                                          nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 add_executable(ftstune main.cpp)
 target_link_libraries(ftstune PRIVATE ftstune::app)

@@ -9,6 +9,9 @@
 #include "cli/alloc_counter.hpp"
 #include "cli/command.hpp"
 #include "cli/format.hpp"
+#include "cli/table.hpp"
+#include "batch/batch_rollout.hpp"
+#include "src/thread_pool.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/rollout.hpp"
 #include "tuning/params.hpp"
@@ -23,6 +26,7 @@ struct BenchArgs {
   std::string plant = "lgvi";
   int repeats = 200;
   bool cost = false;  // time the tuning cost instead (needs [tune])
+  bool batch = false;  // scalar vs batch (SIMD lanes) vs threads, rollouts/s
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -115,6 +119,113 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
   return 0;
 }
 
+/// Rollouts/s of the scalar rollout, of the batch rollout on every kernel this CPU runs (exact
+/// and, on the widest, fast math), and of both on 2 threads; samples: the problem's initial
+/// state with b0 moved by up to ±1 mm (fixed seed), all in the same run, interleaved in blocks
+/// so that the machine's drift hits every configuration alike; medians of the block rates.
+int bench_batch(const Problem& pb, int repeats) {
+  if (std::string why = batch::batch_unsupported(pb, Scheme::discrete); !why.empty())
+    throw UsageError(pb.source + ": bench --batch: " + why);
+  const std::vector<batch::Isa> isas = batch::available_isas();
+  struct Config {
+    std::string name;
+    std::vector<std::unique_ptr<batch::BatchRunner>> runners;  // one per thread; empty: scalar
+    int threads = 1;
+    std::vector<double> rates;
+    std::uint64_t allocs = 0;
+  };
+  std::vector<Config> configs;
+  auto add = [&](const std::string& name, int threads, const char* isa, batch::BatchMath math) {
+    Config c;
+    c.name = name;
+    c.threads = threads;
+    if (isa) {
+      batch::BatchOptions o;
+      o.isa = isa;
+      o.math = math;
+      for (int t = 0; t < threads; ++t) c.runners.push_back(batch::make_batch_runner(pb, Scheme::discrete, o));
+    }
+    configs.push_back(std::move(c));
+  };
+  add("scalar", 1, nullptr, batch::BatchMath::exact);
+  for (batch::Isa i : isas) add(std::string("batch ") + to_string(i) + " exact", 1, to_string(i), batch::BatchMath::exact);
+  const char* best = to_string(isas.back());
+  add(std::string("batch ") + best + " fast", 1, best, batch::BatchMath::fast);
+  add("scalar, 2 threads", 2, nullptr, batch::BatchMath::exact);
+  add(std::string("batch ") + best + " exact, 2 threads", 2, best, batch::BatchMath::exact);
+  const int W = configs[1 + isas.size() - 1].runners[0]->lanes();
+
+  // samples: fixed seed, b0 ± 1 mm
+  const int block = 8 * W;  // rollouts per timed block (a multiple of every lane count)
+  std::vector<RigidBodyState<double>> x0(static_cast<size_t>(block), initial_state<double>(pb));
+  std::uint64_t s = 42;
+  for (auto& x : x0)
+    for (int i = 0; i < 3; ++i) {
+      s = Disturbance::splitmix64(s);
+      x.b(i) += 1e-3 * (2.0 * static_cast<double>(s >> 11) * 0x1.0p-53 - 1.0);
+    }
+  ThreadPool pool(2);
+  std::vector<RolloutWorkspace<double>> ws(2);
+  for (auto& w : ws) w.prepare(pb);
+  const ClosedLoopModel<double> model = closed_loop_model(pb, Scheme::discrete);
+  std::vector<std::vector<RolloutResult>> res(2, std::vector<RolloutResult>(static_cast<size_t>(block)));
+  long failed = 0;
+  auto run_block = [&](Config& c) {
+    const int per_thread = block / c.threads;
+    auto part = [&](int t) {
+      const int first = t * per_thread;
+      if (c.runners.empty()) {
+        for (int i = first; i < first + per_thread; ++i)
+          res[t][static_cast<size_t>(i)] = rollout<double>(model, x0[static_cast<size_t>(i)], ws[t]);
+      } else {
+        batch::BatchRunner& r = *c.runners[static_cast<size_t>(t)];
+        for (int i = first; i < first + per_thread; i += r.lanes())
+          r.run(&x0[static_cast<size_t>(i)], nullptr, r.lanes(), &res[t][static_cast<size_t>(i)]);
+      }
+    };
+    const std::uint64_t a0 = heap_allocations();
+    const auto t0 = std::chrono::steady_clock::now();
+    if (c.threads == 1) part(0);
+    else pool.parallel_for(c.threads, part);  // (the pool's std::function may allocate: counted)
+    const double dt = seconds_since(t0);
+    c.allocs += heap_allocations() - a0;
+    c.rates.push_back(block / dt);
+    for (int t = 0; t < c.threads; ++t)
+      for (int i = t * per_thread; i < (t + 1) * per_thread; ++i) failed += !res[t][static_cast<size_t>(i)].ok();
+  };
+  for (Config& c : configs) run_block(c);  // warm-up
+  const int rounds = std::max(3, repeats / block);
+  for (Config& c : configs) c.rates.clear(), c.rates.reserve(static_cast<size_t>(rounds)), c.allocs = 0;
+  for (int r = 0; r < rounds; ++r)
+    for (Config& c : configs) run_block(c);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::cout << "problem " << pb.source << ", scheme discrete, " << to_string(pb.options.desired_attitude)
+            << " desired attitude, " << pb.steps() << " steps; " << rounds << " rounds of " << block
+            << " rollouts per configuration (b0 +- 1 mm, seed 42), medians; SIMD kernels on this CPU:";
+  for (batch::Isa i : isas) std::cout << " " << to_string(i);
+  std::cout << " (widest: " << W << " lanes of double)\n";
+  const double scalar = median(configs[0].rates);
+  const TextTable t({Column::left_aligned("configuration", 30), Column::right_aligned("rollouts/s", 11),
+                     Column::right_aligned("ns/rollout-step", 15), Column::right_aligned("vs scalar", 9),
+                     Column::right_aligned("allocations", 11)});
+  std::cout << t.header();
+  for (const Config& c : configs) {
+    const double m = median(c.rates);
+    std::cout << t.row({c.name, fixed(m, 1), fixed(1e9 / (m * (pb.steps() + 1)), 1), fixed(m / scalar, 2),
+                        std::to_string(c.allocs)});
+  }
+  if (failed) std::cout << "note: " << failed << " rollouts did not end ok\n";
+  const double batch_rate = median(configs[isas.size()].rates);
+  char line[200];
+  std::snprintf(line, sizeof line, "scalar_rollouts_per_s=%.1f batch_rollouts_per_s=%.1f speedup=%.2f lanes=%d", scalar,
+                batch_rate, batch_rate / scalar, W);
+  std::cout << line << "\n";
+  return 0;
+}
+
 int run(const BenchArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
   Scheme scheme;
@@ -123,6 +234,7 @@ int run(const BenchArgs& a) {
     if (!pf.tune) throw UsageError(pf.problem.source + ": --cost needs a [tune] section");
     return bench_cost(pf.problem, *pf.tune, a.repeats);
   }
+  if (a.batch) return bench_batch(pf.problem, a.repeats);
   if (a.plant == "cvode") return bench_cvode(pf.problem, scheme, a.repeats);
   return bench_rollout(pf.problem, scheme, a.repeats);
 }
@@ -138,6 +250,8 @@ void add_bench(CLI::App& app, Commands& c) {
       ->check(CLI::IsMember({"lgvi", "cvode"}));
   cmd->add_flag("--cost", a->cost,
                 "time the tuning cost of the problem's [tune]: evaluations/s on 1 and 2 threads, Jet vs double");
+  cmd->add_flag("--batch", a->batch,
+                "rollouts/s: scalar vs batch (SIMD lanes, each kernel this CPU runs) vs 2 threads, same run");
   cmd->add_option("--repeats", a->repeats, "timed rollouts (after 5 warm-up runs)")->check(integer_in(1, 10000000));
   c.add(cmd, [a] { return run(*a); });
 }
