@@ -26,6 +26,13 @@ Vec3<T> z_K(const Vec3<T>& s, const T& q) {
   return where(zero, Vec3<T>(Vec3<T>::Zero()), Vec3<T>(s / pow_q(where(zero, T(1), n2), q)));
 }
 
+/// <I − Q, K> from the diagonal, tr K − Σ k_i Q_ii as eq (66) prints it: loses every digit near
+/// Q = I (kept as the reference the accurate form is tested against).
+template <class T>
+T morse_direct(const Mat3<T>& Q, const Vec3<T>& K) {
+  return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
+}
+
 /// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66), evaluated without cancellation.
 /// For Q = exp(θ n^): <I − Q, K> = (1 − cos θ)(tr K − nᵀKn) = 2 sin²(θ/2) nᵀ(tr K·I − K)n (spec §5).
 /// With v = vee(Q) = sin θ n and c = (tr Q − 1)/2 = cos θ, 1 − cos θ = sin²θ/(1 + cos θ), so
@@ -39,19 +46,14 @@ Vec3<T> z_K(const Vec3<T>& s, const T& q) {
 template <class T>
 T morse(const Mat3<T>& Q, const Vec3<T>& K) {
   const T c = (Q.trace() - T(1)) / T(2);
-  if (c > T(0)) {
-    const Vec3<T> v = vee(Q);
-    const T trK = K(0) + K(1) + K(2);
-    return ((trK - K(0)) * v(0) * v(0) + (trK - K(1)) * v(1) * v(1) + (trK - K(2)) * v(2) * v(2)) / (T(1) + c);
-  }
-  return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
-}
-
-/// <I − Q, K> from the diagonal, tr K − Σ k_i Q_ii as eq (66) prints it: loses every digit near
-/// Q = I (kept as the reference the accurate form is tested against).
-template <class T>
-T morse_direct(const Mat3<T>& Q, const Vec3<T>& K) {
-  return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
+  const mask_t<T> skew_form = c > T(0);
+  if (none(skew_form)) return morse_direct(Q, K);
+  const Vec3<T> v = vee(Q);
+  const T trK = K(0) + K(1) + K(2);
+  const T accurate =
+      ((trK - K(0)) * v(0) * v(0) + (trK - K(1)) * v(1) * v(1) + (trK - K(2)) * v(2) * v(2)) / (T(1) + c);
+  if (all(skew_form)) return accurate;
+  return where(skew_form, accurate, morse_direct(Q, K));  // mixed lanes: each its own form
 }
 
 /// Inputs of the discrete attitude law at step k.

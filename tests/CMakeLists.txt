@@ -62,9 +62,11 @@ target_compile_definitions(ftstune_batch_tests PRIVATE FTSTUNE_SOURCE_DIR="${PRO
 catch_discover_tests(ftstune_batch_tests)
 
 # The core's double trajectories against those of 3d5a0de (before the lane-capable laws of
-# issue 15), every 50th row and the last of 24 cases, as hex floats: must be identical.
+# issue 15), every 50th row and the last of 24 cases, as hex floats: must be identical. The
+# V_morse column was regenerated after issue 11's cancellation-free Morse form (eq 66); every
+# state, input and other V column is still 3d5a0de's to the bit.
 add_executable(dump_trajectories baseline/dump_trajectories.cpp)
 target_link_libraries(dump_trajectories PRIVATE ftstune::core)
 add_test(NAME core_trajectories_unchanged
   COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:dump_trajectories> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/trajectories_now.txt
-          -DREF=${CMAKE_CURRENT_SOURCE_DIR}/baseline/trajectories_3d5a0de.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/baseline/compare.cmake)
+          -DREF=${CMAKE_CURRENT_SOURCE_DIR}/baseline/trajectories.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/baseline/compare.cmake)
