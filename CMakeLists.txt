@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.20)
 project(ftstune VERSION 0.1.0 LANGUAGES CXX)
 
 # Finite-time-stable tracking controllers on SE(3): model, laws, rollouts (src/),
-# verification (verify/), tuning (tuning/), command line (cli/), tests (tests/).
+# verification (verify/), tuning (tuning/), certified regions (certify/), command line (cli/), tests (tests/).
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -32,6 +32,7 @@ include(cmake/Dependencies.cmake)
 add_subdirectory(src)
 add_subdirectory(verify)
 add_subdirectory(tuning)
+add_subdirectory(certify)
 add_subdirectory(cli)
 if(FTSTUNE_BUILD_TESTS)
   enable_testing()
@@ -48,7 +49,7 @@ if(FTSTUNE_FUZZ)
   configure_file(cli/version.hpp.in ${CMAKE_BINARY_DIR}/fuzz/ftstune_version.hpp @ONLY)
   add_executable(fuzz_problem tests/fuzz/fuzz_main.cpp tests/fuzz/problem_fuzz.cpp
     src/schema.cpp src/problem_document.cpp src/problem_schema.cpp src/problem_io.cpp
-    tuning/tunables.cpp tuning/tune_schema.cpp cli/problem_file.cpp)
+    tuning/tunables.cpp tuning/tune_schema.cpp certify/certify_schema.cpp cli/problem_file.cpp)
   target_include_directories(fuzz_problem PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
   target_compile_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
   target_link_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined)

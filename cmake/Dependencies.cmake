@@ -9,13 +9,14 @@
 #   CLI11          libcli11-dev         command line
 #   toml++ 3       libtomlplusplus-dev  problem files
 #   nlohmann-json  nlohmann-json3-dev   machine-readable output
+#   MPFI 1.5, MPFR libmpfi-dev, libmpfr-dev  certify (rigorous interval elementary functions)
 #   (gnuplot-nox, run-time only: figures; python3, test-time only: the CLI test)
 
 macro(ftstune_find name debian_package)
   find_package(${name} ${ARGN} QUIET)
   if(NOT ${name}_FOUND)
     message(FATAL_ERROR
-      "ftstune: dependency ${name} ${ARGN} not found. Install the Debian package "
+      "ftstune: dependency ${name} ${ARGN} not found. Install "
       "'${debian_package}' (apt-get install ${debian_package}), or run "
       "'sudo bash scripts/install-deps.sh' to install every dependency.")
   endif()
@@ -33,3 +34,15 @@ ftstune_find(nlohmann_json nlohmann-json3-dev 3.11)
 if(FTSTUNE_BUILD_TESTS)
   ftstune_find(Catch2 catch2 2.13)
 endif()
+
+# MPFI and MPFR (certify): no CMake config files in Debian, so by library and header.
+foreach(lib mpfi mpfr gmp)
+  string(TOUPPER ${lib} LIB)
+  find_library(FTSTUNE_${LIB}_LIB ${lib})
+  find_path(FTSTUNE_${LIB}_INCLUDE ${lib}.h)
+  if(NOT FTSTUNE_${LIB}_LIB OR NOT FTSTUNE_${LIB}_INCLUDE)
+    message(FATAL_ERROR "ftstune: dependency ${lib} not found. Install "
+      "the Debian package libmpfi-dev (it brings libmpfr-dev and libgmp-dev), or run 'sudo bash scripts/install-deps.sh'.")
+  endif()
+endforeach()
+message(STATUS "ftstune: found MPFI ${FTSTUNE_MPFI_LIB} (libmpfi-dev)")

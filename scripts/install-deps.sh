@@ -3,7 +3,7 @@
 # only those missing. Runs apt-get as root, or through sudo.
 set -euo pipefail
 packages=(build-essential cmake ccache libeigen3-dev libceres-dev libnlopt-cxx-dev
-          libsundials-dev catch2 libcli11-dev libtomlplusplus-dev nlohmann-json3-dev gnuplot-nox
+          libsundials-dev catch2 libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libmpfi-dev libmpfr-dev gnuplot-nox
           python3)  # python3: the CLI test parses the report's SVGs and CSVs
 missing=()
 for p in "${packages[@]}"; do

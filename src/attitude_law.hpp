@@ -17,6 +17,8 @@ Vec3<T> s_K(const Mat3<T>& Q, const Vec3<T>& K) {
 }
 
 /// z_K = s_K / (s_Kᵀ s_K)^q, eq (60); z_K = 0 where s_K = 0.
+/// Customisation point like pow_q (call it unqualified): an interval scalar overloads it with
+/// a finite enclosure across s_K = 0 (certify/interval_core.hpp).
 template <class T>
 Vec3<T> z_K(const Vec3<T>& s, const T& q) {
   const T n2 = s.squaredNorm();
@@ -75,6 +77,36 @@ DiscreteAttitudeOut<T> discrete_attitude_law(const DiscreteGainsT<T>& gains, con
   if (!all_finite(out.u))
     out.status = Status::failure(StatusCode::singular, "discrete attitude law (80): the torque u_k is not finite");
   return out;
+}
+
+/// <I − exp(r^), K> without cancellation (spec §5): (1 − cos θ) nᵀ(tr K·I − K) n =
+/// B(θ²) rᵀ(tr K·I − K) r with B = (1 − cos θ)/θ² the Rodrigues coefficient. Each r_i enters
+/// once, through r_i², so an interval enclosure of it is tight (certify).
+template <class T>
+T morse_rotvec(const Vec3<T>& r, const Vec3<T>& K) {
+  const T theta2 = r.squaredNorm();
+  T A, B;
+  rodrigues_coefficients(theta2, A, B);
+  const T r0 = r(0), r1 = r(1), r2 = r(2);
+  return B * ((K(1) + K(2)) * (r0 * r0) + (K(0) + K(2)) * (r1 * r1) + (K(0) + K(1)) * (r2 * r2));
+}
+
+/// The Morse part of (66) over one step at hover, Q_{k+1} = Q_k F_k:
+/// <I − Q F, K> − <I − Q, K> = −<Q (F − I), K>, from E = F − I (so3_exp_minus_identity): the
+/// O(Δt) increment computed directly, not as a difference of two O(1) values (certify).
+template <class T>
+T morse_increment(const Mat3<T>& Q, const Mat3<T>& F_minus_I, const Vec3<T>& K) {
+  const Mat3<T> QE = Q * F_minus_I;
+  return -(K(0) * QE(0, 0) + K(1) * QE(1, 1) + K(2) * QE(2, 2));
+}
+
+/// The same when tracking, Q_{k+1} = F_dᵀ Q F (17): with E = F − I, E_d = F_d − I,
+/// Q_{k+1} − Q = E_dᵀ Q + Q E + E_dᵀ Q E, and the increment is −<that, K>.
+template <class T>
+T morse_increment(const Mat3<T>& Q, const Mat3<T>& Fd_minus_I, const Mat3<T>& F_minus_I, const Vec3<T>& K) {
+  const Mat3<T> QE = Q * F_minus_I;
+  const Mat3<T> D = Fd_minus_I.transpose() * (Q + QE) + QE;
+  return -(K(0) * D(0, 0) + K(1) * D(1, 1) + K(2) * D(2, 2));
 }
 
 // ---------------------------------------------------------------------------

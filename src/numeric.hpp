@@ -13,6 +13,9 @@ inline constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 /// x^q for x >= 0, returning exactly 0 at x <= 0 so that neither the value nor a
 /// Jet derivative (q x^{q−1}) is evaluated at zero.
+/// Customisation point: the laws call pow_q unqualified (keep every call so), so an interval
+/// scalar supplies a branch-free overload found by argument-dependent lookup
+/// (certify/interval.hpp); without one, the branch below is undecided on a box touching 0.
 template <class T>
 T pow_q(const T& x, const T& q) {
   using std::pow;

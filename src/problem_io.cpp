@@ -9,7 +9,7 @@
 namespace ftstune {
 
 const std::vector<std::string>& extension_sections() {
-  static const std::vector<std::string> names = {"tune", "report", "meta"};
+  static const std::vector<std::string> names = {"tune", "report", "certify", "meta"};
   return names;
 }
 

@@ -35,17 +35,17 @@ Vec3<typename D::Scalar> vee(const Eigen::MatrixBase<D>& X_in) {
   return Vec3<T>((X(2, 1) - X(1, 2)) / T(2), (X(0, 2) - X(2, 0)) / T(2), (X(1, 0) - X(0, 1)) / T(2));
 }
 
-/// exp : so(3) -> SO(3), Rodrigues: I + (sin θ/θ) W + ((1 − cos θ)/θ²) W².
-/// Below θ = 1e-4 the coefficients use their Taylor series in θ² (error < 1e-27).
-template <class D>
-Mat3<typename D::Scalar> so3_exp(const Eigen::MatrixBase<D>& w_in) {
-  using T = typename D::Scalar;
+/// Rodrigues coefficients A = sin θ/θ and B = (1 − cos θ)/θ² as functions of θ² = theta2.
+/// Below θ = 1e-4 they use their Taylor series in θ² (error < 1e-27).
+/// Customisation point: so3_exp and so3_exp_minus_identity call it unqualified, so a scalar
+/// type may supply its own overload (found by argument-dependent lookup). An interval scalar
+/// must (certify/interval_core.hpp): the branch on θ² is undecided on a box straddling 1e-8,
+/// and the truncated series does not enclose the exact coefficients.
+template <class T>
+void rodrigues_coefficients(const T& theta2, T& A, T& B) {
   using std::cos;
   using std::sin;
   using std::sqrt;
-  const Vec3<T> w = w_in;
-  const T theta2 = w.squaredNorm();
-  T A, B;
   if (theta2 < T(1e-8)) {
     A = T(1) - theta2 / T(6) + theta2 * theta2 / T(120);
     B = T(0.5) - theta2 / T(24) + theta2 * theta2 / T(720);
@@ -54,8 +54,31 @@ Mat3<typename D::Scalar> so3_exp(const Eigen::MatrixBase<D>& w_in) {
     A = sin(theta) / theta;
     B = (T(1) - cos(theta)) / theta2;
   }
+}
+
+/// exp : so(3) -> SO(3), Rodrigues: I + (sin θ/θ) W + ((1 − cos θ)/θ²) W².
+template <class D>
+Mat3<typename D::Scalar> so3_exp(const Eigen::MatrixBase<D>& w_in) {
+  using T = typename D::Scalar;
+  const Vec3<T> w = w_in;
+  const T theta2 = w.squaredNorm();
+  T A, B;
+  rodrigues_coefficients(theta2, A, B);
   const Mat3<T> W = hat(w);
   return Mat3<T>::Identity() + A * W + B * (W * W);
+}
+
+/// exp(w^) − I = A W + B W², without forming exp(w^): the O(|w|) increment is not recovered
+/// by cancellation against the O(1) diagonal of exp(w^) (certify's Morse increment).
+template <class D>
+Mat3<typename D::Scalar> so3_exp_minus_identity(const Eigen::MatrixBase<D>& w_in) {
+  using T = typename D::Scalar;
+  const Vec3<T> w = w_in;
+  const T theta2 = w.squaredNorm();
+  T A, B;
+  rodrigues_coefficients(theta2, A, B);
+  const Mat3<T> W = hat(w);
+  return A * W + B * (W * W);
 }
 
 /// log : SO(3) -> so(3) as a rotation vector with angle in [0, π].

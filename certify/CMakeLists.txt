@@ -1,0 +1,22 @@
+# ftstune::certify: certified regions (issue 14). An interval scalar with outward rounding
+# (elementary functions through MPFI/MPFR), interval-safe overloads of the core's branchy
+# functions, centred (mean-value) forms on ceres::Jet<Interval> (header only), the branch and
+# bound on the core's thread pool, the [certify] section, and an independent MPFI re-check.
+# Builds on the core only.
+add_library(ftstune_certify STATIC
+  interval.cpp interval_core.cpp mp_interval.cpp branch_and_bound.cpp attitude_step.cpp position_step.cpp
+  certify_schema.cpp certify.cpp)
+add_library(ftstune::certify ALIAS ftstune_certify)
+# The interval arithmetic needs IEEE semantics: no fast-math, no contraction of a*b+c into an
+# fma behind its back (the error-free transformations rely on separately rounded operations),
+# and no constant folding across rounding assumptions. Hardware fma makes the residuals cheap.
+target_compile_options(ftstune_certify PRIVATE -ffp-contract=off -fno-fast-math -frounding-math)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mfma FTSTUNE_HAVE_MFMA)
+if(FTSTUNE_HAVE_MFMA AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_options(ftstune_certify PRIVATE -mfma)
+endif()
+get_target_property(FTSTUNE_CERES_INCLUDES Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(ftstune_certify PUBLIC ${FTSTUNE_CERES_INCLUDES})  # ceres/jet.h only
+target_link_libraries(ftstune_certify PUBLIC ftstune::core ${FTSTUNE_MPFI_LIB} ${FTSTUNE_MPFR_LIB} ${FTSTUNE_GMP_LIB}
+                      Threads::Threads PRIVATE nlohmann_json::nlohmann_json)

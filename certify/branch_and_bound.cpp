@@ -1,0 +1,433 @@
+// Interval branch and bound: see branch_and_bound.hpp.
+
+#include "certify/branch_and_bound.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+
+#include "src/interrupt.hpp"
+#include "src/thread_pool.hpp"
+
+namespace ftstune {
+namespace certify {
+
+const char* to_string(Verdict v) {
+  switch (v) {
+    case Verdict::certified: return "certified";
+    case Verdict::refuted: return "refuted";
+    case Verdict::excluded: return "excluded";
+    case Verdict::undecided: return "undecided";
+  }
+  return "?";
+}
+
+const char* to_string(CertifyStatus s) {
+  switch (s) {
+    case CertifyStatus::complete: return "complete";
+    case CertifyStatus::limits_reached: return "limits_reached";
+    case CertifyStatus::bad_input: return "bad_input";
+  }
+  return "?";
+}
+
+namespace {
+
+using Key = std::array<std::uint64_t, 2>;  // path bits, most significant first
+
+Key child_key(const Key& k, int depth, int side) {
+  Key c = k;
+  if (side) c[depth / 64] |= std::uint64_t(1) << (63 - depth % 64);
+  return c;
+}
+
+struct Node {
+  std::vector<double> lo, hi;
+  int depth = 0;
+  Key key{{0, 0}};
+  int inherited = -1;  // index into the pending counterexample store, or -1
+};
+
+struct Outcome {
+  bool evaluated = false;
+  bool valid = false;
+  bool inconsistent = false;
+  Interval g = Interval::entire(), V = Interval::entire();
+  Verdict verdict = Verdict::undecided;
+  bool split = false;
+  int split_dim = 0;
+  bool has_ce = false;
+  bool violated_everywhere = false;
+  Counterexample ce;
+};
+
+class Runner {
+ public:
+  Runner(const BoxEvaluator& ev, const CertifyOptions& opt) : ev_(ev), opt_(opt), n_(ev.dimension()) {
+    for (int j = 0; j < n_; ++j) root_width_.push_back(opt.upper[j] - opt.lower[j]);
+  }
+
+  bool confirm(const std::vector<double>& x, Counterexample& ce) const {
+    const PointValue pv = ev_.evaluate_double(x.data());
+    if (!(pv.g >= 0)) return false;
+    if (opt_.use_v_min && !(pv.V > opt_.v_min)) return false;
+    const BoxEnclosure e = ev_.enclose_point(x.data());
+    if (!e.valid || !(e.g.lo() >= 0)) return false;
+    if (opt_.use_v_min && !(e.V.lo() > opt_.v_min)) return false;
+    ce.point = x;
+    ce.g_double = pv.g;
+    ce.V_double = pv.V;
+    ce.g = e.g;
+    ce.V = e.V;
+    return true;
+  }
+
+  int widest_relative(const Node& nd, const std::vector<int>* among = nullptr) const {
+    int best = -1;
+    double bw = -1;
+    for (int j = 0; j < n_; ++j) {
+      if (among && std::find(among->begin(), among->end(), j) == among->end()) continue;
+      if (!splittable(nd, j)) continue;
+      const double w = root_width_[j] > 0 ? (nd.hi[j] - nd.lo[j]) / root_width_[j] : 0.0;
+      if (w > bw) {
+        bw = w;
+        best = j;
+      }
+    }
+    return best;
+  }
+
+  static constexpr double kUnboundedRatio = 1.0 / 64;
+
+  double relative_width(const Node& nd, int j) const {
+    return root_width_[j] > 0 ? (nd.hi[j] - nd.lo[j]) / root_width_[j] : 0.0;
+  }
+
+  static bool splittable(const Node& nd, int j) {
+    const double m = Interval(nd.lo[j], nd.hi[j]).mid();
+    return m > nd.lo[j] && m < nd.hi[j];
+  }
+
+  bool violated_on_box(const BoxEnclosure& e) const {
+    return e.g.lo() >= 0 && (!opt_.use_v_min || e.V.lo() > opt_.v_min);
+  }
+
+  int choose_dim(const Node& nd, const BoxEnclosure& e) const {
+    if (!e.valid || e.split_score.size() != static_cast<size_t>(n_)) return widest_relative(nd);
+    std::vector<int> unbounded;
+    for (int j = 0; j < n_; ++j)
+      if (std::isinf(e.split_score[j]) && splittable(nd, j)) unbounded.push_back(j);
+    if (!unbounded.empty()) {
+      // Coordinates with an unbounded derivative first, unless they have become much
+      // narrower (relatively) than the widest coordinate: near a singularity (z_K at
+      // r = 0) halving them gains little, and the other coordinates must shrink too.
+      const int ju = widest_relative(nd, &unbounded), jw = widest_relative(nd);
+      if (relative_width(nd, ju) >= kUnboundedRatio * relative_width(nd, jw)) return ju;
+    }
+    int best = -1;
+    double bs = -1;
+    for (int j = 0; j < n_; ++j) {
+      if (!splittable(nd, j) || std::isinf(e.split_score[j])) continue;
+      if (e.split_score[j] > bs) {
+        bs = e.split_score[j];
+        best = j;
+      }
+    }
+    if (best < 0) return widest_relative(nd);
+    if (best >= 0 && bs <= 0) return widest_relative(nd);  // no information: widest
+    return best;
+  }
+
+  Outcome run(const Node& nd, const Counterexample* inherited, bool time_up) const {
+    Outcome o;
+    const CertifyLimits& L = opt_.limits;
+    const bool can_split = nd.depth < L.max_depth;
+    const bool refine = can_split && nd.depth < L.refine_refuted_depth;
+    if (inherited) {  // a point of the parent's counterexample lies in this box
+      o.has_ce = true;
+      o.ce = *inherited;
+      o.verdict = Verdict::refuted;
+      if (!refine) return o;
+      if (time_up) return o;  // a refuted leaf (not evaluated)
+      const BoxEnclosure e = ev_.enclose(nd.lo.data(), nd.hi.data());
+      o.evaluated = true;
+      o.valid = e.valid && !e.inconsistent;
+      o.inconsistent = e.inconsistent;
+      if (o.valid) {
+        o.g = e.g;
+        o.V = e.V;
+      }
+      if (o.valid && violated_on_box(e)) {
+        o.violated_everywhere = true;
+        return o;
+      }
+      o.split_dim = choose_dim(nd, e);
+      o.split = o.split_dim >= 0;
+      return o;
+    }
+    if (time_up) return o;  // undecided, not evaluated
+    const BoxEnclosure e = ev_.enclose(nd.lo.data(), nd.hi.data());
+    o.evaluated = true;
+    o.valid = e.valid && !e.inconsistent;
+    o.inconsistent = e.inconsistent;
+    if (o.valid) {
+      o.g = e.g;
+      o.V = e.V;
+      if (e.g.hi() < 0) {
+        o.verdict = Verdict::certified;
+        return o;
+      }
+      if (opt_.use_v_min && e.V.hi() <= opt_.v_min) {
+        o.verdict = Verdict::excluded;
+        return o;
+      }
+    }
+    // Look for a counterexample: the midpoint, then the corner the linearisation points to.
+    std::vector<double> x(n_);
+    for (int j = 0; j < n_; ++j) x[j] = Interval(nd.lo[j], nd.hi[j]).mid();
+    if (confirm(x, o.ce)) {
+      o.has_ce = true;
+    } else if (o.valid && e.gradient.size() == static_cast<size_t>(n_)) {
+      bool moved = false;
+      for (int j = 0; j < n_; ++j) {
+        if (e.gradient[j] > 0) x[j] = nd.hi[j], moved = true;
+        if (e.gradient[j] < 0) x[j] = nd.lo[j], moved = true;
+      }
+      if (moved && confirm(x, o.ce)) o.has_ce = true;
+    }
+    if (o.has_ce) {
+      o.verdict = Verdict::refuted;
+      if (o.valid && violated_on_box(e)) {
+        o.violated_everywhere = true;
+        return o;
+      }
+      if (refine) {
+        o.split_dim = choose_dim(nd, e);
+        o.split = o.split_dim >= 0;
+      }
+      return o;
+    }
+    if (can_split) {
+      o.split_dim = choose_dim(nd, e);
+      o.split = o.split_dim >= 0;
+    }
+    return o;  // undecided unless split
+  }
+
+ private:
+  const BoxEvaluator& ev_;
+  const CertifyOptions& opt_;
+  int n_;
+  std::vector<double> root_width_;
+};
+
+bool key_less(const Key& a, const Key& b) { return a[0] != b[0] ? a[0] < b[0] : a[1] < b[1]; }
+
+}  // namespace
+
+CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  CertifySummary S;
+  S.names = opt.names;
+  S.lower = opt.lower;
+  S.upper = opt.upper;
+  const int n = ev.dimension();
+  {
+    std::ostringstream err;
+    if (n <= 0 || n > 30) err << "dimension " << n << " not in [1, 30]";
+    else if (opt.lower.size() != size_t(n) || opt.upper.size() != size_t(n))
+      err << "lower/upper must have " << n << " entries";
+    else if (!opt.names.empty() && opt.names.size() != size_t(n))
+      err << "names must have " << n << " entries";
+    else if (opt.limits.max_depth < 0 || opt.limits.max_depth > 120)
+      err << "limits.max_depth must be in [0, 120]";
+    else if (opt.use_v_min && !ev.has_V())
+      err << "use_v_min needs an evaluator with V";
+    else
+      for (int j = 0; j < n; ++j)
+        if (!(opt.lower[j] <= opt.upper[j]) || !std::isfinite(opt.lower[j]) || !std::isfinite(opt.upper[j]))
+          err << "bounds of coordinate " << j << " must be finite with lower <= upper";
+    if (!err.str().empty()) {
+      S.message = err.str();
+      return S;
+    }
+  }
+  Runner runner(ev, opt);
+  ThreadPool pool(std::max(1, opt.threads));
+
+  struct Pending {
+    Leaf leaf;
+    Key key;
+    bool has_ce;
+    Counterexample ce;
+  };
+  std::vector<Pending> done;
+  struct SplitNode {
+    Key key;
+    int depth, dim;
+  };
+  std::vector<SplitNode> splits;  // the internal nodes of the bisection tree
+  std::vector<Node> frontier(1);
+  frontier[0].lo = opt.lower;
+  frontier[0].hi = opt.upper;
+  std::vector<Counterexample> inherited_store;  // counterexamples passed to children
+
+  while (!frontier.empty()) {
+    const long allowed = std::max(0L, opt.limits.max_boxes - S.boxes_evaluated);
+    const long nf = static_cast<long>(frontier.size());
+    std::vector<Outcome> out(frontier.size());
+    std::vector<char> skipped(frontier.size(), 0);
+    // Boxes beyond the box budget (in frontier order: deterministic) are not evaluated.
+    long budget = allowed;
+    std::vector<char> run_it(frontier.size(), 0);
+    for (long i = 0; i < nf; ++i) {
+      const Node& nd = frontier[i];
+      const bool refine = nd.depth < opt.limits.max_depth && nd.depth < opt.limits.refine_refuted_depth;
+      const bool needs_eval = nd.inherited < 0 || refine;
+      if (!needs_eval || budget > 0) {
+        run_it[i] = 1;
+        if (needs_eval) --budget;
+      }
+    }
+    pool.parallel_for(static_cast<int>(nf), [&](int i) {
+      throw_if_interrupted("certify (branch and bound)");
+      const Node& nd = frontier[i];
+      if (!run_it[i]) {
+        // Over the box budget. A box with an inherited counterexample is still a refuted
+        // leaf (its point is known); any other box is undecided.
+        skipped[i] = 1;
+        if (nd.inherited >= 0) {
+          out[i].has_ce = true;
+          out[i].ce = inherited_store[nd.inherited];
+          out[i].verdict = Verdict::refuted;
+        }
+        return;
+      }
+      const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+      const bool time_up = el > opt.limits.max_seconds;
+      const Counterexample* inh = nd.inherited >= 0 ? &inherited_store[nd.inherited] : nullptr;
+      out[i] = runner.run(nd, inh, time_up);
+      if (time_up && !out[i].evaluated && !inh) skipped[i] = 2;
+    });
+    std::vector<Node> next;
+    std::vector<Counterexample> next_store;
+    for (long i = 0; i < nf; ++i) {
+      const Node& nd = frontier[i];
+      Outcome& o = out[i];
+      if (skipped[i] == 1) S.hit_boxes = true;
+      if (skipped[i] == 2) S.hit_time = true;
+      if (o.evaluated) {
+        ++S.boxes_evaluated;
+        if (!o.valid) ++S.invalid_evaluations;
+        if (o.inconsistent) ++S.inconsistent_enclosures;
+      }
+      S.max_depth_reached = std::max(S.max_depth_reached, nd.depth);
+      if (o.split) {
+        const int j = o.split_dim;
+        splits.push_back({nd.key, nd.depth, j});
+        const double m = Interval(nd.lo[j], nd.hi[j]).mid();
+        for (int side = 0; side < 2; ++side) {
+          Node c;
+          c.lo = nd.lo;
+          c.hi = nd.hi;
+          (side == 0 ? c.hi[j] : c.lo[j]) = m;
+          c.depth = nd.depth + 1;
+          c.key = child_key(nd.key, nd.depth, side);
+          if (o.has_ce) {
+            const double pj = o.ce.point[j];
+            const bool inside = side == 0 ? pj <= m : pj > m;
+            if (inside) {
+              c.inherited = static_cast<int>(next_store.size());
+              next_store.push_back(o.ce);
+            }
+          }
+          next.push_back(std::move(c));
+        }
+        continue;
+      }
+      Pending p;
+      p.leaf.lower = nd.lo;
+      p.leaf.upper = nd.hi;
+      p.leaf.depth = nd.depth;
+      p.leaf.evaluated = o.evaluated;
+      p.leaf.valid = o.valid;
+      p.leaf.g = o.g;
+      p.leaf.V = o.V;
+      p.leaf.verdict = o.verdict;
+      p.leaf.violated_everywhere = o.violated_everywhere;
+      p.key = nd.key;
+      p.has_ce = o.has_ce;
+      if (o.has_ce) p.ce = o.ce;
+      if (o.verdict == Verdict::undecided && skipped[i] == 0 && nd.depth >= opt.limits.max_depth)
+        S.hit_depth = true;
+      done.push_back(std::move(p));
+    }
+    frontier = std::move(next);
+    inherited_store = std::move(next_store);
+    if (opt.progress)
+      opt.progress(S.boxes_evaluated, static_cast<long>(frontier.size()),
+                   std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+
+  std::sort(done.begin(), done.end(), [](const Pending& a, const Pending& b) { return key_less(a.key, b.key); });
+  {
+    // The tree in pre-order: a node's key is its path (left = 0) padded with zeros, so sorting
+    // by (key, depth) puts a node before its left child and the left subtree before the right.
+    struct Entry {
+      Key key;
+      int depth, dim;
+    };
+    std::vector<Entry> nodes;
+    nodes.reserve(done.size() + splits.size());
+    for (const SplitNode& sn : splits) nodes.push_back({sn.key, sn.depth, sn.dim});
+    for (const Pending& p : done) nodes.push_back({p.key, p.leaf.depth, -1});
+    std::sort(nodes.begin(), nodes.end(), [](const Entry& a, const Entry& b) {
+      return key_less(a.key, b.key) || (a.key == b.key && a.depth < b.depth);
+    });
+    S.tree.reserve(nodes.size());
+    for (const Entry& e : nodes) S.tree.push_back(e.dim);
+  }
+  long double vol[4] = {0, 0, 0, 0}, vol_violated = 0;
+  for (Pending& p : done) {
+    long double v = 1;
+    for (int j = 0; j < n; ++j) {
+      const double w = opt.upper[j] - opt.lower[j];
+      if (w > 0) v *= (long double)(p.leaf.upper[j] - p.leaf.lower[j]) / w;
+    }
+    vol[static_cast<int>(p.leaf.verdict)] += v;
+    if (p.leaf.violated_everywhere) vol_violated += v;
+    if (p.has_ce) {
+      p.ce.leaf = static_cast<int>(S.leaves.size());
+      p.leaf.counterexample = static_cast<int>(S.counterexamples.size());
+      S.counterexamples.push_back(std::move(p.ce));
+    }
+    S.leaves.push_back(std::move(p.leaf));
+  }
+  const long double total = vol[0] + vol[1] + vol[2] + vol[3];
+  S.fractions.certified = double(vol[0] / total);
+  S.fractions.refuted = double(vol[1] / total);
+  S.fractions.excluded = double(vol[2] / total);
+  S.fractions.undecided = double(vol[3] / total);
+  S.fractions.violated_everywhere = double(vol_violated / total);
+  const long double judged = total - vol[2];
+  S.certified_of_judged = judged > 0 ? double(vol[0] / judged) : 0.0;
+  S.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  S.boxes_per_second = S.seconds > 0 ? S.boxes_evaluated / S.seconds : 0.0;
+  const bool any_undecided = vol[3] > 0 || S.hit_boxes || S.hit_time;
+  S.status = any_undecided ? CertifyStatus::limits_reached : CertifyStatus::complete;
+  std::ostringstream msg;
+  msg << S.leaves.size() << " leaves, " << S.boxes_evaluated << " boxes evaluated";
+  if (S.hit_depth) msg << "; max depth reached";
+  if (S.hit_boxes) msg << "; box limit reached";
+  if (S.hit_time) msg << "; time limit reached (result depends on timing)";
+  if (S.inconsistent_enclosures) msg << "; INCONSISTENT ENCLOSURES: " << S.inconsistent_enclosures;
+  S.message = msg.str();
+  return S;
+}
+
+}  // namespace certify
+}  // namespace ftstune
