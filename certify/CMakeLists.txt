@@ -9,13 +9,12 @@ add_library(ftstune_certify STATIC
 add_library(ftstune::certify ALIAS ftstune_certify)
 # The interval arithmetic needs IEEE semantics: no fast-math, no contraction of a*b+c into an
 # fma behind its back (the error-free transformations rely on separately rounded operations),
-# and no constant folding across rounding assumptions. Hardware fma makes the residuals cheap.
-target_compile_options(ftstune_certify PRIVATE -ffp-contract=off -fno-fast-math -frounding-math)
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-mfma FTSTUNE_HAVE_MFMA)
-if(FTSTUNE_HAVE_MFMA AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  target_compile_options(ftstune_certify PRIVATE -mfma)
-endif()
+# and no constant folding across rounding assumptions. PUBLIC: every translation unit that
+# instantiates the interval templates (tests, the command) compiles them alike (one definition
+# of each inline function). No -mfma: it would also change Eigen's double kernels in the
+# certify objects, which the linker may pick for the core's code (std::fma uses glibc's
+# hardware fma where the CPU has one).
+target_compile_options(ftstune_certify PUBLIC -ffp-contract=off -fno-fast-math -frounding-math)
 get_target_property(FTSTUNE_CERES_INCLUDES Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(ftstune_certify PUBLIC ${FTSTUNE_CERES_INCLUDES})  # ceres/jet.h only
 target_link_libraries(ftstune_certify PUBLIC ftstune::core ${FTSTUNE_MPFI_LIB} ${FTSTUNE_MPFR_LIB} ${FTSTUNE_GMP_LIB}

@@ -143,7 +143,6 @@ CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int th
   }
   {
     std::ostringstream c;
-    c.precision(17);
     if (spec.condition == Condition::decrease) c << "dV = V(k+1) - V(k) < 0";
     else c << "dV + gamma V(k)^alpha < 0 with gamma = " << spec.gamma << ", alpha = " << spec.alpha;
     if (spec.v_min > 0) c << ", for V(k) > v_min = " << spec.v_min;

@@ -111,7 +111,8 @@ void PositionStep::operator()(const T* x, T* g, T* V) const {
   if (cfg_.function == PositionLyapunov::V_l) {
     // l_k by (37), b̃ᵀPb̃ as a sum of squares
     const T d = pow_q(quadP(b), q);
-    const Vec3<T> l = dt * v + G.beta * (T(2) * b + dt * v) / d;
+    Vec3<T> l;
+    for (int i = 0; i < 3; ++i) l(i) = dt * v(i) + G.beta * (T(2) * b(i) + dt * v(i)) / d;  // (37), b_d = 0
     const T xl = l(0) * l(0) + l(1) * l(1) + l(2) * l(2);
     Vk = xl / T(2);
     if (cfg_.form != StepForm::literal) g[p++] = psi_decrease(xl, q, G.kappa);  // h_κ(lᵀl)

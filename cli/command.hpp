@@ -69,6 +69,7 @@ void add_tolerance(CLI::App& app, Commands& c);
 void add_falsify(CLI::App& app, Commands& c);
 void add_gap(CLI::App& app, Commands& c);
 void add_margins(CLI::App& app, Commands& c);
+void add_certify(CLI::App& app, Commands& c);
 void add_schema(CLI::App& app, Commands& c);
 
 }  // namespace ftstune

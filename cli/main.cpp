@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", FTSTUNE_VERSION);
   Commands commands;
   for (auto add : {add_simulate, add_reproduce, add_bench, add_tune, add_verify, add_tolerance, add_falsify, add_gap,
-                   add_margins, add_schema})
+                   add_margins, add_certify, add_schema})
     add(app, commands);
   try {
     app.parse(argc, argv);

@@ -26,6 +26,7 @@ ProblemFile read_problem_file(const ProblemDocument& doc) {
     Section s = report_section(*pf.report);
     doc.read(s);
   }
+  pf.certify = certify::read_certify(doc);
   return pf;
 }
 
@@ -37,6 +38,7 @@ std::vector<Section> problem_file_sections(ProblemFile& pf) {
   std::vector<Section> s = problem_sections(pf.problem);
   if (pf.tune) s.push_back(tune_section(*pf.tune, pf.problem));
   if (pf.report) s.push_back(report_section(*pf.report));
+  if (pf.certify) s.push_back(certify::certify_section(*pf.certify));
   return s;
 }
 
@@ -98,7 +100,7 @@ nlohmann::json section_json(const Section& s) {
 }  // namespace
 
 nlohmann::json problem_json(const Problem& pb, const TuneSpec* tune) {
-  ProblemFile pf{pb, tune ? std::optional<TuneSpec>(*tune) : std::nullopt, std::nullopt};
+  ProblemFile pf{pb, tune ? std::optional<TuneSpec>(*tune) : std::nullopt, std::nullopt, std::nullopt};
   nlohmann::json j = {{"source", pb.source}};
   for (const Section& s : problem_file_sections(pf)) j[s.name] = section_json(s);
   return j;
@@ -108,6 +110,7 @@ std::string all_keys_markdown() {
   ProblemFile pf;
   pf.tune = TuneSpec{};
   pf.report = ReportSettings{};
+  pf.certify = certify::CertifySpec{};
   return key_table_markdown(problem_file_sections(pf));
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "src/problem.hpp"
+#include "certify/certify_spec.hpp"
 #include "src/schema.hpp"
 #include "tuning/tune_spec.hpp"
 
@@ -29,6 +30,7 @@ struct ProblemFile {
   Problem problem;
   std::optional<TuneSpec> tune;
   std::optional<ReportSettings> report;  // absent: the defaults (and not written)
+  std::optional<certify::CertifySpec> certify;  // [certify]: what `certify` proves
 };
 
 ProblemFile read_problem_file(const ProblemDocument& doc);

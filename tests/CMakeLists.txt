@@ -10,8 +10,12 @@ add_executable(ftstune_tests
   test_tuning.cpp
   test_verify.cpp
   test_architecture.cpp
-  test_vehicle.cpp)
-target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
+  test_vehicle.cpp
+  test_certify_interval.cpp
+  test_certify_bnb.cpp
+  test_certify_attitude.cpp
+  test_certify_problem.cpp)
+target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::certify ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(ftstune_tests)

@@ -183,5 +183,26 @@ grep -q '"first_failing"' "$T/margins.json" && pass=$((pass + 1)) || { echo "FAI
 check margins-no-track 2 "does not track" -- "$FT" margins "$P"
 check cvode-hold-force 0 "" -- "$FT" simulate "$P" --plant cvode --tf 0.2 --set cvode.hold=force --out "$T/cvf"
 check continuous-mode-actuators 2 "continuous mode puts the law inside the ODE" -- "$FT" simulate "$P" --plant cvode --mode continuous --scheme continuous --set vehicle.delay_steps=1 --tf 0.2 --out "$T/cvm"
+C="$SRC/problems/hover-attitude-certify.toml"
+check certify-no-section 2 "no \[certify\] section" -- "$FT" certify "$P"
+check certify-bad-region 2 "certify.region.r_x.*lower < upper" -- "$FT" certify "$C" --set "certify.region.r_x=[1,0]" --json "$T/badc.json"
+[ -e "$T/badc.json" ] && { echo "FAIL certify-bad-region wrote $T/badc.json"; fail=$((fail + 1)); }
+check certify-kl001 0 "counterexamples" -- "$FT" certify "$C" --set discrete.kl=0.01 --set certify.max_boxes=2000 --set certify.samples=2000 --set certify.counterexample_files=2 --out "$T/cert"
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j['counterexamples'] and j['fractions']['refuted'] > 0 and all(b['verdict'] in ('certified','refuted','excluded','undecided') for b in j['boxes']) else 1)" "$T/cert/certificate.json" \
+  && pass=$((pass + 1)) || { echo "FAIL certify certificate.json"; fail=$((fail + 1)); }
+[ -s "$T/cert/MANIFEST.json" ] && [ -s "$T/cert/counterexamples/ce-000.toml" ] && [ -s "$T/cert/data/slice_r_x_omega_x.csv" ] \
+  && pass=$((pass + 1)) || { echo "FAIL certify --out files"; fail=$((fail + 1)); }
+check certify-ce-replays 0 "wrote" -- "$FT" simulate "$T/cert/counterexamples/ce-000.toml" --out "$T/cesim"
+check certify-check 0 "certificate holds" -- "$FT" certify --check "$T/cert/certificate.json"
+python3 - "$T/cert/certificate.json" "$T/tampered.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+for b in j["boxes"]:
+    if b["verdict"] == "refuted":
+        b["verdict"] = "certified"
+        break
+json.dump(j, open(sys.argv[2], "w"))
+PY
+check certify-check-tampered 1 "does NOT hold" -- "$FT" certify --check "$T/tampered.json"
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -1,0 +1,331 @@
+// ftstune certify: prove one-step Lyapunov decrease over a box of states ([certify]) by
+// interval branch and bound; --check re-checks a certificate independently (MPFI).
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "certify/certify.hpp"
+#include "cli/command.hpp"
+#include "cli/figures.hpp"
+#include "cli/format.hpp"
+#include "cli/output.hpp"
+#include "cli/outputs.hpp"
+#include "ftstune_version.hpp"
+#include "src/problem_io.hpp"
+#include "src/thread_pool.hpp"
+
+namespace ftstune {
+namespace {
+
+using certify::CertifyResult;
+using certify::Verdict;
+
+struct CertifyArgs {
+  ProblemArgs problem;
+  std::string json, out, check;
+  int threads = 0;
+  long bits = 128;
+  long max_sub_boxes = 64;
+};
+
+std::string g17(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+nlohmann::json verdict_fractions(const certify::VolumeFractions& f) {
+  return {{"certified", f.certified},
+          {"refuted", f.refuted},
+          {"excluded", f.excluded},
+          {"undecided", f.undecided},
+          {"violated_everywhere", f.violated_everywhere}};
+}
+
+/// 2-D slices of the leaves through the origin of the other coordinates: (r_x, omega_x) and
+/// (r_x, r_y) for attitude, (b_err_x, v_err_x) and (b_err_x, b_err_y) for position. CSV rows
+/// x_lo, x_hi, y_lo, y_hi, verdict index.
+std::string slice_csv(const certify::CertifySummary& s, int a, int b) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "x_lo,x_hi,y_lo,y_hi,verdict\n";
+  const int n = static_cast<int>(s.lower.size());
+  for (const certify::Leaf& l : s.leaves) {
+    bool meets = true;
+    for (int j = 0; j < n && meets; ++j) {
+      if (j == a || j == b) continue;
+      const double c = std::min(std::max(0.0, s.lower[j]), s.upper[j]);
+      meets = l.lower[j] <= c && c <= l.upper[j];
+    }
+    if (meets)
+      os << l.lower[a] << "," << l.upper[a] << "," << l.lower[b] << "," << l.upper[b] << ","
+         << static_cast<int>(l.verdict) << "\n";
+  }
+  return os.str();
+}
+
+std::string slice_body(const std::string& data, const std::string& xl, const std::string& yl, const std::string& title) {
+  const std::string f = "'../data/" + data + "'";
+  std::string body = "  set title '" + title + "' noenhanced\n  set xlabel '" + xl + "' noenhanced\n  set ylabel '" + yl +
+                     "' noenhanced\n  set style fill solid 0.8 border lc rgb '#444444'\n  unset grid\n";
+  const char* names[4] = {"certified", "refuted", "excluded", "undecided"};
+  const char* colours[4] = {"#4daf4a", "#e41a1c", "#999999", "#ffd92f"};
+  body += "  plot ";
+  for (int v = 0; v < 4; ++v) {
+    if (v) body += ", \\\n       ";
+    body += f + " every ::1 using (($1+$2)/2):(($3+$4)/2):(($2-$1)/2):(($4-$3)/2):($5 == " + std::to_string(v) +
+            " ? 1 : NaN) with boxxyerror lc rgb '" + colours[v] + "' title '" + names[v] + "'";
+  }
+  return body + "\n";
+}
+
+nlohmann::json certificate_json(const ProblemFile& pf, const CertifyResult& R, int threads) {
+  const certify::CertifySummary& S = R.summary;
+  nlohmann::json j;
+  j["function"] = to_string(R.spec.function);
+  if (R.spec.function == certify::Function::position) j["position_V"] = to_string(R.spec.position_V);
+  j["function_text"] = R.function_text;
+  j["condition"] = to_string(R.spec.condition);
+  j["condition_text"] = R.condition_text;
+  if (R.spec.condition == certify::Condition::rate) j["rate"] = {{"gamma", R.spec.gamma}, {"alpha", R.spec.alpha}};
+  j["v_min"] = R.spec.v_min;
+  j["coordinates"] = S.names;
+  j["region"] = {{"lower", S.lower}, {"upper", S.upper}};
+  nlohmann::json fixed = nlohmann::json::object();
+  for (const certify::ResolvedCoordinate& c : certify::resolve_coordinates(R.spec))
+    if (!c.in_region) fixed[c.name] = c.lower;
+  j["fixed"] = fixed;
+  nlohmann::json par = nlohmann::json::object();
+  for (const auto& [k, v] : R.parameters) par[k] = v;
+  j["parameters"] = par;
+  j["status"] = to_string(S.status);
+  j["message"] = S.message;
+  j["fractions"] = verdict_fractions(S.fractions);
+  j["certified_of_judged"] = S.certified_of_judged;
+  nlohmann::json boxes = nlohmann::json::array();
+  for (const certify::Leaf& l : S.leaves)
+    boxes.push_back({{"lower", l.lower}, {"upper", l.upper}, {"verdict", to_string(l.verdict)}, {"depth", l.depth}});
+  j["boxes"] = std::move(boxes);
+  j["tree"] = S.tree;
+  nlohmann::json ces = nlohmann::json::array();
+  for (const certify::Counterexample& c : S.counterexamples)
+    ces.push_back({{"point", c.point},
+                   {"dV", c.g_double},
+                   {"V", c.V_double},
+                   {"dV_enclosure", {c.g.lo(), c.g.hi()}},
+                   {"leaf", c.leaf}});
+  j["counterexamples"] = std::move(ces);
+  j["boxes_evaluated"] = S.boxes_evaluated;
+  j["invalid_evaluations"] = S.invalid_evaluations;
+  j["inconsistent_enclosures"] = S.inconsistent_enclosures;
+  j["max_depth_reached"] = S.max_depth_reached;
+  j["limits"] = {{"max_depth", R.spec.max_depth},   {"max_boxes", R.spec.max_boxes},
+                 {"max_seconds", R.spec.max_seconds}, {"hit_depth", S.hit_depth},
+                 {"hit_boxes", S.hit_boxes},         {"hit_time", S.hit_time}};
+  j["samples"] = {{"points", R.samples.points},
+                  {"violations", R.samples.violations},
+                  {"max_dV", R.samples.max_g},
+                  {"max_dV_over_V", R.samples.max_g_over_V},
+                  {"seed", R.spec.seed}};
+  j["seconds"] = S.seconds;
+  j["boxes_per_second"] = S.boxes_per_second;
+  j["threads"] = threads;
+  j["problem_toml"] = problem_file_toml(pf);
+  return j;
+}
+
+certify::Verdict verdict_of(const std::string& s, const std::string& where) {
+  for (Verdict v : {Verdict::certified, Verdict::refuted, Verdict::excluded, Verdict::undecided})
+    if (s == to_string(v)) return v;
+  throw UsageError(where + ": verdict must be certified, refuted, excluded or undecided (got \"" + s + "\")");
+}
+
+certify::Certificate read_certificate(const nlohmann::json& j, const std::string& path) {
+  certify::Certificate c;
+  try {
+    c.coordinates = j.at("coordinates").get<std::vector<std::string>>();
+    c.lower = j.at("region").at("lower").get<std::vector<double>>();
+    c.upper = j.at("region").at("upper").get<std::vector<double>>();
+    c.tree = j.at("tree").get<std::vector<int>>();
+    c.v_min = j.at("v_min").get<double>();
+    for (const auto& b : j.at("boxes")) {
+      certify::Certificate::Box x;
+      x.lower = b.at("lower").get<std::vector<double>>();
+      x.upper = b.at("upper").get<std::vector<double>>();
+      x.verdict = verdict_of(b.at("verdict").get<std::string>(), path + ": boxes");
+      c.boxes.push_back(std::move(x));
+    }
+    for (const auto& p : j.at("counterexamples")) {
+      certify::Certificate::Point x;
+      x.point = p.at("point").get<std::vector<double>>();
+      x.dV = p.at("dV").get<double>();
+      x.leaf = p.at("leaf").get<long>();
+      c.counterexamples.push_back(std::move(x));
+    }
+    const auto& f = j.at("fractions");
+    c.fractions.certified = f.at("certified").get<double>();
+    c.fractions.refuted = f.at("refuted").get<double>();
+    c.fractions.excluded = f.at("excluded").get<double>();
+    c.fractions.undecided = f.at("undecided").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(path + ": not a certificate written by ftstune certify (" + std::string(e.what()) + ")");
+  }
+  return c;
+}
+
+int run_check(const CertifyArgs& a) {
+  std::ifstream in(a.check);
+  if (!in) throw UsageError("--check: cannot read " + a.check);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError("--check: " + a.check + " is not JSON (" + std::string(e.what()) + ")");
+  }
+  ProblemFile pf;
+  if (!a.problem.problem.empty()) {
+    pf = load_problem_file(a.problem);
+  } else {
+    if (!j.contains("problem_toml") || !j["problem_toml"].is_string())
+      throw UsageError("--check: " + a.check + " has no problem_toml (give the PROBLEM it was made from)");
+    pf = read_problem_file(ProblemDocument::parse(j["problem_toml"].get<std::string>(), a.check + " (problem_toml)"));
+  }
+  if (!pf.certify) throw UsageError(pf.problem.source + ": no [certify] section");
+  const certify::Certificate c = read_certificate(j, a.check);
+  certify::CheckOptions o;
+  o.bits = a.bits;
+  o.threads = thread_count(a.threads);
+  o.max_sub_boxes = a.max_sub_boxes;
+  certify::CheckResult r;
+  try {
+    r = certify::check_certificate(pf.problem, *pf.certify, c, o);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  std::cout << "ftstune " FTSTUNE_VERSION " certify --check " << a.check << " (MPFI at " << o.bits << " bits, natural "
+            << "extension, at most " << o.max_sub_boxes << " sub-boxes per box, " << o.threads << " threads)\n"
+            << "  tiling and fractions checked; " << r.certified << " certified boxes re-proved (" << r.certified_split
+            << " needed sub-boxes), " << r.excluded << " excluded boxes, " << r.counterexamples
+            << " counterexamples replayed; " << r.evaluations << " MPFI evaluations in " << fixed(r.seconds, 1) << " s\n";
+  for (const std::string& m : r.messages) std::cout << "  FAILED: " << m << "\n";
+  std::cout << (r.ok ? "certificate holds\n" : "certificate does NOT hold (" + std::to_string(r.failures) + " failures)\n");
+  return r.ok ? 0 : 1;
+}
+
+int run(const CertifyArgs& a) {
+  if (!a.check.empty()) return run_check(a);
+  if (a.problem.problem.empty()) throw UsageError("certify: PROBLEM is required (unless --check FILE)");
+  Outputs out("certify");
+  const ProblemFile pf = load_problem_file(a.problem);
+  if (!pf.certify) throw UsageError(pf.problem.source + ": no [certify] section (see problems/hover-attitude-certify.toml)");
+  out.file(a.json);
+  out.directory(a.out);
+  const int threads = thread_count(a.threads);
+  CertifyResult R;
+  try {
+    R = certify::certify_problem(pf.problem, *pf.certify, threads);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const certify::CertifySummary& S = R.summary;
+  std::cout << "ftstune " FTSTUNE_VERSION " certify " << pf.problem.source << "\n  function  " << R.function_text
+            << "\n  condition " << R.condition_text << "\n  region   ";
+  for (size_t i = 0; i < S.names.size(); ++i)
+    std::cout << " " << S.names[i] << " [" << gen(S.lower[i]) << ", " << gen(S.upper[i]) << "]";
+  std::cout << "\n  status " << to_string(S.status) << ": " << S.message << "\n"
+            << "  volume fractions: certified " << fixed(100 * S.fractions.certified, 4) << " %, refuted "
+            << fixed(100 * S.fractions.refuted, 4) << " %, excluded " << sci(S.fractions.excluded, 3) << ", undecided "
+            << sci(S.fractions.undecided, 3) << "\n  certified " << fixed(100 * S.certified_of_judged, 4)
+            << " % of the non-excluded volume; " << S.counterexamples.size() << " counterexamples\n"
+            << "  " << S.boxes_evaluated << " boxes in " << fixed(S.seconds, 1) << " s (" << fixed(S.boxes_per_second, 0)
+            << " boxes/s, " << threads << " threads), max depth " << S.max_depth_reached << ", invalid evaluations "
+            << S.invalid_evaluations << ", inconsistent enclosures " << S.inconsistent_enclosures << "\n"
+            << "  " << R.samples.points << " seeded points in certified boxes (seed " << R.spec.seed << "): "
+            << R.samples.violations << " violate the condition in double beyond rounding; largest dV "
+            << (R.samples.points ? sci(R.samples.max_g, 3) : std::string("-")) << "\n";
+  if (!S.counterexamples.empty()) {
+    double worst = -1e300;
+    for (const auto& c : S.counterexamples) worst = std::max(worst, c.g_double);
+    std::cout << "  largest counterexample dV " << sci(worst, 3) << " (each replays in double and is proved by the "
+              << "interval evaluation at the point)\n";
+  }
+  const nlohmann::json cert = certificate_json(pf, R, threads);
+  if (!a.json.empty()) out.stage(a.json, json_text(cert, pf.problem, pf.tune ? &*pf.tune : nullptr));
+  if (!a.out.empty()) {
+    out.put(a.out + "/certificate.json", json_text(cert, pf.problem, pf.tune ? &*pf.tune : nullptr));
+    // The largest counterexamples as problems `simulate` starts from.
+    std::vector<size_t> order(S.counterexamples.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&S](size_t x, size_t y) {
+      return S.counterexamples[x].g_double > S.counterexamples[y].g_double;
+    });
+    const size_t nfiles = std::min<size_t>(order.size(), static_cast<size_t>(R.spec.counterexample_files));
+    for (size_t k = 0; k < nfiles; ++k) {
+      const certify::Counterexample& c = S.counterexamples[order[k]];
+      const auto pb = certify::counterexample_problem(pf.problem, R.spec, c.point);
+      if (!pb) break;
+      std::string pt;
+      for (size_t i = 0; i < c.point.size(); ++i) pt += (i ? ", " : "") + S.names[i] + " = " + g17(c.point[i]);
+      char name[64];
+      std::snprintf(name, sizeof name, "/counterexamples/ce-%03zu.toml", k);
+      out.put(a.out + name,
+              problem_to_toml(*pb, {"Counterexample " + std::to_string(order[k]) + " of ftstune " FTSTUNE_VERSION
+                                    " certify " + pf.problem.source,
+                                    pt, "dV = " + g17(c.g_double) + " at V = " + g17(c.V_double) +
+                                            " (step 0 of this problem is the certified map at that point)",
+                                    "replay: ftstune simulate THIS_FILE --out DIR"}));
+    }
+    const bool att = R.spec.function == certify::Function::attitude;
+    const std::vector<std::pair<int, int>> pairs = {{0, 3}, {0, 1}};
+    std::vector<Figure> figs;
+    for (const auto& [x, y] : pairs) {
+      const std::string nm = "slice_" + S.names[x] + "_" + S.names[y];
+      out.put(a.out + "/data/" + nm + ".csv", slice_csv(S, x, y));
+      out.put(a.out + "/figures/" + nm + ".gp",
+              gnuplot_script(nm, slice_body(nm + ".csv", S.names[x], S.names[y],
+                                            "leaves meeting the slice through 0 of the other coordinates (" +
+                                                std::string(att ? "V_att" : "translational V") + ")"),
+                             900, 800));
+      figs.push_back({nm, "leaves in the (" + S.names[x] + ", " + S.names[y] + ") slice"});
+    }
+    const DrawResult d = draw_figures(a.out + "/figures", figs);
+    for (const Figure& f : figs)
+      if (d.have_gnuplot && std::find(d.failed.begin(), d.failed.end(), f.name) == d.failed.end()) {
+        out.wrote(a.out + "/figures/" + f.name + ".png");
+        out.wrote(a.out + "/figures/" + f.name + ".svg");
+      }
+    if (!d.have_gnuplot) std::cout << "  gnuplot not found: figures/*.gp written, not drawn\n";
+  }
+  const bool trouble = S.inconsistent_enclosures > 0 || R.samples.violations > 0;
+  out.commit(trouble ? "numerical trouble" : to_string(S.status));
+  if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
+  if (!a.out.empty()) std::cout << "wrote " << a.out << "\n";
+  if (trouble) {
+    std::cout << "NUMERICAL TROUBLE: " << (S.inconsistent_enclosures ? "inconsistent interval enclosures; " : "")
+              << (R.samples.violations ? "sampled points of certified boxes violate the condition" : "") << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_certify(CLI::App& app, Commands& c) {
+  auto a = std::make_shared<CertifyArgs>();
+  auto* cmd = app.add_subcommand("certify", "prove one-step Lyapunov decrease over a box of states ([certify]) by "
+                                            "interval branch and bound; --check re-checks a certificate");
+  add_problem_options(cmd, a->problem, true);
+  cmd->add_option("--json", a->json, "write the certificate (every leaf, counterexamples, fractions) as JSON");
+  cmd->add_option("--out", a->out, "write certificate.json, counterexample problem files and 2-D slice figures");
+  cmd->add_option("--threads", a->threads, "threads (0: all cores; at most 4 x the cores)")->check(thread_range());
+  cmd->add_option("--check", a->check, "re-check this certificate independently (MPFI) and fail if any box does not hold");
+  cmd->add_option("--bits", a->bits, "--check: MPFI precision in bits")->check(integer_in(64, 4096));
+  cmd->add_option("--max-sub-boxes", a->max_sub_boxes, "--check: MPFI evaluations per box at most")
+      ->check(integer_in(1, 1000000));
+  c.add(cmd, [a] { return run(*a); });
+}
+
+}  // namespace ftstune
