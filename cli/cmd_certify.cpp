@@ -76,8 +76,9 @@ std::string slice_body(const std::string& data, const std::string& xl, const std
   body += "  plot ";
   for (int v = 0; v < 4; ++v) {
     if (v) body += ", \\\n       ";
-    body += f + " every ::1 using (($1+$2)/2):(($3+$4)/2):(($2-$1)/2):(($4-$3)/2):($5 == " + std::to_string(v) +
-            " ? 1 : NaN) with boxxyerror lc rgb '" + colours[v] + "' title '" + names[v] + "'";
+    body += f + " every ::1 using ($5 == " + std::to_string(v) +
+            " ? ($1+$2)/2 : NaN):(($3+$4)/2):(($2-$1)/2):(($4-$3)/2) with boxxyerror lc rgb '" + colours[v] + "' title '" +
+            names[v] + "'";
   }
   return body + "\n";
 }
