@@ -27,6 +27,7 @@ ProblemFile read_problem_file(const ProblemDocument& doc) {
     doc.read(s);
   }
   pf.campaign = campaign::read_campaign(doc, pf.problem);
+  pf.certify = certify::read_certify(doc);
   return pf;
 }
 
@@ -39,6 +40,7 @@ std::vector<Section> problem_file_sections(ProblemFile& pf) {
   if (pf.tune) s.push_back(tune_section(*pf.tune, pf.problem));
   if (pf.report) s.push_back(report_section(*pf.report));
   if (pf.campaign) s.push_back(campaign::campaign_section(*pf.campaign, pf.problem));
+  if (pf.certify) s.push_back(certify::certify_section(*pf.certify));
   return s;
 }
 
@@ -111,6 +113,7 @@ std::string all_keys_markdown() {
   pf.tune = TuneSpec{};
   pf.report = ReportSettings{};
   pf.campaign = campaign::CampaignSettings{};
+  pf.certify = certify::CertifySpec{};
   return key_table_markdown(problem_file_sections(pf));
 }
 

@@ -10,6 +10,7 @@
 
 #include "campaign/settings.hpp"
 #include "src/problem.hpp"
+#include "certify/certify_spec.hpp"
 #include "src/schema.hpp"
 #include "tuning/tune_spec.hpp"
 
@@ -31,6 +32,7 @@ struct ProblemFile {
   std::optional<TuneSpec> tune;
   std::optional<ReportSettings> report;  // absent: the defaults (and not written)
   std::optional<campaign::CampaignSettings> campaign;  // what ftstune campaign samples
+  std::optional<certify::CertifySpec> certify;  // [certify]: what `certify` proves
 };
 
 ProblemFile read_problem_file(const ProblemDocument& doc);
