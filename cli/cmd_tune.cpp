@@ -112,8 +112,9 @@ TuneArgs resolved(TuneArgs a, const ProblemFile& pf) {
   return a;
 }
 
-TuneSettings settings_of(const TuneArgs& a) {
+TuneSettings settings_of(const TuneArgs& a, const ProblemFile& pf) {
   TuneSettings ts;
+  ts.population = pf.campaign;
   ts.optimizer = a.optimizer;
   ts.threads = thread_count(a.threads);
   ts.opt.max_evals = a.max_evals;
@@ -150,7 +151,7 @@ int run_pareto(const TuneArgs& a, const ProblemFile& pf, Outputs& out) {
   const TuneSpec& spec = *pf.tune;
   ParetoResult r;
   try {
-    r = pareto_front(pb, spec, settings_of(a), ga, gb, a.points);
+    r = pareto_front(pb, spec, settings_of(a, pf), ga, gb, a.points);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -238,7 +239,7 @@ int run(const TuneArgs& args) {
   if (!pf.tune) throw UsageError(pb.source + ": no [tune] section: nothing to tune");
   const TuneSpec& spec = *pf.tune;
   if (!a.pareto.empty()) return run_pareto(a, pf, out);
-  const TuneSettings ts = settings_of(a);
+  const TuneSettings ts = settings_of(a, pf);
   TuneResult r;
   try {
     r = run_tune(pb, spec, ts);

@@ -203,6 +203,40 @@ check pareto-bad-goal 2 "unknown cost term \"speed\"" -- "$FT" tune "$RQ" --pare
 check pareto 0 "3 points solved" -- "$FT" tune "$RQ" --pareto effort,settling --points 3 --max-evals 300 --out "$T/par" --quiet
 [ -f "$T/par/MANIFEST.json" ] && [ "$(wc -l < "$T/par/pareto.csv")" -ge 2 ] && pass=$((pass + 1)) || { echo "FAIL pareto outputs"; fail=$((fail + 1)); }
 check pareto-point-replays 0 "wrote" -- "$FT" simulate "$T/par/point_01.toml" --out "$T/parsim"
+# a population requirement: its value is the upper Clopper-Pearson bound `campaign` reports
+cat "$SRC/problems/paper-helix-campaign.toml" - > "$T/popreq.toml" <<'TOML'
+[tune]
+scheme = "discrete"
+parameters = [ { name = "discrete.kl", lower = 0.05, upper = 1.0, scale = "log" } ]
+[tune.cost]
+position = 1.0
+[[tune.requirement]]
+figure = "failure_probability_upper"
+relation = "<="
+bound = 0.5
+samples = 60
+TOML
+check req-population 0 "failure_probability_upper <= 0.5 \(\[campaign\], 60 samples\)" -- "$FT" tune "$T/popreq.toml" --optimizer nlopt:LN_COBYLA --max-evals 8 --out "$T/pop.toml" --quiet
+check req-population-campaign 0 "" -- "$FT" campaign "$T/pop.toml" --samples 60 --threads 1 --out "$T/popc" --no-progress
+python3 - "$T/pop.toml" "$T/popc/summary.json" <<'PY' && pass=$((pass + 1)) || { echo "FAIL population requirement value != campaign's upper bound"; fail=$((fail + 1)); }
+import json, sys, re
+meta = open(sys.argv[1]).read()
+m = re.search(r'name = "failure_probability_upper[^"]*"\nvalue = ([^\n]+)', meta)
+upper = json.load(open(sys.argv[2]))["failure_probability"]["upper"]
+sys.exit(0 if m and abs(float(m.group(1)) - upper) <= 1e-15 * max(1.0, upper) else 1)
+PY
+python3 - "$T/popreq.toml" "$T/nocamp.toml" <<'PY'
+import sys, re
+s = open(sys.argv[1]).read()
+out, skip = [], False
+for line in s.splitlines():
+    if line.startswith('['):
+        skip = line.startswith('[campaign')
+    if not skip:
+        out.append(line)
+open(sys.argv[2], 'w').write('\n'.join(out) + '\n')
+PY
+check req-population-no-campaign 2 "needs the population it is over: a \[campaign\] section" -- "$FT" tune "$T/nocamp.toml" --optimizer nlopt:LN_COBYLA --quiet
 C="$SRC/problems/hover-attitude-certify.toml"
 check certify-no-section 2 "no \[certify\] section" -- "$FT" certify "$P"
 check certify-bad-region 2 "certify.region.r_x.*lower < upper" -- "$FT" certify "$C" --set "certify.region.r_x=[1,0]" --json "$T/badc.json"

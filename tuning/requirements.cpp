@@ -20,6 +20,9 @@ const IncrementStats& increments_of(const RunSummary& s, LyapunovFunction f) {
   return s.total;
 }
 
+bool population(const Requirement& r) { return r.figure == RequirementFigure::failure_probability_upper; }
+bool per_scenario(const Requirement& r) { return r.over == ScenarioAggregate::each && !population(r); }
+
 double scale_of(const Requirement& r) { return r.bound != 0 ? std::fabs(r.bound) : 1.0; }
 
 /// The figure as the optimiser sees it: the settling time extended past T by the final error.
@@ -75,20 +78,24 @@ double requirement_figure(const Requirement& r, const RunSummary& s) {
     case RequirementFigure::max_torque: return s.max_torque;
     case RequirementFigure::significant_increments: return static_cast<double>(increments_of(s, r.function).significant);
     case RequirementFigure::dV_max: return increments_of(s, r.function).dV_max;
+    case RequirementFigure::failure_probability_upper: break;  // a population's, not a run's
   }
   return NAN;
 }
 
 int constraint_count(const TuneSpec& spec, size_t scenarios) {
   int m = 0;
-  for (const Requirement& r : spec.requirements) m += r.over == ScenarioAggregate::each ? static_cast<int>(scenarios) : 1;
+  for (const Requirement& r : spec.requirements) m += per_scenario(r) ? static_cast<int>(scenarios) : 1;
   return m;
 }
 
-void requirement_constraints(const TuneSpec& spec, const std::vector<RunSummary>& runs, double* g) {
+void requirement_constraints(const TuneSpec& spec, const std::vector<RunSummary>& runs, double* g,
+                             const PopulationFigure& figure) {
   int at = 0;
   for (const Requirement& r : spec.requirements) {
-    if (r.over == ScenarioAggregate::each) {
+    if (population(r)) {
+      g[at++] = constraint_of(r, figure ? figure(r) : NAN);
+    } else if (r.over == ScenarioAggregate::each) {
       for (const RunSummary& s : runs) g[at++] = s.result.ok() ? constraint_of(r, optimizer_figure(r, s)) : kFailed;
     } else {
       g[at++] = constraint_of(r, aggregate(r, runs, optimizer_figure));
@@ -97,7 +104,7 @@ void requirement_constraints(const TuneSpec& spec, const std::vector<RunSummary>
 }
 
 std::vector<RequirementCheck> check_requirements(const TuneSpec& spec, const std::vector<Problem>& scenarios,
-                                                 const std::vector<RunSummary>& runs) {
+                                                 const std::vector<RunSummary>& runs, const PopulationFigure& figure) {
   std::vector<RequirementCheck> out;
   auto add = [&](const Requirement& r, const std::string& where, double value) {
     RequirementCheck c;
@@ -109,7 +116,9 @@ std::vector<RequirementCheck> check_requirements(const TuneSpec& spec, const std
     out.push_back(c);
   };
   for (const Requirement& r : spec.requirements) {
-    if (r.over == ScenarioAggregate::each) {
+    if (population(r)) {
+      add(r, "[campaign], " + std::to_string(r.samples) + " samples", figure ? figure(r) : NAN);
+    } else if (r.over == ScenarioAggregate::each) {
       for (size_t i = 0; i < runs.size(); ++i) {
         std::ostringstream where;
         where << "dt=" << scenarios[i].scenario.dt << " T=" << scenarios[i].scenario.tf;

@@ -140,11 +140,16 @@ Section requirement_element(Requirement& r, size_t index) {
             "",
             {figure, relation, bound,
              choice_key("function", r.function, "the Lyapunov function of significant_increments and dV_max"),
-             choice_key("over", r.over, "every scenario, or the worst or the mean over them")}};
+             choice_key("over", r.over, "every scenario, or the worst or the mean over them"),
+             integer_key("samples", r.samples, 1, "",
+                         "failure_probability_upper: samples of the problem's [campaign] per evaluation")}};
   s.finish = [&r]() -> std::optional<KeyError> {
     const bool count = r.figure == RequirementFigure::significant_increments;
     if (r.relation == Relation::equal && !count)
       return KeyError{"relation", "\"==\" is for counts (significant_increments); use <= or >="};
+    if (r.samples > 100000) return KeyError{"samples", "at most 100000 per evaluation (got " + std::to_string(r.samples) + ")"};
+    if (r.figure == RequirementFigure::failure_probability_upper && !(r.bound > 0 && r.bound < 1))
+      return KeyError{"bound", "a probability: 0 < bound < 1 (got " + short_number(r.bound) + ")"};
     if (count && !(r.bound >= 0 && r.bound == std::floor(r.bound)))
       return KeyError{"bound", "a count: a whole number >= 0 (got " + short_number(r.bound) + ")"};
     return std::nullopt;

@@ -56,7 +56,8 @@ struct ScenarioOverride {
 /// `figure relation bound`, over every scenario (`each`), or their worst or mean.
 enum class RequirementFigure {
   settling_time, final_position_error, final_attitude_error, max_thrust, min_thrust, max_torque,
-  significant_increments, dV_max
+  significant_increments, dV_max,
+  failure_probability_upper  // over a small seeded campaign of the problem's [campaign] population
 };
 enum class Relation { at_most, at_least, equal };
 enum class ScenarioAggregate { each, worst, mean };
@@ -71,7 +72,8 @@ struct EnumNames<RequirementFigure> {
       {RequirementFigure::min_thrust, "min_thrust"},
       {RequirementFigure::max_torque, "max_torque"},
       {RequirementFigure::significant_increments, "significant_increments"},
-      {RequirementFigure::dV_max, "dV_max"}};
+      {RequirementFigure::dV_max, "dV_max"},
+      {RequirementFigure::failure_probability_upper, "failure_probability_upper"}};
 };
 template <>
 struct EnumNames<Relation> {
@@ -99,6 +101,7 @@ struct Requirement {
   double bound = 0;
   LyapunovFunction function = LyapunovFunction::V;  // significant_increments, dV_max
   ScenarioAggregate over = ScenarioAggregate::each;
+  long samples = 100;  // failure_probability_upper: campaign samples per evaluation (seeded)
 };
 
 struct TuneSpec {

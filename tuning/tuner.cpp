@@ -9,6 +9,7 @@
 #include "src/interrupt.hpp"
 #include "src/random.hpp"
 #include "tuning/params.hpp"
+#include "tuning/population.hpp"
 #include "tuning/requirements.hpp"
 #include "tuning/residuals.hpp"
 
@@ -237,12 +238,27 @@ void check_optimizer(const TuneSettings& settings, bool constrained) {
   if (settings.multistart < 1) throw std::invalid_argument("multistart must be >= 1");
 }
 
+void check_population(const TuneSpec& spec, const TuneSettings& settings) {
+  for (const Requirement& r : spec.requirements)
+    if (r.figure == RequirementFigure::failure_probability_upper && !settings.population)
+      throw std::invalid_argument(
+          "a failure_probability_upper requirement needs the population it is over: a [campaign] section");
+}
+
+/// The population figure (failure_probability_upper) at a candidate problem.
+PopulationFigure population_at(const Problem& candidate, const TuneSettings& settings) {
+  if (!settings.population) return {};
+  return [candidate, &settings](const Requirement& r) {
+    return failure_probability_upper(candidate, *settings.population, r.samples, settings.threads);
+  };
+}
+
 /// The requirements re-simulated at the problem's own gains.
-std::vector<RequirementCheck> recheck(const Problem& tuned, const TuneSpec& spec) {
+std::vector<RequirementCheck> recheck(const Problem& tuned, const TuneSpec& spec, const TuneSettings& settings) {
   std::vector<RunSummary> runs;
   CostEvaluator check(tuned, TuneSpec{spec.scheme, {}, spec.weights, spec.scenarios, spec.worst_case, {}}, 1);
   check.evaluate({}, nullptr, &runs);
-  return check_requirements(spec, tuning_scenarios(tuned, spec), runs);
+  return check_requirements(spec, tuning_scenarios(tuned, spec), runs, population_at(tuned, settings));
 }
 
 }  // namespace
@@ -250,6 +266,7 @@ std::vector<RequirementCheck> recheck(const Problem& tuned, const TuneSpec& spec
 TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings) {
   const bool constrained = !spec.requirements.empty();
   check_optimizer(settings, constrained);
+  check_population(spec, settings);
   TuneResult out;
   CostEvaluator ev(pb, spec, settings.threads);
   out.u0 = initial_variables(pb, spec);
@@ -259,7 +276,7 @@ TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings&
                            [&](const std::vector<double>& u, double& cost, double* g) {
                              std::vector<RunSummary> runs;
                              cost = ev.evaluate(u, nullptr, &runs).total;
-                             requirement_constraints(spec, runs, g);
+                             requirement_constraints(spec, runs, g, population_at(with_parameters(pb, spec, u), settings));
                            });
   const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) {
     return constrained ? ledger.cost(u) : ev.evaluate(u).total;
@@ -278,13 +295,14 @@ TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings&
   }
   out.tuned = with_parameters(pb, spec, out.u);
   out.tuned_spec = rescaled_spec(spec, out.u);
-  if (constrained) out.requirements = recheck(out.tuned, spec);
+  if (constrained) out.requirements = recheck(out.tuned, spec, settings);
   return out;
 }
 
 ParetoResult pareto_front(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings, int goal_a, int goal_b,
                           int points) {
   check_optimizer(settings, true);
+  check_population(spec, settings);
   if (goal_a == goal_b || goal_a < 0 || goal_b < 0 || goal_a >= kPenalty || goal_b >= kPenalty)
     throw std::invalid_argument("--pareto needs two different cost terms");
   if (points < 2) throw std::invalid_argument("--points must be >= 2");
@@ -309,7 +327,7 @@ ParetoResult pareto_front(const Problem& pb, const TuneSpec& spec, const TuneSet
       std::vector<RunSummary> runs;
       const CostBreakdown c = ev.evaluate(u, nullptr, &runs);
       cost = c.status == StatusCode::ok ? c.terms[goal] : c.total;  // a failed run costs the penalty
-      requirement_constraints(spec, runs, g);
+      requirement_constraints(spec, runs, g, population_at(with_parameters(pb, spec, u), settings));
       if (bounded) g[m] = c.status == StatusCode::ok ? (c.terms[goal_b] - epsilon) / scale : 1e3;
     });
     const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) { return ledger.cost(u); };
@@ -324,7 +342,7 @@ ParetoResult pareto_front(const Problem& pb, const TuneSpec& spec, const TuneSet
     p.b = c.terms[goal_b];
     p.problem = with_parameters(pb, spec, p.u);
     p.tuned_spec = rescaled_spec(spec, p.u);
-    p.requirements = recheck(p.problem, spec);
+    p.requirements = recheck(p.problem, spec, settings);
     p.feasible = c.status == StatusCode::ok && (!bounded || p.b <= epsilon * (1 + 1e-9));
     for (const auto& r : p.requirements) p.feasible = p.feasible && r.holds;
     p.evaluations = found.opt.evaluations;

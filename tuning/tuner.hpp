@@ -3,9 +3,11 @@
 // derivative-free algorithm by name) or Ceres (least squares over the trajectory, with
 // autodiff through the rollout or numeric differentiation).
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "campaign/settings.hpp"
 #include "src/optimize.hpp"
 #include "tuning/cost.hpp"
 #include "tuning/requirements.hpp"
@@ -18,6 +20,7 @@ struct TuneSettings {
   OptimizeSettings opt;                      // opt.max_evals: per start
   int threads = 1;
   int multistart = 1;  // starts: the problem's values, then seeded points of the box; the best is kept
+  std::optional<campaign::CampaignSettings> population;  // [campaign]: for failure_probability_upper
 };
 
 struct TuneResult {
