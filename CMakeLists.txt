@@ -2,7 +2,8 @@ cmake_minimum_required(VERSION 3.20)
 project(ftstune VERSION 0.1.0 LANGUAGES CXX)
 
 # Finite-time-stable tracking controllers on SE(3): model, laws, rollouts (src/),
-# verification (verify/), tuning (tuning/), command line (cli/), tests (tests/).
+# verification (verify/), tuning (tuning/), command line (cli/), Python module (python/),
+# tests (tests/).
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -28,11 +29,15 @@ if(FTSTUNE_SANITIZE)
 endif()
 
 include(cmake/Dependencies.cmake)
+include(cmake/Python.cmake)
 
 add_subdirectory(src)
 add_subdirectory(verify)
 add_subdirectory(tuning)
 add_subdirectory(cli)
+if(FTSTUNE_PYTHON)
+  add_subdirectory(python)
+endif()
 if(FTSTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

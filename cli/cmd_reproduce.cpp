@@ -12,6 +12,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "cli/paper_table.hpp"
 #include "cli/report.hpp"
 #include "cli/table.hpp"
@@ -112,20 +113,6 @@ std::string study_text(const Problem& base, const std::vector<StudyRollout>& stu
        << (grows ? "grows with dt, as in Table 1" : "does NOT grow monotonically with dt (Table 1 says it does)") << ".\n";
   }
   return os.str();
-}
-
-nlohmann::json study_json(const std::vector<StudyRollout>& study) {
-  const std::string table_path = source_file("data/table1.csv");
-  const std::vector<PaperRow> table1 = read_table1(table_path);
-  nlohmann::json runs_json = nlohmann::json::array();
-  for (const StudyRollout& r : study) {
-    nlohmann::json j = run_json(r.summary);
-    const PaperRow* p = find_paper_row(table1, r.summary.scheme, r.summary.dt, r.summary.tf);
-    j["paper_dV_max"] = p ? nlohmann::json(p->dV_max) : nlohmann::json(nullptr);
-    j["significant_positive_increments"] = r.summary.total.significant;
-    runs_json.push_back(j);
-  }
-  return {{"runs", runs_json}, {"table1", table_path}};
 }
 
 /// Each run's trajectory.csv and summary.json under DIR/runs/<scheme>_<coupling>_dt<dt>_T<T>/.

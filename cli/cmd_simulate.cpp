@@ -8,6 +8,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
@@ -29,28 +30,15 @@ int run(const SimulateArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
   out.directory(a.out);
   const Problem& pb = pf.problem;
-  Scheme scheme;
-  from_string(a.scheme, scheme);
-  RolloutWorkspace<double> ws;
-  ws.prepare(pb);
-  const bool cvode = a.plant == "cvode";
-  if (!cvode && !a.mode.empty()) throw UsageError("--mode needs --plant cvode");
-  CvodeMode mode = pb.cvode.mode;
-  if (!a.mode.empty()) from_string(a.mode, mode);
-  if (cvode && mode == CvodeMode::continuous && scheme != Scheme::continuous)
-    throw UsageError("--mode continuous runs the continuous scheme only: add --scheme continuous");
-  CvodeStats stats;
-  RolloutResult res;
-  try {
-    res = cvode ? rollout_cvode(pb, scheme, mode, ws, stats) : rollout(pb, scheme, ws);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
-  const RunSummary s = summarize(pb, scheme, res, ws);
-  nlohmann::json j = run_json(s);
-  j["plant"] = cvode ? "cvode" : "lgvi";
-  if (cvode) j["solver"] = cvode_stats_json(stats, pb.cvode, mode);
-  j.update(record_json(pb));
+  const SimulationRun run = run_simulation(pb, a.scheme, a.plant, a.mode);
+  const Scheme scheme = run.scheme;
+  const bool cvode = run.cvode;
+  const CvodeMode mode = run.mode;
+  const CvodeStats& stats = run.stats;
+  const RolloutResult& res = run.res;
+  const RolloutWorkspace<double>& ws = run.ws;
+  const RunSummary& s = run.summary;
+  const nlohmann::json& j = run.json;
   out.put((fs::path(a.out) / "trajectory.csv").string(), trajectory_csv(ws, res.rows));
   out.put((fs::path(a.out) / "summary.json").string(), j.dump(2) + "\n");
   out.commit(std::string("run status: ") + to_string(res.status));

@@ -15,6 +15,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
 #include "src/rollout.hpp"
@@ -28,17 +29,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct TuneArgs {
+struct TuneArgs : TuneRequest {
   ProblemArgs problem;
-  std::string optimizer;  // empty: nlopt:LN_SBPLX, or nlopt:AUGLAG with requirements or --pareto
-  long max_evals = 2000;
-  double time_limit = 300;
-  std::int64_t seed = 1;
-  int threads = 0;  // 0: hardware concurrency
   std::string out, json;
   bool quiet = false;
-  int multistart = 1;
-  std::string local;  // empty: LN_SBPLX for AUGLAG, LN_BOBYQA for G_MLSL*
   std::string pareto;  // "GOAL_A,GOAL_B"
   int points = 7;
 };
@@ -53,25 +47,6 @@ void print_requirements(const std::vector<RequirementCheck>& checks) {
   for (const RequirementCheck& c : checks)
     std::cout << t.row({c.name, std::isfinite(c.value) ? gen(c.value) : "-", gen(c.bound), c.holds ? "yes" : "NO",
                         c.binds ? "yes" : "no"});
-}
-
-/// The requirements in the tuned file's [meta] record.
-std::string requirements_meta(const std::vector<RequirementCheck>& checks) {
-  std::ostringstream os;
-  os << std::setprecision(17);
-  for (const RequirementCheck& c : checks)
-    os << "\n[[meta.requirement]]\nname = " << nlohmann::json(c.name).dump() << "\nvalue = "
-       << (std::isfinite(c.value) ? g17(c.value) : std::string("nan")) << "\nbound = " << g17(c.bound)
-       << "\nholds = " << (c.holds ? "true" : "false") << "\nbinds = " << (c.binds ? "true" : "false") << "\n";
-  return os.str();
-}
-
-/// "requirements not met: a; b" (exit 1), or empty.
-std::string unmet(const std::vector<RequirementCheck>& checks) {
-  std::string s;
-  for (const RequirementCheck& c : checks)
-    if (!c.holds) s += (s.empty() ? "" : "; ") + c.name + " (value " + (std::isfinite(c.value) ? gen(c.value) : "-") + ")";
-  return s;
 }
 
 /// Each scenario's closed-loop figures with the gains before and after.
@@ -98,34 +73,19 @@ void print_scenarios(const Problem& before_pb, const Problem& after_pb, const Tu
   }
 }
 
-/// "nlopt:AUGLAG (local LN_SBPLX)" where a local algorithm is used, else the optimiser.
-std::string optimizer_text(const TuneArgs& a) {
-  const bool local = a.optimizer.find("AUGLAG") != std::string::npos || a.optimizer.find("G_MLSL") != std::string::npos;
-  return local ? a.optimizer + " (local " + a.local + ")" : a.optimizer;
-}
-
 /// The optimiser and local algorithm left to their defaults, resolved for this problem.
-TuneArgs resolved(TuneArgs a, const ProblemFile& pf) {
-  const bool constrained = !a.pareto.empty() || (pf.tune && !pf.tune->requirements.empty());
-  if (a.optimizer.empty()) a.optimizer = constrained ? "nlopt:AUGLAG" : "nlopt:LN_SBPLX";
-  if (a.local.empty()) a.local = a.optimizer.find("AUGLAG") != std::string::npos ? "LN_SBPLX" : "LN_BOBYQA";
+TuneArgs resolved_args(TuneArgs a, const ProblemFile& pf) {
+  static_cast<TuneRequest&>(a) = resolved(static_cast<const TuneRequest&>(a), pf, !a.pareto.empty());
   return a;
 }
 
 TuneSettings settings_of(const TuneArgs& a) {
-  TuneSettings ts;
-  ts.optimizer = a.optimizer;
-  ts.threads = thread_count(a.threads);
-  ts.opt.max_evals = a.max_evals;
-  ts.opt.time_limit = a.time_limit;
-  ts.opt.seed = static_cast<std::uint64_t>(a.seed);
-  ts.opt.local = a.local;
-  ts.multistart = a.multistart;
+  std::function<void(long, double, double)> progress;
   if (!a.quiet)
-    ts.opt.progress = [](long evals, double best, double secs) {
+    progress = [](long evals, double best, double secs) {
       std::fprintf(stderr, "[tune] %6ld evaluations  best cost %.6e  %.1f s\n", evals, best, secs);
     };
-  return ts;
+  return tune_settings(a, progress);
 }
 
 /// The cost term named `name` (its index), or a UsageError naming the choices.
@@ -226,7 +186,7 @@ int run_pareto(const TuneArgs& a, const ProblemFile& pf, Outputs& out) {
 int run(const TuneArgs& args) {
   Outputs out("tune");
   const ProblemFile pf = load_problem_file(args.problem);
-  const TuneArgs a = resolved(args, pf);
+  const TuneArgs a = resolved_args(args, pf);
   if (!a.pareto.empty()) {
     if (!a.out.empty()) out.directory(a.out);
     if (!a.json.empty()) throw UsageError("--json: not with --pareto (the sweep writes pareto.csv into --out)");
@@ -277,37 +237,9 @@ int run(const TuneArgs& args) {
               << "; the table is the tuner's cost)\n";
   print_scenarios(pb, r.tuned, spec);
   print_requirements(r.requirements);
-  const std::string not_met = unmet(r.requirements);
-  if (!a.out.empty()) {
-    ProblemFile tuned = pf;
-    tuned.problem = r.tuned;
-    tuned.tune = r.tuned_spec;
-    std::ostringstream meta;
-    meta << "\n[meta]\ntuned_from = \"" << pb.source << "\"\noptimizer = \"" << a.optimizer << "\"\nlocal = \"" << a.local
-         << "\"\nmax_evals = " << a.max_evals << "\ntime_limit = " << a.time_limit << "\nseed = " << a.seed
-         << "\nevaluations = " << r.opt.evaluations << "\nstatus = \"" << r.opt.termination << "\"\nfinal_cost = "
-         << std::setprecision(17) << r.after.total << "\ninitial_cost = " << r.before.total
-         << "\nftstune_version = \"" FTSTUNE_VERSION "\"\n";
-    if (!r.requirements.empty())
-      meta << "multistart = " << a.multistart << "\nrequirements_met = " << (not_met.empty() ? "true" : "false") << "\n"
-           << requirements_meta(r.requirements);
-    out.stage(a.out, problem_file_toml(tuned, {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
-                                               "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)}) +
-                         meta.str());
-  }
-  if (!a.json.empty()) {
-    nlohmann::json h = nlohmann::json::array();
-    for (const auto& e : r.opt.history) {
-      nlohmann::json params_j = nlohmann::json::object();
-      for (size_t i = 0; i < e.x.size() && i < spec.parameters.size(); ++i)
-        params_j[spec.parameters[i].name] = parameter_value(spec.parameters[i], e.x[i]);
-      h.push_back({{"evaluation", e.evaluation}, {"cost", e.cost}, {"parameters", params_j}});
-    }
-    out.stage(a.json, json_text({{"optimizer", a.optimizer}, {"seed", a.seed}, {"status", r.opt.termination},
-                                 {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
-                                 {"final_cost", r.after.total}, {"history", h}},
-                                pb, &spec));
-  }
+  const std::string not_met = unmet_requirements(r.requirements);
+  if (!a.out.empty()) out.stage(a.out, tuned_problem_toml(pf, r, a));
+  if (!a.json.empty()) out.stage(a.json, json_text(tune_json(r, spec, a), pb, &spec));
   out.commit();
   for (const std::string& f : {a.out, a.json})
     if (!f.empty()) std::cout << "\nwrote " << f << "\n";
@@ -315,7 +247,7 @@ int run(const TuneArgs& args) {
     std::cerr << "ftstune tune: requirements not met (the least violating point found is reported): " << not_met << "\n";
     return 1;
   }
-  return r.opt.usable() || (!r.requirements.empty() && not_met.empty()) ? 0 : 1;
+  return tune_succeeded(r) ? 0 : 1;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "cli/table.hpp"
 #include "verify/study.hpp"
 
@@ -20,55 +21,12 @@ struct VerifyArgs {
   bool quiet = false;
 };
 
-nlohmann::json optional_json(const std::optional<long>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
-
-nlohmann::json verification_json(const RunVerification& v) {
-  const IncrementStats& t = v.components[0].inc;
-  auto find = [&](const char* n) -> const IncrementStats& {
-    for (const auto& c : v.components)
-      if (c.name == n) return c.inc;
-    return t;
-  };
-  nlohmann::json comps = nlohmann::json::array();
-  for (const auto& c : v.components) {
-    nlohmann::json r = c.rate.available ? nlohmann::json{{"alpha", c.rate.alpha}, {"gamma_min", c.rate.gamma_min},
-                                                          {"steps", c.rate.steps_used}}
-                                        : nlohmann::json(nullptr);
-    comps.push_back({{"name", c.name}, {"dV_max", c.inc.dV_max}, {"argmax_step", c.inc.argmax_step},
-                     {"positive", c.inc.positive}, {"significant", c.inc.significant},
-                     {"worst_relative", c.worst_relative}, {"decrease_rate", r}});
-  }
-  const ConvergenceAnalysis& c = v.convergence;
-  return {{"scheme", to_string(v.scheme)},
-          {"plant", v.plant},
-          {"coupling", to_string(v.coupling)},
-          {"dt", v.dt},
-          {"tf", v.tf},
-          {"status", to_string(v.result.status)},
-          {"dV_max", t.dV_max},
-          {"dV_max_pos", find("V_pos").dV_max},
-          {"dV_max_att", find("V_att").dV_max},
-          {"dV_max_l", find("V_l").dV_max},
-          {"dV_argmax_step", t.argmax_step},
-          {"positive_increments", t.positive},
-          {"significant_positive_increments", t.significant},
-          {"settling_step", optional_json(c.settle_step_position)},
-          {"attitude_settling_step", optional_json(c.settle_step_attitude)},
-          {"final_position_error", c.final_position_error},
-          {"final_attitude_error", c.final_attitude_error},
-          {"stalled", c.stalled},
-          {"tail_decay", c.tail_decay},
-          {"verdict", v.verdict},
-          {"components", comps}};
-}
-
 int run(const VerifyArgs& a) {
   Outputs out("verify");
   const ProblemFile pf = load_problem_file(a.problem);
   out.file(a.json);
   const std::vector<StudyRollout> study = run_study(pf.problem, true);
   const std::vector<StudyVerification> verified = verify_study(study, a.cvode, a.quiet);
-  nlohmann::json runs = nlohmann::json::array();
   const TextTable table({Column::left_aligned("scheme", 10), Column::left_aligned("plant", 6),
                          Column::left_aligned("coupling", 14), Column::right_aligned("dt", 5),
                          Column::right_aligned("T", 5), Column::left_aligned("status", 12),
@@ -93,13 +51,12 @@ int run(const VerifyArgs& a) {
          v.convergence.stalled ? "yes" : "no"});
     verdicts.push_back("  " + std::string(to_string(v.scheme)) + "/" + vr.plant + "/" + to_string(v.coupling) +
                        " dt=" + gen(v.dt) + ": " + v.verdict);
-    runs.push_back(verification_json(v));
   }
   std::cout << "\nVerdicts (V = V_pos (35) + V_att (66), eq 97; 'significant' = above " << kRoundingFactor
             << " eps max(|V_k|, |V_k+1|); alpha, gamma_min: fitted V_{k+1} - V_k <= -gamma V_k^alpha, Lemma 3.1):\n";
   for (const auto& v : verdicts) std::cout << v << "\n";
   std::cout << "These are the worst cases found along these rollouts, not proofs.\n";
-  if (!a.json.empty()) out.stage(a.json, json_text({{"runs", runs}}, pf.problem));
+  if (!a.json.empty()) out.stage(a.json, json_text(verify_json(verified), pf.problem));
   out.commit();
   if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
   return 0;

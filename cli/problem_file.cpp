@@ -97,10 +97,16 @@ nlohmann::json section_json(const Section& s) {
 
 }  // namespace
 
-nlohmann::json problem_json(const Problem& pb, const TuneSpec* tune) {
-  ProblemFile pf{pb, tune ? std::optional<TuneSpec>(*tune) : std::nullopt, std::nullopt};
-  nlohmann::json j = {{"source", pb.source}};
+nlohmann::json problem_file_json(const ProblemFile& pf_in) {
+  ProblemFile pf = pf_in;
+  nlohmann::json j = nlohmann::json::object();
   for (const Section& s : problem_file_sections(pf)) j[s.name] = section_json(s);
+  return j;
+}
+
+nlohmann::json problem_json(const Problem& pb, const TuneSpec* tune) {
+  nlohmann::json j = problem_file_json({pb, tune ? std::optional<TuneSpec>(*tune) : std::nullopt, std::nullopt});
+  j["source"] = pb.source;
   return j;
 }
 

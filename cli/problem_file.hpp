@@ -38,6 +38,8 @@ ProblemFile load_problem_file(const std::string& path, const std::vector<std::st
 std::vector<Section> problem_file_sections(ProblemFile& pf);
 /// The whole file as TOML; `header` lines become comments at the top.
 std::string problem_file_toml(const ProblemFile& pf, const std::vector<std::string>& header = {});
+/// Every section of the file as JSON, as in the file ({"plant": {...}, ...}).
+nlohmann::json problem_file_json(const ProblemFile& pf);
 /// The record of a problem in outputs: {"source", and every section as in the file}.
 nlohmann::json problem_json(const Problem& pb, const TuneSpec* tune = nullptr);
 /// The README's key table: every section any problem file may hold.

@@ -10,6 +10,8 @@
 #   toml++ 3       libtomlplusplus-dev  problem files
 #   nlohmann-json  nlohmann-json3-dev   machine-readable output
 #   (gnuplot-nox, run-time only: figures; python3, test-time only: the CLI test)
+#   pybind11 2.10  pybind11-dev, python3-dev, python3-numpy   the Python module (optional,
+#                  cmake/Python.cmake; python3-pytest, python3-matplotlib: its tests)
 
 macro(ftstune_find name debian_package)
   find_package(${name} ${ARGN} QUIET)

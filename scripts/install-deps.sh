@@ -4,7 +4,10 @@
 set -euo pipefail
 packages=(build-essential cmake ccache libeigen3-dev libceres-dev libnlopt-cxx-dev
           libsundials-dev catch2 libcli11-dev libtomlplusplus-dev nlohmann-json3-dev gnuplot-nox
-          python3)  # python3: the CLI test parses the report's SVGs and CSVs
+          python3 python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib)
+# python3: the CLI test parses the report's SVGs and CSVs; python3-dev, pybind11-dev,
+# python3-numpy: the Python module (python/); python3-pytest, python3-matplotlib: its tests
+# and example
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,183 @@
+#include "cli/results.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "cli/format.hpp"
+#include "cli/output.hpp"
+#include "cli/paper_table.hpp"
+#include "ftstune_version.hpp"
+#include "src/thread_pool.hpp"
+#include "tuning/params.hpp"
+
+namespace ftstune {
+
+SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant,
+                             const std::string& mode) {
+  SimulationRun r;
+  if (!from_string(scheme, r.scheme))
+    throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + scheme + ")");
+  if (plant != "lgvi" && plant != "cvode") throw UsageError("--plant: must be one of lgvi | cvode (got " + plant + ")");
+  r.cvode = plant == "cvode";
+  if (!r.cvode && !mode.empty()) throw UsageError("--mode needs --plant cvode");
+  r.mode = pb.cvode.mode;
+  if (!mode.empty() && !from_string(mode, r.mode))
+    throw UsageError("--mode: must be one of " + choices_text<CvodeMode>() + " (got " + mode + ")");
+  if (r.cvode && r.mode == CvodeMode::continuous && r.scheme != Scheme::continuous)
+    throw UsageError("--mode continuous runs the continuous scheme only: add --scheme continuous");
+  r.ws.prepare(pb);
+  try {
+    r.res = r.cvode ? rollout_cvode(pb, r.scheme, r.mode, r.ws, r.stats) : rollout(pb, r.scheme, r.ws);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  r.summary = summarize(pb, r.scheme, r.res, r.ws);
+  r.json = run_json(r.summary);
+  r.json["plant"] = r.cvode ? "cvode" : "lgvi";
+  if (r.cvode) r.json["solver"] = cvode_stats_json(r.stats, pb.cvode, r.mode);
+  r.json.update(record_json(pb));
+  return r;
+}
+
+nlohmann::json study_json(const std::vector<StudyRollout>& study) {
+  const std::string table_path = source_file("data/table1.csv");
+  const std::vector<PaperRow> table1 = read_table1(table_path);
+  nlohmann::json runs_json = nlohmann::json::array();
+  for (const StudyRollout& r : study) {
+    nlohmann::json j = run_json(r.summary);
+    const PaperRow* p = find_paper_row(table1, r.summary.scheme, r.summary.dt, r.summary.tf);
+    j["paper_dV_max"] = p ? nlohmann::json(p->dV_max) : nlohmann::json(nullptr);
+    j["significant_positive_increments"] = r.summary.total.significant;
+    runs_json.push_back(j);
+  }
+  return {{"runs", runs_json}, {"table1", table_path}};
+}
+
+namespace {
+nlohmann::json optional_json(const std::optional<long>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
+}  // namespace
+
+nlohmann::json verification_json(const RunVerification& v) {
+  const IncrementStats& t = v.components[0].inc;
+  auto find = [&](const char* n) -> const IncrementStats& {
+    for (const auto& c : v.components)
+      if (c.name == n) return c.inc;
+    return t;
+  };
+  nlohmann::json comps = nlohmann::json::array();
+  for (const auto& c : v.components) {
+    nlohmann::json r = c.rate.available ? nlohmann::json{{"alpha", c.rate.alpha}, {"gamma_min", c.rate.gamma_min},
+                                                          {"steps", c.rate.steps_used}}
+                                        : nlohmann::json(nullptr);
+    comps.push_back({{"name", c.name}, {"dV_max", c.inc.dV_max}, {"argmax_step", c.inc.argmax_step},
+                     {"positive", c.inc.positive}, {"significant", c.inc.significant},
+                     {"worst_relative", c.worst_relative}, {"decrease_rate", r}});
+  }
+  const ConvergenceAnalysis& c = v.convergence;
+  return {{"scheme", to_string(v.scheme)},
+          {"plant", v.plant},
+          {"coupling", to_string(v.coupling)},
+          {"dt", v.dt},
+          {"tf", v.tf},
+          {"status", to_string(v.result.status)},
+          {"dV_max", t.dV_max},
+          {"dV_max_pos", find("V_pos").dV_max},
+          {"dV_max_att", find("V_att").dV_max},
+          {"dV_max_l", find("V_l").dV_max},
+          {"dV_argmax_step", t.argmax_step},
+          {"positive_increments", t.positive},
+          {"significant_positive_increments", t.significant},
+          {"settling_step", optional_json(c.settle_step_position)},
+          {"attitude_settling_step", optional_json(c.settle_step_attitude)},
+          {"final_position_error", c.final_position_error},
+          {"final_attitude_error", c.final_attitude_error},
+          {"stalled", c.stalled},
+          {"tail_decay", c.tail_decay},
+          {"verdict", v.verdict},
+          {"components", comps}};
+}
+
+nlohmann::json verify_json(const std::vector<StudyVerification>& verified) {
+  nlohmann::json runs = nlohmann::json::array();
+  for (const StudyVerification& vr : verified) runs.push_back(verification_json(vr.verify));
+  return {{"runs", runs}};
+}
+
+TuneRequest resolved(TuneRequest a, const ProblemFile& pf, bool pareto) {
+  const bool constrained = pareto || (pf.tune && !pf.tune->requirements.empty());
+  if (a.optimizer.empty()) a.optimizer = constrained ? "nlopt:AUGLAG" : "nlopt:LN_SBPLX";
+  if (a.local.empty()) a.local = a.optimizer.find("AUGLAG") != std::string::npos ? "LN_SBPLX" : "LN_BOBYQA";
+  return a;
+}
+
+std::string optimizer_text(const TuneRequest& a) {
+  const bool local = a.optimizer.find("AUGLAG") != std::string::npos || a.optimizer.find("G_MLSL") != std::string::npos;
+  return local ? a.optimizer + " (local " + a.local + ")" : a.optimizer;
+}
+
+TuneSettings tune_settings(const TuneRequest& a, std::function<void(long, double, double)> progress) {
+  TuneSettings ts;
+  ts.optimizer = a.optimizer;
+  ts.threads = thread_count(a.threads);
+  ts.opt.max_evals = a.max_evals;
+  ts.opt.time_limit = a.time_limit;
+  ts.opt.seed = static_cast<std::uint64_t>(a.seed);
+  ts.opt.local = a.local;
+  ts.multistart = a.multistart;
+  ts.opt.progress = std::move(progress);
+  return ts;
+}
+
+std::string requirements_meta(const std::vector<RequirementCheck>& checks) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  for (const RequirementCheck& c : checks)
+    os << "\n[[meta.requirement]]\nname = " << nlohmann::json(c.name).dump() << "\nvalue = "
+       << (std::isfinite(c.value) ? g17(c.value) : std::string("nan")) << "\nbound = " << g17(c.bound)
+       << "\nholds = " << (c.holds ? "true" : "false") << "\nbinds = " << (c.binds ? "true" : "false") << "\n";
+  return os.str();
+}
+
+std::string unmet_requirements(const std::vector<RequirementCheck>& checks) {
+  std::string s;
+  for (const RequirementCheck& c : checks)
+    if (!c.holds) s += (s.empty() ? "" : "; ") + c.name + " (value " + (std::isfinite(c.value) ? gen(c.value) : "-") + ")";
+  return s;
+}
+
+std::string tuned_problem_toml(const ProblemFile& pf, const TuneResult& r, const TuneRequest& a) {
+  const Problem& pb = pf.problem;
+  ProblemFile tuned = pf;
+  tuned.problem = r.tuned;
+  tuned.tune = r.tuned_spec;
+  std::ostringstream meta;
+  meta << "\n[meta]\ntuned_from = \"" << pb.source << "\"\noptimizer = \"" << a.optimizer << "\"\nlocal = \"" << a.local
+       << "\"\nmax_evals = " << a.max_evals << "\ntime_limit = " << a.time_limit << "\nseed = " << a.seed
+       << "\nevaluations = " << r.opt.evaluations << "\nstatus = \"" << r.opt.termination << "\"\nfinal_cost = "
+       << std::setprecision(17) << r.after.total << "\ninitial_cost = " << r.before.total
+       << "\nftstune_version = \"" FTSTUNE_VERSION "\"\n";
+  if (!r.requirements.empty())
+    meta << "multistart = " << a.multistart << "\nrequirements_met = "
+         << (unmet_requirements(r.requirements).empty() ? "true" : "false") << "\n"
+         << requirements_meta(r.requirements);
+  return problem_file_toml(tuned, {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
+                                   "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)}) +
+         meta.str();
+}
+
+nlohmann::json tune_json(const TuneResult& r, const TuneSpec& spec, const TuneRequest& a) {
+  nlohmann::json h = nlohmann::json::array();
+  for (const auto& e : r.opt.history) {
+    nlohmann::json params_j = nlohmann::json::object();
+    for (size_t i = 0; i < e.x.size() && i < spec.parameters.size(); ++i)
+      params_j[spec.parameters[i].name] = parameter_value(spec.parameters[i], e.x[i]);
+    h.push_back({{"evaluation", e.evaluation}, {"cost", e.cost}, {"parameters", params_j}});
+  }
+  return {{"optimizer", a.optimizer}, {"seed", a.seed},         {"status", r.opt.termination},
+          {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
+          {"final_cost", r.after.total}, {"history", h}};
+}
+
+}  // namespace ftstune

@@ -1,0 +1,80 @@
+#pragma once
+// What each command computes and the JSON it writes, as functions both the command line
+// (cli/cmd_*.cpp) and the Python module (python/) call: one place builds each document, so
+// `ftstune simulate`'s summary.json and ftstune.simulate(...).summary cannot differ.
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/problem_file.hpp"
+#include "src/cvode_plant.hpp"
+#include "src/rollout.hpp"
+#include "src/run_summary.hpp"
+#include "tuning/tuner.hpp"
+#include "verify/study.hpp"
+
+namespace ftstune {
+
+/// The names of `E` a user may give ("discrete | continuous"), for messages.
+template <class E>
+std::string choices_text() {
+  std::string s;
+  for (const std::string& c : enum_choices<E>()) s += (s.empty() ? "" : " | ") + c;
+  return s;
+}
+
+/// One closed loop (ftstune simulate): the rows, the result and summary.json's content.
+struct SimulationRun {
+  Scheme scheme = Scheme::discrete;
+  bool cvode = false;
+  CvodeMode mode = CvodeMode::sampled;
+  RolloutWorkspace<double> ws;
+  RolloutResult res;
+  CvodeStats stats;
+  RunSummary summary;
+  nlohmann::json json;  // summary.json: run_json + plant (+ solver) + the problem record
+};
+/// scheme: discrete | continuous; plant: lgvi | cvode; mode: "" (the problem's cvode.mode),
+/// sampled | continuous (cvode only). Bad choices throw UsageError naming the option.
+SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant,
+                             const std::string& mode);
+
+/// reproduce --json without the record: {"runs": [...], "table1": path}.
+nlohmann::json study_json(const std::vector<StudyRollout>& study);
+/// One verified run of verify --json.
+nlohmann::json verification_json(const RunVerification& v);
+/// verify --json without the record: {"runs": [...]}.
+nlohmann::json verify_json(const std::vector<StudyVerification>& verified);
+
+/// The options of ftstune tune that decide its result and its records.
+struct TuneRequest {
+  std::string optimizer;  // empty: nlopt:LN_SBPLX, or nlopt:AUGLAG with requirements or a Pareto sweep
+  long max_evals = 2000;
+  double time_limit = 300;
+  std::int64_t seed = 1;
+  int threads = 0;  // 0: hardware concurrency
+  int multistart = 1;
+  std::string local;  // empty: LN_SBPLX for AUGLAG, LN_BOBYQA for G_MLSL*
+};
+/// The optimiser and local algorithm left to their defaults, resolved for this problem.
+TuneRequest resolved(TuneRequest a, const ProblemFile& pf, bool pareto);
+/// "nlopt:AUGLAG (local LN_SBPLX)" where a local algorithm is used, else the optimiser.
+std::string optimizer_text(const TuneRequest& a);
+/// The tuner's settings; `progress` (may be empty) gets (evaluations, best cost, seconds).
+TuneSettings tune_settings(const TuneRequest& a, std::function<void(long, double, double)> progress);
+/// The requirements in a tuned file's [meta] record.
+std::string requirements_meta(const std::vector<RequirementCheck>& checks);
+/// "a (value 1); b (value -)": the requirements not met, or empty.
+std::string unmet_requirements(const std::vector<RequirementCheck>& checks);
+/// The tuned problem file tune --out writes (the whole problem, [tune] and a [meta] record).
+std::string tuned_problem_toml(const ProblemFile& pf, const TuneResult& r, const TuneRequest& a);
+/// tune --json without the record: optimizer, seed, status, evaluations, costs, history.
+nlohmann::json tune_json(const TuneResult& r, const TuneSpec& spec, const TuneRequest& a);
+/// The exit status of tune: 0 when the result is usable (or every requirement holds).
+inline bool tune_succeeded(const TuneResult& r) {
+  return r.opt.usable() || (!r.requirements.empty() && unmet_requirements(r.requirements).empty());
+}
+
+}  // namespace ftstune

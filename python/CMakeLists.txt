@@ -1,0 +1,21 @@
+# The Python module ftstune (build/python/ftstune*.so + ftstune.pyi): a thin pybind11 layer
+# over ftstune::app (the commands' results), ftstune::tuning, ftstune::verify, ftstune::core.
+pybind11_add_module(ftstune_python MODULE ftstune_module.cpp)
+set_target_properties(ftstune_python PROPERTIES OUTPUT_NAME ftstune LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+target_link_libraries(ftstune_python PRIVATE ftstune::app)
+configure_file(ftstune.pyi ${CMAKE_BINARY_DIR}/python/ftstune.pyi COPYONLY)
+
+# cmake --install: into the interpreter's own site/dist-packages (Debian: /usr/local/lib/python3.X/dist-packages)
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+                OUTPUT_VARIABLE _ftstune_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(FTSTUNE_PYTHON_INSTALL_DIR "${_ftstune_platlib}" CACHE PATH "Where cmake --install puts the Python module")
+install(TARGETS ftstune_python LIBRARY DESTINATION ${FTSTUNE_PYTHON_INSTALL_DIR})
+install(FILES ftstune.pyi DESTINATION ${FTSTUNE_PYTHON_INSTALL_DIR})
+
+if(FTSTUNE_BUILD_TESTS)
+  # pytest with the interpreter the module was built for (not the first python3 on PATH)
+  add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FTSTUNE_EXE=$<TARGET_FILE:ftstune>;FTSTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
+    TIMEOUT 300)
+endif()

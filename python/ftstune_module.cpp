@@ -1,0 +1,699 @@
+// The Python module ftstune: the toolkit over the same libraries as the command line
+// (ftstune::core, tuning, verify and the app library's command results, cli/results.hpp).
+// Problems keep their text and overrides, so every change goes through the loader's
+// validation exactly like `--set`; results are the commands' JSON as Python objects;
+// trajectories are numpy arrays that own their memory. Long calls release the GIL.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "cli/output.hpp"
+#include "cli/results.hpp"
+#include "ftstune_version.hpp"
+#include "src/interrupt.hpp"
+#include "src/problem_io.hpp"
+#include "src/thread_pool.hpp"
+
+namespace py = pybind11;
+using namespace ftstune;
+
+namespace {
+
+// ---------- errors ----------
+
+/// ftstune.SolverError (set at module import).
+PyObject* solver_error = nullptr;
+
+// ---------- JSON -> Python ----------
+
+py::object to_py(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& x : j) l.append(to_py(x));
+      return std::move(l);
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_py(it.value());
+      return std::move(d);
+    }
+    default: return py::none();
+  }
+}
+
+// ---------- Python value -> the text after "key=" of --set ----------
+
+std::string number_text(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  std::string s(buf);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string value_text(const py::handle& v, const std::string& key) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();  // as the CLI: TOML, else a bare string
+  if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
+  if (py::isinstance<py::float_>(v)) return number_text(v.cast<double>());
+  py::module_ np = py::module_::import("numpy");
+  if (py::isinstance(v, np.attr("ndarray"))) return value_text(v.attr("tolist")(), key);
+  if (py::isinstance(v, np.attr("generic"))) return value_text(v.attr("item")(), key);
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    std::string s = "[";
+    bool first = true;
+    for (const py::handle& x : v) {
+      s += (first ? "" : ", ") + value_text(x, key);
+      first = false;
+    }
+    return s + "]";
+  }
+  throw py::type_error(key + ": a value of type " + py::str(v.get_type().attr("__name__")).cast<std::string>() +
+                       " cannot be a problem value (bool, int, float, str or a list of them)");
+}
+
+std::vector<std::string> set_list(const py::object& set) {
+  std::vector<std::string> out;
+  if (set.is_none()) return out;
+  if (!py::isinstance<py::dict>(set)) throw py::type_error("set: a dict {\"section.key\": value}");
+  for (const auto& [k, v] : set.cast<py::dict>()) {
+    const std::string key = py::str(k).cast<std::string>();
+    out.push_back(key + "=" + value_text(v, key));
+  }
+  return out;
+}
+
+// ---------- Problem ----------
+
+/// A problem file as the command line reads it: its text, its name and the overrides
+/// applied, and the validated result.
+struct PyProblem {
+  std::string text, name;
+  std::vector<std::string> sets;
+  ProblemFile pf;
+
+  void reload() { pf = read_problem_file(ProblemDocument::parse(text, name, sets)); }
+  void set(const std::string& key, const py::handle& value) {
+    sets.push_back(key + "=" + value_text(value, key));
+    try {
+      reload();
+    } catch (...) {
+      sets.pop_back();
+      throw;
+    }
+  }
+  py::object get(const std::string& key) const {
+    const nlohmann::json all = problem_file_json(pf);
+    const nlohmann::json* j = &all;
+    std::string rest = key;
+    while (true) {
+      const auto dot = rest.find('.');
+      const std::string part = rest.substr(0, dot);
+      if (!j->is_object() || !j->contains(part)) throw UsageError(key + ": unknown key (see ftstune schema)");
+      j = &(*j)[part];
+      if (dot == std::string::npos) break;
+      rest = rest.substr(dot + 1);
+    }
+    return to_py(*j);
+  }
+};
+
+std::vector<std::string> with_grid(std::vector<std::string> sets, const std::optional<double>& dt,
+                                   const std::optional<double>& tf) {
+  if (dt) sets.push_back("scenario.dt=" + number_text(*dt));
+  if (tf) sets.push_back("scenario.tf=" + number_text(*tf));
+  return sets;
+}
+
+PyProblem load(const std::optional<std::string>& path_in, const py::object& set, std::optional<double> dt,
+               std::optional<double> tf) {
+  const std::string path = path_in ? *path_in : source_file("problems/paper-helix.toml");
+  PyProblem p;
+  p.sets = with_grid(set_list(set), dt, tf);
+  p.pf = read_problem_file(ProblemDocument::load(path, p.sets));  // the file's checks and the loader's
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  p.text = os.str();
+  p.name = path;
+  return p;
+}
+
+PyProblem loads(const std::string& text, const py::object& set, const std::string& name, std::optional<double> dt,
+                std::optional<double> tf) {
+  PyProblem p;
+  p.text = text;
+  p.name = name;
+  p.sets = with_grid(set_list(set), dt, tf);
+  p.reload();
+  return p;
+}
+
+// ---------- arrays ----------
+
+/// A new float64 array of the given shape (owning its memory), filled with NaN.
+py::array_t<double> nan_array(std::vector<py::ssize_t> shape) {
+  py::array_t<double> a(shape);
+  std::fill(a.mutable_data(), a.mutable_data() + a.size(), std::nan(""));
+  return a;
+}
+
+/// The column groups of trajectory.csv: name, width (1, 3 or 9 = row-major 3x3) and the copy.
+struct Column {
+  const char* name;
+  int width;
+  void (*put)(const StepRecord<double>&, double*);
+};
+template <class V>
+void put3(const V& v, double* o) {
+  o[0] = v(0), o[1] = v(1), o[2] = v(2);
+}
+void put9(const Mat3d& M, double* o) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) o[3 * i + j] = M(i, j);
+}
+const std::vector<Column>& columns() {
+  static const std::vector<Column> c = {
+      {"t", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.t; }},
+      {"b", 3, [](const StepRecord<double>& r, double* o) { put3(r.b, o); }},
+      {"v", 3, [](const StepRecord<double>& r, double* o) { put3(r.v, o); }},
+      {"b_d", 3, [](const StepRecord<double>& r, double* o) { put3(r.bd, o); }},
+      {"R", 9, [](const StepRecord<double>& r, double* o) { put9(r.R, o); }},
+      {"Omega", 3, [](const StepRecord<double>& r, double* o) { put3(r.Omega, o); }},
+      {"f", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.f; }},
+      {"tau", 3, [](const StepRecord<double>& r, double* o) { put3(r.tau, o); }},
+      {"V_pos", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_pos; }},
+      {"V_att", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_att(); }},
+      {"V_l", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_l; }},
+      {"att_err", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.att_err; }},
+      {"v_d", 3, [](const StepRecord<double>& r, double* o) { put3(r.vd, o); }},
+      {"phi", 3, [](const StepRecord<double>& r, double* o) { put3(r.phi, o); }},
+      {"R_d", 9, [](const StepRecord<double>& r, double* o) { put9(r.Rd, o); }},
+      {"Omega_d", 3, [](const StepRecord<double>& r, double* o) { put3(r.Omegad, o); }},
+      {"omega", 3, [](const StepRecord<double>& r, double* o) { put3(r.omega, o); }},
+      {"psi", 3, [](const StepRecord<double>& r, double* o) { put3(r.psi, o); }},
+      {"l", 3, [](const StepRecord<double>& r, double* o) { put3(r.l, o); }},
+      {"Phi", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.Phi; }},
+      {"V_psi", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_psi; }},
+      {"V_morse", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_morse; }},
+      {"V_ct", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_ct; }},
+      {"V", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V(); }},
+      {"f_applied", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.f_applied; }},
+      {"tau_applied", 3, [](const StepRecord<double>& r, double* o) { put3(r.tau_applied, o); }},
+      {"clipped", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.clipped ? 1.0 : 0.0; }},
+  };
+  return c;
+}
+
+/// Shape of a column for `lead` leading axes (M, N+1 or N+1).
+std::vector<py::ssize_t> column_shape(std::vector<py::ssize_t> lead, int width) {
+  if (width == 3) lead.push_back(3);
+  if (width == 9) lead.insert(lead.end(), {3, 3});
+  return lead;
+}
+
+/// Trajectories as arrays: one (rows, ...) array per column for a run, or (M, N+1, ...) for
+/// a batch. Built with the GIL held; filled with raw pointers (no GIL needed).
+struct ArraySet {
+  std::vector<py::array_t<double>> arrays;
+  std::vector<double*> data;
+  std::vector<py::ssize_t> stride;  // doubles per row
+  py::array_t<std::int64_t> k;
+  std::int64_t* k_data = nullptr;
+
+  ArraySet(const std::vector<py::ssize_t>& lead) {
+    for (const Column& c : columns()) {
+      arrays.push_back(nan_array(column_shape(lead, c.width)));
+      data.push_back(arrays.back().mutable_data());
+      stride.push_back(c.width);
+    }
+    k = py::array_t<std::int64_t>(lead);
+    k_data = k.mutable_data();
+    std::fill(k_data, k_data + k.size(), -1);
+  }
+  /// Copies rows 0..rows−1 of ws into row offset `first` (a run i of a batch: first = i (N+1)).
+  void fill(const RolloutWorkspace<double>& ws, long rows, py::ssize_t first) {
+    const auto& cols = columns();
+    for (long r = 0; r < rows; ++r) {
+      const StepRecord<double>& rec = ws.rows[r];
+      for (size_t c = 0; c < cols.size(); ++c) cols[c].put(rec, data[c] + (first + r) * stride[c]);
+      k_data[first + r] = rec.k;
+    }
+  }
+  /// The arrays by name, read-only (clipped as bool).
+  py::dict to_dict() const {
+    py::dict d;
+    const auto& cols = columns();
+    for (size_t c = 0; c < cols.size(); ++c) {
+      py::array a = arrays[c];
+      if (std::string(cols[c].name) == "clipped") a = a.attr("astype")("bool");
+      a.attr("setflags")(py::arg("write") = false);
+      d[py::str(cols[c].name)] = a;
+    }
+    py::array kk = k;
+    kk.attr("setflags")(py::arg("write") = false);
+    d["k"] = kk;
+    return d;
+  }
+};
+
+/// A run's arrays and summary (what `ftstune simulate` writes), independent of the problem.
+struct Trajectory {
+  py::dict arrays;
+  py::dict summary;
+  long rows = 0;
+};
+
+Trajectory make_trajectory(const SimulationRun& run) {
+  Trajectory t;
+  ArraySet set({static_cast<py::ssize_t>(run.res.rows)});
+  set.fill(run.ws, run.res.rows, 0);
+  t.arrays = set.to_dict();
+  t.summary = to_py(run.json);
+  t.rows = run.res.rows;
+  return t;
+}
+
+Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::string& plant,
+                    const std::optional<std::string>& mode) {
+  std::unique_ptr<SimulationRun> run;
+  {
+    py::gil_scoped_release nogil;
+    run = std::make_unique<SimulationRun>(run_simulation(p.pf.problem, scheme, plant, mode.value_or("")));
+  }
+  return make_trajectory(*run);
+}
+
+/// simulate_batch: M initial states (any of b0, v0, R0, Omega0 given; the others the
+/// problem's), each rolled out on the LGVI model on the thread pool.
+struct Batch {
+  py::dict arrays;
+  py::list summaries;
+  py::array_t<std::int64_t> rows;
+};
+
+std::vector<Vec3d> vec3_states(const py::object& a, const char* name, long& M) {
+  std::vector<Vec3d> out;
+  if (a.is_none()) return out;
+  const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!arr || arr.ndim() != 2 || arr.shape(1) != 3)
+    throw UsageError(std::string(name) + ": an array of shape (M, 3)");
+  const long m = static_cast<long>(arr.shape(0));
+  if (M >= 0 && m != M)
+    throw UsageError(std::string(name) + ": " + std::to_string(m) + " states, others have " + std::to_string(M));
+  M = m;
+  for (long i = 0; i < m; ++i) {
+    out.emplace_back(arr.at(i, 0), arr.at(i, 1), arr.at(i, 2));
+    if (!out.back().allFinite())  // the file's rule for every number
+      throw UsageError(std::string(name) + "[" + std::to_string(i) + "]: must be finite");
+  }
+  return out;
+}
+
+Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object& R0, const py::object& Omega0,
+                     const py::object& v0, const std::string& scheme_name, long threads) {
+  const Problem& pb = p.pf.problem;
+  Scheme scheme;
+  if (!from_string(scheme_name, scheme))
+    throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + scheme_name + ")");
+  long M = -1;
+  const std::vector<Vec3d> B = vec3_states(b0, "b0", M);
+  const std::vector<Vec3d> W = vec3_states(Omega0, "Omega0", M);
+  const std::vector<Vec3d> Vv = vec3_states(v0, "v0", M);
+  std::vector<Mat3d> Rs;
+  if (!R0.is_none()) {
+    const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(R0);
+    if (!arr || arr.ndim() != 3 || arr.shape(1) != 3 || arr.shape(2) != 3)
+      throw UsageError("R0: an array of shape (M, 3, 3)");
+    const long m = static_cast<long>(arr.shape(0));
+    if (M >= 0 && m != M) throw UsageError("R0: " + std::to_string(m) + " states, others have " + std::to_string(M));
+    M = m;
+    for (long i = 0; i < m; ++i) {
+      Mat3d R;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R(r, c) = arr.at(i, r, c);
+      if (!R.allFinite()) throw UsageError("R0[" + std::to_string(i) + "]: must be finite");
+      Rs.push_back(R);
+    }
+  }
+  if (M < 0) throw UsageError("simulate_batch: give at least one of b0, R0, Omega0, v0");
+  // each state through the scenario schema's own keys (finite; R0 a rotation, projected)
+  std::vector<RigidBodyState<double>> x0(static_cast<size_t>(M));
+  {
+    Problem tmp = pb;
+    std::vector<Section> sections = problem_sections(tmp);
+    Section* sc = nullptr;
+    for (Section& s : sections)
+      if (s.name == "scenario") sc = &s;
+    auto key = [&](const char* n) -> Key& {
+      for (Key& k : sc->keys)
+        if (k.name == n) return k;
+      throw std::logic_error(std::string("scenario has no key ") + n);
+    };
+    for (long i = 0; i < M; ++i) {
+      auto check = [&](const char* n, const KeyValue& v) {
+        const std::string why = key(n).set(v);
+        if (!why.empty()) throw UsageError(std::string(n) + "[" + std::to_string(i) + "]: " + why);
+      };
+      if (!B.empty()) check("b0", B[i]);
+      if (!Vv.empty()) check("v0", Vv[i]);
+      if (!W.empty()) check("Omega0", W[i]);
+      if (!Rs.empty()) check("R0", Rs[i]);
+      x0[i] = initial_state<double>(tmp);
+    }
+  }
+  const long N1 = pb.steps() + 1;
+  ArraySet set({static_cast<py::ssize_t>(M), static_cast<py::ssize_t>(N1)});
+  std::vector<RolloutResult> results(static_cast<size_t>(M));
+  std::vector<RunSummary> summaries(static_cast<size_t>(M));
+  {
+    py::gil_scoped_release nogil;
+    const int nthreads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
+    const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
+    ThreadPool pool(nthreads);
+    // one chunk of runs per thread, each with its own workspace (prepared once)
+    pool.parallel_for(nthreads, [&](int c) {
+      RolloutWorkspace<double> ws;
+      ws.prepare(pb);
+      for (long i = c; i < M; i += nthreads) {
+        results[i] = rollout<double>(model, x0[i], ws);
+        summaries[i] = summarize(pb, scheme, results[i], ws);
+        set.fill(ws, results[i].rows, static_cast<py::ssize_t>(i * N1));
+      }
+    });
+  }
+  Batch b;
+  b.arrays = set.to_dict();
+  b.rows = py::array_t<std::int64_t>(static_cast<py::ssize_t>(M));
+  for (long i = 0; i < M; ++i) {
+    b.rows.mutable_at(i) = results[i].rows;
+    nlohmann::json j = run_json(summaries[i]);
+    j["plant"] = "lgvi";
+    b.summaries.append(to_py(j));
+  }
+  return b;
+}
+
+// ---------- the study commands ----------
+
+py::object with_record(nlohmann::json j, const Problem& pb, const TuneSpec* spec = nullptr) {
+  j.update(record_json(pb, spec));
+  return to_py(j);
+}
+
+py::object reproduce(const PyProblem& p, bool quiet) {
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    j = study_json(run_study(p.pf.problem, quiet));
+  }
+  return with_record(std::move(j), p.pf.problem);
+}
+
+py::object verify(const PyProblem& p, bool cvode, bool quiet) {
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    const std::vector<StudyRollout> study = run_study(p.pf.problem, true);
+    j = verify_json(verify_study(study, cvode, quiet));
+  }
+  return with_record(std::move(j), p.pf.problem);
+}
+
+/// Stops a computation from a Python callback (its exception, or Ctrl-C seen there) through
+/// the interrupt flag the computations poll; the Python error is raised after.
+struct CallbackGuard {
+  std::unique_ptr<py::error_already_set> error;
+  ~CallbackGuard() {
+    if (error) interrupt_signal().store(0);
+  }
+  void fail(py::error_already_set&& e) {
+    if (!error) error = std::make_unique<py::error_already_set>(std::move(e));
+    interrupt_signal().store(2);
+  }
+};
+
+py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer, long max_evals, double time_limit,
+                std::int64_t seed, int threads, int multistart, const std::optional<std::string>& local,
+                const std::optional<std::string>& out, const py::object& progress) {
+  const ProblemFile& pf = p.pf;
+  if (!pf.tune) throw UsageError(pf.problem.source + ": no [tune] section: nothing to tune");
+  if (max_evals < 1) throw UsageError("--max-evals: must be an integer >= 1 (got " + std::to_string(max_evals) + ")");
+  if (!(time_limit > 0) || !std::isfinite(time_limit)) throw UsageError("--time-limit: must be a finite number > 0");
+  if (seed < 0) throw UsageError("--seed: must be in [0, 2^63 - 1]");
+  if (multistart < 1 || multistart > 1000) throw UsageError("--multistart: must be an integer in [1, 1000]");
+  TuneRequest req;
+  req.optimizer = optimizer.value_or("");
+  req.local = local.value_or("");
+  req.max_evals = max_evals;
+  req.time_limit = time_limit;
+  req.seed = seed;
+  req.threads = threads;
+  req.multistart = multistart;
+  req = resolved(req, pf, false);
+  CallbackGuard guard;
+  std::function<void(long, double, double)> cb;
+  if (!progress.is_none())
+    cb = [&progress, &guard](long evals, double best, double secs) {
+      py::gil_scoped_acquire gil;
+      if (guard.error) return;
+      try {
+        progress(evals, best, secs);
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      } catch (py::error_already_set& e) {
+        guard.fail(std::move(e));
+      }
+    };
+  const TuneSettings ts = tune_settings(req, cb);
+  TuneResult r;
+  try {
+    py::gil_scoped_release nogil;
+    r = run_tune(pf.problem, *pf.tune, ts);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  } catch (const Interrupted&) {
+    if (guard.error) throw *guard.error;
+    throw;
+  }
+  if (guard.error) throw *guard.error;
+  const std::string not_met = unmet_requirements(r.requirements);
+  if (not_met.empty() && !tune_succeeded(r)) {
+    PyErr_SetString(solver_error, ("tune: " + r.opt.termination + ": " + r.opt.status.message()).c_str());
+    throw py::error_already_set();
+  }
+  const std::string toml = tuned_problem_toml(pf, r, req);
+  if (out) write_text(*out, toml);
+  nlohmann::json j = tune_json(r, *pf.tune, req);
+  j.update(record_json(pf.problem, &*pf.tune));
+  py::dict d = to_py(j).cast<py::dict>();
+  PyProblem tuned;
+  tuned.text = toml;
+  tuned.name = pf.problem.source;
+  tuned.reload();
+  d["tuned"] = py::cast(std::move(tuned));
+  d["tuned_toml"] = toml;
+  nlohmann::json reqs = nlohmann::json::array();
+  for (const RequirementCheck& c : r.requirements)
+    reqs.push_back({{"name", c.name}, {"value", c.value}, {"bound", c.bound}, {"holds", c.holds}, {"binds", c.binds}});
+  d["requirements"] = to_py(reqs);
+  d["requirements_met"] = not_met.empty();
+  return std::move(d);
+}
+
+/// Seconds of each of `repeats` bare C++ rollouts (workspace prepared once, outside the
+/// timing): the baseline of the Python overhead benchmark (python/bench_overhead.py).
+std::vector<double> bench_rollout(const PyProblem& p, const std::string& scheme_name, int repeats) {
+  Scheme scheme;
+  if (!from_string(scheme_name, scheme)) throw UsageError("--scheme: must be one of " + choices_text<Scheme>());
+  py::gil_scoped_release nogil;
+  RolloutWorkspace<double> ws;
+  ws.prepare(p.pf.problem);
+  std::vector<double> out;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const RolloutResult r = rollout(p.pf.problem, scheme, ws);
+    out.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (!r.ok() && r.rows < 0) break;  // keeps r used
+  }
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(ftstune, m) {
+  m.doc() =
+      "ftstune: tune and verify discrete-time finite-time-stable tracking controllers on SE(3).\n\n"
+      "The same C++ library as the ftstune command line, with numpy arrays in and out:\n"
+      "  p = ftstune.load('problems/paper-helix.toml', set={'discrete.kl': 0.5})\n"
+      "  tr = ftstune.simulate(p)            # tr.b (N+1, 3), tr.R (N+1, 3, 3), tr.summary (dict)\n"
+      "Each command's function returns the content of its JSON output as Python objects.\n"
+      "Bad input raises ValueError with the command line's message (naming the key); a failed\n"
+      "optimisation raises ftstune.SolverError; a diverged rollout is a Trajectory whose\n"
+      "summary['status'] says so.";
+  m.attr("__version__") = FTSTUNE_VERSION;
+  solver_error = PyErr_NewExceptionWithDoc("ftstune.SolverError",
+                                           "An optimiser failed (no usable result): the message is the solver's.",
+                                           PyExc_RuntimeError, nullptr);
+  m.attr("SolverError") = py::handle(solver_error);
+
+  py::register_exception_translator([](std::exception_ptr ep) {
+    try {
+      if (ep) std::rethrow_exception(ep);
+    } catch (const ProblemError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const UsageError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const Interrupted& e) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    }
+  });
+
+  py::class_<PyProblem>(m, "Problem",
+                        "A problem file (TOML) as the command line reads it: its text, the overrides applied\n"
+                        "(as --set) and the validated problem. Made by ftstune.load and ftstune.loads.")
+      .def("set", &PyProblem::set, py::arg("key"), py::arg("value"),
+           "Sets one problem field, exactly as `--set key=value` (the same validation; on a\n"
+           "ValueError the problem is unchanged). value: bool, int, float, str (the text after '='\n"
+           "of --set) or a list / numpy array of numbers (a vector or a 3x3 matrix).")
+      .def("get", &PyProblem::get, py::arg("key"),
+           "The value of a field ('section.key', e.g. 'discrete.kl' or 'scenario.R0') as it would be\n"
+           "written: float, int, bool, str, or a list (3-vectors, 3x3 matrices as lists of rows).\n"
+           "A whole section ('discrete') is a dict. Unknown keys raise ValueError.")
+      .def("to_toml", [](const PyProblem& p) { return problem_file_toml(p.pf); },
+           "The whole problem as TOML that ftstune.loads (and the command line) reads back to the\n"
+           "same values (17 significant digits).")
+      .def("to_dict", [](const PyProblem& p) { return to_py(problem_json(p.pf.problem, p.pf.tune ? &*p.pf.tune : nullptr)); },
+           "The problem record every JSON output carries ({'source': ..., 'plant': {...}, ...}).")
+      .def("copy", [](const PyProblem& p) { return p; }, "An independent copy.")
+      .def_property_readonly("source", [](const PyProblem& p) { return p.pf.problem.source; },
+                             "The file name (or the name given to loads).")
+      .def_property_readonly("overrides", [](const PyProblem& p) { return p.sets; },
+                             "The 'section.key=value' overrides applied so far, in order.")
+      .def_property_readonly("steps", [](const PyProblem& p) { return p.pf.problem.steps(); },
+                             "N = tf / dt: a trajectory has N + 1 rows.")
+      .def("__repr__", [](const PyProblem& p) {
+        return "<ftstune.Problem " + p.pf.problem.source + ", dt " + number_text(p.pf.problem.scenario.dt) + ", tf " +
+               number_text(p.pf.problem.scenario.tf) + ", " + std::to_string(p.sets.size()) + " overrides>";
+      });
+
+  m.def("load", &load, py::arg("path") = py::none(), py::arg("set") = py::none(), py::arg("dt") = py::none(),
+        py::arg("tf") = py::none(),
+        "load(path=None, set=None, dt=None, tf=None) -> Problem\n\n"
+        "Loads and validates a problem file like the command line's PROBLEM argument (path None:\n"
+        "the paper problem problems/paper-helix.toml of the source tree). set: {'section.key':\n"
+        "value} overrides applied as --set; dt, tf: as --dt, --tf. Bad input raises ValueError\n"
+        "with the command line's message, naming the file and the key.");
+  m.def("loads", &loads, py::arg("toml_text"), py::arg("set") = py::none(), py::arg("name") = "<string>",
+        py::arg("dt") = py::none(), py::arg("tf") = py::none(),
+        "loads(toml_text, set=None, name='<string>', dt=None, tf=None) -> Problem\n\n"
+        "Parses problem text with the same validation as load; name appears in messages and as\n"
+        "the problem's source.");
+
+  py::class_<Trajectory>(m, "Trajectory",
+                         "One closed-loop run: every column group of trajectory.csv as a read-only numpy array\n"
+                         "that owns its memory (it outlives the problem), and summary, a dict equal to\n"
+                         "summary.json. Rows: N + 1 (= problem.steps + 1) for a complete run; fewer when the\n"
+                         "run failed (summary['status'] says why, summary['failure_step'] where).\n"
+                         "Arrays (float64 unless noted; rows = len(t)):\n"
+                         "  k (rows,) int64; t, f, V, V_pos, V_att, V_l, att_err, Phi, V_psi, V_morse, V_ct,\n"
+                         "  f_applied (rows,); clipped (rows,) bool;\n"
+                         "  b, v, b_d, v_d, Omega, Omega_d, omega, psi, l, phi, tau, tau_applied (rows, 3);\n"
+                         "  R, R_d (rows, 3, 3) (R[k] @ e3 is the thrust axis at step k).")
+      .def("__getattr__",
+           [](const Trajectory& t, const std::string& name) -> py::object {
+             if (t.arrays.contains(name)) return t.arrays[py::str(name)];
+             throw py::attribute_error("Trajectory has no array '" + name + "'");
+           })
+      .def_property_readonly("summary", [](const Trajectory& t) { return t.summary; }, "summary.json as a dict.")
+      .def_property_readonly("arrays", [](const Trajectory& t) { return t.arrays; },
+                             "Every array by name (a dict; the same objects as the attributes).")
+      .def("__len__", [](const Trajectory& t) { return t.rows; }, "The number of rows.")
+      .def("__dir__", [](const Trajectory& t) {
+        py::list l;
+        for (auto kv : t.arrays) l.append(kv.first);
+        l.append("summary");
+        l.append("arrays");
+        return l;
+      })
+      .def("__repr__", [](const Trajectory& t) {
+        return "<ftstune.Trajectory " + std::to_string(t.rows) + " rows, status " +
+               py::str(t.summary["status"]).cast<std::string>() + ">";
+      });
+
+  m.def("simulate", &simulate, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("plant") = "lgvi",
+        py::arg("mode") = py::none(),
+        "simulate(problem, scheme='discrete', plant='lgvi', mode=None) -> Trajectory\n\n"
+        "One closed loop, as `ftstune simulate`: scheme 'discrete' (eqs 47, 80) or 'continuous'\n"
+        "(eqs 90, 91, sampled); plant 'lgvi' (the discrete model, eq 15) or 'cvode' (SUNDIALS\n"
+        "CVODE); mode (cvode only) 'sampled' or 'continuous', None: the problem's cvode.mode.\n"
+        "The arrays equal trajectory.csv's columns to the last bit; summary equals summary.json.\n"
+        "A diverged or non-finite run is returned (summary['status']), not raised. Releases the GIL.");
+
+  py::class_<Batch>(m, "Batch",
+                    "M closed loops from M initial states: the Trajectory arrays with a leading M axis\n"
+                    "(t: (M, N+1), b: (M, N+1, 3), R: (M, N+1, 3, 3), ...), NaN (k: -1) after a failed run's\n"
+                    "last row; rows (M,) int64 the valid rows of each run; summaries, a list of M dicts\n"
+                    "(summary.json of each run without the problem record).")
+      .def("__getattr__",
+           [](const Batch& b, const std::string& name) -> py::object {
+             if (b.arrays.contains(name)) return b.arrays[py::str(name)];
+             throw py::attribute_error("Batch has no array '" + name + "'");
+           })
+      .def_property_readonly("summaries", [](const Batch& b) { return b.summaries; }, "One dict per run.")
+      .def_property_readonly("rows", [](const Batch& b) { return b.rows; }, "Valid rows of each run (M,).")
+      .def_property_readonly("arrays", [](const Batch& b) { return b.arrays; }, "Every array by name.")
+      .def("__len__", [](const Batch& b) { return py::len(b.summaries); }, "M.");
+
+  m.def("simulate_batch", &simulate_batch, py::arg("problem"), py::arg("b0") = py::none(), py::arg("R0") = py::none(),
+        py::arg("Omega0") = py::none(), py::arg("v0") = py::none(), py::arg("scheme") = "discrete",
+        py::arg("threads") = 0,
+        "simulate_batch(problem, b0=None, R0=None, Omega0=None, v0=None, scheme='discrete', threads=0) -> Batch\n\n"
+        "M closed loops on the LGVI model from M initial states: b0, Omega0, v0 arrays (M, 3),\n"
+        "R0 (M, 3, 3); those not given are the problem's scenario values. Each state is checked\n"
+        "by the scenario's rules (finite; R0 a rotation, projected onto SO(3) like the file's).\n"
+        "Run i equals simulate() of the problem with those initial values, bit for bit. Runs on\n"
+        "the thread pool (threads 0: all cores) with the GIL released.");
+
+  m.def("reproduce", &reproduce, py::arg("problem"), py::arg("quiet") = true,
+        "reproduce(problem, quiet=True) -> dict\n\n"
+        "The paper's study, as `ftstune reproduce --json`: {'runs': [...], 'table1': path,\n"
+        "'problem': record, 'versions': ...}. quiet=False prints progress on stderr. Releases the GIL.");
+  m.def("verify", &verify, py::arg("problem"), py::arg("cvode") = true, py::arg("quiet") = true,
+        "verify(problem, cvode=True, quiet=True) -> dict\n\n"
+        "Lyapunov increments, decrease rates, convergence and verdicts per run, as\n"
+        "`ftstune verify --json` ({'runs': [...], 'problem': ..., 'versions': ...}); cvode=False is\n"
+        "--no-cvode. Releases the GIL.");
+  m.def("tune", &tune, py::arg("problem"), py::arg("optimizer") = py::none(), py::arg("max_evals") = 2000,
+        py::arg("time_limit") = 300.0, py::arg("seed") = 1, py::arg("threads") = 0, py::arg("multistart") = 1,
+        py::arg("local") = py::none(), py::arg("out") = py::none(), py::arg("progress") = py::none(),
+        "tune(problem, optimizer=None, max_evals=2000, time_limit=300, seed=1, threads=0, multistart=1,\n"
+        "     local=None, out=None, progress=None) -> dict\n\n"
+        "Tunes the gains of the problem's [tune] section, as `ftstune tune`: the content of --json\n"
+        "(optimizer, seed, status, evaluations, initial_cost, final_cost, history, problem,\n"
+        "versions) plus 'tuned' (a Problem), 'tuned_toml' (the text --out writes, also written to\n"
+        "out when given), 'requirements' and 'requirements_met'. progress(evaluations, best_cost,\n"
+        "seconds) is called with the GIL held; an exception it raises (or Ctrl-C) stops the tuning\n"
+        "and is raised here. A failed optimisation raises ftstune.SolverError. Releases the GIL.");
+  m.def("_bench_rollout", &bench_rollout, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("repeats") = 50,
+        "Seconds of each bare C++ rollout (no workspace allocation, no summary, no arrays): the\n"
+        "baseline of python/bench_overhead.py.");
+  m.def("max_threads", &max_threads, "The most threads any call may ask for (4 x the cores).");
+}

@@ -1,0 +1,46 @@
+# The documented shapes and dtypes; arrays own their memory and outlive their problem.
+import gc
+
+import numpy as np
+
+import ftstune
+
+SHAPES = {1: ["t", "f", "V", "V_pos", "V_att", "V_l", "att_err", "Phi", "V_psi", "V_morse", "V_ct", "f_applied"],
+          3: ["b", "v", "b_d", "v_d", "Omega", "Omega_d", "omega", "psi", "l", "phi", "tau", "tau_applied"],
+          9: ["R", "R_d"]}
+
+
+def test_shapes_and_dtypes():
+    p = ftstune.load()
+    tr = ftstune.simulate(p)
+    n = p.steps + 1
+    assert len(tr) == n
+    for w, names in SHAPES.items():
+        for name in names:
+            a = getattr(tr, name)
+            assert a.dtype == np.float64, name
+            assert a.shape == {1: (n,), 3: (n, 3), 9: (n, 3, 3)}[w], name
+            assert a.flags.c_contiguous and a.flags.owndata and not a.flags.writeable, name
+    assert tr.k.dtype == np.int64 and np.array_equal(tr.k, np.arange(n))
+    assert tr.clipped.dtype == np.bool_ and tr.clipped.shape == (n,)
+    assert np.allclose(tr.t, np.arange(n) * p.get("scenario.dt"), rtol=0, atol=1e-12)
+    # R[k] is a rotation (R^T R = I), V = V_pos + V_att
+    RtR = np.einsum("kji,kjl->kil", tr.R, tr.R)
+    assert np.max(np.abs(RtR - np.eye(3))) < 1e-12
+    assert np.array_equal(tr.V, tr.V_pos + tr.V_att)
+
+
+def test_trajectory_outlives_problem():
+    def run():
+        p = ftstune.load(set={"discrete.kl": 0.5})
+        return ftstune.simulate(p)
+    tr = run()
+    gc.collect()
+    copies = {k: np.array(v, copy=True) for k, v in tr.arrays.items()}
+    # reuse the freed memory: more problems and runs, different values
+    junk = [ftstune.simulate(ftstune.load(set={"discrete.kl": 0.1 + 0.2 * i})) for i in range(3)]
+    del junk
+    gc.collect()
+    for k, v in tr.arrays.items():
+        assert np.array_equal(v, copies[k]), k
+    assert all(v.flags.owndata for v in tr.arrays.values())

@@ -1,0 +1,64 @@
+# tune, reproduce and verify from Python against the command line's files.
+import json
+
+import pytest
+
+import ftstune
+from conftest import cli
+
+
+def test_tune_writes_the_cli_tuned_problem(src, tmp_path):
+    args = ["problems/paper-helix-tune.toml", "--max-evals", "12", "--seed", "7", "--threads", "2"]
+    cli("tune", *args, "--out", tmp_path / "cli.toml", "--json", tmp_path / "cli.json", "--quiet")
+    seen = []
+    p = ftstune.load("problems/paper-helix-tune.toml")
+    r = ftstune.tune(p, max_evals=12, seed=7, threads=2, out=str(tmp_path / "py.toml"),
+                     progress=lambda n, best, secs: seen.append((n, best)))
+    assert (tmp_path / "py.toml").read_text() == (tmp_path / "cli.toml").read_text()
+    assert r["tuned_toml"] == (tmp_path / "cli.toml").read_text()
+    with open(tmp_path / "cli.json") as f:
+        want = json.load(f)
+    got = {k: v for k, v in r.items() if k not in ("tuned", "tuned_toml", "requirements", "requirements_met")}
+    assert got == want
+    assert r["final_cost"] <= r["initial_cost"]
+    # the tuned problem is a complete problem: it simulates like the CLI's file
+    a = ftstune.simulate(r["tuned"])
+    b = ftstune.simulate(ftstune.load(str(tmp_path / "cli.toml")))
+    assert (a.b == b.b).all()
+
+
+def test_tune_progress_error_stops_and_raises(src):
+    p = ftstune.load("problems/paper-helix-tune.toml")
+    calls = []
+
+    def boom(n, best, secs):
+        calls.append(n)
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        ftstune.tune(p, max_evals=400, progress=boom)
+    assert len(calls) == 1
+    # the interrupt flag was cleared: a later call runs
+    assert ftstune.tune(p, max_evals=3)["evaluations"] == 3
+
+
+def test_tune_bad_input(src):
+    with pytest.raises(ValueError, match=r"no \[tune\] section"):
+        ftstune.tune(ftstune.load("problems/paper-helix.toml"))
+    with pytest.raises(ValueError, match="LD_"):
+        ftstune.tune(ftstune.load("problems/paper-helix-tune.toml"), optimizer="nlopt:LD_MMA")
+    assert issubclass(ftstune.SolverError, RuntimeError)
+
+
+def test_reproduce_equals_cli_json(src, tmp_path):
+    cli("reproduce", "problems/paper-helix.toml", "--json", tmp_path / "study.json", "--quiet")
+    with open(tmp_path / "study.json") as f:
+        assert ftstune.reproduce(ftstune.load("problems/paper-helix.toml")) == json.load(f)
+
+
+def test_verify_equals_cli_json(src, tmp_path):
+    cli("verify", "problems/paper-helix.toml", "--no-cvode", "--json", tmp_path / "verify.json", "--quiet")
+    with open(tmp_path / "verify.json") as f:
+        want = json.load(f)
+    got = ftstune.verify(ftstune.load("problems/paper-helix.toml"), cvode=False)
+    assert got == want and len(got["runs"]) == 12
