@@ -14,9 +14,9 @@
 
 namespace ftstune {
 
-SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant,
-                             const std::string& mode) {
-  SimulationRun r;
+void run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant, const std::string& mode,
+                    SimulationRun& r, bool with_record) {
+  r.stats = CvodeStats{};
   if (!from_string(scheme, r.scheme))
     throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + scheme + ")");
   if (plant != "lgvi" && plant != "cvode") throw UsageError("--plant: must be one of lgvi | cvode (got " + plant + ")");
@@ -27,7 +27,7 @@ SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const
     throw UsageError("--mode: must be one of " + choices_text<CvodeMode>() + " (got " + mode + ")");
   if (r.cvode && r.mode == CvodeMode::continuous && r.scheme != Scheme::continuous)
     throw UsageError("--mode continuous runs the continuous scheme only: add --scheme continuous");
-  r.ws.prepare(pb);
+  if (!r.ws.fits(pb)) r.ws.prepare(pb);
   try {
     r.res = r.cvode ? rollout_cvode(pb, r.scheme, r.mode, r.ws, r.stats) : rollout(pb, r.scheme, r.ws);
   } catch (const std::invalid_argument& e) {
@@ -37,8 +37,7 @@ SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const
   r.json = run_json(r.summary);
   r.json["plant"] = r.cvode ? "cvode" : "lgvi";
   if (r.cvode) r.json["solver"] = cvode_stats_json(r.stats, pb.cvode, r.mode);
-  r.json.update(record_json(pb));
-  return r;
+  if (with_record) r.json.update(record_json(pb));
 }
 
 nlohmann::json study_json(const std::vector<StudyRollout>& study) {

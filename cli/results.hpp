@@ -34,12 +34,21 @@ struct SimulationRun {
   RolloutResult res;
   CvodeStats stats;
   RunSummary summary;
-  nlohmann::json json;  // summary.json: run_json + plant (+ solver) + the problem record
+  nlohmann::json json;  // summary.json: run_json + plant (+ solver) + the problem record (record_json)
 };
 /// scheme: discrete | continuous; plant: lgvi | cvode; mode: "" (the problem's cvode.mode),
 /// sampled | continuous (cvode only). Bad choices throw UsageError naming the option.
-SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant,
-                             const std::string& mode);
+/// Into `r`, whose workspace is prepared only when it does not fit pb (a caller running
+/// many simulations reuses it; the result is the same bit for bit). `with_record` false
+/// leaves the problem record out of r.json (a caller adding record_json(pb) itself later).
+void run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant, const std::string& mode,
+                    SimulationRun& r, bool with_record = true);
+inline SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant,
+                                    const std::string& mode) {
+  SimulationRun r;
+  run_simulation(pb, scheme, plant, mode, r);
+  return r;
+}
 
 /// reproduce --json without the record: {"runs": [...], "table1": path}.
 nlohmann::json study_json(const std::vector<StudyRollout>& study);

@@ -24,17 +24,22 @@ def main():
     a = ap.parse_args()
     p = ftstune.load(a.problem)
     ftstune.simulate(p, scheme=a.scheme)  # warm up
-    bare, full = [], []
-    for _ in range(a.repeats):  # interleaved, so machine load affects both alike
-        bare.extend(ftstune._bench_rollout(p, scheme=a.scheme, repeats=1))
+    bare, summ, full = [], [], []
+    for _ in range(a.repeats):  # interleaved, so machine load affects all alike
+        (r, rs), = ftstune._bench_rollout(p, scheme=a.scheme, repeats=1)
+        bare.append(r)
+        summ.append(rs)
         t0 = time.perf_counter()
         ftstune.simulate(p, scheme=a.scheme)
         full.append(time.perf_counter() - t0)
-    mb, mf = statistics.median(bare), statistics.median(full)
+    mb, ms, mf = statistics.median(bare), statistics.median(summ), statistics.median(full)
     print(f"{p.source}, {a.scheme} scheme, {p.steps} steps, {a.repeats} repeats (medians):")
-    print(f"  C++ rollout        {mb * 1e3:9.3f} ms")
-    print(f"  ftstune.simulate   {mf * 1e3:9.3f} ms")
-    print(f"  Python overhead    {(mf - mb) * 1e3:9.3f} ms = {100 * (mf - mb) / mb:.1f} % of the rollout (target <= 10 %)")
+    print(f"  C++ rollout                     {mb * 1e3:8.3f} ms")
+    print(f"  C++ rollout + run summary       {ms * 1e3:8.3f} ms   (what simulate computes besides arrays)")
+    print(f"  ftstune.simulate                {mf * 1e3:8.3f} ms")
+    print(f"  overhead over the rollout       {(mf - mb) * 1e3:8.3f} ms = {100 * (mf - mb) / mb:.1f} % (target <= 10 %)")
+    print(f"  Python binding overhead         {(mf - ms) * 1e3:8.3f} ms = {100 * (mf - ms) / mb:.1f} % of the rollout"
+          " (arrays, argument parsing, GIL)")
 
 
 if __name__ == "__main__":

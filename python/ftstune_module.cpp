@@ -13,6 +13,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "cli/command.hpp"
@@ -105,12 +107,26 @@ std::vector<std::string> set_list(const py::object& set) {
 
 /// A problem file as the command line reads it: its text, its name and the overrides
 /// applied, and the validated result.
+/// The last simulate's run, reused by the next one on the same problem (its workspace is
+/// prepared once); a call that finds it busy (another thread) uses its own.
+struct SimulationCache {
+  std::mutex m;
+  SimulationRun run;
+};
+
 struct PyProblem {
   std::string text, name;
   std::vector<std::string> sets;
-  ProblemFile pf;
+  // an immutable snapshot: a call that released the GIL keeps its own reference, so set()
+  // from another thread never changes a problem under a running computation
+  std::shared_ptr<const ProblemFile> pf;
+  std::shared_ptr<SimulationCache> cache = std::make_shared<SimulationCache>();
 
-  void reload() { pf = read_problem_file(ProblemDocument::parse(text, name, sets)); }
+  PyProblem() = default;
+  PyProblem(const PyProblem& o) : text(o.text), name(o.name), sets(o.sets), pf(o.pf) {}
+  PyProblem& operator=(const PyProblem&) = delete;
+
+  void reload() { pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::parse(text, name, sets))); }
   void set(const std::string& key, const py::handle& value) {
     sets.push_back(key + "=" + value_text(value, key));
     try {
@@ -121,7 +137,7 @@ struct PyProblem {
     }
   }
   py::object get(const std::string& key) const {
-    const nlohmann::json all = problem_file_json(pf);
+    const nlohmann::json all = problem_file_json(*pf);
     const nlohmann::json* j = &all;
     std::string rest = key;
     while (true) {
@@ -148,7 +164,7 @@ PyProblem load(const std::optional<std::string>& path_in, const py::object& set,
   const std::string path = path_in ? *path_in : source_file("problems/paper-helix.toml");
   PyProblem p;
   p.sets = with_grid(set_list(set), dt, tf);
-  p.pf = read_problem_file(ProblemDocument::load(path, p.sets));  // the file's checks and the loader's
+  p.pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::load(path, p.sets)));  // the file's checks and the loader's
   std::ifstream in(path, std::ios::binary);
   std::ostringstream os;
   os << in.rdbuf();
@@ -169,18 +185,18 @@ PyProblem loads(const std::string& text, const py::object& set, const std::strin
 
 // ---------- arrays ----------
 
-/// A new float64 array of the given shape (owning its memory), filled with NaN.
-py::array_t<double> nan_array(std::vector<py::ssize_t> shape) {
-  py::array_t<double> a(shape);
-  std::fill(a.mutable_data(), a.mutable_data() + a.size(), std::nan(""));
-  return a;
+/// A new float64 / int64 / bool array of the given shape, owning its memory (uninitialised).
+template <class T>
+py::array_t<T> new_array(const std::vector<py::ssize_t>& shape) {
+  return py::array_t<T>(shape);
 }
+void make_read_only(py::array& a) { py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_; }
 
-/// The column groups of trajectory.csv: name, width (1, 3 or 9 = row-major 3x3) and the copy.
+/// The float64 column groups of trajectory.csv: name and width (1, 3 or 9 = row-major 3x3),
+/// in the order ArraySet::fill writes them.
 struct Column {
   const char* name;
   int width;
-  void (*put)(const StepRecord<double>&, double*);
 };
 template <class V>
 void put3(const V& v, double* o) {
@@ -192,114 +208,140 @@ void put9(const Mat3d& M, double* o) {
 }
 const std::vector<Column>& columns() {
   static const std::vector<Column> c = {
-      {"t", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.t; }},
-      {"b", 3, [](const StepRecord<double>& r, double* o) { put3(r.b, o); }},
-      {"v", 3, [](const StepRecord<double>& r, double* o) { put3(r.v, o); }},
-      {"b_d", 3, [](const StepRecord<double>& r, double* o) { put3(r.bd, o); }},
-      {"R", 9, [](const StepRecord<double>& r, double* o) { put9(r.R, o); }},
-      {"Omega", 3, [](const StepRecord<double>& r, double* o) { put3(r.Omega, o); }},
-      {"f", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.f; }},
-      {"tau", 3, [](const StepRecord<double>& r, double* o) { put3(r.tau, o); }},
-      {"V_pos", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_pos; }},
-      {"V_att", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_att(); }},
-      {"V_l", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_l; }},
-      {"att_err", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.att_err; }},
-      {"v_d", 3, [](const StepRecord<double>& r, double* o) { put3(r.vd, o); }},
-      {"phi", 3, [](const StepRecord<double>& r, double* o) { put3(r.phi, o); }},
-      {"R_d", 9, [](const StepRecord<double>& r, double* o) { put9(r.Rd, o); }},
-      {"Omega_d", 3, [](const StepRecord<double>& r, double* o) { put3(r.Omegad, o); }},
-      {"omega", 3, [](const StepRecord<double>& r, double* o) { put3(r.omega, o); }},
-      {"psi", 3, [](const StepRecord<double>& r, double* o) { put3(r.psi, o); }},
-      {"l", 3, [](const StepRecord<double>& r, double* o) { put3(r.l, o); }},
-      {"Phi", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.Phi; }},
-      {"V_psi", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_psi; }},
-      {"V_morse", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_morse; }},
-      {"V_ct", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V_ct; }},
-      {"V", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.V(); }},
-      {"f_applied", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.f_applied; }},
-      {"tau_applied", 3, [](const StepRecord<double>& r, double* o) { put3(r.tau_applied, o); }},
-      {"clipped", 1, [](const StepRecord<double>& r, double* o) { o[0] = r.clipped ? 1.0 : 0.0; }},
+      {"t", 1},
+      {"b", 3},
+      {"v", 3},
+      {"b_d", 3},
+      {"R", 9},
+      {"Omega", 3},
+      {"f", 1},
+      {"tau", 3},
+      {"V_pos", 1},
+      {"V_att", 1},
+      {"V_l", 1},
+      {"att_err", 1},
+      {"v_d", 3},
+      {"phi", 3},
+      {"R_d", 9},
+      {"Omega_d", 3},
+      {"omega", 3},
+      {"psi", 3},
+      {"l", 3},
+      {"Phi", 1},
+      {"V_psi", 1},
+      {"V_morse", 1},
+      {"V_ct", 1},
+      {"V", 1},
+      {"f_applied", 1},
+      {"tau_applied", 3},
   };
   return c;
 }
 
-/// Shape of a column for `lead` leading axes (M, N+1 or N+1).
+/// Shape of a column for the leading axes (N+1,) or (M, N+1).
 std::vector<py::ssize_t> column_shape(std::vector<py::ssize_t> lead, int width) {
   if (width == 3) lead.push_back(3);
   if (width == 9) lead.insert(lead.end(), {3, 3});
   return lead;
 }
 
-/// Trajectories as arrays: one (rows, ...) array per column for a run, or (M, N+1, ...) for
-/// a batch. Built with the GIL held; filled with raw pointers (no GIL needed).
+/// The arrays of one run or a batch: made with the GIL held, filled through raw pointers
+/// (without it). `padded`: rows after a run's end are NaN (k = -1, clipped = False).
 struct ArraySet {
   std::vector<py::array_t<double>> arrays;
   std::vector<double*> data;
   std::vector<py::ssize_t> stride;  // doubles per row
   py::array_t<std::int64_t> k;
+  py::array_t<bool> clipped;
   std::int64_t* k_data = nullptr;
+  bool* clipped_data = nullptr;
 
-  ArraySet(const std::vector<py::ssize_t>& lead) {
+  ArraySet(const std::vector<py::ssize_t>& lead, bool padded) {
     for (const Column& c : columns()) {
-      arrays.push_back(nan_array(column_shape(lead, c.width)));
+      arrays.push_back(new_array<double>(column_shape(lead, c.width)));
       data.push_back(arrays.back().mutable_data());
       stride.push_back(c.width);
+      if (padded) std::fill(data.back(), data.back() + arrays.back().size(), std::nan(""));
     }
-    k = py::array_t<std::int64_t>(lead);
+    k = new_array<std::int64_t>(lead);
+    clipped = new_array<bool>(lead);
     k_data = k.mutable_data();
-    std::fill(k_data, k_data + k.size(), -1);
-  }
-  /// Copies rows 0..rows−1 of ws into row offset `first` (a run i of a batch: first = i (N+1)).
-  void fill(const RolloutWorkspace<double>& ws, long rows, py::ssize_t first) {
-    const auto& cols = columns();
-    for (long r = 0; r < rows; ++r) {
-      const StepRecord<double>& rec = ws.rows[r];
-      for (size_t c = 0; c < cols.size(); ++c) cols[c].put(rec, data[c] + (first + r) * stride[c]);
-      k_data[first + r] = rec.k;
+    clipped_data = clipped.mutable_data();
+    if (padded) {
+      std::fill(k_data, k_data + k.size(), -1);
+      std::fill(clipped_data, clipped_data + clipped.size(), false);
     }
   }
-  /// The arrays by name, read-only (clipped as bool).
+  /// Copies rows 0..rows−1 of ws to row offset `first` (run i of a batch: first = i (N+1)),
+  /// every column of a row in one pass (direct writes, in the order of columns()).
+  void fill(const RolloutWorkspace<double>& ws, long rows, py::ssize_t first) {
+    for (long r = 0; r < rows; ++r) {
+      const StepRecord<double>& x = ws.rows[r];
+      const py::ssize_t row = first + r;
+      size_t c = 0;
+      auto s1 = [&](double v) { data[c++][row] = v; };
+      auto s3 = [&](const Vec3d& v) { put3(v, data[c++] + 3 * row); };
+      auto s9 = [&](const Mat3d& M) { put9(M, data[c++] + 9 * row); };
+      s1(x.t), s3(x.b), s3(x.v), s3(x.bd), s9(x.R), s3(x.Omega), s1(x.f), s3(x.tau), s1(x.V_pos), s1(x.V_att()),
+          s1(x.V_l), s1(x.att_err), s3(x.vd), s3(x.phi), s9(x.Rd), s3(x.Omegad), s3(x.omega), s3(x.psi), s3(x.l),
+          s1(x.Phi), s1(x.V_psi), s1(x.V_morse), s1(x.V_ct), s1(x.V()), s1(x.f_applied), s3(x.tau_applied);
+      k_data[row] = x.k;
+      clipped_data[row] = x.clipped;
+    }
+  }
+  /// The arrays by name, read-only.
   py::dict to_dict() const {
     py::dict d;
     const auto& cols = columns();
-    for (size_t c = 0; c < cols.size(); ++c) {
-      py::array a = arrays[c];
-      if (std::string(cols[c].name) == "clipped") a = a.attr("astype")("bool");
-      a.attr("setflags")(py::arg("write") = false);
-      d[py::str(cols[c].name)] = a;
-    }
-    py::array kk = k;
-    kk.attr("setflags")(py::arg("write") = false);
-    d["k"] = kk;
+    auto put = [&d](const char* name, py::array a) {
+      make_read_only(a);
+      d[py::str(name)] = a;
+    };
+    put("k", k);
+    for (size_t c = 0; c < cols.size(); ++c) put(cols[c].name, arrays[c]);
+    put("clipped", clipped);
     return d;
   }
 };
 
 /// A run's arrays and summary (what `ftstune simulate` writes), independent of the problem.
+/// The summary dict is made from the run's JSON when first read.
 struct Trajectory {
   py::dict arrays;
-  py::dict summary;
+  std::shared_ptr<const nlohmann::json> json;     // the run's part of summary.json
+  std::shared_ptr<const ProblemFile> problem;     // the snapshot it ran (for the record)
+  mutable py::object summary_dict;
   long rows = 0;
+  py::object summary() const {
+    if (!summary_dict) {
+      nlohmann::json j = *json;
+      j.update(record_json(problem->problem));  // as run_simulation(..., with_record = true)
+      summary_dict = to_py(j);
+    }
+    return summary_dict;
+  }
 };
-
-Trajectory make_trajectory(const SimulationRun& run) {
-  Trajectory t;
-  ArraySet set({static_cast<py::ssize_t>(run.res.rows)});
-  set.fill(run.ws, run.res.rows, 0);
-  t.arrays = set.to_dict();
-  t.summary = to_py(run.json);
-  t.rows = run.res.rows;
-  return t;
-}
 
 Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::string& plant,
                     const std::optional<std::string>& mode) {
-  std::unique_ptr<SimulationRun> run;
+  const auto snap = p.pf;
+  const auto cache = p.cache;
+  std::unique_lock<std::mutex> lock(cache->m, std::try_to_lock);
+  std::unique_ptr<SimulationRun> own;
+  SimulationRun* run = &cache->run;
+  if (!lock.owns_lock()) run = (own = std::make_unique<SimulationRun>()).get();
   {
     py::gil_scoped_release nogil;
-    run = std::make_unique<SimulationRun>(run_simulation(p.pf.problem, scheme, plant, mode.value_or("")));
+    run_simulation(snap->problem, scheme, plant, mode.value_or(""), *run, false);
   }
-  return make_trajectory(*run);
+  Trajectory t;
+  t.rows = run->res.rows;
+  ArraySet set({static_cast<py::ssize_t>(t.rows)}, false);
+  set.fill(run->ws, t.rows, 0);
+  t.arrays = set.to_dict();
+  t.json = std::make_shared<const nlohmann::json>(std::move(run->json));
+  t.problem = snap;
+  return t;
 }
 
 /// simulate_batch: M initial states (any of b0, v0, R0, Omega0 given; the others the
@@ -330,7 +372,8 @@ std::vector<Vec3d> vec3_states(const py::object& a, const char* name, long& M) {
 
 Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object& R0, const py::object& Omega0,
                      const py::object& v0, const std::string& scheme_name, long threads) {
-  const Problem& pb = p.pf.problem;
+  const auto snap = p.pf;
+  const Problem& pb = snap->problem;
   Scheme scheme;
   if (!from_string(scheme_name, scheme))
     throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + scheme_name + ")");
@@ -381,7 +424,7 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
     }
   }
   const long N1 = pb.steps() + 1;
-  ArraySet set({static_cast<py::ssize_t>(M), static_cast<py::ssize_t>(N1)});
+  ArraySet set({static_cast<py::ssize_t>(M), static_cast<py::ssize_t>(N1)}, true);
   std::vector<RolloutResult> results(static_cast<size_t>(M));
   std::vector<RunSummary> summaries(static_cast<size_t>(M));
   {
@@ -420,22 +463,24 @@ py::object with_record(nlohmann::json j, const Problem& pb, const TuneSpec* spec
 }
 
 py::object reproduce(const PyProblem& p, bool quiet) {
+  const auto snap = p.pf;
   nlohmann::json j;
   {
     py::gil_scoped_release nogil;
-    j = study_json(run_study(p.pf.problem, quiet));
+    j = study_json(run_study(snap->problem, quiet));
   }
-  return with_record(std::move(j), p.pf.problem);
+  return with_record(std::move(j), snap->problem);
 }
 
 py::object verify(const PyProblem& p, bool cvode, bool quiet) {
+  const auto snap = p.pf;
   nlohmann::json j;
   {
     py::gil_scoped_release nogil;
-    const std::vector<StudyRollout> study = run_study(p.pf.problem, true);
+    const std::vector<StudyRollout> study = run_study(snap->problem, true);
     j = verify_json(verify_study(study, cvode, quiet));
   }
-  return with_record(std::move(j), p.pf.problem);
+  return with_record(std::move(j), snap->problem);
 }
 
 /// Stops a computation from a Python callback (its exception, or Ctrl-C seen there) through
@@ -454,7 +499,8 @@ struct CallbackGuard {
 py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer, long max_evals, double time_limit,
                 std::int64_t seed, int threads, int multistart, const std::optional<std::string>& local,
                 const std::optional<std::string>& out, const py::object& progress) {
-  const ProblemFile& pf = p.pf;
+  const auto snap = p.pf;
+  const ProblemFile& pf = *snap;
   if (!pf.tune) throw UsageError(pf.problem.source + ": no [tune] section: nothing to tune");
   if (max_evals < 1) throw UsageError("--max-evals: must be an integer >= 1 (got " + std::to_string(max_evals) + ")");
   if (!(time_limit > 0) || !std::isfinite(time_limit)) throw UsageError("--time-limit: must be a finite number > 0");
@@ -520,18 +566,23 @@ py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer,
 
 /// Seconds of each of `repeats` bare C++ rollouts (workspace prepared once, outside the
 /// timing): the baseline of the Python overhead benchmark (python/bench_overhead.py).
-std::vector<double> bench_rollout(const PyProblem& p, const std::string& scheme_name, int repeats) {
+std::vector<std::pair<double, double>> bench_rollout(const PyProblem& p, const std::string& scheme_name, int repeats) {
   Scheme scheme;
   if (!from_string(scheme_name, scheme)) throw UsageError("--scheme: must be one of " + choices_text<Scheme>());
+  const auto snap = p.pf;
+  const Problem& pb = snap->problem;
   py::gil_scoped_release nogil;
   RolloutWorkspace<double> ws;
-  ws.prepare(p.pf.problem);
-  std::vector<double> out;
+  ws.prepare(pb);
+  std::vector<std::pair<double, double>> out;
   for (int i = 0; i < repeats; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    const RolloutResult r = rollout(p.pf.problem, scheme, ws);
-    out.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    if (!r.ok() && r.rows < 0) break;  // keeps r used
+    const RolloutResult r = rollout(pb, scheme, ws);
+    const auto t1 = std::chrono::steady_clock::now();
+    const nlohmann::json j = run_json(summarize(pb, scheme, r, ws));
+    const auto t2 = std::chrono::steady_clock::now();
+    out.emplace_back(std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t0).count());
+    if (j.empty()) break;  // keeps j used
   }
   return out;
 }
@@ -577,21 +628,21 @@ PYBIND11_MODULE(ftstune, m) {
            "The value of a field ('section.key', e.g. 'discrete.kl' or 'scenario.R0') as it would be\n"
            "written: float, int, bool, str, or a list (3-vectors, 3x3 matrices as lists of rows).\n"
            "A whole section ('discrete') is a dict. Unknown keys raise ValueError.")
-      .def("to_toml", [](const PyProblem& p) { return problem_file_toml(p.pf); },
+      .def("to_toml", [](const PyProblem& p) { return problem_file_toml(*p.pf); },
            "The whole problem as TOML that ftstune.loads (and the command line) reads back to the\n"
            "same values (17 significant digits).")
-      .def("to_dict", [](const PyProblem& p) { return to_py(problem_json(p.pf.problem, p.pf.tune ? &*p.pf.tune : nullptr)); },
+      .def("to_dict", [](const PyProblem& p) { return to_py(problem_json(p.pf->problem, p.pf->tune ? &*p.pf->tune : nullptr)); },
            "The problem record every JSON output carries ({'source': ..., 'plant': {...}, ...}).")
       .def("copy", [](const PyProblem& p) { return p; }, "An independent copy.")
-      .def_property_readonly("source", [](const PyProblem& p) { return p.pf.problem.source; },
+      .def_property_readonly("source", [](const PyProblem& p) { return p.pf->problem.source; },
                              "The file name (or the name given to loads).")
       .def_property_readonly("overrides", [](const PyProblem& p) { return p.sets; },
                              "The 'section.key=value' overrides applied so far, in order.")
-      .def_property_readonly("steps", [](const PyProblem& p) { return p.pf.problem.steps(); },
+      .def_property_readonly("steps", [](const PyProblem& p) { return p.pf->problem.steps(); },
                              "N = tf / dt: a trajectory has N + 1 rows.")
       .def("__repr__", [](const PyProblem& p) {
-        return "<ftstune.Problem " + p.pf.problem.source + ", dt " + number_text(p.pf.problem.scenario.dt) + ", tf " +
-               number_text(p.pf.problem.scenario.tf) + ", " + std::to_string(p.sets.size()) + " overrides>";
+        return "<ftstune.Problem " + p.pf->problem.source + ", dt " + number_text(p.pf->problem.scenario.dt) + ", tf " +
+               number_text(p.pf->problem.scenario.tf) + ", " + std::to_string(p.sets.size()) + " overrides>";
       });
 
   m.def("load", &load, py::arg("path") = py::none(), py::arg("set") = py::none(), py::arg("dt") = py::none(),
@@ -622,7 +673,7 @@ PYBIND11_MODULE(ftstune, m) {
              if (t.arrays.contains(name)) return t.arrays[py::str(name)];
              throw py::attribute_error("Trajectory has no array '" + name + "'");
            })
-      .def_property_readonly("summary", [](const Trajectory& t) { return t.summary; }, "summary.json as a dict.")
+      .def_property_readonly("summary", &Trajectory::summary, "summary.json as a dict (made when first read).")
       .def_property_readonly("arrays", [](const Trajectory& t) { return t.arrays; },
                              "Every array by name (a dict; the same objects as the attributes).")
       .def("__len__", [](const Trajectory& t) { return t.rows; }, "The number of rows.")
@@ -635,7 +686,7 @@ PYBIND11_MODULE(ftstune, m) {
       })
       .def("__repr__", [](const Trajectory& t) {
         return "<ftstune.Trajectory " + std::to_string(t.rows) + " rows, status " +
-               py::str(t.summary["status"]).cast<std::string>() + ">";
+               (*t.json)["status"].get<std::string>() + ">";
       });
 
   m.def("simulate", &simulate, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("plant") = "lgvi",
@@ -693,7 +744,7 @@ PYBIND11_MODULE(ftstune, m) {
         "seconds) is called with the GIL held; an exception it raises (or Ctrl-C) stops the tuning\n"
         "and is raised here. A failed optimisation raises ftstune.SolverError. Releases the GIL.");
   m.def("_bench_rollout", &bench_rollout, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("repeats") = 50,
-        "Seconds of each bare C++ rollout (no workspace allocation, no summary, no arrays): the\n"
-        "baseline of python/bench_overhead.py.");
+        "[(rollout, rollout + summary)] seconds of each C++ rollout on a prepared workspace, alone and\n"
+        "with the run summary and its JSON (no arrays): the baselines of python/bench_overhead.py.");
   m.def("max_threads", &max_threads, "The most threads any call may ask for (4 x the cores).");
 }
