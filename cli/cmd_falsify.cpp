@@ -8,6 +8,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "ftstune_version.hpp"
 #include "src/problem_io.hpp"
 #include "verify/falsify.hpp"
@@ -15,15 +16,8 @@
 namespace ftstune {
 namespace {
 
-struct FalsifyArgs {
+struct FalsifyArgs : FalsifyRequest {
   ProblemArgs problem;
-  std::string scheme = "discrete";
-  std::string objective = "dV_max";
-  std::string optimizer = "nlopt:GN_CRS2_LM";
-  long budget = 400;
-  std::int64_t seed = 1;
-  std::vector<double> rotation_center;
-  double rotation_max = M_PI, omega_max = 1.0, position_max = 1.0, velocity_max = 0.5, torque_max = 0.0;
   std::string out;
 };
 
@@ -43,20 +37,7 @@ int run(const FalsifyArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
   out.file(a.out);
   const Problem& pb = pf.problem;
-  FalsifySettings s;
-  from_string(a.scheme, s.scheme);
-  from_string(a.objective, s.objective);
-  if (a.optimizer.rfind("nlopt:", 0) != 0) throw UsageError("--optimizer must be nlopt:NAME (got " + a.optimizer + ")");
-  s.optimizer = a.optimizer.substr(6);
-  s.budget = a.budget;
-  s.seed = static_cast<std::uint64_t>(a.seed);
-  if (a.rotation_center.size() == 3)
-    s.box.rotation_center = Vec3d(a.rotation_center[0], a.rotation_center[1], a.rotation_center[2]);
-  s.box.rotation_max = a.rotation_max;
-  s.box.omega_max = a.omega_max;
-  s.box.position_max = a.position_max;
-  s.box.velocity_max = a.velocity_max;
-  s.box.torque_max = a.torque_max;
+  const FalsifySettings s = falsify_settings(a);
   FalsifyResult r;
   try {
     r = falsify(pb, s);
@@ -72,15 +53,7 @@ int run(const FalsifyArgs& a) {
                     ? "the search beat random sampling"
                     : "random sampling did as well or better (the search did not beat the baseline)")
             << "\nThe worst case found, not a proof of the worst case.\n";
-  if (!a.out.empty()) {
-    out.stage(a.out, problem_to_toml(r.search.problem,
-                                      {"Worst case found by ftstune " FTSTUNE_VERSION " falsify " + pb.source,
-                                       "objective " + a.objective + " = " + sci(r.search.objective, 10) + ", scheme " +
-                                           to_string(s.scheme) + ", optimizer " + a.optimizer + ", budget " +
-                                           std::to_string(a.budget) + ", seed " + std::to_string(a.seed),
-                                       "replay: ftstune simulate THIS_FILE --scheme " + std::string(to_string(s.scheme)) +
-                                           " --out DIR"}));
-  }
+  if (!a.out.empty()) out.stage(a.out, worst_case_toml(pb, r, a));
   out.commit();
   if (!a.out.empty()) std::cout << "wrote " << a.out << "\n";
   return 0;

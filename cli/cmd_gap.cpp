@@ -9,6 +9,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "cli/table.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/interrupt.hpp"
@@ -30,7 +31,6 @@ int run(const GapArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
   out.file(a.json);
   const Problem& base = pf.problem;
-  nlohmann::json rows = nlohmann::json::array();
   const TextTable t({Column::left_aligned("scheme", 10), Column::right_aligned("dt", 5), Column::right_aligned("T", 5),
                      Column::sep("|"), Column::left_aligned("LGVI", 9), Column::right_aligned("|b_err|_T", 10),
                      Column::right_aligned("att_T", 10), Column::right_aligned("dV_max", 11), Column::sep("|"),
@@ -41,41 +41,19 @@ int run(const GapArgs& a) {
                      Column::right_aligned("rhs", 9)});
   std::cout << t.header();
   int failures = 0;
-  for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
-    for (const TimeGrid& c : base.scenario.study) {
-      throw_if_interrupted("gap");
-      const Problem pb = base.on_grid(c);
-      RolloutWorkspace<double> wl, wc;
-      wl.prepare(pb);
-      wc.prepare(pb);
-      const RolloutResult rl = rollout(pb, scheme, wl);
-      CvodeStats st;
-      const auto t0 = std::chrono::steady_clock::now();
-      const RolloutResult rc = rollout_cvode(pb, scheme, CvodeMode::sampled, wc, st);
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (rc.status == StatusCode::solver_failed) ++failures;
-      const RunSummary sl = summarize(pb, scheme, rl, wl), sc = summarize(pb, scheme, rc, wc);
-      const TrajectoryDifference diff = compare_trajectories(wl, rl.rows, wc, rc.rows);
-      std::cout << t.row({to_string(scheme), gen(c.dt), gen(c.tf), status_cell(sl.result), sci(sl.final_position_error, 2),
-                          sci(sl.final_attitude_error, 2), sci(sl.total.dV_max, 3), status_cell(sc.result),
-                          sci(sc.final_position_error, 2), sci(sc.final_attitude_error, 2), sci(sc.total.dV_max, 3),
-                          sci(diff.position, 2), sci(diff.attitude, 2), sci(diff.angular_velocity, 2),
-                          std::to_string(st.steps), std::to_string(st.rhs_evals)});
-      if (!a.quiet) std::fprintf(stderr, "  [%s dt=%g: CVODE %.3f s]\n", to_string(scheme), c.dt, secs);
-      nlohmann::json lg = run_json(sl), cv = run_json(sc);
-      cv["solver"] = cvode_stats_json(st, pb.cvode, CvodeMode::sampled);
-      rows.push_back({{"scheme", to_string(scheme)},
-                      {"coupling", to_string(pb.options.coupling)},
-                      {"dt", c.dt},
-                      {"tf", c.tf},
-                      {"lgvi", lg},
-                      {"cvode", cv},
-                      {"max_position_difference", diff.position},
-                      {"max_attitude_difference", diff.attitude},
-                      {"max_angular_velocity_difference", diff.angular_velocity},
-                      {"compared_rows", diff.rows}});
-    }
-  }
+  const nlohmann::json rows = run_gap(
+      base,
+      [&](const GapRow& g) {
+        const RunSummary &sl = g.lgvi, &sc = g.cvode;
+        std::cout << t.row({to_string(g.scheme), gen(g.grid.dt), gen(g.grid.tf), status_cell(sl.result),
+                            sci(sl.final_position_error, 2), sci(sl.final_attitude_error, 2), sci(sl.total.dV_max, 3),
+                            status_cell(sc.result), sci(sc.final_position_error, 2), sci(sc.final_attitude_error, 2),
+                            sci(sc.total.dV_max, 3), sci(g.diff.position, 2), sci(g.diff.attitude, 2),
+                            sci(g.diff.angular_velocity, 2), std::to_string(g.stats.steps),
+                            std::to_string(g.stats.rhs_evals)});
+        if (!a.quiet) std::fprintf(stderr, "  [%s dt=%g: CVODE %.3f s]\n", to_string(g.scheme), g.grid.dt, g.cvode_seconds);
+      },
+      failures);
   std::cout << "max|db| (m), max|dR| (rad, |log(R_lgvi^T R_cvode)|), max|dW| (rad/s): largest differences between "
                "the LGVI model and the CVODE plant over the rows both runs reached.\n";
   if (!a.json.empty()) out.stage(a.json, json_text({{"runs", rows}}, base));

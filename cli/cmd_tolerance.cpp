@@ -7,6 +7,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
 #include "src/thread_pool.hpp"
@@ -15,12 +16,8 @@
 namespace ftstune {
 namespace {
 
-struct ToleranceArgs {
+struct ToleranceArgs : ToleranceRequest {
   ProblemArgs problem;
-  double s_max = 0, psi_max = 0;
-  int random_runs = 16;
-  std::int64_t seed = 1;
-  int threads = 0;
   std::string json;
 };
 
@@ -29,14 +26,7 @@ int run(const ToleranceArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
   out.file(a.json);
   const Problem& pb = pf.problem;
-  if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
-  if (!(a.s_max > 0)) throw UsageError("--s-max must be > 0");
-  ToleranceSettings s;
-  s.s_max = a.s_max;
-  s.psi_max = a.psi_max;
-  s.random_runs = a.random_runs;
-  s.seed = static_cast<std::uint64_t>(a.seed);
-  s.threads = thread_count(a.threads);
+  const ToleranceSettings s = tolerance_settings(a);
   ToleranceResult r;
   try {
     r = measure_tolerance(pb, s);
@@ -60,28 +50,13 @@ int run(const ToleranceArgs& a) {
                      Column::right_aligned("empirical |tau|", 16), Column::right_aligned("ratio", 12),
                      Column::left_aligned("", 0), Column::left_aligned("worst case", 0)});
   std::cout << t.header();
-  nlohmann::json classes = nlohmann::json::object();
   for (const auto& c : r.classes) {
     const double ratio = c.empirical_torque / r.bound.bound_torque;
     std::cout << t.row({c.name, std::to_string(c.cases), sci(c.empirical_torque, 3), sci(ratio, 2), "", c.worst});
-    classes[c.name] = {{"empirical_torque", c.empirical_torque}, {"ratio", ratio}, {"worst", c.worst}, {"cases", c.cases}};
   }
   std::cout << "\nratio = empirical / bound: > 1 the bound is conservative by that factor; < 1 the bound (82) is violated "
                "(a disturbance below it kept the errors out of N).\n";
-  if (!a.json.empty()) {
-    const nlohmann::json j = {{"bound_impulse", r.bound.bound_impulse},
-                          {"bound_torque", r.bound.bound_torque},
-                          {"s_max", s.s_max},
-                          {"psi_max", s.psi_max},
-                          {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
-                                             {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()}}},
-                          {"undisturbed_enters", r.undisturbed_enters},
-                          {"empirical_torque", classes},
-                          {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
-                          {"seed", s.seed},
-                          {"random_runs", s.random_runs}};
-    out.stage(a.json, json_text(j, pb));
-  }
+  if (!a.json.empty()) out.stage(a.json, json_text(tolerance_json(r, s), pb));
   out.commit();
   if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
   return 0;

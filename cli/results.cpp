@@ -1,5 +1,6 @@
 #include "cli/results.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -9,6 +10,8 @@
 #include "cli/output.hpp"
 #include "cli/paper_table.hpp"
 #include "ftstune_version.hpp"
+#include "src/interrupt.hpp"
+#include "src/problem_io.hpp"
 #include "src/thread_pool.hpp"
 #include "tuning/params.hpp"
 
@@ -177,6 +180,110 @@ nlohmann::json tune_json(const TuneResult& r, const TuneSpec& spec, const TuneRe
   return {{"optimizer", a.optimizer}, {"seed", a.seed},         {"status", r.opt.termination},
           {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
           {"final_cost", r.after.total}, {"history", h}};
+}
+
+ToleranceSettings tolerance_settings(const ToleranceRequest& a) {
+  if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
+  if (!(a.s_max > 0)) throw UsageError("--s-max must be > 0");
+  ToleranceSettings s;
+  s.s_max = a.s_max;
+  s.psi_max = a.psi_max;
+  s.random_runs = a.random_runs;
+  s.seed = static_cast<std::uint64_t>(a.seed);
+  s.threads = thread_count(a.threads);
+  return s;
+}
+
+nlohmann::json tolerance_json(const ToleranceResult& r, const ToleranceSettings& s) {
+  const NeighbourhoodCheck& n = r.neighbourhood;
+  nlohmann::json classes = nlohmann::json::object();
+  for (const auto& c : r.classes)
+    classes[c.name] = {{"empirical_torque", c.empirical_torque},
+                       {"ratio", c.empirical_torque / r.bound.bound_torque},
+                       {"worst", c.worst},
+                       {"cases", c.cases}};
+  return {{"bound_impulse", r.bound.bound_impulse},
+          {"bound_torque", r.bound.bound_torque},
+          {"s_max", s.s_max},
+          {"psi_max", s.psi_max},
+          {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
+                             {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()}}},
+          {"undisturbed_enters", r.undisturbed_enters},
+          {"empirical_torque", classes},
+          {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
+          {"seed", s.seed},
+          {"random_runs", s.random_runs}};
+}
+
+nlohmann::json run_gap(const Problem& base, const std::function<void(const GapRow&)>& each, int& failures) {
+  nlohmann::json rows = nlohmann::json::array();
+  failures = 0;
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
+    for (const TimeGrid& c : base.scenario.study) {
+      throw_if_interrupted("gap");
+      GapRow g;
+      g.scheme = scheme;
+      g.grid = c;
+      g.pb = base.on_grid(c);
+      const Problem& pb = g.pb;
+      RolloutWorkspace<double> wl, wc;
+      wl.prepare(pb);
+      wc.prepare(pb);
+      const RolloutResult rl = rollout(pb, scheme, wl);
+      const auto t0 = std::chrono::steady_clock::now();
+      const RolloutResult rc = rollout_cvode(pb, scheme, CvodeMode::sampled, wc, g.stats);
+      g.cvode_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (rc.status == StatusCode::solver_failed) ++failures;
+      g.lgvi = summarize(pb, scheme, rl, wl);
+      g.cvode = summarize(pb, scheme, rc, wc);
+      g.diff = compare_trajectories(wl, rl.rows, wc, rc.rows);
+      if (each) each(g);
+      nlohmann::json lg = run_json(g.lgvi), cv = run_json(g.cvode);
+      cv["solver"] = cvode_stats_json(g.stats, pb.cvode, CvodeMode::sampled);
+      rows.push_back({{"scheme", to_string(scheme)},
+                      {"coupling", to_string(pb.options.coupling)},
+                      {"dt", c.dt},
+                      {"tf", c.tf},
+                      {"lgvi", lg},
+                      {"cvode", cv},
+                      {"max_position_difference", g.diff.position},
+                      {"max_attitude_difference", g.diff.attitude},
+                      {"max_angular_velocity_difference", g.diff.angular_velocity},
+                      {"compared_rows", g.diff.rows}});
+    }
+  }
+  return rows;
+}
+
+FalsifySettings falsify_settings(const FalsifyRequest& a) {
+  FalsifySettings s;
+  if (!from_string(a.scheme, s.scheme))
+    throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + a.scheme + ")");
+  if (!from_string(a.objective, s.objective))
+    throw UsageError("--objective: must be one of " + choices_text<FalsifyObjective>() + " (got " + a.objective + ")");
+  if (a.optimizer.rfind("nlopt:", 0) != 0) throw UsageError("--optimizer must be nlopt:NAME (got " + a.optimizer + ")");
+  s.optimizer = a.optimizer.substr(6);
+  s.budget = a.budget;
+  s.seed = static_cast<std::uint64_t>(a.seed);
+  if (a.rotation_center.size() == 3)
+    s.box.rotation_center = Vec3d(a.rotation_center[0], a.rotation_center[1], a.rotation_center[2]);
+  s.box.rotation_max = a.rotation_max;
+  s.box.omega_max = a.omega_max;
+  s.box.position_max = a.position_max;
+  s.box.velocity_max = a.velocity_max;
+  s.box.torque_max = a.torque_max;
+  return s;
+}
+
+std::string worst_case_toml(const Problem& pb, const FalsifyResult& r, const FalsifyRequest& a) {
+  Scheme scheme = Scheme::discrete;
+  from_string(a.scheme, scheme);
+  return problem_to_toml(r.search.problem,
+                         {"Worst case found by ftstune " FTSTUNE_VERSION " falsify " + pb.source,
+                          "objective " + a.objective + " = " + sci(r.search.objective, 10) + ", scheme " +
+                              to_string(scheme) + ", optimizer " + a.optimizer + ", budget " + std::to_string(a.budget) +
+                              ", seed " + std::to_string(a.seed),
+                          "replay: ftstune simulate THIS_FILE --scheme " + std::string(to_string(scheme)) + " --out DIR"});
 }
 
 }  // namespace ftstune

@@ -13,7 +13,10 @@
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
 #include "tuning/tuner.hpp"
+#include "verify/analysis.hpp"
+#include "verify/falsify.hpp"
 #include "verify/study.hpp"
+#include "verify/tolerance.hpp"
 
 namespace ftstune {
 
@@ -85,5 +88,47 @@ nlohmann::json tune_json(const TuneResult& r, const TuneSpec& spec, const TuneRe
 inline bool tune_succeeded(const TuneResult& r) {
   return r.opt.usable() || (!r.requirements.empty() && unmet_requirements(r.requirements).empty());
 }
+
+/// The options of ftstune tolerance.
+struct ToleranceRequest {
+  double s_max = 0, psi_max = 0;
+  int random_runs = 16;
+  std::int64_t seed = 1;
+  int threads = 0;
+};
+/// The measurement's settings; UsageError naming --psi-max / --s-max when out of range.
+ToleranceSettings tolerance_settings(const ToleranceRequest& a);
+/// tolerance --json without the record.
+nlohmann::json tolerance_json(const ToleranceResult& r, const ToleranceSettings& s);
+
+/// One case of ftstune gap: a scheme on one (dt, T) on the LGVI model and the CVODE plant.
+struct GapRow {
+  Scheme scheme = Scheme::discrete;
+  TimeGrid grid;
+  Problem pb;
+  RunSummary lgvi, cvode;
+  CvodeStats stats;
+  TrajectoryDifference diff;
+  double cvode_seconds = 0;
+};
+/// Every case of the problem's study for both schemes; `each` (may be empty) sees each case as
+/// it is done; the result is gap --json's "runs"; `failures` counts CVODE solver failures.
+nlohmann::json run_gap(const Problem& base, const std::function<void(const GapRow&)>& each, int& failures);
+
+/// The options of ftstune falsify.
+struct FalsifyRequest {
+  std::string scheme = "discrete";
+  std::string objective = "dV_max";
+  std::string optimizer = "nlopt:GN_CRS2_LM";
+  long budget = 400;
+  std::int64_t seed = 1;
+  std::vector<double> rotation_center;  // empty or 3 numbers
+  double rotation_max = 3.14159265358979323846, omega_max = 1.0, position_max = 1.0, velocity_max = 0.5,
+         torque_max = 0.0;
+};
+/// The search's settings; UsageError naming the option on a bad choice.
+FalsifySettings falsify_settings(const FalsifyRequest& a);
+/// The worst case as the problem file falsify --out writes (simulate replays it).
+std::string worst_case_toml(const Problem& pb, const FalsifyResult& r, const FalsifyRequest& a);
 
 }  // namespace ftstune

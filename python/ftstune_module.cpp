@@ -564,6 +564,122 @@ py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer,
   return std::move(d);
 }
 
+/// The command line's numeric option rules, with its messages.
+void require_at_least(const char* option, double x, double lo) {
+  if (!std::isfinite(x) || !(x >= lo))
+    throw UsageError(std::string(option) + ": must be a finite number >= " + number_text(lo) + " (got " + number_text(x) + ")");
+}
+void require_integer_in(const char* option, long long x, long long lo, long long hi) {
+  if (x < lo || x > hi)
+    throw UsageError(std::string(option) + ": must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                     "] (got " + std::to_string(x) + ")");
+}
+
+py::object tolerance(const PyProblem& p, double s_max, double psi_max, int random_runs, std::int64_t seed, int threads) {
+  const auto snap = p.pf;
+  require_integer_in("--random-runs", random_runs, 1, 1000000);
+  require_integer_in("--seed", seed, 0, 9223372036854775807LL);
+  ToleranceRequest req;
+  req.s_max = s_max;
+  req.psi_max = psi_max;
+  req.random_runs = random_runs;
+  req.seed = seed;
+  req.threads = threads;
+  const ToleranceSettings ts = tolerance_settings(req);
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    try {
+      j = tolerance_json(measure_tolerance(snap->problem, ts), ts);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return with_record(std::move(j), snap->problem);
+}
+
+py::object gap(const PyProblem& p) {
+  const auto snap = p.pf;
+  nlohmann::json runs;
+  {
+    py::gil_scoped_release nogil;
+    int failures = 0;
+    runs = run_gap(snap->problem, {}, failures);
+  }
+  return with_record({{"runs", runs}}, snap->problem);
+}
+
+py::dict case_dict(const FalsifyCase& c, const std::string& source) {
+  py::dict d;
+  d["objective"] = c.objective;
+  d["status"] = c.status;
+  py::array_t<double> x(static_cast<py::ssize_t>(c.x.size()));
+  std::copy(c.x.begin(), c.x.end(), x.mutable_data());
+  d["x"] = x;
+  PyProblem q;
+  q.text = problem_to_toml(c.problem);
+  q.name = source;
+  q.reload();
+  d["problem"] = py::cast(std::move(q));
+  return d;
+}
+
+py::object falsify_py(const PyProblem& p, const std::string& scheme, const std::string& objective,
+                      const std::string& optimizer, long budget, std::int64_t seed,
+                      const std::optional<std::vector<double>>& rotation_center, double rotation_max, double omega_max,
+                      double position_max, double velocity_max, double torque_max, const std::optional<std::string>& out) {
+  const auto snap = p.pf;
+  const Problem& pb = snap->problem;
+  FalsifyRequest req;
+  req.scheme = scheme;
+  req.objective = objective;
+  req.optimizer = optimizer;
+  require_integer_in("--budget", budget, 1, 1000000000);
+  require_integer_in("--seed", seed, 0, 9223372036854775807LL);
+  req.budget = budget;
+  req.seed = seed;
+  if (rotation_center) {
+    if (rotation_center->size() != 3) throw UsageError("--rotation-center: 3 numbers");
+    for (double x : *rotation_center)
+      if (!std::isfinite(x)) throw UsageError("--rotation-center: must be finite numbers");
+    req.rotation_center = *rotation_center;
+  }
+  require_at_least("--rotation-max", rotation_max, 0);
+  require_at_least("--omega-max", omega_max, 0);
+  require_at_least("--position-max", position_max, 0);
+  require_at_least("--velocity-max", velocity_max, 0);
+  require_at_least("--torque-max", torque_max, 0);
+  req.rotation_max = rotation_max;
+  req.omega_max = omega_max;
+  req.position_max = position_max;
+  req.velocity_max = velocity_max;
+  req.torque_max = torque_max;
+  const FalsifySettings fs = falsify_settings(req);
+  FalsifyResult r;
+  {
+    py::gil_scoped_release nogil;
+    try {
+      r = falsify(pb, fs);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  const std::string toml = worst_case_toml(pb, r, req);
+  if (out) write_text(*out, toml);
+  py::dict d;
+  d["search"] = case_dict(r.search, pb.source);
+  d["random"] = case_dict(r.random, pb.source);
+  d["search_evaluations"] = r.search_evaluations;
+  d["random_evaluations"] = r.random_evaluations;
+  py::array_t<double> best(static_cast<py::ssize_t>(r.search_best_so_far.size()));
+  std::copy(r.search_best_so_far.begin(), r.search_best_so_far.end(), best.mutable_data());
+  d["search_best_so_far"] = best;
+  d["optimizer_status"] = r.optimizer_status;
+  d["search_beat_random"] = r.search.objective > r.random.objective;
+  d["worst_toml"] = toml;
+  return std::move(d);
+}
+
 /// Seconds of each of `repeats` bare C++ rollouts (workspace prepared once, outside the
 /// timing): the baseline of the Python overhead benchmark (python/bench_overhead.py).
 std::vector<std::pair<double, double>> bench_rollout(const PyProblem& p, const std::string& scheme_name, int repeats) {
@@ -743,6 +859,30 @@ PYBIND11_MODULE(ftstune, m) {
         "out when given), 'requirements' and 'requirements_met'. progress(evaluations, best_cost,\n"
         "seconds) is called with the GIL held; an exception it raises (or Ctrl-C) stops the tuning\n"
         "and is raised here. A failed optimisation raises ftstune.SolverError. Releases the GIL.");
+  m.def("tolerance", &tolerance, py::arg("problem"), py::arg("s_max"), py::arg("psi_max"), py::arg("random_runs") = 16,
+        py::arg("seed") = 1, py::arg("threads") = 0,
+        "tolerance(problem, s_max, psi_max, random_runs=16, seed=1, threads=0) -> dict\n\n"
+        "The disturbance bound of eq (82) for the neighbourhood N (81) against the tolerance the\n"
+        "closed loop shows, as `ftstune tolerance --json` (bound_impulse, bound_torque, neighbourhood,\n"
+        "empirical_torque per class, ratio, ..., problem, versions). Releases the GIL.");
+  m.def("gap", &gap, py::arg("problem"),
+        "gap(problem) -> dict\n\n"
+        "The discretisation gap, as `ftstune gap --json`: each scheme on each (dt, T) of the study on\n"
+        "the LGVI model and the CVODE plant (sampled-data), with their largest differences. A CVODE\n"
+        "failure is a run whose cvode status says so (the command exits 1). Releases the GIL.");
+  m.def("falsify", &falsify_py, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("objective") = "dV_max",
+        py::arg("optimizer") = "nlopt:GN_CRS2_LM", py::arg("budget") = 400, py::arg("seed") = 1,
+        py::arg("rotation_center") = py::none(), py::arg("rotation_max") = 3.14159265358979323846,
+        py::arg("omega_max") = 1.0, py::arg("position_max") = 1.0, py::arg("velocity_max") = 0.5,
+        py::arg("torque_max") = 0.0, py::arg("out") = py::none(),
+        "falsify(problem, scheme='discrete', objective='dV_max', optimizer='nlopt:GN_CRS2_LM', budget=400,\n"
+        "        seed=1, rotation_center=None, rotation_max=pi, omega_max=1, position_max=1,\n"
+        "        velocity_max=0.5, torque_max=0, out=None) -> dict\n\n"
+        "Worst-case search over initial conditions (and a constant torque) against random sampling,\n"
+        "as `ftstune falsify`: 'search' and 'random' (objective, status, x (numpy), problem: the\n"
+        "Problem that replays it), evaluations, search_best_so_far (numpy), optimizer_status,\n"
+        "search_beat_random, and 'worst_toml', the file --out writes (also written to out).\n"
+        "Releases the GIL.");
   m.def("_bench_rollout", &bench_rollout, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("repeats") = 50,
         "[(rollout, rollout + summary)] seconds of each C++ rollout on a prepared workspace, alone and\n"
         "with the run summary and its JSON (no arrays): the baselines of python/bench_overhead.py.");

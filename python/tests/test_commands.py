@@ -62,3 +62,39 @@ def test_verify_equals_cli_json(src, tmp_path):
         want = json.load(f)
     got = ftstune.verify(ftstune.load("problems/paper-helix.toml"), cvode=False)
     assert got == want and len(got["runs"]) == 12
+
+
+def test_tolerance_equals_cli_json(src, tmp_path):
+    cli("tolerance", "problems/paper-helix-tuned.toml", "--s-max", "0.1", "--psi-max", "0.5", "--random-runs", "4",
+        "--json", tmp_path / "tol.json")
+    with open(tmp_path / "tol.json") as f:
+        want = json.load(f)
+    p = ftstune.load("problems/paper-helix-tuned.toml")
+    assert ftstune.tolerance(p, s_max=0.1, psi_max=0.5, random_runs=4) == want
+    with pytest.raises(ValueError, match="--psi-max"):
+        ftstune.tolerance(p, s_max=0.1, psi_max=1.5)
+
+
+def test_gap_equals_cli_json(src, tmp_path):
+    cli("gap", "problems/paper-helix.toml", "--set", "scenario.study=[[0.05, 2.0]]", "--json", tmp_path / "gap.json",
+        "--quiet")
+    with open(tmp_path / "gap.json") as f:
+        want = json.load(f)
+    got = ftstune.gap(ftstune.load("problems/paper-helix.toml", set={"scenario.study": [[0.05, 2.0]]}))
+    assert got == want and len(got["runs"]) == 2
+
+
+def test_falsify_writes_the_cli_worst_case(src, tmp_path):
+    cli("falsify", "problems/paper-helix-tuned.toml", "--objective", "final_error", "--budget", "40", "--seed", "2",
+        "--set", "scenario.tf=2.0", "--out", tmp_path / "cli.toml")
+    p = ftstune.load("problems/paper-helix-tuned.toml", set={"scenario.tf": 2.0})
+    r = ftstune.falsify(p, objective="final_error", budget=40, seed=2, out=str(tmp_path / "py.toml"))
+    assert (tmp_path / "py.toml").read_text() == (tmp_path / "cli.toml").read_text()
+    assert r["search"]["x"].shape in ((12,), (15,)) and r["search_best_so_far"].ndim == 1
+    # the worst case replays: final position + attitude error of its run is the objective found
+    tr = ftstune.simulate(r["search"]["problem"])
+    assert r["search"]["status"] == "ok" and tr.summary["status"] == "ok"
+    s = tr.summary
+    assert s["final_position_error"] + s["final_attitude_error"] == pytest.approx(r["search"]["objective"], rel=1e-12)
+    with pytest.raises(ValueError, match="--budget"):
+        ftstune.falsify(p, budget=0)
