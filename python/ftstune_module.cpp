@@ -763,14 +763,12 @@ PYBIND11_MODULE(ftstune, m) {
 
   m.def("load", &load, py::arg("path") = py::none(), py::arg("set") = py::none(), py::arg("dt") = py::none(),
         py::arg("tf") = py::none(),
-        "load(path=None, set=None, dt=None, tf=None) -> Problem\n\n"
         "Loads and validates a problem file like the command line's PROBLEM argument (path None:\n"
         "the paper problem problems/paper-helix.toml of the source tree). set: {'section.key':\n"
         "value} overrides applied as --set; dt, tf: as --dt, --tf. Bad input raises ValueError\n"
         "with the command line's message, naming the file and the key.");
   m.def("loads", &loads, py::arg("toml_text"), py::arg("set") = py::none(), py::arg("name") = "<string>",
         py::arg("dt") = py::none(), py::arg("tf") = py::none(),
-        "loads(toml_text, set=None, name='<string>', dt=None, tf=None) -> Problem\n\n"
         "Parses problem text with the same validation as load; name appears in messages and as\n"
         "the problem's source.");
 
@@ -807,7 +805,6 @@ PYBIND11_MODULE(ftstune, m) {
 
   m.def("simulate", &simulate, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("plant") = "lgvi",
         py::arg("mode") = py::none(),
-        "simulate(problem, scheme='discrete', plant='lgvi', mode=None) -> Trajectory\n\n"
         "One closed loop, as `ftstune simulate`: scheme 'discrete' (eqs 47, 80) or 'continuous'\n"
         "(eqs 90, 91, sampled); plant 'lgvi' (the discrete model, eq 15) or 'cvode' (SUNDIALS\n"
         "CVODE); mode (cvode only) 'sampled' or 'continuous', None: the problem's cvode.mode.\n"
@@ -832,7 +829,6 @@ PYBIND11_MODULE(ftstune, m) {
   m.def("simulate_batch", &simulate_batch, py::arg("problem"), py::arg("b0") = py::none(), py::arg("R0") = py::none(),
         py::arg("Omega0") = py::none(), py::arg("v0") = py::none(), py::arg("scheme") = "discrete",
         py::arg("threads") = 0,
-        "simulate_batch(problem, b0=None, R0=None, Omega0=None, v0=None, scheme='discrete', threads=0) -> Batch\n\n"
         "M closed loops on the LGVI model from M initial states: b0, Omega0, v0 arrays (M, 3),\n"
         "R0 (M, 3, 3); those not given are the problem's scenario values. Each state is checked\n"
         "by the scenario's rules (finite; R0 a rotation, projected onto SO(3) like the file's).\n"
@@ -840,19 +836,15 @@ PYBIND11_MODULE(ftstune, m) {
         "the thread pool (threads 0: all cores) with the GIL released.");
 
   m.def("reproduce", &reproduce, py::arg("problem"), py::arg("quiet") = true,
-        "reproduce(problem, quiet=True) -> dict\n\n"
         "The paper's study, as `ftstune reproduce --json`: {'runs': [...], 'table1': path,\n"
         "'problem': record, 'versions': ...}. quiet=False prints progress on stderr. Releases the GIL.");
   m.def("verify", &verify, py::arg("problem"), py::arg("cvode") = true, py::arg("quiet") = true,
-        "verify(problem, cvode=True, quiet=True) -> dict\n\n"
         "Lyapunov increments, decrease rates, convergence and verdicts per run, as\n"
         "`ftstune verify --json` ({'runs': [...], 'problem': ..., 'versions': ...}); cvode=False is\n"
         "--no-cvode. Releases the GIL.");
   m.def("tune", &tune, py::arg("problem"), py::arg("optimizer") = py::none(), py::arg("max_evals") = 2000,
         py::arg("time_limit") = 300.0, py::arg("seed") = 1, py::arg("threads") = 0, py::arg("multistart") = 1,
         py::arg("local") = py::none(), py::arg("out") = py::none(), py::arg("progress") = py::none(),
-        "tune(problem, optimizer=None, max_evals=2000, time_limit=300, seed=1, threads=0, multistart=1,\n"
-        "     local=None, out=None, progress=None) -> dict\n\n"
         "Tunes the gains of the problem's [tune] section, as `ftstune tune`: the content of --json\n"
         "(optimizer, seed, status, evaluations, initial_cost, final_cost, history, problem,\n"
         "versions) plus 'tuned' (a Problem), 'tuned_toml' (the text --out writes, also written to\n"
@@ -861,12 +853,10 @@ PYBIND11_MODULE(ftstune, m) {
         "and is raised here. A failed optimisation raises ftstune.SolverError. Releases the GIL.");
   m.def("tolerance", &tolerance, py::arg("problem"), py::arg("s_max"), py::arg("psi_max"), py::arg("random_runs") = 16,
         py::arg("seed") = 1, py::arg("threads") = 0,
-        "tolerance(problem, s_max, psi_max, random_runs=16, seed=1, threads=0) -> dict\n\n"
         "The disturbance bound of eq (82) for the neighbourhood N (81) against the tolerance the\n"
         "closed loop shows, as `ftstune tolerance --json` (bound_impulse, bound_torque, neighbourhood,\n"
         "empirical_torque per class, ratio, ..., problem, versions). Releases the GIL.");
   m.def("gap", &gap, py::arg("problem"),
-        "gap(problem) -> dict\n\n"
         "The discretisation gap, as `ftstune gap --json`: each scheme on each (dt, T) of the study on\n"
         "the LGVI model and the CVODE plant (sampled-data), with their largest differences. A CVODE\n"
         "failure is a run whose cvode status says so (the command exits 1). Releases the GIL.");
@@ -875,9 +865,6 @@ PYBIND11_MODULE(ftstune, m) {
         py::arg("rotation_center") = py::none(), py::arg("rotation_max") = 3.14159265358979323846,
         py::arg("omega_max") = 1.0, py::arg("position_max") = 1.0, py::arg("velocity_max") = 0.5,
         py::arg("torque_max") = 0.0, py::arg("out") = py::none(),
-        "falsify(problem, scheme='discrete', objective='dV_max', optimizer='nlopt:GN_CRS2_LM', budget=400,\n"
-        "        seed=1, rotation_center=None, rotation_max=pi, omega_max=1, position_max=1,\n"
-        "        velocity_max=0.5, torque_max=0, out=None) -> dict\n\n"
         "Worst-case search over initial conditions (and a constant torque) against random sampling,\n"
         "as `ftstune falsify`: 'search' and 'random' (objective, status, x (numpy), problem: the\n"
         "Problem that replays it), evaluations, search_best_so_far (numpy), optimizer_status,\n"
