@@ -16,6 +16,6 @@ if(FTSTUNE_BUILD_TESTS)
   # pytest with the interpreter the module was built for (not the first python3 on PATH)
   add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python PROPERTIES ENVIRONMENT
-    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FTSTUNE_EXE=$<TARGET_FILE:ftstune>;FTSTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;FTSTUNE_EXE=$<TARGET_FILE:ftstune>;FTSTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
     TIMEOUT 300)
 endif()
