@@ -44,3 +44,36 @@ def test_trajectory_outlives_problem():
     for k, v in tr.arrays.items():
         assert np.array_equal(v, copies[k]), k
     assert all(v.flags.owndata for v in tr.arrays.values())
+
+
+def test_rerun_on_same_problem_leaves_earlier_trajectory():
+    # simulate reuses the problem's workspace: an earlier trajectory must not see the new run
+    p = ftstune.load(set={"discrete.kl": 0.5})
+    tr1 = ftstune.simulate(p)
+    want = {k: np.array(v, copy=True) for k, v in tr1.arrays.items()}
+    p.set("discrete.kl", 0.1)
+    tr2 = ftstune.simulate(p)
+    assert not np.array_equal(tr2.b, want["b"])
+    for k, v in tr1.arrays.items():
+        assert np.array_equal(v, want[k]), k
+    assert tr1.summary["problem"]["discrete"]["kl"] == 0.5 and tr2.summary["problem"]["discrete"]["kl"] == 0.1
+
+
+def test_concurrent_simulate_on_one_problem():
+    import threading
+    p = ftstune.load(set={"discrete.kl": 0.5})
+    ref = ftstune.simulate(p)
+    bad = []
+
+    def work():
+        for _ in range(15):
+            tr = ftstune.simulate(p)
+            if not (np.array_equal(tr.b, ref.b) and np.array_equal(tr.R, ref.R) and tr.summary == ref.summary):
+                bad.append(1)
+
+    ths = [threading.Thread(target=work) for _ in range(4)]
+    for t in ths:
+        t.start()
+    for t in ths:
+        t.join()
+    assert not bad
