@@ -26,6 +26,8 @@ ProblemFile read_problem_file(const ProblemDocument& doc) {
     Section s = report_section(*pf.report);
     doc.read(s);
   }
+  pf.campaign = campaign::read_campaign(doc, pf.problem);
+  pf.certify = certify::read_certify(doc);
   return pf;
 }
 
@@ -37,6 +39,8 @@ std::vector<Section> problem_file_sections(ProblemFile& pf) {
   std::vector<Section> s = problem_sections(pf.problem);
   if (pf.tune) s.push_back(tune_section(*pf.tune, pf.problem));
   if (pf.report) s.push_back(report_section(*pf.report));
+  if (pf.campaign) s.push_back(campaign::campaign_section(*pf.campaign, pf.problem));
+  if (pf.certify) s.push_back(certify::certify_section(*pf.certify));
   return s;
 }
 
@@ -105,7 +109,7 @@ nlohmann::json problem_file_json(const ProblemFile& pf_in) {
 }
 
 nlohmann::json problem_json(const Problem& pb, const TuneSpec* tune) {
-  nlohmann::json j = problem_file_json({pb, tune ? std::optional<TuneSpec>(*tune) : std::nullopt, std::nullopt});
+  nlohmann::json j = problem_file_json({pb, tune ? std::optional<TuneSpec>(*tune) : std::nullopt, std::nullopt, std::nullopt, std::nullopt});
   j["source"] = pb.source;
   return j;
 }
@@ -114,6 +118,8 @@ std::string all_keys_markdown() {
   ProblemFile pf;
   pf.tune = TuneSpec{};
   pf.report = ReportSettings{};
+  pf.campaign = campaign::CampaignSettings{};
+  pf.certify = certify::CertifySpec{};
   return key_table_markdown(problem_file_sections(pf));
 }
 

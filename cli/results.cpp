@@ -36,7 +36,7 @@ void run_simulation(const Problem& pb, const std::string& scheme, const std::str
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  r.summary = summarize(pb, r.scheme, r.res, r.ws);
+  r.summary = summarize(pb, r.scheme, r.res, r.ws, 1e-3, r.cvode ? StateSource::integrated : StateSource::lgvi);
   r.json = run_json(r.summary);
   r.json["plant"] = r.cvode ? "cvode" : "lgvi";
   if (r.cvode) r.json["solver"] = cvode_stats_json(r.stats, pb.cvode, r.mode);
@@ -61,22 +61,49 @@ namespace {
 nlohmann::json optional_json(const std::optional<long>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 }  // namespace
 
+namespace {
+nlohmann::json lemma_json(const ComponentAnalysis& c) {
+  const LemmaCheck& l = c.lemma;
+  const DecreaseRate& f = c.fitted;
+  return {{"alpha", l.alpha},
+          {"alpha_source", l.alpha_source},
+          {"gamma_min", l.available ? nlohmann::json(l.gamma_min) : nlohmann::json(nullptr)},
+          {"gamma_min_step", l.gamma_min_step},
+          {"holds", l.holds},
+          {"steps", l.steps_used},
+          {"violations", l.violations},
+          {"violation_steps", l.violation_steps},
+          {"alpha_fitted", f.available ? nlohmann::json(f.alpha) : nlohmann::json(nullptr)},
+          {"alpha_fitted_in_unit_interval", f.alpha_in_unit_interval()},
+          {"gamma_min_fitted", f.available ? nlohmann::json(f.gamma_min) : nlohmann::json(nullptr)},
+          {"steps_fitted", f.steps_used}};
+}
+
+}  // namespace
+
+nlohmann::json basin_json(const AttitudeBasin& b, const AttitudeSampling& s) {
+  nlohmann::json reached = nlohmann::json::object();
+  for (int i = 0; i < 4; ++i) reached[critical_point_name(i)] = b.reached[i];
+  return {{"count", b.count}, {"seed", b.seed}, {"s_max", s.s_max}, {"psi_max", s.psi_max},
+          {"theta_reached", s.theta_reached}, {"into_N", b.into_N}, {"reached", reached}, {"none", b.none},
+          {"failed", b.failed}, {"failed_samples", b.failed_samples}, {"first_failure", b.first_failure}};
+}
+
 nlohmann::json verification_json(const RunVerification& v) {
   const IncrementStats& t = v.components[0].inc;
-  auto find = [&](const char* n) -> const IncrementStats& {
-    for (const auto& c : v.components)
-      if (c.name == n) return c.inc;
-    return t;
-  };
   nlohmann::json comps = nlohmann::json::array();
-  for (const auto& c : v.components) {
-    nlohmann::json r = c.rate.available ? nlohmann::json{{"alpha", c.rate.alpha}, {"gamma_min", c.rate.gamma_min},
-                                                          {"steps", c.rate.steps_used}}
-                                        : nlohmann::json(nullptr);
+  for (const auto& c : v.components)
     comps.push_back({{"name", c.name}, {"dV_max", c.inc.dV_max}, {"argmax_step", c.inc.argmax_step},
                      {"positive", c.inc.positive}, {"significant", c.inc.significant},
-                     {"worst_relative", c.worst_relative}, {"decrease_rate", r}});
-  }
+                     {"noise_floor_max", c.inc.noise_floor_max}, {"threshold_at_argmax", c.inc.floor_at_argmax},
+                     {"dV_max_significant", c.inc.dV_max_significant},
+                     {"argmax_significant_step", c.inc.argmax_significant_step},
+                     {"worst_relative", c.worst_relative}, {"decrease_rate", lemma_json(c)}});
+  nlohmann::json claims = nlohmann::json::array();
+  for (const Claim& c : v.claims)
+    claims.push_back({{"claim", c.claim}, {"function", c.function}, {"statement", c.statement},
+                      {"holds", c.holds ? nlohmann::json(*c.holds) : nlohmann::json(nullptr)},
+                      {"applies", c.holds.has_value()}, {"evidence", c.evidence}});
   const ConvergenceAnalysis& c = v.convergence;
   return {{"scheme", to_string(v.scheme)},
           {"plant", v.plant},
@@ -85,9 +112,9 @@ nlohmann::json verification_json(const RunVerification& v) {
           {"tf", v.tf},
           {"status", to_string(v.result.status)},
           {"dV_max", t.dV_max},
-          {"dV_max_pos", find("V_pos").dV_max},
-          {"dV_max_att", find("V_att").dV_max},
-          {"dV_max_l", find("V_l").dV_max},
+          {"dV_max_pos", v.component("V_pos").inc.dV_max},
+          {"dV_max_att", v.component("V_att").inc.dV_max},
+          {"dV_max_l", v.component("V_l").inc.dV_max},
           {"dV_argmax_step", t.argmax_step},
           {"positive_increments", t.positive},
           {"significant_positive_increments", t.significant},
@@ -98,12 +125,29 @@ nlohmann::json verification_json(const RunVerification& v) {
           {"stalled", c.stalled},
           {"tail_decay", c.tail_decay},
           {"verdict", v.verdict},
-          {"components", comps}};
+          {"components", comps},
+          {"claims", claims}};
 }
 
-nlohmann::json verify_json(const std::vector<StudyVerification>& verified) {
+AttitudeSampling attitude_sampling(const VerifyRequest& a) {
+  if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
+  if (!(std::isfinite(a.s_max) && a.s_max > 0)) throw UsageError("--s-max: must be a finite number > 0 (got " + gen(a.s_max) + ")");
+  AttitudeSampling sampling;
+  sampling.count = a.attitudes;
+  sampling.seed = static_cast<std::uint64_t>(a.seed);
+  sampling.s_max = a.s_max;
+  sampling.psi_max = a.psi_max;
+  sampling.threads = thread_count(a.threads);
+  return sampling;
+}
+
+nlohmann::json verify_json(const std::vector<StudyVerification>& verified, const AttitudeSampling& sampling) {
   nlohmann::json runs = nlohmann::json::array();
-  for (const StudyVerification& vr : verified) runs.push_back(verification_json(vr.verify));
+  for (const StudyVerification& vr : verified) {
+    nlohmann::json j = verification_json(vr.verify);
+    if (vr.basin) j["convergence_over_SO3"] = basin_json(*vr.basin, sampling);
+    runs.push_back(j);
+  }
   return {{"runs", runs}};
 }
 
@@ -189,28 +233,73 @@ ToleranceSettings tolerance_settings(const ToleranceRequest& a) {
   s.s_max = a.s_max;
   s.psi_max = a.psi_max;
   s.random_runs = a.random_runs;
+  s.initial_conditions = a.initial_conditions;
+  s.strict_S = a.strict_S;
   s.seed = static_cast<std::uint64_t>(a.seed);
   s.threads = thread_count(a.threads);
   return s;
 }
 
+namespace {
+nlohmann::json class_json(const ToleranceClass& c, double bound) {
+  return {{"empirical_torque", c.empirical_torque}, {"ratio", c.empirical_torque / bound}, {"worst", c.worst},
+          {"cases", c.cases}, {"skipped_above_nyquist", c.skipped}, {"non_monotone", c.non_monotone},
+          {"unbounded", c.unbounded}};
+}
+
+nlohmann::json grid_json(const ToleranceGrid& g) {
+  nlohmann::json emp = nlohmann::json::object(), detail = nlohmann::json::object();
+  for (const auto& c : g.classes) {
+    emp[c.name] = c.cases > 0 ? nlohmann::json(c.empirical_torque) : nlohmann::json(nullptr);
+    detail[c.name] = class_json(c, g.bound.bound_torque);
+  }
+  const ToleranceClass* constant = find_class(g.classes, "constant");
+  return {{"dt", g.grid.dt},
+          {"tf", g.grid.tf},
+          {"bound_torque", g.bound.bound_torque},
+          {"bound_impulse", g.bound.bound_impulse},
+          {"bound_readings", {{"printed", g.readings.printed}, {"exponent_1_over_p", g.readings.exponent_1p},
+                              {"J_weighted", g.readings.J_weighted}}},
+          {"steady_state_torque", g.steady_state_torque},
+          {"steady_state_worst", g.steady_state_worst},
+          {"steady_state_ratio", constant && g.steady_state_torque > 0 ? constant->empirical_torque / g.steady_state_torque : 0.0},
+          {"empirical_torque", emp},
+          {"classes", detail},
+          {"undisturbed_enters", g.undisturbed_enters},
+          {"ratio", g.ratio},
+          {"holds", g.holds},
+          {"holds_readings", {{"printed", g.ratio >= 1},
+                              {"exponent_1_over_p", g.ratio * g.bound.bound_torque >= g.readings.exponent_1p},
+                              {"J_weighted", g.ratio * g.bound.bound_torque >= g.readings.J_weighted}}}};
+}
+}  // namespace
+
+const ToleranceClass* find_class(const std::vector<ToleranceClass>& v, const std::string& name) {
+  for (const auto& c : v)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
 nlohmann::json tolerance_json(const ToleranceResult& r, const ToleranceSettings& s) {
   const NeighbourhoodCheck& n = r.neighbourhood;
+  nlohmann::json per_dt = nlohmann::json::array();
+  for (const ToleranceGrid& g : r.per_dt) per_dt.push_back(grid_json(g));
   nlohmann::json classes = nlohmann::json::object();
-  for (const auto& c : r.classes)
-    classes[c.name] = {{"empirical_torque", c.empirical_torque},
-                       {"ratio", c.empirical_torque / r.bound.bound_torque},
-                       {"worst", c.worst},
-                       {"cases", c.cases}};
+  for (const auto& c : r.classes) classes[c.name] = class_json(c, r.bound.bound_torque);
   return {{"bound_impulse", r.bound.bound_impulse},
           {"bound_torque", r.bound.bound_torque},
           {"s_max", s.s_max},
           {"psi_max", s.psi_max},
           {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
-                             {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()}}},
+                             {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()},
+                             {"max_exit_angle", n.max_exit_angle},
+                             {"theta_max", r.N.theta_max}}},
           {"undisturbed_enters", r.undisturbed_enters},
           {"empirical_torque", classes},
           {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
+          {"per_dt", per_dt},
+          {"initial_conditions", s.initial_conditions},
+          {"strict_S", s.strict_S},
           {"seed", s.seed},
           {"random_runs", s.random_runs}};
 }
@@ -235,7 +324,7 @@ nlohmann::json run_gap(const Problem& base, const std::function<void(const GapRo
       g.cvode_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (rc.status == StatusCode::solver_failed) ++failures;
       g.lgvi = summarize(pb, scheme, rl, wl);
-      g.cvode = summarize(pb, scheme, rc, wc);
+      g.cvode = summarize(pb, scheme, rc, wc, 1e-3, StateSource::integrated);
       g.diff = compare_trajectories(wl, rl.rows, wc, rc.rows);
       if (each) each(g);
       nlohmann::json lg = run_json(g.lgvi), cv = run_json(g.cvode);

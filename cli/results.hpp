@@ -55,10 +55,21 @@ inline SimulationRun run_simulation(const Problem& pb, const std::string& scheme
 
 /// reproduce --json without the record: {"runs": [...], "table1": path}.
 nlohmann::json study_json(const std::vector<StudyRollout>& study);
-/// One verified run of verify --json.
+/// The options of ftstune verify that decide the convergence over SO(3) (Remark 5.1).
+struct VerifyRequest {
+  int attitudes = 64;  // Haar-uniform initial attitudes per LGVI case (0: none)
+  std::int64_t seed = 1;
+  double s_max = 0.1, psi_max = 0.5;  // N (81)
+  int threads = 0;  // 0: hardware concurrency
+};
+/// The sampling's settings; UsageError naming --psi-max / --s-max when out of range.
+AttitudeSampling attitude_sampling(const VerifyRequest& a);
+/// One verified run of verify --json (without its convergence over SO(3)).
 nlohmann::json verification_json(const RunVerification& v);
+/// The convergence over SO(3) of one LGVI case (verify --json's "convergence_over_SO3").
+nlohmann::json basin_json(const AttitudeBasin& b, const AttitudeSampling& s);
 /// verify --json without the record: {"runs": [...]}.
-nlohmann::json verify_json(const std::vector<StudyVerification>& verified);
+nlohmann::json verify_json(const std::vector<StudyVerification>& verified, const AttitudeSampling& sampling);
 
 /// The options of ftstune tune that decide its result and its records.
 struct TuneRequest {
@@ -93,13 +104,17 @@ inline bool tune_succeeded(const TuneResult& r) {
 struct ToleranceRequest {
   double s_max = 0, psi_max = 0;
   int random_runs = 16;
+  int initial_conditions = 4;
+  bool strict_S = false;
   std::int64_t seed = 1;
   int threads = 0;
 };
 /// The measurement's settings; UsageError naming --psi-max / --s-max when out of range.
 ToleranceSettings tolerance_settings(const ToleranceRequest& a);
-/// tolerance --json without the record.
+/// tolerance --json without the record (of measure_tolerance_study: every (dt, T) in "per_dt").
 nlohmann::json tolerance_json(const ToleranceResult& r, const ToleranceSettings& s);
+/// The class named `name` of v, or null.
+const ToleranceClass* find_class(const std::vector<ToleranceClass>& v, const std::string& name);
 
 /// One case of ftstune gap: a scheme on one (dt, T) on the LGVI model and the CVODE plant.
 struct GapRow {

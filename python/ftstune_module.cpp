@@ -472,13 +472,26 @@ py::object reproduce(const PyProblem& p, bool quiet) {
   return with_record(std::move(j), snap->problem);
 }
 
-py::object verify(const PyProblem& p, bool cvode, bool quiet) {
+void require_integer_in(const char* option, long long x, long long lo, long long hi);
+
+py::object verify(const PyProblem& p, bool cvode, bool quiet, int attitudes, std::int64_t seed, double s_max,
+                  double psi_max, int threads) {
   const auto snap = p.pf;
+  require_integer_in("--attitudes", attitudes, 0, 100000);
+  require_integer_in("--seed", seed, 0, 9223372036854775807LL);
+  require_integer_in("--threads", threads, 0, max_threads());
+  VerifyRequest req;
+  req.attitudes = attitudes;
+  req.seed = seed;
+  req.s_max = s_max;
+  req.psi_max = psi_max;
+  req.threads = threads;
+  const AttitudeSampling sampling = attitude_sampling(req);
   nlohmann::json j;
   {
     py::gil_scoped_release nogil;
     const std::vector<StudyRollout> study = run_study(snap->problem, true);
-    j = verify_json(verify_study(study, cvode, quiet));
+    j = verify_json(verify_study(study, cvode, quiet, &sampling), sampling);
   }
   return with_record(std::move(j), snap->problem);
 }
@@ -575,14 +588,19 @@ void require_integer_in(const char* option, long long x, long long lo, long long
                      "] (got " + std::to_string(x) + ")");
 }
 
-py::object tolerance(const PyProblem& p, double s_max, double psi_max, int random_runs, std::int64_t seed, int threads) {
+py::object tolerance(const PyProblem& p, double s_max, double psi_max, int random_runs, int initial_conditions,
+                     bool strict_S, std::int64_t seed, int threads) {
   const auto snap = p.pf;
   require_integer_in("--random-runs", random_runs, 1, 1000000);
+  require_integer_in("--initial-conditions", initial_conditions, 1, 1000);
   require_integer_in("--seed", seed, 0, 9223372036854775807LL);
+  require_integer_in("--threads", threads, 0, max_threads());
   ToleranceRequest req;
   req.s_max = s_max;
   req.psi_max = psi_max;
   req.random_runs = random_runs;
+  req.initial_conditions = initial_conditions;
+  req.strict_S = strict_S;
   req.seed = seed;
   req.threads = threads;
   const ToleranceSettings ts = tolerance_settings(req);
@@ -590,7 +608,7 @@ py::object tolerance(const PyProblem& p, double s_max, double psi_max, int rando
   {
     py::gil_scoped_release nogil;
     try {
-      j = tolerance_json(measure_tolerance(snap->problem, ts), ts);
+      j = tolerance_json(measure_tolerance_study(snap->problem, ts), ts);
     } catch (const std::invalid_argument& e) {
       throw UsageError(e.what());
     }
@@ -839,9 +857,13 @@ PYBIND11_MODULE(ftstune, m) {
         "The paper's study, as `ftstune reproduce --json`: {'runs': [...], 'table1': path,\n"
         "'problem': record, 'versions': ...}. quiet=False prints progress on stderr. Releases the GIL.");
   m.def("verify", &verify, py::arg("problem"), py::arg("cvode") = true, py::arg("quiet") = true,
-        "Lyapunov increments, decrease rates, convergence and verdicts per run, as\n"
-        "`ftstune verify --json` ({'runs': [...], 'problem': ..., 'versions': ...}); cvode=False is\n"
-        "--no-cvode. Releases the GIL.");
+        py::arg("attitudes") = 64, py::arg("seed") = 1, py::arg("s_max") = 0.1, py::arg("psi_max") = 0.5,
+        py::arg("threads") = 0,
+        "Lyapunov increments (with their noise floors), Lemma 3.1's decrease rates, the paper's\n"
+        "claims, convergence and verdicts per run, as `ftstune verify --json` ({'runs': [...],\n"
+        "'problem': ..., 'versions': ...}); cvode=False is --no-cvode. attitudes Haar-uniform initial\n"
+        "attitudes (seed) per LGVI case give each its 'convergence_over_SO3' into N (81) of s_max,\n"
+        "psi_max (attitudes=0: none); threads 0: all cores. Releases the GIL.");
   m.def("tune", &tune, py::arg("problem"), py::arg("optimizer") = py::none(), py::arg("max_evals") = 2000,
         py::arg("time_limit") = 300.0, py::arg("seed") = 1, py::arg("threads") = 0, py::arg("multistart") = 1,
         py::arg("local") = py::none(), py::arg("out") = py::none(), py::arg("progress") = py::none(),
@@ -852,10 +874,12 @@ PYBIND11_MODULE(ftstune, m) {
         "seconds) is called with the GIL held; an exception it raises (or Ctrl-C) stops the tuning\n"
         "and is raised here. A failed optimisation raises ftstune.SolverError. Releases the GIL.");
   m.def("tolerance", &tolerance, py::arg("problem"), py::arg("s_max"), py::arg("psi_max"), py::arg("random_runs") = 16,
-        py::arg("seed") = 1, py::arg("threads") = 0,
+        py::arg("initial_conditions") = 4, py::arg("strict_S") = false, py::arg("seed") = 1, py::arg("threads") = 0,
         "The disturbance bound of eq (82) for the neighbourhood N (81) against the tolerance the\n"
-        "closed loop shows, as `ftstune tolerance --json` (bound_impulse, bound_torque, neighbourhood,\n"
-        "empirical_torque per class, ratio, ..., problem, versions). Releases the GIL.");
+        "closed loop shows, on every (dt, T) of the study, as `ftstune tolerance --json`\n"
+        "(bound_impulse, bound_torque, neighbourhood, empirical_torque per class, ratio, per_dt, ...,\n"
+        "problem, versions). initial_conditions: how many a disturbance must be tolerated from;\n"
+        "strict_S is --strict-S. Releases the GIL.");
   m.def("gap", &gap, py::arg("problem"),
         "The discretisation gap, as `ftstune gap --json`: each scheme on each (dt, T) of the study on\n"
         "the LGVI model and the CVODE plant (sampled-data), with their largest differences. A CVODE\n"

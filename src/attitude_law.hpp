@@ -17,17 +17,45 @@ Vec3<T> s_K(const Mat3<T>& Q, const Vec3<T>& K) {
 }
 
 /// z_K = s_K / (s_Kᵀ s_K)^q, eq (60); z_K = 0 where s_K = 0.
+/// Customisation point like pow_q (call it unqualified): an interval scalar overloads it with
+/// a finite enclosure across s_K = 0 (certify/interval_core.hpp).
 template <class T>
 Vec3<T> z_K(const Vec3<T>& s, const T& q) {
   const T n2 = s.squaredNorm();
-  if (n2 <= T(0)) return Vec3<T>::Zero();
-  return s / pow_q(n2, q);
+  const mask_t<T> zero = n2 <= T(0);
+  if (all(zero)) return Vec3<T>::Zero();
+  if (none(zero)) return s / pow_q(n2, q);
+  return where(zero, Vec3<T>(Vec3<T>::Zero()), Vec3<T>(s / pow_q(where(zero, T(1), n2), q)));
 }
 
-/// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66).
+/// <I − Q, K> from the diagonal, tr K − Σ k_i Q_ii as eq (66) prints it: loses every digit near
+/// Q = I (kept as the reference the accurate form is tested against).
+template <class T>
+T morse_direct(const Mat3<T>& Q, const Vec3<T>& K) {
+  return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
+}
+
+/// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66), evaluated without cancellation.
+/// For Q = exp(θ n^): <I − Q, K> = (1 − cos θ)(tr K − nᵀKn) = 2 sin²(θ/2) nᵀ(tr K·I − K)n (spec §5).
+/// With v = vee(Q) = sin θ n and c = (tr Q − 1)/2 = cos θ, 1 − cos θ = sin²θ/(1 + cos θ), so
+///   <I − Q, K> = vᵀ(tr K·I − K)v / (1 + c) = Σ_i (tr K − k_i) v_i² / (1 + c)   (K diagonal),
+/// a sum of non-negative terms computed from the skew part of Q, whose entries are O(θ) and
+/// carry O(u) absolute error: the relative error is a few u for every θ < π/2, where
+/// 1 − Q_ii loses every digit as θ → 0 (Q_ii = 1 − O(θ²) rounds to 1 below θ ≈ 1e-8). For
+/// θ ≥ π/2 (c ≤ 0) the direct form has no cancellation that matters: the sum is ≥ k2 + k3
+/// and each 1 − Q_ii is either accurate or negligible against it; 1 + c would cancel there.
+/// Both forms agree exactly on SO(3); no transcendental function is evaluated.
 template <class T>
 T morse(const Mat3<T>& Q, const Vec3<T>& K) {
-  return K(0) * (T(1) - Q(0, 0)) + K(1) * (T(1) - Q(1, 1)) + K(2) * (T(1) - Q(2, 2));
+  const T c = (Q.trace() - T(1)) / T(2);
+  const mask_t<T> skew_form = c > T(0);
+  if (none(skew_form)) return morse_direct(Q, K);
+  const Vec3<T> v = vee(Q);
+  const T trK = K(0) + K(1) + K(2);
+  const T accurate =
+      ((trK - K(0)) * v(0) * v(0) + (trK - K(1)) * v(1) * v(1) + (trK - K(2)) * v(2) * v(2)) / (T(1) + c);
+  if (all(skew_form)) return accurate;
+  return where(skew_form, accurate, morse_direct(Q, K));  // mixed lanes: each its own form
 }
 
 /// Inputs of the discrete attitude law at step k.
@@ -51,7 +79,7 @@ struct DiscreteAttitudeOut {
   T Phi = T(0);       // Φ_k, eq (69)
   T V_psi = T(0);     // ½ ψᵀJψ (eq 66, J-weighted as in (67))
   T V_morse = T(0);   // k_p <I − Q, K>
-  Status status;      // singular when the torque is not finite
+  law_status_t<T> status;  // singular when the torque is not finite
 };
 
 /// u_k = J(Φ_k ψ_k − k_l z_K(Q_{k+1}) + Q_{k+1}ᵀ Ω_d,k+1) − F_kᵀ J Ω_k, eqs (61)/(80).
@@ -72,9 +100,39 @@ DiscreteAttitudeOut<T> discrete_attitude_law(const DiscreteGainsT<T>& gains, con
   out.tau = out.u / dt;
   out.V_psi = x / T(2);
   out.V_morse = gains.kp * morse(in.Q, gains.K);
-  if (!all_finite(out.u))
-    out.status = Status::failure(StatusCode::singular, "discrete attitude law (80): the torque u_k is not finite");
+  fail_where(out.status, !finite_mask(out.u), StatusCode::singular,
+             "discrete attitude law (80): the torque u_k is not finite");
   return out;
+}
+
+/// <I − exp(r^), K> without cancellation (spec §5): (1 − cos θ) nᵀ(tr K·I − K) n =
+/// B(θ²) rᵀ(tr K·I − K) r with B = (1 − cos θ)/θ² the Rodrigues coefficient. Each r_i enters
+/// once, through r_i², so an interval enclosure of it is tight (certify).
+template <class T>
+T morse_rotvec(const Vec3<T>& r, const Vec3<T>& K) {
+  const T theta2 = r.squaredNorm();
+  T A, B;
+  rodrigues_coefficients(theta2, A, B);
+  const T r0 = r(0), r1 = r(1), r2 = r(2);
+  return B * ((K(1) + K(2)) * (r0 * r0) + (K(0) + K(2)) * (r1 * r1) + (K(0) + K(1)) * (r2 * r2));
+}
+
+/// The Morse part of (66) over one step at hover, Q_{k+1} = Q_k F_k:
+/// <I − Q F, K> − <I − Q, K> = −<Q (F − I), K>, from E = F − I (so3_exp_minus_identity): the
+/// O(Δt) increment computed directly, not as a difference of two O(1) values (certify).
+template <class T>
+T morse_increment(const Mat3<T>& Q, const Mat3<T>& F_minus_I, const Vec3<T>& K) {
+  const Mat3<T> QE = Q * F_minus_I;
+  return -(K(0) * QE(0, 0) + K(1) * QE(1, 1) + K(2) * QE(2, 2));
+}
+
+/// The same when tracking, Q_{k+1} = F_dᵀ Q F (17): with E = F − I, E_d = F_d − I,
+/// Q_{k+1} − Q = E_dᵀ Q + Q E + E_dᵀ Q E, and the increment is −<that, K>.
+template <class T>
+T morse_increment(const Mat3<T>& Q, const Mat3<T>& Fd_minus_I, const Mat3<T>& F_minus_I, const Vec3<T>& K) {
+  const Mat3<T> QE = Q * F_minus_I;
+  const Mat3<T> D = Fd_minus_I.transpose() * (Q + QE) + QE;
+  return -(K(0) * D(0, 0) + K(1) * D(1, 1) + K(2) * D(2, 2));
 }
 
 // ---------------------------------------------------------------------------

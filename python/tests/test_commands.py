@@ -57,11 +57,20 @@ def test_reproduce_equals_cli_json(src, tmp_path):
 
 
 def test_verify_equals_cli_json(src, tmp_path):
-    cli("verify", "problems/paper-helix.toml", "--no-cvode", "--json", tmp_path / "verify.json", "--quiet")
+    cli("verify", "problems/paper-helix.toml", "--no-cvode", "--json", tmp_path / "verify.json", "--quiet",
+        "--attitudes", "6", "--seed", "3", "--s-max", "0.2", "--psi-max", "0.4", "--threads", "2")
     with open(tmp_path / "verify.json") as f:
         want = json.load(f)
-    got = ftstune.verify(ftstune.load("problems/paper-helix.toml"), cvode=False)
+    p = ftstune.load("problems/paper-helix.toml")
+    got = ftstune.verify(p, cvode=False, attitudes=6, seed=3, s_max=0.2, psi_max=0.4, threads=2)
     assert got == want and len(got["runs"]) == 12
+    basins = [r["convergence_over_SO3"] for r in got["runs"] if "convergence_over_SO3" in r]
+    assert basins and all(b["count"] == 6 and b["seed"] == 3 and b["s_max"] == 0.2 for b in basins)
+    assert all("claims" in r for r in got["runs"])
+    with pytest.raises(ValueError, match="--psi-max"):
+        ftstune.verify(p, psi_max=1.0)
+    with pytest.raises(ValueError, match="--attitudes"):
+        ftstune.verify(p, attitudes=-1)
 
 
 def test_tolerance_equals_cli_json(src, tmp_path):
@@ -70,7 +79,8 @@ def test_tolerance_equals_cli_json(src, tmp_path):
     with open(tmp_path / "tol.json") as f:
         want = json.load(f)
     p = ftstune.load("problems/paper-helix-tuned.toml")
-    assert ftstune.tolerance(p, s_max=0.1, psi_max=0.5, random_runs=4) == want
+    got = ftstune.tolerance(p, s_max=0.1, psi_max=0.5, random_runs=4)
+    assert got == want and len(got["per_dt"]) == len(p.get("scenario.study"))
     with pytest.raises(ValueError, match="--psi-max"):
         ftstune.tolerance(p, s_max=0.1, psi_max=1.5)
 
