@@ -12,6 +12,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "ftstune_version.hpp"
 #include "src/problem_io.hpp"
 #include "src/thread_pool.hpp"
@@ -35,14 +36,6 @@ std::string g17(double x) {
   s.precision(17);
   s << x;
   return s.str();
-}
-
-nlohmann::json verdict_fractions(const certify::VolumeFractions& f) {
-  return {{"certified", f.certified},
-          {"refuted", f.refuted},
-          {"excluded", f.excluded},
-          {"undecided", f.undecided},
-          {"violated_everywhere", f.violated_everywhere}};
 }
 
 /// 2-D slices of the leaves through the origin of the other coordinates: (r_x, omega_x) and
@@ -81,61 +74,6 @@ std::string slice_body(const std::string& data, const std::string& xl, const std
             names[v] + "'";
   }
   return body + "\n";
-}
-
-nlohmann::json certificate_json(const ProblemFile& pf, const CertifyResult& R, int threads) {
-  const certify::CertifySummary& S = R.summary;
-  nlohmann::json j;
-  j["function"] = to_string(R.spec.function);
-  if (R.spec.function == certify::Function::position) j["position_V"] = to_string(R.spec.position_V);
-  j["function_text"] = R.function_text;
-  j["condition"] = to_string(R.spec.condition);
-  j["condition_text"] = R.condition_text;
-  if (R.spec.condition == certify::Condition::rate) j["rate"] = {{"gamma", R.spec.gamma}, {"alpha", R.spec.alpha}};
-  j["v_min"] = R.spec.v_min;
-  j["coordinates"] = S.names;
-  j["region"] = {{"lower", S.lower}, {"upper", S.upper}};
-  nlohmann::json fixed = nlohmann::json::object();
-  for (const certify::ResolvedCoordinate& c : certify::resolve_coordinates(R.spec))
-    if (!c.in_region) fixed[c.name] = c.lower;
-  j["fixed"] = fixed;
-  nlohmann::json par = nlohmann::json::object();
-  for (const auto& [k, v] : R.parameters) par[k] = v;
-  j["parameters"] = par;
-  j["status"] = to_string(S.status);
-  j["message"] = S.message;
-  j["fractions"] = verdict_fractions(S.fractions);
-  j["certified_of_judged"] = S.certified_of_judged;
-  nlohmann::json boxes = nlohmann::json::array();
-  for (const certify::Leaf& l : S.leaves)
-    boxes.push_back({{"lower", l.lower}, {"upper", l.upper}, {"verdict", to_string(l.verdict)}, {"depth", l.depth}});
-  j["boxes"] = std::move(boxes);
-  j["tree"] = S.tree;
-  nlohmann::json ces = nlohmann::json::array();
-  for (const certify::Counterexample& c : S.counterexamples)
-    ces.push_back({{"point", c.point},
-                   {"dV", c.g_double},
-                   {"V", c.V_double},
-                   {"dV_enclosure", {c.g.lo(), c.g.hi()}},
-                   {"leaf", c.leaf}});
-  j["counterexamples"] = std::move(ces);
-  j["boxes_evaluated"] = S.boxes_evaluated;
-  j["invalid_evaluations"] = S.invalid_evaluations;
-  j["inconsistent_enclosures"] = S.inconsistent_enclosures;
-  j["max_depth_reached"] = S.max_depth_reached;
-  j["limits"] = {{"max_depth", R.spec.max_depth},   {"max_boxes", R.spec.max_boxes},
-                 {"max_seconds", R.spec.max_seconds}, {"hit_depth", S.hit_depth},
-                 {"hit_boxes", S.hit_boxes},         {"hit_time", S.hit_time}};
-  j["samples"] = {{"points", R.samples.points},
-                  {"violations", R.samples.violations},
-                  {"max_dV", R.samples.max_g},
-                  {"max_dV_over_V", R.samples.max_g_over_V},
-                  {"seed", R.spec.seed}};
-  j["seconds"] = S.seconds;
-  j["boxes_per_second"] = S.boxes_per_second;
-  j["threads"] = threads;
-  j["problem_toml"] = problem_file_toml(pf);
-  return j;
 }
 
 certify::Verdict verdict_of(const std::string& s, const std::string& where) {
@@ -225,12 +163,7 @@ int run(const CertifyArgs& a) {
   out.file(a.json);
   out.directory(a.out);
   const int threads = thread_count(a.threads);
-  CertifyResult R;
-  try {
-    R = certify::certify_problem(pf.problem, *pf.certify, threads);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  const CertifyResult R = run_certify(pf, threads);
   const certify::CertifySummary& S = R.summary;
   std::cout << "ftstune " FTSTUNE_VERSION " certify " << pf.problem.source << "\n  function  " << R.function_text
             << "\n  condition " << R.condition_text << "\n  region   ";

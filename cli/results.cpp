@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "certify/certify.hpp"
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
@@ -373,6 +374,80 @@ std::string worst_case_toml(const Problem& pb, const FalsifyResult& r, const Fal
                               to_string(scheme) + ", optimizer " + a.optimizer + ", budget " + std::to_string(a.budget) +
                               ", seed " + std::to_string(a.seed),
                           "replay: ftstune simulate THIS_FILE --scheme " + std::string(to_string(scheme)) + " --out DIR"});
+}
+
+namespace {
+nlohmann::json verdict_fractions(const certify::VolumeFractions& f) {
+  return {{"certified", f.certified},
+          {"refuted", f.refuted},
+          {"excluded", f.excluded},
+          {"undecided", f.undecided},
+          {"violated_everywhere", f.violated_everywhere}};
+}
+
+}  // namespace
+
+certify::CertifyResult run_certify(const ProblemFile& pf, int threads) {
+  try {
+    return certify::certify_problem(pf.problem, *pf.certify, threads);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads) {
+  const certify::CertifySummary& S = R.summary;
+  nlohmann::json j;
+  j["function"] = to_string(R.spec.function);
+  if (R.spec.function == certify::Function::position) j["position_V"] = to_string(R.spec.position_V);
+  j["function_text"] = R.function_text;
+  j["condition"] = to_string(R.spec.condition);
+  j["condition_text"] = R.condition_text;
+  if (R.spec.condition == certify::Condition::rate) j["rate"] = {{"gamma", R.spec.gamma}, {"alpha", R.spec.alpha}};
+  j["v_min"] = R.spec.v_min;
+  j["coordinates"] = S.names;
+  j["region"] = {{"lower", S.lower}, {"upper", S.upper}};
+  nlohmann::json fixed = nlohmann::json::object();
+  for (const certify::ResolvedCoordinate& c : certify::resolve_coordinates(R.spec))
+    if (!c.in_region) fixed[c.name] = c.lower;
+  j["fixed"] = fixed;
+  nlohmann::json par = nlohmann::json::object();
+  for (const auto& [k, v] : R.parameters) par[k] = v;
+  j["parameters"] = par;
+  j["status"] = to_string(S.status);
+  j["message"] = S.message;
+  j["fractions"] = verdict_fractions(S.fractions);
+  j["certified_of_judged"] = S.certified_of_judged;
+  nlohmann::json boxes = nlohmann::json::array();
+  for (const certify::Leaf& l : S.leaves)
+    boxes.push_back({{"lower", l.lower}, {"upper", l.upper}, {"verdict", to_string(l.verdict)}, {"depth", l.depth}});
+  j["boxes"] = std::move(boxes);
+  j["tree"] = S.tree;
+  nlohmann::json ces = nlohmann::json::array();
+  for (const certify::Counterexample& c : S.counterexamples)
+    ces.push_back({{"point", c.point},
+                   {"dV", c.g_double},
+                   {"V", c.V_double},
+                   {"dV_enclosure", {c.g.lo(), c.g.hi()}},
+                   {"leaf", c.leaf}});
+  j["counterexamples"] = std::move(ces);
+  j["boxes_evaluated"] = S.boxes_evaluated;
+  j["invalid_evaluations"] = S.invalid_evaluations;
+  j["inconsistent_enclosures"] = S.inconsistent_enclosures;
+  j["max_depth_reached"] = S.max_depth_reached;
+  j["limits"] = {{"max_depth", R.spec.max_depth},   {"max_boxes", R.spec.max_boxes},
+                 {"max_seconds", R.spec.max_seconds}, {"hit_depth", S.hit_depth},
+                 {"hit_boxes", S.hit_boxes},         {"hit_time", S.hit_time}};
+  j["samples"] = {{"points", R.samples.points},
+                  {"violations", R.samples.violations},
+                  {"max_dV", R.samples.max_g},
+                  {"max_dV_over_V", R.samples.max_g_over_V},
+                  {"seed", R.spec.seed}};
+  j["seconds"] = S.seconds;
+  j["boxes_per_second"] = S.boxes_per_second;
+  j["threads"] = threads;
+  j["problem_toml"] = problem_file_toml(pf);
+  return j;
 }
 
 }  // namespace ftstune

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "certify/certify.hpp"
 #include "cli/problem_file.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/rollout.hpp"
@@ -145,5 +146,10 @@ struct FalsifyRequest {
 FalsifySettings falsify_settings(const FalsifyRequest& a);
 /// The worst case as the problem file falsify --out writes (simulate replays it).
 std::string worst_case_toml(const Problem& pb, const FalsifyResult& r, const FalsifyRequest& a);
+
+/// The branch and bound of ftstune certify over pf's [certify] (present); UsageError on bad input.
+certify::CertifyResult run_certify(const ProblemFile& pf, int threads);
+/// certify --json without the record: every leaf, counterexamples, fractions, limits, samples.
+nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads);
 
 }  // namespace ftstune

@@ -616,6 +616,20 @@ py::object tolerance(const PyProblem& p, double s_max, double psi_max, int rando
   return with_record(std::move(j), snap->problem);
 }
 
+py::object certify_py(const PyProblem& p, int threads) {
+  const auto snap = p.pf;
+  require_integer_in("--threads", threads, 0, max_threads());
+  if (!snap->certify)
+    throw UsageError(snap->problem.source + ": no [certify] section (see problems/hover-attitude-certify.toml)");
+  const int n = thread_count(threads);
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    j = certificate_json(*snap, run_certify(*snap, n), n);
+  }
+  return with_record(std::move(j), snap->problem, snap->tune ? &*snap->tune : nullptr);
+}
+
 py::object gap(const PyProblem& p) {
   const auto snap = p.pf;
   nlohmann::json runs;
@@ -880,6 +894,11 @@ PYBIND11_MODULE(ftstune, m) {
         "(bound_impulse, bound_torque, neighbourhood, empirical_torque per class, ratio, per_dt, ...,\n"
         "problem, versions). initial_conditions: how many a disturbance must be tolerated from;\n"
         "strict_S is --strict-S. Releases the GIL.");
+  m.def("certify", &certify_py, py::arg("problem"), py::arg("threads") = 0,
+        "Proves one-step Lyapunov decrease over the box of states of the problem's [certify]\n"
+        "section by interval branch and bound, as `ftstune certify --json`: status, fractions,\n"
+        "every leaf ('boxes', 'tree'), counterexamples, limits, samples, seconds, problem_toml,\n"
+        "problem, versions. threads 0: all cores. Releases the GIL.");
   m.def("gap", &gap, py::arg("problem"),
         "The discretisation gap, as `ftstune gap --json`: each scheme on each (dt, T) of the study on\n"
         "the LGVI model and the CVODE plant (sampled-data), with their largest differences. A CVODE\n"

@@ -108,3 +108,17 @@ def test_falsify_writes_the_cli_worst_case(src, tmp_path):
     assert s["final_position_error"] + s["final_attitude_error"] == pytest.approx(r["search"]["objective"], rel=1e-12)
     with pytest.raises(ValueError, match="--budget"):
         ftstune.falsify(p, budget=0)
+
+
+def test_certify_equals_cli_json(src, tmp_path):
+    cli("certify", "problems/hover-attitude-certify.toml", "--set", "certify.max_boxes=300", "--threads", "2",
+        "--json", tmp_path / "cert.json")
+    with open(tmp_path / "cert.json") as f:
+        want = json.load(f)
+    got = ftstune.certify(ftstune.load("problems/hover-attitude-certify.toml", set={"certify.max_boxes": 300}),
+                          threads=2)
+    timing = ("seconds", "boxes_per_second")
+    assert {k: v for k, v in got.items() if k not in timing} == {k: v for k, v in want.items() if k not in timing}
+    assert got["boxes_evaluated"] == 300 and got["limits"]["hit_boxes"]
+    with pytest.raises(ValueError, match=r"no \[certify\] section"):
+        ftstune.certify(ftstune.load("problems/paper-helix.toml"))
