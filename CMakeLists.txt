@@ -3,7 +3,7 @@ project(ftstune VERSION 0.1.0 LANGUAGES CXX)
 
 # Finite-time-stable tracking controllers on SE(3): model, laws, rollouts (src/),
 # Monte Carlo campaigns (campaign/), verification (verify/), tuning (tuning/), certified regions
-# (certify/), command line (cli/), tests (tests/).
+# (certify/), command line (cli/), Python module (python/), tests (tests/).
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -32,6 +32,7 @@ if(FTSTUNE_SANITIZE)
 endif()
 
 include(cmake/Dependencies.cmake)
+include(cmake/Python.cmake)
 
 add_subdirectory(src)
 add_subdirectory(batch)
@@ -43,6 +44,9 @@ add_subdirectory(cli)
 if(FTSTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(FTSTUNE_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # The problem loader and --set under libFuzzer, with address and undefined-behaviour

@@ -7,6 +7,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
 #include "src/thread_pool.hpp"
@@ -15,70 +16,17 @@
 namespace ftstune {
 namespace {
 
-struct ToleranceArgs {
+struct ToleranceArgs : ToleranceRequest {
   ProblemArgs problem;
-  double s_max = 0, psi_max = 0;
-  int random_runs = 16;
-  int initial_conditions = 4;
-  bool strict_S = false;
-  std::int64_t seed = 1;
-  int threads = 0;
   std::string json;
 };
-
-nlohmann::json class_json(const ToleranceClass& c, double bound) {
-  return {{"empirical_torque", c.empirical_torque}, {"ratio", c.empirical_torque / bound}, {"worst", c.worst},
-          {"cases", c.cases}, {"skipped_above_nyquist", c.skipped}, {"non_monotone", c.non_monotone},
-          {"unbounded", c.unbounded}};
-}
-
-const ToleranceClass* find_class(const std::vector<ToleranceClass>& v, const std::string& name) {
-  for (const auto& c : v)
-    if (c.name == name) return &c;
-  return nullptr;
-}
-
-nlohmann::json grid_json(const ToleranceGrid& g) {
-  nlohmann::json emp = nlohmann::json::object(), detail = nlohmann::json::object();
-  for (const auto& c : g.classes) {
-    emp[c.name] = c.cases > 0 ? nlohmann::json(c.empirical_torque) : nlohmann::json(nullptr);
-    detail[c.name] = class_json(c, g.bound.bound_torque);
-  }
-  const ToleranceClass* constant = find_class(g.classes, "constant");
-  return {{"dt", g.grid.dt},
-          {"tf", g.grid.tf},
-          {"bound_torque", g.bound.bound_torque},
-          {"bound_impulse", g.bound.bound_impulse},
-          {"bound_readings", {{"printed", g.readings.printed}, {"exponent_1_over_p", g.readings.exponent_1p},
-                              {"J_weighted", g.readings.J_weighted}}},
-          {"steady_state_torque", g.steady_state_torque},
-          {"steady_state_worst", g.steady_state_worst},
-          {"steady_state_ratio", constant && g.steady_state_torque > 0 ? constant->empirical_torque / g.steady_state_torque : 0.0},
-          {"empirical_torque", emp},
-          {"classes", detail},
-          {"undisturbed_enters", g.undisturbed_enters},
-          {"ratio", g.ratio},
-          {"holds", g.holds},
-          {"holds_readings", {{"printed", g.ratio >= 1},
-                              {"exponent_1_over_p", g.ratio * g.bound.bound_torque >= g.readings.exponent_1p},
-                              {"J_weighted", g.ratio * g.bound.bound_torque >= g.readings.J_weighted}}}};
-}
 
 int run(const ToleranceArgs& a) {
   Outputs out("tolerance");
   const ProblemFile pf = load_problem_file(a.problem);
   out.file(a.json);
   const Problem& pb = pf.problem;
-  if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
-  if (!(a.s_max > 0)) throw UsageError("--s-max must be > 0");
-  ToleranceSettings s;
-  s.s_max = a.s_max;
-  s.psi_max = a.psi_max;
-  s.random_runs = a.random_runs;
-  s.initial_conditions = a.initial_conditions;
-  s.strict_S = a.strict_S;
-  s.seed = static_cast<std::uint64_t>(a.seed);
-  s.threads = thread_count(a.threads);
+  const ToleranceSettings s = tolerance_settings(a);
   ToleranceResult r;
   try {
     r = measure_tolerance_study(pb, s);
@@ -111,7 +59,6 @@ int run(const ToleranceArgs& a) {
   std::cout << "torques in N m; ratio = min over the classes of empirical / bound (82); const/ss = empirical constant / "
                "steady-state prediction\n"
             << t.header();
-  nlohmann::json per_dt = nlohmann::json::array();
   for (const ToleranceGrid& g : r.per_dt) {
     const auto cell = [&](const char* name) {
       const ToleranceClass* c = find_class(g.classes, name);
@@ -127,7 +74,6 @@ int run(const ToleranceArgs& a) {
                         constant && g.steady_state_torque > 0 ? fixed(constant->empirical_torque / g.steady_state_torque, 3)
                                                               : "-",
                         fixed(g.ratio, 3), verdict});
-    per_dt.push_back(grid_json(g));
   }
   std::cout << "('*': a magnitude below the bisection's result failed; the value is the largest passing one below it)\n";
   std::cout << "\nworst cases:\n";
@@ -138,27 +84,7 @@ int run(const ToleranceArgs& a) {
                 << (c.unbounded ? " (" + std::to_string(c.unbounded) + " never failed: lower bounds)" : "") << "\n";
   std::cout << "\nratio > 1: the bound is conservative by that factor; < 1: the bound (82) is violated (a disturbance "
                "below it kept the errors out of N).\n";
-  if (!a.json.empty()) {
-    nlohmann::json classes = nlohmann::json::object();
-    for (const auto& c : r.classes) classes[c.name] = class_json(c, r.bound.bound_torque);
-    const nlohmann::json j = {{"bound_impulse", r.bound.bound_impulse},
-                              {"bound_torque", r.bound.bound_torque},
-                              {"s_max", s.s_max},
-                              {"psi_max", s.psi_max},
-                              {"neighbourhood", {{"directions", n.directions}, {"exits_before_pi", n.exits_before_pi},
-                                                 {"stay_in_S", n.stay_in_S}, {"well_defined", n.well_defined()},
-                                                 {"max_exit_angle", n.max_exit_angle},
-                                                 {"theta_max", r.N.theta_max}}},
-                              {"undisturbed_enters", r.undisturbed_enters},
-                              {"empirical_torque", classes},
-                              {"ratio", r.classes.empty() ? 0.0 : r.classes[0].empirical_torque / r.bound.bound_torque},
-                              {"per_dt", per_dt},
-                              {"initial_conditions", s.initial_conditions},
-                              {"strict_S", s.strict_S},
-                              {"seed", s.seed},
-                              {"random_runs", s.random_runs}};
-    out.stage(a.json, json_text(j, pb));
-  }
+  if (!a.json.empty()) out.stage(a.json, json_text(tolerance_json(r, s), pb));
   out.commit();
   if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
   return 0;

@@ -7,105 +7,27 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/results.hpp"
 #include "cli/table.hpp"
-#include "src/thread_pool.hpp"
 #include "verify/study.hpp"
 
 namespace ftstune {
 namespace {
 
-struct VerifyArgs {
+struct VerifyArgs : VerifyRequest {
   ProblemArgs problem;
   std::string json;
   bool cvode = true;  // include the CVODE sampled-data plant
   bool quiet = false;
-  int attitudes = 64;  // Haar-uniform initial attitudes per LGVI case
-  std::int64_t seed = 1;
-  double s_max = 0.1, psi_max = 0.5;
-  int threads = 0;
 };
-
-nlohmann::json basin_json(const AttitudeBasin& b, const AttitudeSampling& s) {
-  nlohmann::json reached = nlohmann::json::object();
-  for (int i = 0; i < 4; ++i) reached[critical_point_name(i)] = b.reached[i];
-  return {{"count", b.count}, {"seed", b.seed}, {"s_max", s.s_max}, {"psi_max", s.psi_max},
-          {"theta_reached", s.theta_reached}, {"into_N", b.into_N}, {"reached", reached}, {"none", b.none},
-          {"failed", b.failed}, {"failed_samples", b.failed_samples}, {"first_failure", b.first_failure}};
-}
-
-nlohmann::json optional_json(const std::optional<long>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
-
-nlohmann::json lemma_json(const ComponentAnalysis& c) {
-  const LemmaCheck& l = c.lemma;
-  const DecreaseRate& f = c.fitted;
-  return {{"alpha", l.alpha},
-          {"alpha_source", l.alpha_source},
-          {"gamma_min", l.available ? nlohmann::json(l.gamma_min) : nlohmann::json(nullptr)},
-          {"gamma_min_step", l.gamma_min_step},
-          {"holds", l.holds},
-          {"steps", l.steps_used},
-          {"violations", l.violations},
-          {"violation_steps", l.violation_steps},
-          {"alpha_fitted", f.available ? nlohmann::json(f.alpha) : nlohmann::json(nullptr)},
-          {"alpha_fitted_in_unit_interval", f.alpha_in_unit_interval()},
-          {"gamma_min_fitted", f.available ? nlohmann::json(f.gamma_min) : nlohmann::json(nullptr)},
-          {"steps_fitted", f.steps_used}};
-}
-
-nlohmann::json verification_json(const RunVerification& v) {
-  const IncrementStats& t = v.components[0].inc;
-  nlohmann::json comps = nlohmann::json::array();
-  for (const auto& c : v.components)
-    comps.push_back({{"name", c.name}, {"dV_max", c.inc.dV_max}, {"argmax_step", c.inc.argmax_step},
-                     {"positive", c.inc.positive}, {"significant", c.inc.significant},
-                     {"noise_floor_max", c.inc.noise_floor_max}, {"threshold_at_argmax", c.inc.floor_at_argmax},
-                     {"dV_max_significant", c.inc.dV_max_significant},
-                     {"argmax_significant_step", c.inc.argmax_significant_step},
-                     {"worst_relative", c.worst_relative}, {"decrease_rate", lemma_json(c)}});
-  nlohmann::json claims = nlohmann::json::array();
-  for (const Claim& c : v.claims)
-    claims.push_back({{"claim", c.claim}, {"function", c.function}, {"statement", c.statement},
-                      {"holds", c.holds ? nlohmann::json(*c.holds) : nlohmann::json(nullptr)},
-                      {"applies", c.holds.has_value()}, {"evidence", c.evidence}});
-  const ConvergenceAnalysis& c = v.convergence;
-  return {{"scheme", to_string(v.scheme)},
-          {"plant", v.plant},
-          {"coupling", to_string(v.coupling)},
-          {"dt", v.dt},
-          {"tf", v.tf},
-          {"status", to_string(v.result.status)},
-          {"dV_max", t.dV_max},
-          {"dV_max_pos", v.component("V_pos").inc.dV_max},
-          {"dV_max_att", v.component("V_att").inc.dV_max},
-          {"dV_max_l", v.component("V_l").inc.dV_max},
-          {"dV_argmax_step", t.argmax_step},
-          {"positive_increments", t.positive},
-          {"significant_positive_increments", t.significant},
-          {"settling_step", optional_json(c.settle_step_position)},
-          {"attitude_settling_step", optional_json(c.settle_step_attitude)},
-          {"final_position_error", c.final_position_error},
-          {"final_attitude_error", c.final_attitude_error},
-          {"stalled", c.stalled},
-          {"tail_decay", c.tail_decay},
-          {"verdict", v.verdict},
-          {"components", comps},
-          {"claims", claims}};
-}
 
 int run(const VerifyArgs& a) {
   Outputs out("verify");
   const ProblemFile pf = load_problem_file(a.problem);
   out.file(a.json);
-  if (!(a.psi_max > 0 && a.psi_max < 1)) throw UsageError("--psi-max must satisfy 0 < psi_max < 1 (eq 81)");
-  AttitudeSampling sampling;
-  sampling.count = a.attitudes;
-  sampling.seed = static_cast<std::uint64_t>(a.seed);
-  sampling.s_max = a.s_max;
-  sampling.psi_max = a.psi_max;
-  sampling.threads = thread_count(a.threads);
+  const AttitudeSampling sampling = attitude_sampling(a);
   const std::vector<StudyRollout> study = run_study(pf.problem, true);
   const std::vector<StudyVerification> verified = verify_study(study, a.cvode, a.quiet, &sampling);
-  nlohmann::json runs = nlohmann::json::array();
   const TextTable table({Column::left_aligned("scheme", 10), Column::left_aligned("plant", 6),
                          Column::left_aligned("coupling", 14), Column::right_aligned("dt", 5),
                          Column::right_aligned("T", 5), Column::left_aligned("status", 12),
@@ -145,17 +67,14 @@ int run(const VerifyArgs& a) {
         lem += " [" + fixed(c.fitted.alpha, 2) + (c.fitted.alpha_in_unit_interval() ? "]" : " OUT]");
     }
     lemma_lines.push_back(lem);
-    nlohmann::json j = verification_json(v);
     if (vr.basin) {
       const AttitudeBasin& b = *vr.basin;
-      j["convergence_over_SO3"] = basin_json(b, sampling);
       std::string line = name + ": into N " + std::to_string(b.into_N) + " of " + std::to_string(b.count) + "; reached";
       for (int i = 0; i < 4; ++i) line += " " + critical_point_name(i) + " " + std::to_string(b.reached[i]);
       line += ", none " + std::to_string(b.none) + ", failed " + std::to_string(b.failed);
       if (!b.first_failure.empty()) line += " (first: " + b.first_failure + ")";
       basin_lines.push_back(line);
     }
-    runs.push_back(j);
   }
   std::cout << "\nLemma 3.1 per component: gamma_min of V_k+1 - V_k <= -gamma_k V_k^alpha with alpha = 1/p (the theory's), "
                "over the steps whose increment is above the noise floor ('!': violated or not testable); "
@@ -174,7 +93,7 @@ int run(const VerifyArgs& a) {
                "floor nu_k + nu_k+1, the precision V can be computed to at those steps, docs/verification.md):\n";
   for (const auto& v : verdicts) std::cout << v << "\n";
   std::cout << "These are the worst cases found along these rollouts, not proofs.\n";
-  if (!a.json.empty()) out.stage(a.json, json_text({{"runs", runs}}, pf.problem));
+  if (!a.json.empty()) out.stage(a.json, json_text(verify_json(verified, sampling), pf.problem));
   out.commit();
   if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
   return 0;

@@ -1,0 +1,921 @@
+// The Python module ftstune: the toolkit over the same libraries as the command line
+// (ftstune::core, tuning, verify and the app library's command results, cli/results.hpp).
+// Problems keep their text and overrides, so every change goes through the loader's
+// validation exactly like `--set`; results are the commands' JSON as Python objects;
+// trajectories are numpy arrays that own their memory. Long calls release the GIL.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "cli/output.hpp"
+#include "cli/results.hpp"
+#include "ftstune_version.hpp"
+#include "src/interrupt.hpp"
+#include "src/problem_io.hpp"
+#include "src/thread_pool.hpp"
+
+namespace py = pybind11;
+using namespace ftstune;
+
+namespace {
+
+// ---------- errors ----------
+
+/// ftstune.SolverError (set at module import).
+PyObject* solver_error = nullptr;
+
+// ---------- JSON -> Python ----------
+
+py::object to_py(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& x : j) l.append(to_py(x));
+      return std::move(l);
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_py(it.value());
+      return std::move(d);
+    }
+    default: return py::none();
+  }
+}
+
+// ---------- Python value -> the text after "key=" of --set ----------
+
+std::string number_text(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  std::string s(buf);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string value_text(const py::handle& v, const std::string& key) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();  // as the CLI: TOML, else a bare string
+  if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
+  if (py::isinstance<py::float_>(v)) return number_text(v.cast<double>());
+  py::module_ np = py::module_::import("numpy");
+  if (py::isinstance(v, np.attr("ndarray"))) return value_text(v.attr("tolist")(), key);
+  if (py::isinstance(v, np.attr("generic"))) return value_text(v.attr("item")(), key);
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    std::string s = "[";
+    bool first = true;
+    for (const py::handle& x : v) {
+      s += (first ? "" : ", ") + value_text(x, key);
+      first = false;
+    }
+    return s + "]";
+  }
+  throw py::type_error(key + ": a value of type " + py::str(v.get_type().attr("__name__")).cast<std::string>() +
+                       " cannot be a problem value (bool, int, float, str or a list of them)");
+}
+
+std::vector<std::string> set_list(const py::object& set) {
+  std::vector<std::string> out;
+  if (set.is_none()) return out;
+  if (!py::isinstance<py::dict>(set)) throw py::type_error("set: a dict {\"section.key\": value}");
+  for (const auto& [k, v] : set.cast<py::dict>()) {
+    const std::string key = py::str(k).cast<std::string>();
+    out.push_back(key + "=" + value_text(v, key));
+  }
+  return out;
+}
+
+// ---------- Problem ----------
+
+/// A problem file as the command line reads it: its text, its name and the overrides
+/// applied, and the validated result.
+/// The last simulate's run, reused by the next one on the same problem (its workspace is
+/// prepared once); a call that finds it busy (another thread) uses its own.
+struct SimulationCache {
+  std::mutex m;
+  SimulationRun run;
+};
+
+struct PyProblem {
+  std::string text, name;
+  std::vector<std::string> sets;
+  // an immutable snapshot: a call that released the GIL keeps its own reference, so set()
+  // from another thread never changes a problem under a running computation
+  std::shared_ptr<const ProblemFile> pf;
+  std::shared_ptr<SimulationCache> cache = std::make_shared<SimulationCache>();
+
+  PyProblem() = default;
+  PyProblem(const PyProblem& o) : text(o.text), name(o.name), sets(o.sets), pf(o.pf) {}
+  PyProblem& operator=(const PyProblem&) = delete;
+
+  void reload() { pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::parse(text, name, sets))); }
+  void set(const std::string& key, const py::handle& value) {
+    sets.push_back(key + "=" + value_text(value, key));
+    try {
+      reload();
+    } catch (...) {
+      sets.pop_back();
+      throw;
+    }
+  }
+  py::object get(const std::string& key) const {
+    const nlohmann::json all = problem_file_json(*pf);
+    const nlohmann::json* j = &all;
+    std::string rest = key;
+    while (true) {
+      const auto dot = rest.find('.');
+      const std::string part = rest.substr(0, dot);
+      if (!j->is_object() || !j->contains(part)) throw UsageError(key + ": unknown key (see ftstune schema)");
+      j = &(*j)[part];
+      if (dot == std::string::npos) break;
+      rest = rest.substr(dot + 1);
+    }
+    return to_py(*j);
+  }
+};
+
+std::vector<std::string> with_grid(std::vector<std::string> sets, const std::optional<double>& dt,
+                                   const std::optional<double>& tf) {
+  if (dt) sets.push_back("scenario.dt=" + number_text(*dt));
+  if (tf) sets.push_back("scenario.tf=" + number_text(*tf));
+  return sets;
+}
+
+PyProblem load(const std::optional<std::string>& path_in, const py::object& set, std::optional<double> dt,
+               std::optional<double> tf) {
+  const std::string path = path_in ? *path_in : source_file("problems/paper-helix.toml");
+  PyProblem p;
+  p.sets = with_grid(set_list(set), dt, tf);
+  p.pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::load(path, p.sets)));  // the file's checks and the loader's
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  p.text = os.str();
+  p.name = path;
+  return p;
+}
+
+PyProblem loads(const std::string& text, const py::object& set, const std::string& name, std::optional<double> dt,
+                std::optional<double> tf) {
+  PyProblem p;
+  p.text = text;
+  p.name = name;
+  p.sets = with_grid(set_list(set), dt, tf);
+  p.reload();
+  return p;
+}
+
+// ---------- arrays ----------
+
+/// A new float64 / int64 / bool array of the given shape, owning its memory (uninitialised).
+template <class T>
+py::array_t<T> new_array(const std::vector<py::ssize_t>& shape) {
+  return py::array_t<T>(shape);
+}
+void make_read_only(py::array& a) { py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_; }
+
+/// The float64 column groups of trajectory.csv: name and width (1, 3 or 9 = row-major 3x3),
+/// in the order ArraySet::fill writes them.
+struct Column {
+  const char* name;
+  int width;
+};
+template <class V>
+void put3(const V& v, double* o) {
+  o[0] = v(0), o[1] = v(1), o[2] = v(2);
+}
+void put9(const Mat3d& M, double* o) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) o[3 * i + j] = M(i, j);
+}
+const std::vector<Column>& columns() {
+  static const std::vector<Column> c = {
+      {"t", 1},
+      {"b", 3},
+      {"v", 3},
+      {"b_d", 3},
+      {"R", 9},
+      {"Omega", 3},
+      {"f", 1},
+      {"tau", 3},
+      {"V_pos", 1},
+      {"V_att", 1},
+      {"V_l", 1},
+      {"att_err", 1},
+      {"v_d", 3},
+      {"phi", 3},
+      {"R_d", 9},
+      {"Omega_d", 3},
+      {"omega", 3},
+      {"psi", 3},
+      {"l", 3},
+      {"Phi", 1},
+      {"V_psi", 1},
+      {"V_morse", 1},
+      {"V_ct", 1},
+      {"V", 1},
+      {"f_applied", 1},
+      {"tau_applied", 3},
+  };
+  return c;
+}
+
+/// Shape of a column for the leading axes (N+1,) or (M, N+1).
+std::vector<py::ssize_t> column_shape(std::vector<py::ssize_t> lead, int width) {
+  if (width == 3) lead.push_back(3);
+  if (width == 9) lead.insert(lead.end(), {3, 3});
+  return lead;
+}
+
+/// The arrays of one run or a batch: made with the GIL held, filled through raw pointers
+/// (without it). `padded`: rows after a run's end are NaN (k = -1, clipped = False).
+struct ArraySet {
+  std::vector<py::array_t<double>> arrays;
+  std::vector<double*> data;
+  std::vector<py::ssize_t> stride;  // doubles per row
+  py::array_t<std::int64_t> k;
+  py::array_t<bool> clipped;
+  std::int64_t* k_data = nullptr;
+  bool* clipped_data = nullptr;
+
+  ArraySet(const std::vector<py::ssize_t>& lead, bool padded) {
+    for (const Column& c : columns()) {
+      arrays.push_back(new_array<double>(column_shape(lead, c.width)));
+      data.push_back(arrays.back().mutable_data());
+      stride.push_back(c.width);
+      if (padded) std::fill(data.back(), data.back() + arrays.back().size(), std::nan(""));
+    }
+    k = new_array<std::int64_t>(lead);
+    clipped = new_array<bool>(lead);
+    k_data = k.mutable_data();
+    clipped_data = clipped.mutable_data();
+    if (padded) {
+      std::fill(k_data, k_data + k.size(), -1);
+      std::fill(clipped_data, clipped_data + clipped.size(), false);
+    }
+  }
+  /// Copies rows 0..rows−1 of ws to row offset `first` (run i of a batch: first = i (N+1)),
+  /// every column of a row in one pass (direct writes, in the order of columns()).
+  void fill(const RolloutWorkspace<double>& ws, long rows, py::ssize_t first) {
+    for (long r = 0; r < rows; ++r) {
+      const StepRecord<double>& x = ws.rows[r];
+      const py::ssize_t row = first + r;
+      size_t c = 0;
+      auto s1 = [&](double v) { data[c++][row] = v; };
+      auto s3 = [&](const Vec3d& v) { put3(v, data[c++] + 3 * row); };
+      auto s9 = [&](const Mat3d& M) { put9(M, data[c++] + 9 * row); };
+      s1(x.t), s3(x.b), s3(x.v), s3(x.bd), s9(x.R), s3(x.Omega), s1(x.f), s3(x.tau), s1(x.V_pos), s1(x.V_att()),
+          s1(x.V_l), s1(x.att_err), s3(x.vd), s3(x.phi), s9(x.Rd), s3(x.Omegad), s3(x.omega), s3(x.psi), s3(x.l),
+          s1(x.Phi), s1(x.V_psi), s1(x.V_morse), s1(x.V_ct), s1(x.V()), s1(x.f_applied), s3(x.tau_applied);
+      k_data[row] = x.k;
+      clipped_data[row] = x.clipped;
+    }
+  }
+  /// The arrays by name, read-only.
+  py::dict to_dict() const {
+    py::dict d;
+    const auto& cols = columns();
+    auto put = [&d](const char* name, py::array a) {
+      make_read_only(a);
+      d[py::str(name)] = a;
+    };
+    put("k", k);
+    for (size_t c = 0; c < cols.size(); ++c) put(cols[c].name, arrays[c]);
+    put("clipped", clipped);
+    return d;
+  }
+};
+
+/// A run's arrays and summary (what `ftstune simulate` writes), independent of the problem.
+/// The summary dict is made from the run's JSON when first read.
+struct Trajectory {
+  py::dict arrays;
+  std::shared_ptr<const nlohmann::json> json;     // the run's part of summary.json
+  std::shared_ptr<const ProblemFile> problem;     // the snapshot it ran (for the record)
+  mutable py::object summary_dict;
+  long rows = 0;
+  py::object summary() const {
+    if (!summary_dict) {
+      nlohmann::json j = *json;
+      j.update(record_json(problem->problem));  // as run_simulation(..., with_record = true)
+      summary_dict = to_py(j);
+    }
+    return summary_dict;
+  }
+};
+
+Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::string& plant,
+                    const std::optional<std::string>& mode) {
+  const auto snap = p.pf;
+  const auto cache = p.cache;
+  std::unique_lock<std::mutex> lock(cache->m, std::try_to_lock);
+  std::unique_ptr<SimulationRun> own;
+  SimulationRun* run = &cache->run;
+  if (!lock.owns_lock()) run = (own = std::make_unique<SimulationRun>()).get();
+  {
+    py::gil_scoped_release nogil;
+    run_simulation(snap->problem, scheme, plant, mode.value_or(""), *run, false);
+  }
+  Trajectory t;
+  t.rows = run->res.rows;
+  ArraySet set({static_cast<py::ssize_t>(t.rows)}, false);
+  set.fill(run->ws, t.rows, 0);
+  t.arrays = set.to_dict();
+  t.json = std::make_shared<const nlohmann::json>(std::move(run->json));
+  t.problem = snap;
+  return t;
+}
+
+/// simulate_batch: M initial states (any of b0, v0, R0, Omega0 given; the others the
+/// problem's), each rolled out on the LGVI model on the thread pool.
+struct Batch {
+  py::dict arrays;
+  py::list summaries;
+  py::array_t<std::int64_t> rows;
+};
+
+std::vector<Vec3d> vec3_states(const py::object& a, const char* name, long& M) {
+  std::vector<Vec3d> out;
+  if (a.is_none()) return out;
+  const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!arr || arr.ndim() != 2 || arr.shape(1) != 3)
+    throw UsageError(std::string(name) + ": an array of shape (M, 3)");
+  const long m = static_cast<long>(arr.shape(0));
+  if (M >= 0 && m != M)
+    throw UsageError(std::string(name) + ": " + std::to_string(m) + " states, others have " + std::to_string(M));
+  M = m;
+  for (long i = 0; i < m; ++i) {
+    out.emplace_back(arr.at(i, 0), arr.at(i, 1), arr.at(i, 2));
+    if (!out.back().allFinite())  // the file's rule for every number
+      throw UsageError(std::string(name) + "[" + std::to_string(i) + "]: must be finite");
+  }
+  return out;
+}
+
+Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object& R0, const py::object& Omega0,
+                     const py::object& v0, const std::string& scheme_name, long threads) {
+  const auto snap = p.pf;
+  const Problem& pb = snap->problem;
+  Scheme scheme;
+  if (!from_string(scheme_name, scheme))
+    throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + scheme_name + ")");
+  long M = -1;
+  const std::vector<Vec3d> B = vec3_states(b0, "b0", M);
+  const std::vector<Vec3d> W = vec3_states(Omega0, "Omega0", M);
+  const std::vector<Vec3d> Vv = vec3_states(v0, "v0", M);
+  std::vector<Mat3d> Rs;
+  if (!R0.is_none()) {
+    const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(R0);
+    if (!arr || arr.ndim() != 3 || arr.shape(1) != 3 || arr.shape(2) != 3)
+      throw UsageError("R0: an array of shape (M, 3, 3)");
+    const long m = static_cast<long>(arr.shape(0));
+    if (M >= 0 && m != M) throw UsageError("R0: " + std::to_string(m) + " states, others have " + std::to_string(M));
+    M = m;
+    for (long i = 0; i < m; ++i) {
+      Mat3d R;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R(r, c) = arr.at(i, r, c);
+      if (!R.allFinite()) throw UsageError("R0[" + std::to_string(i) + "]: must be finite");
+      Rs.push_back(R);
+    }
+  }
+  if (M < 0) throw UsageError("simulate_batch: give at least one of b0, R0, Omega0, v0");
+  // each state through the scenario schema's own keys (finite; R0 a rotation, projected)
+  std::vector<RigidBodyState<double>> x0(static_cast<size_t>(M));
+  {
+    Problem tmp = pb;
+    std::vector<Section> sections = problem_sections(tmp);
+    Section* sc = nullptr;
+    for (Section& s : sections)
+      if (s.name == "scenario") sc = &s;
+    auto key = [&](const char* n) -> Key& {
+      for (Key& k : sc->keys)
+        if (k.name == n) return k;
+      throw std::logic_error(std::string("scenario has no key ") + n);
+    };
+    for (long i = 0; i < M; ++i) {
+      auto check = [&](const char* n, const KeyValue& v) {
+        const std::string why = key(n).set(v);
+        if (!why.empty()) throw UsageError(std::string(n) + "[" + std::to_string(i) + "]: " + why);
+      };
+      if (!B.empty()) check("b0", B[i]);
+      if (!Vv.empty()) check("v0", Vv[i]);
+      if (!W.empty()) check("Omega0", W[i]);
+      if (!Rs.empty()) check("R0", Rs[i]);
+      x0[i] = initial_state<double>(tmp);
+    }
+  }
+  const long N1 = pb.steps() + 1;
+  ArraySet set({static_cast<py::ssize_t>(M), static_cast<py::ssize_t>(N1)}, true);
+  std::vector<RolloutResult> results(static_cast<size_t>(M));
+  std::vector<RunSummary> summaries(static_cast<size_t>(M));
+  {
+    py::gil_scoped_release nogil;
+    const int nthreads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
+    const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
+    ThreadPool pool(nthreads);
+    // one chunk of runs per thread, each with its own workspace (prepared once)
+    pool.parallel_for(nthreads, [&](int c) {
+      RolloutWorkspace<double> ws;
+      ws.prepare(pb);
+      for (long i = c; i < M; i += nthreads) {
+        results[i] = rollout<double>(model, x0[i], ws);
+        summaries[i] = summarize(pb, scheme, results[i], ws);
+        set.fill(ws, results[i].rows, static_cast<py::ssize_t>(i * N1));
+      }
+    });
+  }
+  Batch b;
+  b.arrays = set.to_dict();
+  b.rows = py::array_t<std::int64_t>(static_cast<py::ssize_t>(M));
+  for (long i = 0; i < M; ++i) {
+    b.rows.mutable_at(i) = results[i].rows;
+    nlohmann::json j = run_json(summaries[i]);
+    j["plant"] = "lgvi";
+    b.summaries.append(to_py(j));
+  }
+  return b;
+}
+
+// ---------- the study commands ----------
+
+py::object with_record(nlohmann::json j, const Problem& pb, const TuneSpec* spec = nullptr) {
+  j.update(record_json(pb, spec));
+  return to_py(j);
+}
+
+py::object reproduce(const PyProblem& p, bool quiet) {
+  const auto snap = p.pf;
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    j = study_json(run_study(snap->problem, quiet));
+  }
+  return with_record(std::move(j), snap->problem);
+}
+
+void require_integer_in(const char* option, long long x, long long lo, long long hi);
+
+py::object verify(const PyProblem& p, bool cvode, bool quiet, int attitudes, std::int64_t seed, double s_max,
+                  double psi_max, int threads) {
+  const auto snap = p.pf;
+  require_integer_in("--attitudes", attitudes, 0, 100000);
+  require_integer_in("--seed", seed, 0, 9223372036854775807LL);
+  require_integer_in("--threads", threads, 0, max_threads());
+  VerifyRequest req;
+  req.attitudes = attitudes;
+  req.seed = seed;
+  req.s_max = s_max;
+  req.psi_max = psi_max;
+  req.threads = threads;
+  const AttitudeSampling sampling = attitude_sampling(req);
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    const std::vector<StudyRollout> study = run_study(snap->problem, true);
+    j = verify_json(verify_study(study, cvode, quiet, &sampling), sampling);
+  }
+  return with_record(std::move(j), snap->problem);
+}
+
+/// Stops a computation from a Python callback (its exception, or Ctrl-C seen there) through
+/// the interrupt flag the computations poll; the Python error is raised after.
+struct CallbackGuard {
+  std::unique_ptr<py::error_already_set> error;
+  ~CallbackGuard() {
+    if (error) interrupt_signal().store(0);
+  }
+  void fail(py::error_already_set&& e) {
+    if (!error) error = std::make_unique<py::error_already_set>(std::move(e));
+    interrupt_signal().store(2);
+  }
+};
+
+py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer, long max_evals, double time_limit,
+                std::int64_t seed, int threads, int multistart, const std::optional<std::string>& local,
+                const std::optional<std::string>& out, const py::object& progress) {
+  const auto snap = p.pf;
+  const ProblemFile& pf = *snap;
+  if (!pf.tune) throw UsageError(pf.problem.source + ": no [tune] section: nothing to tune");
+  if (max_evals < 1) throw UsageError("--max-evals: must be an integer >= 1 (got " + std::to_string(max_evals) + ")");
+  if (!(time_limit > 0) || !std::isfinite(time_limit)) throw UsageError("--time-limit: must be a finite number > 0");
+  if (seed < 0) throw UsageError("--seed: must be in [0, 2^63 - 1]");
+  if (multistart < 1 || multistart > 1000) throw UsageError("--multistart: must be an integer in [1, 1000]");
+  TuneRequest req;
+  req.optimizer = optimizer.value_or("");
+  req.local = local.value_or("");
+  req.max_evals = max_evals;
+  req.time_limit = time_limit;
+  req.seed = seed;
+  req.threads = threads;
+  req.multistart = multistart;
+  req = resolved(req, pf, false);
+  CallbackGuard guard;
+  std::function<void(long, double, double)> cb;
+  if (!progress.is_none())
+    cb = [&progress, &guard](long evals, double best, double secs) {
+      py::gil_scoped_acquire gil;
+      if (guard.error) return;
+      try {
+        progress(evals, best, secs);
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      } catch (py::error_already_set& e) {
+        guard.fail(std::move(e));
+      }
+    };
+  TuneSettings ts = tune_settings(req, cb);
+  ts.population = pf.campaign;  // failure_probability_upper requirements
+  TuneResult r;
+  try {
+    py::gil_scoped_release nogil;
+    r = run_tune(pf.problem, *pf.tune, ts);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  } catch (const Interrupted&) {
+    if (guard.error) throw *guard.error;
+    throw;
+  }
+  if (guard.error) throw *guard.error;
+  const std::string not_met = unmet_requirements(r.requirements);
+  if (not_met.empty() && !tune_succeeded(r)) {
+    PyErr_SetString(solver_error, ("tune: " + r.opt.termination + ": " + r.opt.status.message()).c_str());
+    throw py::error_already_set();
+  }
+  const std::string toml = tuned_problem_toml(pf, r, req);
+  if (out) write_text(*out, toml);
+  nlohmann::json j = tune_json(r, *pf.tune, req);
+  j.update(record_json(pf.problem, &*pf.tune));
+  py::dict d = to_py(j).cast<py::dict>();
+  PyProblem tuned;
+  tuned.text = toml;
+  tuned.name = pf.problem.source;
+  tuned.reload();
+  d["tuned"] = py::cast(std::move(tuned));
+  d["tuned_toml"] = toml;
+  nlohmann::json reqs = nlohmann::json::array();
+  for (const RequirementCheck& c : r.requirements)
+    reqs.push_back({{"name", c.name}, {"value", c.value}, {"bound", c.bound}, {"holds", c.holds}, {"binds", c.binds}});
+  d["requirements"] = to_py(reqs);
+  d["requirements_met"] = not_met.empty();
+  return std::move(d);
+}
+
+/// The command line's numeric option rules, with its messages.
+void require_at_least(const char* option, double x, double lo) {
+  if (!std::isfinite(x) || !(x >= lo))
+    throw UsageError(std::string(option) + ": must be a finite number >= " + number_text(lo) + " (got " + number_text(x) + ")");
+}
+void require_integer_in(const char* option, long long x, long long lo, long long hi) {
+  if (x < lo || x > hi)
+    throw UsageError(std::string(option) + ": must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                     "] (got " + std::to_string(x) + ")");
+}
+
+py::object tolerance(const PyProblem& p, double s_max, double psi_max, int random_runs, int initial_conditions,
+                     bool strict_S, std::int64_t seed, int threads) {
+  const auto snap = p.pf;
+  require_integer_in("--random-runs", random_runs, 1, 1000000);
+  require_integer_in("--initial-conditions", initial_conditions, 1, 1000);
+  require_integer_in("--seed", seed, 0, 9223372036854775807LL);
+  require_integer_in("--threads", threads, 0, max_threads());
+  ToleranceRequest req;
+  req.s_max = s_max;
+  req.psi_max = psi_max;
+  req.random_runs = random_runs;
+  req.initial_conditions = initial_conditions;
+  req.strict_S = strict_S;
+  req.seed = seed;
+  req.threads = threads;
+  const ToleranceSettings ts = tolerance_settings(req);
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    try {
+      j = tolerance_json(measure_tolerance_study(snap->problem, ts), ts);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return with_record(std::move(j), snap->problem);
+}
+
+py::object certify_py(const PyProblem& p, int threads) {
+  const auto snap = p.pf;
+  require_integer_in("--threads", threads, 0, max_threads());
+  if (!snap->certify)
+    throw UsageError(snap->problem.source + ": no [certify] section (see problems/hover-attitude-certify.toml)");
+  const int n = thread_count(threads);
+  nlohmann::json j;
+  {
+    py::gil_scoped_release nogil;
+    j = certificate_json(*snap, run_certify(*snap, n), n);
+  }
+  return with_record(std::move(j), snap->problem, snap->tune ? &*snap->tune : nullptr);
+}
+
+py::object gap(const PyProblem& p) {
+  const auto snap = p.pf;
+  nlohmann::json runs;
+  {
+    py::gil_scoped_release nogil;
+    int failures = 0;
+    runs = run_gap(snap->problem, {}, failures);
+  }
+  return with_record({{"runs", runs}}, snap->problem);
+}
+
+py::dict case_dict(const FalsifyCase& c, const std::string& source) {
+  py::dict d;
+  d["objective"] = c.objective;
+  d["status"] = c.status;
+  py::array_t<double> x(static_cast<py::ssize_t>(c.x.size()));
+  std::copy(c.x.begin(), c.x.end(), x.mutable_data());
+  d["x"] = x;
+  PyProblem q;
+  q.text = problem_to_toml(c.problem);
+  q.name = source;
+  q.reload();
+  d["problem"] = py::cast(std::move(q));
+  return d;
+}
+
+py::object falsify_py(const PyProblem& p, const std::string& scheme, const std::string& objective,
+                      const std::string& optimizer, long budget, std::int64_t seed,
+                      const std::optional<std::vector<double>>& rotation_center, double rotation_max, double omega_max,
+                      double position_max, double velocity_max, double torque_max, const std::optional<std::string>& out) {
+  const auto snap = p.pf;
+  const Problem& pb = snap->problem;
+  FalsifyRequest req;
+  req.scheme = scheme;
+  req.objective = objective;
+  req.optimizer = optimizer;
+  require_integer_in("--budget", budget, 1, 1000000000);
+  require_integer_in("--seed", seed, 0, 9223372036854775807LL);
+  req.budget = budget;
+  req.seed = seed;
+  if (rotation_center) {
+    if (rotation_center->size() != 3) throw UsageError("--rotation-center: 3 numbers");
+    for (double x : *rotation_center)
+      if (!std::isfinite(x)) throw UsageError("--rotation-center: must be finite numbers");
+    req.rotation_center = *rotation_center;
+  }
+  require_at_least("--rotation-max", rotation_max, 0);
+  require_at_least("--omega-max", omega_max, 0);
+  require_at_least("--position-max", position_max, 0);
+  require_at_least("--velocity-max", velocity_max, 0);
+  require_at_least("--torque-max", torque_max, 0);
+  req.rotation_max = rotation_max;
+  req.omega_max = omega_max;
+  req.position_max = position_max;
+  req.velocity_max = velocity_max;
+  req.torque_max = torque_max;
+  const FalsifySettings fs = falsify_settings(req);
+  FalsifyResult r;
+  {
+    py::gil_scoped_release nogil;
+    try {
+      r = falsify(pb, fs);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  const std::string toml = worst_case_toml(pb, r, req);
+  if (out) write_text(*out, toml);
+  py::dict d;
+  d["search"] = case_dict(r.search, pb.source);
+  d["random"] = case_dict(r.random, pb.source);
+  d["search_evaluations"] = r.search_evaluations;
+  d["random_evaluations"] = r.random_evaluations;
+  py::array_t<double> best(static_cast<py::ssize_t>(r.search_best_so_far.size()));
+  std::copy(r.search_best_so_far.begin(), r.search_best_so_far.end(), best.mutable_data());
+  d["search_best_so_far"] = best;
+  d["optimizer_status"] = r.optimizer_status;
+  d["search_beat_random"] = r.search.objective > r.random.objective;
+  d["worst_toml"] = toml;
+  return std::move(d);
+}
+
+/// Seconds of each of `repeats` bare C++ rollouts (workspace prepared once, outside the
+/// timing): the baseline of the Python overhead benchmark (python/bench_overhead.py).
+std::vector<std::pair<double, double>> bench_rollout(const PyProblem& p, const std::string& scheme_name, int repeats) {
+  Scheme scheme;
+  if (!from_string(scheme_name, scheme)) throw UsageError("--scheme: must be one of " + choices_text<Scheme>());
+  const auto snap = p.pf;
+  const Problem& pb = snap->problem;
+  py::gil_scoped_release nogil;
+  RolloutWorkspace<double> ws;
+  ws.prepare(pb);
+  std::vector<std::pair<double, double>> out;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const RolloutResult r = rollout(pb, scheme, ws);
+    const auto t1 = std::chrono::steady_clock::now();
+    const nlohmann::json j = run_json(summarize(pb, scheme, r, ws));
+    const auto t2 = std::chrono::steady_clock::now();
+    out.emplace_back(std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t0).count());
+    if (j.empty()) break;  // keeps j used
+  }
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(ftstune, m) {
+  m.doc() =
+      "ftstune: tune and verify discrete-time finite-time-stable tracking controllers on SE(3).\n\n"
+      "The same C++ library as the ftstune command line, with numpy arrays in and out:\n"
+      "  p = ftstune.load('problems/paper-helix.toml', set={'discrete.kl': 0.5})\n"
+      "  tr = ftstune.simulate(p)            # tr.b (N+1, 3), tr.R (N+1, 3, 3), tr.summary (dict)\n"
+      "Each command's function returns the content of its JSON output as Python objects.\n"
+      "Bad input raises ValueError with the command line's message (naming the key); a failed\n"
+      "optimisation raises ftstune.SolverError; a diverged rollout is a Trajectory whose\n"
+      "summary['status'] says so.";
+  m.attr("__version__") = FTSTUNE_VERSION;
+  solver_error = PyErr_NewExceptionWithDoc("ftstune.SolverError",
+                                           "An optimiser failed (no usable result): the message is the solver's.",
+                                           PyExc_RuntimeError, nullptr);
+  m.attr("SolverError") = py::handle(solver_error);
+
+  py::register_exception_translator([](std::exception_ptr ep) {
+    try {
+      if (ep) std::rethrow_exception(ep);
+    } catch (const ProblemError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const UsageError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const Interrupted& e) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    }
+  });
+
+  py::class_<PyProblem>(m, "Problem",
+                        "A problem file (TOML) as the command line reads it: its text, the overrides applied\n"
+                        "(as --set) and the validated problem. Made by ftstune.load and ftstune.loads.")
+      .def("set", &PyProblem::set, py::arg("key"), py::arg("value"),
+           "Sets one problem field, exactly as `--set key=value` (the same validation; on a\n"
+           "ValueError the problem is unchanged). value: bool, int, float, str (the text after '='\n"
+           "of --set) or a list / numpy array of numbers (a vector or a 3x3 matrix).")
+      .def("get", &PyProblem::get, py::arg("key"),
+           "The value of a field ('section.key', e.g. 'discrete.kl' or 'scenario.R0') as it would be\n"
+           "written: float, int, bool, str, or a list (3-vectors, 3x3 matrices as lists of rows).\n"
+           "A whole section ('discrete') is a dict. Unknown keys raise ValueError.")
+      .def("to_toml", [](const PyProblem& p) { return problem_file_toml(*p.pf); },
+           "The whole problem as TOML that ftstune.loads (and the command line) reads back to the\n"
+           "same values (17 significant digits).")
+      .def("to_dict", [](const PyProblem& p) { return to_py(problem_json(p.pf->problem, p.pf->tune ? &*p.pf->tune : nullptr)); },
+           "The problem record every JSON output carries ({'source': ..., 'plant': {...}, ...}).")
+      .def("copy", [](const PyProblem& p) { return p; }, "An independent copy.")
+      .def_property_readonly("source", [](const PyProblem& p) { return p.pf->problem.source; },
+                             "The file name (or the name given to loads).")
+      .def_property_readonly("overrides", [](const PyProblem& p) { return p.sets; },
+                             "The 'section.key=value' overrides applied so far, in order.")
+      .def_property_readonly("steps", [](const PyProblem& p) { return p.pf->problem.steps(); },
+                             "N = tf / dt: a trajectory has N + 1 rows.")
+      .def("__repr__", [](const PyProblem& p) {
+        return "<ftstune.Problem " + p.pf->problem.source + ", dt " + number_text(p.pf->problem.scenario.dt) + ", tf " +
+               number_text(p.pf->problem.scenario.tf) + ", " + std::to_string(p.sets.size()) + " overrides>";
+      });
+
+  m.def("load", &load, py::arg("path") = py::none(), py::arg("set") = py::none(), py::arg("dt") = py::none(),
+        py::arg("tf") = py::none(),
+        "Loads and validates a problem file like the command line's PROBLEM argument (path None:\n"
+        "the paper problem problems/paper-helix.toml of the source tree). set: {'section.key':\n"
+        "value} overrides applied as --set; dt, tf: as --dt, --tf. Bad input raises ValueError\n"
+        "with the command line's message, naming the file and the key.");
+  m.def("loads", &loads, py::arg("toml_text"), py::arg("set") = py::none(), py::arg("name") = "<string>",
+        py::arg("dt") = py::none(), py::arg("tf") = py::none(),
+        "Parses problem text with the same validation as load; name appears in messages and as\n"
+        "the problem's source.");
+
+  py::class_<Trajectory>(m, "Trajectory",
+                         "One closed-loop run: every column group of trajectory.csv as a read-only numpy array\n"
+                         "that owns its memory (it outlives the problem), and summary, a dict equal to\n"
+                         "summary.json. Rows: N + 1 (= problem.steps + 1) for a complete run; fewer when the\n"
+                         "run failed (summary['status'] says why, summary['failure_step'] where).\n"
+                         "Arrays (float64 unless noted; rows = len(t)):\n"
+                         "  k (rows,) int64; t, f, V, V_pos, V_att, V_l, att_err, Phi, V_psi, V_morse, V_ct,\n"
+                         "  f_applied (rows,); clipped (rows,) bool;\n"
+                         "  b, v, b_d, v_d, Omega, Omega_d, omega, psi, l, phi, tau, tau_applied (rows, 3);\n"
+                         "  R, R_d (rows, 3, 3) (R[k] @ e3 is the thrust axis at step k).")
+      .def("__getattr__",
+           [](const Trajectory& t, const std::string& name) -> py::object {
+             if (t.arrays.contains(name)) return t.arrays[py::str(name)];
+             throw py::attribute_error("Trajectory has no array '" + name + "'");
+           })
+      .def_property_readonly("summary", &Trajectory::summary, "summary.json as a dict (made when first read).")
+      .def_property_readonly("arrays", [](const Trajectory& t) { return t.arrays; },
+                             "Every array by name (a dict; the same objects as the attributes).")
+      .def("__len__", [](const Trajectory& t) { return t.rows; }, "The number of rows.")
+      .def("__dir__", [](const Trajectory& t) {
+        py::list l;
+        for (auto kv : t.arrays) l.append(kv.first);
+        l.append("summary");
+        l.append("arrays");
+        return l;
+      })
+      .def("__repr__", [](const Trajectory& t) {
+        return "<ftstune.Trajectory " + std::to_string(t.rows) + " rows, status " +
+               (*t.json)["status"].get<std::string>() + ">";
+      });
+
+  m.def("simulate", &simulate, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("plant") = "lgvi",
+        py::arg("mode") = py::none(),
+        "One closed loop, as `ftstune simulate`: scheme 'discrete' (eqs 47, 80) or 'continuous'\n"
+        "(eqs 90, 91, sampled); plant 'lgvi' (the discrete model, eq 15) or 'cvode' (SUNDIALS\n"
+        "CVODE); mode (cvode only) 'sampled' or 'continuous', None: the problem's cvode.mode.\n"
+        "The arrays equal trajectory.csv's columns to the last bit; summary equals summary.json.\n"
+        "A diverged or non-finite run is returned (summary['status']), not raised. Releases the GIL.");
+
+  py::class_<Batch>(m, "Batch",
+                    "M closed loops from M initial states: the Trajectory arrays with a leading M axis\n"
+                    "(t: (M, N+1), b: (M, N+1, 3), R: (M, N+1, 3, 3), ...), NaN (k: -1) after a failed run's\n"
+                    "last row; rows (M,) int64 the valid rows of each run; summaries, a list of M dicts\n"
+                    "(summary.json of each run without the problem record).")
+      .def("__getattr__",
+           [](const Batch& b, const std::string& name) -> py::object {
+             if (b.arrays.contains(name)) return b.arrays[py::str(name)];
+             throw py::attribute_error("Batch has no array '" + name + "'");
+           })
+      .def_property_readonly("summaries", [](const Batch& b) { return b.summaries; }, "One dict per run.")
+      .def_property_readonly("rows", [](const Batch& b) { return b.rows; }, "Valid rows of each run (M,).")
+      .def_property_readonly("arrays", [](const Batch& b) { return b.arrays; }, "Every array by name.")
+      .def("__len__", [](const Batch& b) { return py::len(b.summaries); }, "M.");
+
+  m.def("simulate_batch", &simulate_batch, py::arg("problem"), py::arg("b0") = py::none(), py::arg("R0") = py::none(),
+        py::arg("Omega0") = py::none(), py::arg("v0") = py::none(), py::arg("scheme") = "discrete",
+        py::arg("threads") = 0,
+        "M closed loops on the LGVI model from M initial states: b0, Omega0, v0 arrays (M, 3),\n"
+        "R0 (M, 3, 3); those not given are the problem's scenario values. Each state is checked\n"
+        "by the scenario's rules (finite; R0 a rotation, projected onto SO(3) like the file's).\n"
+        "Run i equals simulate() of the problem with those initial values, bit for bit. Runs on\n"
+        "the thread pool (threads 0: all cores) with the GIL released.");
+
+  m.def("reproduce", &reproduce, py::arg("problem"), py::arg("quiet") = true,
+        "The paper's study, as `ftstune reproduce --json`: {'runs': [...], 'table1': path,\n"
+        "'problem': record, 'versions': ...}. quiet=False prints progress on stderr. Releases the GIL.");
+  m.def("verify", &verify, py::arg("problem"), py::arg("cvode") = true, py::arg("quiet") = true,
+        py::arg("attitudes") = 64, py::arg("seed") = 1, py::arg("s_max") = 0.1, py::arg("psi_max") = 0.5,
+        py::arg("threads") = 0,
+        "Lyapunov increments (with their noise floors), Lemma 3.1's decrease rates, the paper's\n"
+        "claims, convergence and verdicts per run, as `ftstune verify --json` ({'runs': [...],\n"
+        "'problem': ..., 'versions': ...}); cvode=False is --no-cvode. attitudes Haar-uniform initial\n"
+        "attitudes (seed) per LGVI case give each its 'convergence_over_SO3' into N (81) of s_max,\n"
+        "psi_max (attitudes=0: none); threads 0: all cores. Releases the GIL.");
+  m.def("tune", &tune, py::arg("problem"), py::arg("optimizer") = py::none(), py::arg("max_evals") = 2000,
+        py::arg("time_limit") = 300.0, py::arg("seed") = 1, py::arg("threads") = 0, py::arg("multistart") = 1,
+        py::arg("local") = py::none(), py::arg("out") = py::none(), py::arg("progress") = py::none(),
+        "Tunes the gains of the problem's [tune] section, as `ftstune tune`: the content of --json\n"
+        "(optimizer, seed, status, evaluations, initial_cost, final_cost, history, problem,\n"
+        "versions) plus 'tuned' (a Problem), 'tuned_toml' (the text --out writes, also written to\n"
+        "out when given), 'requirements' and 'requirements_met'. progress(evaluations, best_cost,\n"
+        "seconds) is called with the GIL held; an exception it raises (or Ctrl-C) stops the tuning\n"
+        "and is raised here. A failed optimisation raises ftstune.SolverError. Releases the GIL.");
+  m.def("tolerance", &tolerance, py::arg("problem"), py::arg("s_max"), py::arg("psi_max"), py::arg("random_runs") = 16,
+        py::arg("initial_conditions") = 4, py::arg("strict_S") = false, py::arg("seed") = 1, py::arg("threads") = 0,
+        "The disturbance bound of eq (82) for the neighbourhood N (81) against the tolerance the\n"
+        "closed loop shows, on every (dt, T) of the study, as `ftstune tolerance --json`\n"
+        "(bound_impulse, bound_torque, neighbourhood, empirical_torque per class, ratio, per_dt, ...,\n"
+        "problem, versions). initial_conditions: how many a disturbance must be tolerated from;\n"
+        "strict_S is --strict-S. Releases the GIL.");
+  m.def("certify", &certify_py, py::arg("problem"), py::arg("threads") = 0,
+        "Proves one-step Lyapunov decrease over the box of states of the problem's [certify]\n"
+        "section by interval branch and bound, as `ftstune certify --json`: status, fractions,\n"
+        "every leaf ('boxes', 'tree'), counterexamples, limits, samples, seconds, problem_toml,\n"
+        "problem, versions. threads 0: all cores. Releases the GIL.");
+  m.def("gap", &gap, py::arg("problem"),
+        "The discretisation gap, as `ftstune gap --json`: each scheme on each (dt, T) of the study on\n"
+        "the LGVI model and the CVODE plant (sampled-data), with their largest differences. A CVODE\n"
+        "failure is a run whose cvode status says so (the command exits 1). Releases the GIL.");
+  m.def("falsify", &falsify_py, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("objective") = "dV_max",
+        py::arg("optimizer") = "nlopt:GN_CRS2_LM", py::arg("budget") = 400, py::arg("seed") = 1,
+        py::arg("rotation_center") = py::none(), py::arg("rotation_max") = 3.14159265358979323846,
+        py::arg("omega_max") = 1.0, py::arg("position_max") = 1.0, py::arg("velocity_max") = 0.5,
+        py::arg("torque_max") = 0.0, py::arg("out") = py::none(),
+        "Worst-case search over initial conditions (and a constant torque) against random sampling,\n"
+        "as `ftstune falsify`: 'search' and 'random' (objective, status, x (numpy), problem: the\n"
+        "Problem that replays it), evaluations, search_best_so_far (numpy), optimizer_status,\n"
+        "search_beat_random, and 'worst_toml', the file --out writes (also written to out).\n"
+        "Releases the GIL.");
+  m.def("_bench_rollout", &bench_rollout, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("repeats") = 50,
+        "[(rollout, rollout + summary)] seconds of each C++ rollout on a prepared workspace, alone and\n"
+        "with the run summary and its JSON (no arrays): the baselines of python/bench_overhead.py.");
+  m.def("max_threads", &max_threads, "The most threads any call may ask for (4 x the cores).");
+}
