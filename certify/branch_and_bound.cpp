@@ -141,6 +141,20 @@ class Runner {
     return best;
   }
 
+  /// Encloses g and V on the box and records in `o` that it was evaluated, whether the
+  /// enclosure is usable, and (if so) its g and V.
+  BoxEnclosure enclose(const Node& nd, Outcome& o) const {
+    BoxEnclosure e = ev_.enclose(nd.lo.data(), nd.hi.data());
+    o.evaluated = true;
+    o.valid = e.valid && !e.inconsistent;
+    o.inconsistent = e.inconsistent;
+    if (o.valid) {
+      o.g = e.g;
+      o.V = e.V;
+    }
+    return e;
+  }
+
   Outcome run(const Node& nd, const Counterexample* inherited, bool time_up) const {
     Outcome o;
     const CertifyLimits& L = opt_.limits;
@@ -152,14 +166,7 @@ class Runner {
       o.verdict = Verdict::refuted;
       if (!refine) return o;
       if (time_up) return o;  // a refuted leaf (not evaluated)
-      const BoxEnclosure e = ev_.enclose(nd.lo.data(), nd.hi.data());
-      o.evaluated = true;
-      o.valid = e.valid && !e.inconsistent;
-      o.inconsistent = e.inconsistent;
-      if (o.valid) {
-        o.g = e.g;
-        o.V = e.V;
-      }
+      const BoxEnclosure e = enclose(nd, o);
       if (o.valid && violated_on_box(e)) {
         o.violated_everywhere = true;
         return o;
@@ -169,13 +176,8 @@ class Runner {
       return o;
     }
     if (time_up) return o;  // undecided, not evaluated
-    const BoxEnclosure e = ev_.enclose(nd.lo.data(), nd.hi.data());
-    o.evaluated = true;
-    o.valid = e.valid && !e.inconsistent;
-    o.inconsistent = e.inconsistent;
+    const BoxEnclosure e = enclose(nd, o);
     if (o.valid) {
-      o.g = e.g;
-      o.V = e.V;
       if (e.g.hi() < 0) {
         o.verdict = Verdict::certified;
         return o;

@@ -85,9 +85,7 @@ TuneSettings settings_of(const TuneArgs& a, const ProblemFile& pf) {
     progress = [](long evals, double best, double secs) {
       std::fprintf(stderr, "[tune] %6ld evaluations  best cost %.6e  %.1f s\n", evals, best, secs);
     };
-  TuneSettings ts = tune_settings(a, progress);
-  ts.population = pf.campaign;
-  return ts;
+  return tune_settings(a, pf, progress);
 }
 
 /// The cost term named `name` (its index), or a UsageError naming the choices.

@@ -164,8 +164,10 @@ std::string optimizer_text(const TuneRequest& a) {
   return local ? a.optimizer + " (local " + a.local + ")" : a.optimizer;
 }
 
-TuneSettings tune_settings(const TuneRequest& a, std::function<void(long, double, double)> progress) {
+TuneSettings tune_settings(const TuneRequest& a, const ProblemFile& pf,
+                           std::function<void(long, double, double)> progress) {
   TuneSettings ts;
+  ts.population = pf.campaign;  // the population of failure_probability_upper requirements
   ts.optimizer = a.optimizer;
   ts.threads = thread_count(a.threads);
   ts.opt.max_evals = a.max_evals;

@@ -86,8 +86,11 @@ struct TuneRequest {
 TuneRequest resolved(TuneRequest a, const ProblemFile& pf, bool pareto);
 /// "nlopt:AUGLAG (local LN_SBPLX)" where a local algorithm is used, else the optimiser.
 std::string optimizer_text(const TuneRequest& a);
-/// The tuner's settings; `progress` (may be empty) gets (evaluations, best cost, seconds).
-TuneSettings tune_settings(const TuneRequest& a, std::function<void(long, double, double)> progress);
+/// The tuner's settings for the problem file (its [campaign] is the population of
+/// failure_probability_upper requirements); `progress` (may be empty) gets (evaluations,
+/// best cost, seconds).
+TuneSettings tune_settings(const TuneRequest& a, const ProblemFile& pf,
+                           std::function<void(long, double, double)> progress);
 /// The requirements in a tuned file's [meta] record.
 std::string requirements_meta(const std::vector<RequirementCheck>& checks);
 /// "a (value 1); b (value -)": the requirements not met, or empty.

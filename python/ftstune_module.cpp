@@ -541,8 +541,7 @@ py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer,
         guard.fail(std::move(e));
       }
     };
-  TuneSettings ts = tune_settings(req, cb);
-  ts.population = pf.campaign;  // failure_probability_upper requirements
+  const TuneSettings ts = tune_settings(req, pf, cb);
   TuneResult r;
   try {
     py::gil_scoped_release nogil;

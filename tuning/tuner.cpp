@@ -245,11 +245,13 @@ void check_population(const TuneSpec& spec, const TuneSettings& settings) {
           "a failure_probability_upper requirement needs the population it is over: a [campaign] section");
 }
 
-/// The population figure (failure_probability_upper) at a candidate problem.
-PopulationFigure population_at(const Problem& candidate, const TuneSettings& settings) {
+/// The population figure (failure_probability_upper) at the gains u: the candidate problem is
+/// built only when a requirement asks for it (not on every evaluation of the others).
+PopulationFigure population_at(const Problem& pb, const TuneSpec& spec, const std::vector<double>& u,
+                               const TuneSettings& settings) {
   if (!settings.population) return {};
-  return [candidate, &settings](const Requirement& r) {
-    return failure_probability_upper(candidate, *settings.population, r.samples, settings.threads);
+  return [&pb, &spec, &u, &settings](const Requirement& r) {
+    return failure_probability_upper(with_parameters(pb, spec, u), *settings.population, r.samples, settings.threads);
   };
 }
 
@@ -258,7 +260,12 @@ std::vector<RequirementCheck> recheck(const Problem& tuned, const TuneSpec& spec
   std::vector<RunSummary> runs;
   CostEvaluator check(tuned, TuneSpec{spec.scheme, {}, spec.weights, spec.scenarios, spec.worst_case, {}}, 1);
   check.evaluate({}, nullptr, &runs);
-  return check_requirements(spec, tuning_scenarios(tuned, spec), runs, population_at(tuned, settings));
+  PopulationFigure figure;
+  if (settings.population)
+    figure = [&](const Requirement& r) {
+      return failure_probability_upper(tuned, *settings.population, r.samples, settings.threads);
+    };
+  return check_requirements(spec, tuning_scenarios(tuned, spec), runs, figure);
 }
 
 }  // namespace
@@ -276,7 +283,7 @@ TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings&
                            [&](const std::vector<double>& u, double& cost, double* g) {
                              std::vector<RunSummary> runs;
                              cost = ev.evaluate(u, nullptr, &runs).total;
-                             requirement_constraints(spec, runs, g, population_at(with_parameters(pb, spec, u), settings));
+                             requirement_constraints(spec, runs, g, population_at(pb, spec, u, settings));
                            });
   const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) {
     return constrained ? ledger.cost(u) : ev.evaluate(u).total;
@@ -327,7 +334,7 @@ ParetoResult pareto_front(const Problem& pb, const TuneSpec& spec, const TuneSet
       std::vector<RunSummary> runs;
       const CostBreakdown c = ev.evaluate(u, nullptr, &runs);
       cost = c.status == StatusCode::ok ? c.terms[goal] : c.total;  // a failed run costs the penalty
-      requirement_constraints(spec, runs, g, population_at(with_parameters(pb, spec, u), settings));
+      requirement_constraints(spec, runs, g, population_at(pb, spec, u, settings));
       if (bounded) g[m] = c.status == StatusCode::ok ? (c.terms[goal_b] - epsilon) / scale : 1e3;
     });
     const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) { return ledger.cost(u); };
