@@ -20,6 +20,12 @@ namespace ftstune {
 
 void run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant, const std::string& mode,
                     SimulationRun& r, bool with_record) {
+  run_rollout(pb, scheme, plant, mode, r);
+  summarize_simulation(pb, r, with_record);
+}
+
+void run_rollout(const Problem& pb, const std::string& scheme, const std::string& plant, const std::string& mode,
+                 SimulationRun& r) {
   r.stats = CvodeStats{};
   if (!from_string(scheme, r.scheme))
     throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + scheme + ")");
@@ -37,6 +43,9 @@ void run_simulation(const Problem& pb, const std::string& scheme, const std::str
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+}
+
+void summarize_simulation(const Problem& pb, SimulationRun& r, bool with_record) {
   r.summary = summarize(pb, r.scheme, r.res, r.ws, 1e-3, r.cvode ? StateSource::integrated : StateSource::lgvi);
   r.json = run_json(r.summary);
   r.json["plant"] = r.cvode ? "cvode" : "lgvi";

@@ -47,6 +47,11 @@ struct SimulationRun {
 /// leaves the problem record out of r.json (a caller adding record_json(pb) itself later).
 void run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant, const std::string& mode,
                     SimulationRun& r, bool with_record = true);
+/// run_simulation in two parts: the rollout into r.ws / r.res (the choices checked as there),
+/// then r.summary and r.json from them (a caller wanting the rows first, the summary later).
+void run_rollout(const Problem& pb, const std::string& scheme, const std::string& plant, const std::string& mode,
+                 SimulationRun& r);
+void summarize_simulation(const Problem& pb, SimulationRun& r, bool with_record = true);
 inline SimulationRun run_simulation(const Problem& pb, const std::string& scheme, const std::string& plant,
                                     const std::string& mode) {
   SimulationRun r;

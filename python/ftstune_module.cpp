@@ -16,6 +16,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <type_traits>
 
 #include "cli/command.hpp"
 #include "cli/output.hpp"
@@ -37,26 +38,57 @@ PyObject* solver_error = nullptr;
 
 // ---------- JSON -> Python ----------
 
-py::object to_py(const nlohmann::json& j) {
+/// A new reference to j as Python objects, through the C API (the summary of every simulate
+/// is converted when read: no intermediate std::string or pybind11 handles).
+PyObject* to_py_raw(const nlohmann::json& j) {
+  using t = nlohmann::json::value_t;
   switch (j.type()) {
-    case nlohmann::json::value_t::null: return py::none();
-    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
-    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
-    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
-    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
-    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
-    case nlohmann::json::value_t::array: {
-      py::list l;
-      for (const auto& x : j) l.append(to_py(x));
-      return std::move(l);
+    case t::boolean: return PyBool_FromLong(j.get<bool>());
+    case t::number_integer: return PyLong_FromLongLong(j.get<std::int64_t>());
+    case t::number_unsigned: return PyLong_FromUnsignedLongLong(j.get<std::uint64_t>());
+    case t::number_float: return PyFloat_FromDouble(j.get<double>());
+    case t::string: {
+      const std::string& s = j.get_ref<const std::string&>();
+      return PyUnicode_FromStringAndSize(s.data(), static_cast<Py_ssize_t>(s.size()));
     }
-    case nlohmann::json::value_t::object: {
-      py::dict d;
-      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_py(it.value());
-      return std::move(d);
+    case t::array: {
+      PyObject* l = PyList_New(static_cast<Py_ssize_t>(j.size()));
+      if (!l) return nullptr;
+      Py_ssize_t i = 0;
+      for (const auto& x : j) {
+        PyObject* v = to_py_raw(x);
+        if (!v) {
+          Py_DECREF(l);
+          return nullptr;
+        }
+        PyList_SET_ITEM(l, i++, v);  // steals v
+      }
+      return l;
     }
-    default: return py::none();
+    case t::object: {
+      PyObject* d = PyDict_New();
+      if (!d) return nullptr;
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        const std::string& k = it.key();
+        PyObject* key = PyUnicode_FromStringAndSize(k.data(), static_cast<Py_ssize_t>(k.size()));
+        PyObject* v = key ? to_py_raw(it.value()) : nullptr;
+        const int rc = v ? PyDict_SetItem(d, key, v) : -1;
+        Py_XDECREF(key);
+        Py_XDECREF(v);
+        if (rc != 0) {
+          Py_DECREF(d);
+          return nullptr;
+        }
+      }
+      return d;
+    }
+    default: Py_RETURN_NONE;  // null (and discarded)
   }
+}
+py::object to_py(const nlohmann::json& j) {
+  PyObject* o = to_py_raw(j);
+  if (!o) throw py::error_already_set();
+  return py::reinterpret_steal<py::object>(o);
 }
 
 // ---------- Python value -> the text after "key=" of --set ----------
@@ -107,11 +139,31 @@ std::vector<std::string> set_list(const py::object& set) {
 
 /// A problem file as the command line reads it: its text, its name and the overrides
 /// applied, and the validated result.
-/// The last simulate's run, reused by the next one on the same problem (its workspace is
-/// prepared once); a call that finds it busy (another thread) uses its own.
+/// Prepared runs of simulate on one problem, reused by its next calls (a workspace is
+/// prepared once): a Trajectory holds its run until its summary is made (or it is freed),
+/// then gives it back.
 struct SimulationCache {
   std::mutex m;
-  SimulationRun run;
+  std::unique_ptr<SimulationRun> spare;
+  std::unique_ptr<SimulationRun> take() {
+    std::lock_guard<std::mutex> l(m);
+    return spare ? std::move(spare) : std::make_unique<SimulationRun>();
+  }
+  void give(std::unique_ptr<SimulationRun> r) {
+    std::lock_guard<std::mutex> l(m);
+    if (!spare) spare = std::move(r);
+  }
+};
+
+/// The problem record of a snapshot (record_json), made once for every trajectory of it.
+struct RecordCache {
+  std::mutex m;
+  std::shared_ptr<const nlohmann::json> record;
+  std::shared_ptr<const nlohmann::json> get(const Problem& pb) {
+    std::lock_guard<std::mutex> l(m);
+    if (!record) record = std::make_shared<const nlohmann::json>(record_json(pb));
+    return record;
+  }
 };
 
 struct PyProblem {
@@ -120,13 +172,17 @@ struct PyProblem {
   // an immutable snapshot: a call that released the GIL keeps its own reference, so set()
   // from another thread never changes a problem under a running computation
   std::shared_ptr<const ProblemFile> pf;
+  std::shared_ptr<RecordCache> record = std::make_shared<RecordCache>();  // of pf
   std::shared_ptr<SimulationCache> cache = std::make_shared<SimulationCache>();
 
   PyProblem() = default;
-  PyProblem(const PyProblem& o) : text(o.text), name(o.name), sets(o.sets), pf(o.pf) {}
+  PyProblem(const PyProblem& o) : text(o.text), name(o.name), sets(o.sets), pf(o.pf), record(o.record) {}
   PyProblem& operator=(const PyProblem&) = delete;
 
-  void reload() { pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::parse(text, name, sets))); }
+  void reload() {
+    pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::parse(text, name, sets)));
+    record = std::make_shared<RecordCache>();
+  }
   void set(const std::string& key, const py::handle& value) {
     sets.push_back(key + "=" + value_text(value, key));
     try {
@@ -185,12 +241,27 @@ PyProblem loads(const std::string& text, const py::object& set, const std::strin
 
 // ---------- arrays ----------
 
-/// A new float64 / int64 / bool array of the given shape, owning its memory (uninitialised).
+/// A new C-contiguous float64 / int64 / bool array of shape dims[0..nd), owning its memory
+/// (uninitialised), made by numpy's C API directly (PyArray_NewFromDescr: no shape vectors).
 template <class T>
-py::array_t<T> new_array(const std::vector<py::ssize_t>& shape) {
-  return py::array_t<T>(shape);
+constexpr int npy_type() {
+  if constexpr (std::is_same_v<T, double>) return py::detail::npy_api::NPY_DOUBLE_;
+  else if constexpr (std::is_same_v<T, bool>) return py::detail::npy_api::NPY_BOOL_;
+  else return py::detail::npy_api::NPY_INT64_;
 }
-void make_read_only(py::array& a) { py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_; }
+template <class T>
+py::array new_array(int nd, const Py_intptr_t* dims) {
+  const auto& api = py::detail::npy_api::get();
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, api.PyArray_DescrFromType_(npy_type<T>()), nd, dims,
+                                          nullptr, nullptr, 0, nullptr);  // steals the descriptor
+  if (!a) throw py::error_already_set();
+  return py::reinterpret_steal<py::array>(a);
+}
+template <class T>
+T* array_data(const py::array& a) {
+  return reinterpret_cast<T*>(py::detail::array_proxy(a.ptr())->data);
+}
+void make_read_only(const py::array& a) { py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_; }
 
 /// The float64 column groups of trajectory.csv: name and width (1, 3 or 9 = row-major 3x3),
 /// in the order ArraySet::fill writes them.
@@ -238,62 +309,79 @@ const std::vector<Column>& columns() {
   return c;
 }
 
-/// Shape of a column for the leading axes (N+1,) or (M, N+1).
-std::vector<py::ssize_t> column_shape(std::vector<py::ssize_t> lead, int width) {
-  if (width == 3) lead.push_back(3);
-  if (width == 9) lead.insert(lead.end(), {3, 3});
-  return lead;
-}
-
 /// The arrays of one run or a batch: made with the GIL held, filled through raw pointers
 /// (without it). `padded`: rows after a run's end are NaN (k = -1, clipped = False).
+/// lead: the leading axes, (N+1,) or (M, N+1).
 struct ArraySet {
-  std::vector<py::array_t<double>> arrays;
+  std::vector<py::array> arrays;  // in the order of columns()
   std::vector<double*> data;
-  std::vector<py::ssize_t> stride;  // doubles per row
-  py::array_t<std::int64_t> k;
-  py::array_t<bool> clipped;
+  py::array k, clipped;
   std::int64_t* k_data = nullptr;
   bool* clipped_data = nullptr;
 
-  ArraySet(const std::vector<py::ssize_t>& lead, bool padded) {
+  ArraySet(std::initializer_list<py::ssize_t> lead, bool padded) {
+    const int nl = static_cast<int>(lead.size());
+    Py_intptr_t dims[4];
+    std::copy(lead.begin(), lead.end(), dims);
+    py::ssize_t n = 1;
+    for (py::ssize_t x : lead) n *= x;
+    arrays.reserve(columns().size());
+    data.reserve(columns().size());
     for (const Column& c : columns()) {
-      arrays.push_back(new_array<double>(column_shape(lead, c.width)));
-      data.push_back(arrays.back().mutable_data());
-      stride.push_back(c.width);
-      if (padded) std::fill(data.back(), data.back() + arrays.back().size(), std::nan(""));
+      dims[nl] = dims[nl + 1] = 3;
+      arrays.push_back(new_array<double>(nl + (c.width == 3 ? 1 : c.width == 9 ? 2 : 0), dims));
+      data.push_back(array_data<double>(arrays.back()));
+      if (padded) std::fill(data.back(), data.back() + n * c.width, std::nan(""));
     }
-    k = new_array<std::int64_t>(lead);
-    clipped = new_array<bool>(lead);
-    k_data = k.mutable_data();
-    clipped_data = clipped.mutable_data();
+    k = new_array<std::int64_t>(nl, dims);
+    clipped = new_array<bool>(nl, dims);
+    k_data = array_data<std::int64_t>(k);
+    clipped_data = array_data<bool>(clipped);
     if (padded) {
-      std::fill(k_data, k_data + k.size(), -1);
-      std::fill(clipped_data, clipped_data + clipped.size(), false);
+      std::fill(k_data, k_data + n, -1);
+      std::fill(clipped_data, clipped_data + n, false);
     }
   }
   /// Copies rows 0..rows−1 of ws to row offset `first` (run i of a batch: first = i (N+1)),
-  /// every column of a row in one pass (direct writes, in the order of columns()).
+  /// one column at a time (in the order of columns(); sequential writes, faster than a row
+  /// at a time into 28 arrays).
   void fill(const RolloutWorkspace<double>& ws, long rows, py::ssize_t first) {
+    const StepRecord<double>* x = ws.rows.data();
+    size_t c = 0;
+    auto s1 = [&](auto get) {
+      double* o = data[c++] + first;
+      for (long r = 0; r < rows; ++r) o[r] = get(x[r]);
+    };
+    auto s3 = [&](auto get) {
+      double* o = data[c++] + 3 * first;
+      for (long r = 0; r < rows; ++r) put3(get(x[r]), o + 3 * r);
+    };
+    auto s9 = [&](auto get) {
+      double* o = data[c++] + 9 * first;
+      for (long r = 0; r < rows; ++r) put9(get(x[r]), o + 9 * r);
+    };
+    using S = StepRecord<double>;
+#define FTS_F1(m) s1([](const S& y) { return y.m; })
+#define FTS_F3(m) s3([](const S& y) -> const Vec3d& { return y.m; })
+#define FTS_F9(m) s9([](const S& y) -> const Mat3d& { return y.m; })
+    FTS_F1(t), FTS_F3(b), FTS_F3(v), FTS_F3(bd), FTS_F9(R), FTS_F3(Omega), FTS_F1(f), FTS_F3(tau), FTS_F1(V_pos),
+        FTS_F1(V_att()), FTS_F1(V_l), FTS_F1(att_err), FTS_F3(vd), FTS_F3(phi), FTS_F9(Rd), FTS_F3(Omegad),
+        FTS_F3(omega), FTS_F3(psi), FTS_F3(l), FTS_F1(Phi), FTS_F1(V_psi), FTS_F1(V_morse), FTS_F1(V_ct), FTS_F1(V()),
+        FTS_F1(f_applied), FTS_F3(tau_applied);
+#undef FTS_F1
+#undef FTS_F3
+#undef FTS_F9
+    if (c != data.size()) throw std::logic_error("ArraySet::fill: the columns do not match columns()");
     for (long r = 0; r < rows; ++r) {
-      const StepRecord<double>& x = ws.rows[r];
-      const py::ssize_t row = first + r;
-      size_t c = 0;
-      auto s1 = [&](double v) { data[c++][row] = v; };
-      auto s3 = [&](const Vec3d& v) { put3(v, data[c++] + 3 * row); };
-      auto s9 = [&](const Mat3d& M) { put9(M, data[c++] + 9 * row); };
-      s1(x.t), s3(x.b), s3(x.v), s3(x.bd), s9(x.R), s3(x.Omega), s1(x.f), s3(x.tau), s1(x.V_pos), s1(x.V_att()),
-          s1(x.V_l), s1(x.att_err), s3(x.vd), s3(x.phi), s9(x.Rd), s3(x.Omegad), s3(x.omega), s3(x.psi), s3(x.l),
-          s1(x.Phi), s1(x.V_psi), s1(x.V_morse), s1(x.V_ct), s1(x.V()), s1(x.f_applied), s3(x.tau_applied);
-      k_data[row] = x.k;
-      clipped_data[row] = x.clipped;
+      k_data[first + r] = x[r].k;
+      clipped_data[first + r] = x[r].clipped;
     }
   }
   /// The arrays by name, read-only.
   py::dict to_dict() const {
     py::dict d;
     const auto& cols = columns();
-    auto put = [&d](const char* name, py::array a) {
+    auto put = [&d](const char* name, const py::array& a) {
       make_read_only(a);
       d[py::str(name)] = a;
     };
@@ -305,42 +393,66 @@ struct ArraySet {
 };
 
 /// A run's arrays and summary (what `ftstune simulate` writes), independent of the problem.
-/// The summary dict is made from the run's JSON when first read.
+/// The run summary (noise floors and increments, src/run_summary.hpp) and its dict are made
+/// from the run's rows when summary is first read; until then the trajectory holds the run.
 struct Trajectory {
   py::dict arrays;
-  std::shared_ptr<const nlohmann::json> json;     // the run's part of summary.json
-  std::shared_ptr<const ProblemFile> problem;     // the snapshot it ran (for the record)
-  mutable py::object summary_dict;
+  std::shared_ptr<const ProblemFile> problem;  // the snapshot it ran
+  std::shared_ptr<RecordCache> record;         // its record
   long rows = 0;
+  Trajectory() = default;
+  Trajectory(Trajectory&&) = default;
+  ~Trajectory() { release(); }
+
   py::object summary() const {
     if (!summary_dict) {
-      nlohmann::json j = *json;
-      j.update(record_json(problem->problem));  // as run_simulation(..., with_record = true)
-      summary_dict = to_py(j);
+      {
+        py::gil_scoped_release nogil;
+        std::lock_guard<std::mutex> l(*m);
+        if (run && !json) {
+          summarize_simulation(problem->problem, *run, false);
+          json = std::make_unique<nlohmann::json>(std::move(run->json));
+          json->update(*record->get(problem->problem));  // as run_simulation(..., with_record = true)
+        }
+      }
+      if (!summary_dict) summary_dict = to_py(*json);
+      release();
     }
     return summary_dict;
+  }
+  std::string status() const { return summary()["status"].cast<std::string>(); }
+
+  mutable std::unique_ptr<SimulationRun> run;      // until the summary is made
+  std::weak_ptr<SimulationCache> cache;            // where run goes back to
+  mutable std::unique_ptr<nlohmann::json> json;    // summary.json
+  mutable py::object summary_dict;
+  std::unique_ptr<std::mutex> m = std::make_unique<std::mutex>();
+
+ private:
+  void release() const {
+    if (!m) return;  // moved from
+    std::lock_guard<std::mutex> l(*m);
+    if (!run) return;
+    if (const auto c = cache.lock()) c->give(std::move(run));
+    run.reset();
   }
 };
 
 Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::string& plant,
                     const std::optional<std::string>& mode) {
-  const auto snap = p.pf;
-  const auto cache = p.cache;
-  std::unique_lock<std::mutex> lock(cache->m, std::try_to_lock);
-  std::unique_ptr<SimulationRun> own;
-  SimulationRun* run = &cache->run;
-  if (!lock.owns_lock()) run = (own = std::make_unique<SimulationRun>()).get();
+  Trajectory t;
+  t.problem = p.pf;
+  t.record = p.record;
+  t.cache = p.cache;
+  t.run = p.cache->take();
   {
     py::gil_scoped_release nogil;
-    run_simulation(snap->problem, scheme, plant, mode.value_or(""), *run, false);
+    run_rollout(t.problem->problem, scheme, plant, mode.value_or(""), *t.run);
   }
-  Trajectory t;
-  t.rows = run->res.rows;
+  t.rows = t.run->res.rows;
   ArraySet set({static_cast<py::ssize_t>(t.rows)}, false);
-  set.fill(run->ws, t.rows, 0);
+  set.fill(t.run->ws, t.rows, 0);
   t.arrays = set.to_dict();
-  t.json = std::make_shared<const nlohmann::json>(std::move(run->json));
-  t.problem = snap;
   return t;
 }
 
@@ -832,7 +944,7 @@ PYBIND11_MODULE(ftstune, m) {
       })
       .def("__repr__", [](const Trajectory& t) {
         return "<ftstune.Trajectory " + std::to_string(t.rows) + " rows, status " +
-               (*t.json)["status"].get<std::string>() + ">";
+               t.status() + ">";
       });
 
   m.def("simulate", &simulate, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("plant") = "lgvi",

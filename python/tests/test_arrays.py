@@ -77,3 +77,23 @@ def test_concurrent_simulate_on_one_problem():
     for t in ths:
         t.join()
     assert not bad
+
+
+def test_summary_made_late_is_of_its_own_run():
+    # the summary is made from the run's rows when first read: runs in between (on the same
+    # problem, changed, whose workspaces are reused) must not change it
+    p = ftstune.load(set={"discrete.kl": 0.5})
+    early = ftstune.simulate(p)
+    want_b = np.array(early.b, copy=True)
+    p.set("discrete.kl", 0.1)
+    for _ in range(3):
+        tr = ftstune.simulate(p)
+        assert tr.summary["problem"]["discrete"]["kl"] == 0.1
+        del tr
+    p.set("scenario.tf", 5.0)
+    later = ftstune.simulate(p)
+    assert len(later) == p.steps + 1
+    fresh = ftstune.simulate(ftstune.load(set={"discrete.kl": 0.5}))
+    assert early.summary == fresh.summary and early.summary["problem"]["discrete"]["kl"] == 0.5
+    assert early.summary["dV_max"] != later.summary["dV_max"]
+    assert np.array_equal(early.b, want_b)
