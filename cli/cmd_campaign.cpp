@@ -11,6 +11,7 @@
 #include "campaign/progress.hpp"
 #include "campaign/report.hpp"
 #include "campaign/store.hpp"
+#include "cli/campaign_run.hpp"
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/outputs.hpp"
@@ -40,10 +41,9 @@ struct MergeArgs {
   bool no_fsync = false;
 };
 
-constexpr const char* kProblemAttachment = "problem.toml";
-constexpr const char* kFingerprint = "ftstune " FTSTUNE_VERSION " campaign";
-// no path in it: a merge or a run elsewhere writes the same bytes
-constexpr const char* kWorstHeader = "A sample of a campaign by ftstune " FTSTUNE_VERSION " (its problem: problem.toml in the campaign directory)";
+constexpr const char* kProblemAttachment = kCampaignProblemAttachment;
+constexpr const char* kFingerprint = kCampaignFingerprint;
+constexpr const char* kWorstHeader = kCampaignWorstHeader;
 
 /// 0 complete, 1 sample or I/O failure, 2 bad input, 3 a rank lost, 128+signal stopped.
 int exit_code(const CampaignResult& r) {
@@ -86,34 +86,22 @@ void print_summary(const CampaignModel& model, const CampaignResult& r, const st
 }
 
 int run(CampaignArgs a) {
-  ProblemFile pf = load_problem_file(a.problem);
-  if (!pf.campaign) throw UsageError(a.problem.problem + ": no [campaign] section (see docs/campaign.md)");
-  CampaignSettings& cs = *pf.campaign;
-  if (a.samples) cs.samples = *a.samples;
-  if (a.seed) cs.seed = static_cast<std::uint64_t>(*a.seed);
-  CampaignOptions co;
-  try {
-    co.shard = Shard::parse(a.shard);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--shard: ") + e.what());
-  }
-  std::unique_ptr<CampaignModel> model;
-  try {
-    model = std::make_unique<CampaignModel>(pf.problem, cs);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  CampaignRequest req;
+  req.samples = a.samples;
+  req.seed = a.seed;
+  req.shard = a.shard;
+  req.resume = a.resume;
+  req.durable = !a.no_fsync;
+  req.manifest_interval_s = a.manifest_interval_s;
+  CampaignSetup setup = prepare_campaign(load_problem_file(a.problem), req);  // cli/campaign_run.cpp
+  const ProblemFile& pf = setup.pf;
+  const CampaignSettings& cs = setup.settings();
+  const std::unique_ptr<CampaignModel>& model = setup.model;
+  CampaignOptions& co = setup.options;
   std::unique_ptr<Executor> ex = make_executor(a.parallel);
   collective_check(*ex, [&] { check_output_directory(a.out); });
   const bool writer = ex->is_writer();
 
-  const std::string problem_text = problem_file_toml(pf, {"The problem of a campaign (ftstune campaign)"});
-  const CampaignSpec spec = model->spec(kFingerprint, {attachment(kProblemAttachment, problem_text)});
-  CampaignReport report(*model, {kWorstHeader});
-  co.resume = a.resume;
-  co.durable = !a.no_fsync;
-  co.manifest_interval_s = a.manifest_interval_s;
-  co.finisher = report.finisher(co.durable);
   const bool draw = writer && !a.no_progress && (a.progress || stderr_is_terminal());
   std::unique_ptr<ProgressBar> bar;
   co.on_progress = [&](std::uint64_t done, std::uint64_t before, std::uint64_t owned) {
@@ -124,7 +112,7 @@ int run(CampaignArgs a) {
     std::cout << kFingerprint << " " << pf.problem.source << ": " << cs.samples << " samples, seed " << cs.seed << ", "
               << to_string(cs.scheme) << " scheme on " << to_string(cs.plant) << ", shard " << co.shard.str() << ", "
               << ex->describe() << (a.resume ? ", resuming" : "") << std::endl;
-  const CampaignResult r = run_campaign(spec, [&model](std::uint64_t i) { return model->evaluate(i); }, a.out, *ex, co);
+  const CampaignResult r = run_campaign(setup.spec, setup.sample_function(), a.out, *ex, co);
   if (bar) bar->finish();
   const int code = exit_code(r);
   if (writer) {

@@ -1,0 +1,45 @@
+// The setup of ftstune campaign (cli/campaign_run.hpp), moved here from cmd_campaign.cpp.
+#include "cli/campaign_run.hpp"
+
+#include <stdexcept>
+
+#include "cli/command.hpp"
+
+namespace ftstune {
+
+using namespace ftstune::campaign;
+
+SampleFn CampaignSetup::sample_function() const {
+  const CampaignModel* m = model.get();
+  return [m](std::uint64_t i) { return m->evaluate(i); };
+}
+
+CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
+  if (!pf.campaign) throw UsageError(pf.problem.source + ": no [campaign] section (see docs/campaign.md)");
+  CampaignSetup s;
+  s.pf = std::move(pf);
+  CampaignSettings& cs = *s.pf.campaign;
+  if (a.samples) cs.samples = *a.samples;
+  if (a.seed) cs.seed = static_cast<std::uint64_t>(*a.seed);
+  CampaignOptions& co = s.options;
+  try {
+    co.shard = Shard::parse(a.shard);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--shard: ") + e.what());
+  }
+  try {
+    s.model = std::make_unique<CampaignModel>(s.pf.problem, cs);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const std::string problem_text = problem_file_toml(s.pf, {"The problem of a campaign (ftstune campaign)"});
+  s.spec = s.model->spec(kCampaignFingerprint, {attachment(kCampaignProblemAttachment, problem_text)});
+  s.report = std::make_unique<CampaignReport>(*s.model, std::vector<std::string>{kCampaignWorstHeader});
+  co.resume = a.resume;
+  co.durable = a.durable;
+  co.manifest_interval_s = a.manifest_interval_s;
+  co.finisher = s.report->finisher(co.durable);
+  return s;
+}
+
+}  // namespace ftstune

@@ -1,0 +1,52 @@
+#pragma once
+// The setup of ftstune campaign, shared by the command line (cli/cmd_campaign.cpp) and the
+// Python module: the problem file with --samples / --seed applied, the sample function's
+// model, the campaign's identity, the report that writes worst/ and figures/data/, and the
+// store's options; so a campaign from Python writes the same directory, byte for byte.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "campaign/model.hpp"
+#include "campaign/report.hpp"
+#include "campaign/store.hpp"
+#include "cli/problem_file.hpp"
+#include "ftstune_version.hpp"
+
+namespace ftstune {
+
+inline constexpr const char* kCampaignProblemAttachment = "problem.toml";
+inline constexpr const char* kCampaignFingerprint = "ftstune " FTSTUNE_VERSION " campaign";
+// no path in it: a merge or a run elsewhere writes the same bytes
+inline constexpr const char* kCampaignWorstHeader =
+    "A sample of a campaign by ftstune " FTSTUNE_VERSION " (its problem: problem.toml in the campaign directory)";
+
+/// The options of ftstune campaign that decide what is computed and written.
+struct CampaignRequest {
+  std::optional<long> samples;        // campaign.samples
+  std::optional<std::int64_t> seed;   // campaign.seed
+  std::string shard = "0/1";
+  bool resume = false, durable = true;
+  double manifest_interval_s = 1.0;
+};
+
+/// A campaign ready for run_campaign (the model and report live behind pointers: the
+/// report and the options' finisher refer to them).
+struct CampaignSetup {
+  ProblemFile pf;  // with the request's samples and seed
+  std::unique_ptr<campaign::CampaignModel> model;
+  campaign::CampaignSpec spec;
+  std::unique_ptr<campaign::CampaignReport> report;
+  campaign::CampaignOptions options;  // shard, resume, durability, manifest interval, finisher
+  const campaign::CampaignSettings& settings() const { return *pf.campaign; }
+  /// The sample function (model->evaluate).
+  campaign::SampleFn sample_function() const;
+};
+
+/// UsageError naming the rule: no [campaign] section, a malformed --shard, settings the
+/// model refuses.
+CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a);
+
+}  // namespace ftstune
