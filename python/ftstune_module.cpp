@@ -20,6 +20,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "batch/batch_rollout.hpp"
 #include "cli/campaign_run.hpp"
 #include "cli/command.hpp"
 #include "cli/outputs.hpp"
@@ -471,6 +472,7 @@ struct Batch {
   py::dict arrays;
   py::list summaries;
   py::array_t<std::int64_t> rows;
+  std::string engine;  // which rollout ran them
 };
 
 std::vector<Vec3d> vec3_states(const py::object& a, const char* name, long& M) {
@@ -492,7 +494,7 @@ std::vector<Vec3d> vec3_states(const py::object& a, const char* name, long& M) {
 }
 
 Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object& R0, const py::object& Omega0,
-                     const py::object& v0, const std::string& scheme_name, long threads) {
+                     const py::object& v0, const std::string& scheme_name, long threads, bool simd) {
   const auto snap = p.pf;
   const Problem& pb = snap->problem;
   Scheme scheme;
@@ -548,23 +550,55 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
   ArraySet set({static_cast<py::ssize_t>(M), static_cast<py::ssize_t>(N1)}, true);
   std::vector<RolloutResult> results(static_cast<size_t>(M));
   std::vector<RunSummary> summaries(static_cast<size_t>(M));
+  std::string engine;
   {
     py::gil_scoped_release nogil;
     const int nthreads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
-    const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
     ThreadPool pool(nthreads);
-    // one chunk of runs per thread, each with its own workspace (prepared once)
-    pool.parallel_for(nthreads, [&](int c) {
-      RolloutWorkspace<double> ws;
-      ws.prepare(pb);
-      for (long i = c; i < M; i += nthreads) {
-        results[i] = rollout<double>(model, x0[i], ws);
-        summaries[i] = summarize(pb, scheme, results[i], ws);
-        set.fill(ws, results[i].rows, static_cast<py::ssize_t>(i * N1));
-      }
-    });
+    if (simd && batch::batch_unsupported(pb, scheme).empty()) {
+      // the batched rollout (batch/batch_rollout.hpp, exact math: each lane bitwise equal to
+      // rollout()), one runner per thread, each on chunks of `lanes` runs; the rows of each
+      // lane copied into a scalar workspace for the summary and the arrays
+      std::vector<std::unique_ptr<batch::BatchRunner>> runners;
+      for (int c = 0; c < nthreads; ++c) runners.push_back(batch::make_batch_runner(pb, scheme));
+      const int W = runners.front()->lanes();
+      engine = std::string("batched rollout, ") + batch::to_string(runners.front()->isa()) + ", " + std::to_string(W) +
+               " lanes, exact math";
+      const long chunks = (M + W - 1) / W;
+      pool.parallel_for(nthreads, [&](int c) {
+        batch::BatchRunner& runner = *runners[c];
+        RolloutWorkspace<double> ws;
+        ws.prepare(pb);
+        for (long j = c; j < chunks; j += nthreads) {
+          const long first = j * W;
+          const int count = static_cast<int>(std::min<long>(W, M - first));
+          runner.run(&x0[first], nullptr, count, &results[first]);
+          for (int l = 0; l < count; ++l) {
+            const long i = first + l;
+            runner.copy_rows(l, 0, results[i].state_rows, ws.rows.data());
+            summaries[i] = summarize(pb, scheme, results[i], ws);
+            set.fill(ws, results[i].rows, static_cast<py::ssize_t>(i * N1));
+          }
+        }
+      });
+    } else {
+      engine = "scalar rollout";
+      const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
+      // one chunk of runs per thread, each with its own workspace (prepared once)
+      pool.parallel_for(nthreads, [&](int c) {
+        RolloutWorkspace<double> ws;
+        ws.prepare(pb);
+        for (long i = c; i < M; i += nthreads) {
+          results[i] = rollout<double>(model, x0[i], ws);
+          summaries[i] = summarize(pb, scheme, results[i], ws);
+          set.fill(ws, results[i].rows, static_cast<py::ssize_t>(i * N1));
+        }
+      });
+    }
+    engine += " on " + std::to_string(nthreads) + (nthreads == 1 ? " thread" : " threads");
   }
   Batch b;
+  b.engine = engine;
   b.arrays = set.to_dict();
   b.rows = py::array_t<std::int64_t>(static_cast<py::ssize_t>(M));
   for (long i = 0; i < M; ++i) {
@@ -1117,16 +1151,22 @@ PYBIND11_MODULE(ftstune, m) {
       .def_property_readonly("summaries", [](const Batch& b) { return b.summaries; }, "One dict per run.")
       .def_property_readonly("rows", [](const Batch& b) { return b.rows; }, "Valid rows of each run (M,).")
       .def_property_readonly("arrays", [](const Batch& b) { return b.arrays; }, "Every array by name.")
+      .def_property_readonly("engine", [](const Batch& b) { return b.engine; },
+                             "Which rollout ran the batch: 'batched rollout, <isa>, <W> lanes, exact math on T threads'\n"
+                             "or 'scalar rollout on T threads'.")
       .def("__len__", [](const Batch& b) { return py::len(b.summaries); }, "M.");
 
   m.def("simulate_batch", &simulate_batch, py::arg("problem"), py::arg("b0") = py::none(), py::arg("R0") = py::none(),
         py::arg("Omega0") = py::none(), py::arg("v0") = py::none(), py::arg("scheme") = "discrete",
-        py::arg("threads") = 0,
+        py::arg("threads") = 0, py::arg("simd") = true,
         "M closed loops on the LGVI model from M initial states: b0, Omega0, v0 arrays (M, 3),\n"
         "R0 (M, 3, 3); those not given are the problem's scenario values. Each state is checked\n"
         "by the scenario's rules (finite; R0 a rotation, projected onto SO(3) like the file's).\n"
         "Run i equals simulate() of the problem with those initial values, bit for bit. Runs on\n"
-        "the thread pool (threads 0: all cores) with the GIL released.");
+        "the thread pool (threads 0: all cores) with the GIL released: through the batched SIMD\n"
+        "rollout (exact math, lanes bitwise equal to the scalar one) when the problem and scheme\n"
+        "allow it (the discrete scheme without sensor noise or actuator model) and simd is True,\n"
+        "else the scalar rollout; Batch.engine says which.");
 
   m.def("reproduce", &reproduce, py::arg("problem"), py::arg("quiet") = true,
         "The paper's study, as `ftstune reproduce --json`: {'runs': [...], 'table1': path,\n"

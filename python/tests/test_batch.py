@@ -1,4 +1,5 @@
 # simulate_batch equals M single simulate calls; it releases the GIL.
+import json
 import threading
 import time
 
@@ -74,3 +75,29 @@ def test_gil_released_during_long_call():
     assert t1 - t0 > 0.1, "the call was too short to tell"
     # with the GIL held the ticker could not run at all during the call
     assert len(inside) >= 0.2 * (t1 - t0 - 0.02) / 0.0011, (len(inside), t1 - t0)
+
+
+def test_batched_rollout_equals_scalar_path_with_failures():
+    # more runs than lanes, a partial last chunk, and runs that diverge (the position bound):
+    # the batched SIMD rollout (exact math) and the scalar one agree bit for bit, padding too
+    p = ftstune.load(set={"scenario.tf": 1.5, "options.max_position_error": 1.05})
+    M = 19
+    rng = np.random.default_rng(4)
+    b0 = np.array([1.0, 0.0, 0.0]) + rng.uniform(-0.3, 0.3, size=(M, 3))
+    R0 = np.stack([rot(rng.normal(size=3), rng.uniform(0, 2.5)) for _ in range(M)])
+    fast = ftstune.simulate_batch(p, b0=b0, R0=R0, threads=2)
+    slow = ftstune.simulate_batch(p, b0=b0, R0=R0, threads=1, simd=False)
+    assert fast.engine.startswith("batched rollout") and slow.engine == "scalar rollout on 1 thread"
+    statuses = {s["status"] for s in slow.summaries}
+    assert "diverged" in statuses and "ok" in statuses, statuses
+    assert np.array_equal(fast.rows, slow.rows)
+    for name, a in slow.arrays.items():
+        b = fast.arrays[name]
+        assert a.dtype == b.dtype and a.shape == b.shape, name
+        if a.dtype == np.float64:
+            assert np.array_equal(a.view(np.int64), b.view(np.int64)), name
+        else:
+            assert np.array_equal(a, b), name
+    assert json.dumps(fast.summaries) == json.dumps(slow.summaries)  # NaN (no attitude error) == NaN
+    # what the batched path cannot run goes to the scalar rollout
+    assert ftstune.simulate_batch(p, b0=b0[:2], scheme="continuous").engine.startswith("scalar rollout")
