@@ -81,6 +81,16 @@ ExecResult ThreadExecutor::run(const std::vector<IndexRange>& work, const Sample
   return sched.result(stopping && !sched.halted(), "stop requested");
 }
 
+void raise_if_failed(const ExecResult& r, const char* during) {
+  if (r.ok()) return;
+  throw_if_interrupted(during);
+  switch (r.status) {
+    case ExecStatus::kInterrupted: throw Interrupted(std::string("interrupted during ") + during);
+    case ExecStatus::kRankLost: throw RankLost(r.message);
+    default: throw std::runtime_error(std::string(during) + ": " + r.message);
+  }
+}
+
 TaskResults map_tasks(Executor& executor, std::uint64_t k, const SampleFn& task, const ExecOptions& options) {
   TaskResults out;
   std::vector<IndexRange> work;

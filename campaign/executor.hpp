@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -114,6 +115,18 @@ struct TaskResults {
 /// the records in index order on every process (collective under MPI). The records are
 /// identical for any thread or rank count. On failure `records` holds the delivered prefix.
 TaskResults map_tasks(Executor& executor, std::uint64_t k, const SampleFn& task, const ExecOptions& options = {});
+
+/// A rank of the MPI job went silent (ExecStatus::kRankLost): the command line ends the job
+/// with MPI_Abort after printing the message (MPI_Finalize would wait for the rank forever).
+class RankLost : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// After map_tasks: nothing when `r` completed, else Interrupted (a stop; also when this
+/// process's interrupt flag is set), RankLost, or std::runtime_error with the message;
+/// `during` says what ran ("the random baseline of falsify").
+void raise_if_failed(const ExecResult& r, const char* during);
 
 /// True if `options` asks to stop now.
 inline bool stop_requested(const ExecOptions& options) {

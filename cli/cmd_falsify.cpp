@@ -8,6 +8,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/parallel.hpp"
 #include "cli/results.hpp"
 #include "ftstune_version.hpp"
 #include "src/problem_io.hpp"
@@ -19,6 +20,7 @@ namespace {
 struct FalsifyArgs : FalsifyRequest {
   ProblemArgs problem;
   std::string out;
+  ParallelOptions parallel;
 };
 
 void show(const char* who, const FalsifyCase& c, const std::string& objective) {
@@ -35,15 +37,19 @@ void show(const char* who, const FalsifyCase& c, const std::string& objective) {
 int run(const FalsifyArgs& a) {
   Outputs out("falsify");
   const ProblemFile pf = load_problem_file(a.problem);
-  out.file(a.out);
   const Problem& pb = pf.problem;
   const FalsifySettings s = falsify_settings(a);
+  // threads, or MPI ranks under mpirun: every process computes, the writer (rank 0) prints and writes
+  const std::unique_ptr<campaign::Executor> ex = make_executor(a.parallel);
+  collective_check(*ex, [&] { out.file(a.out); });
+  if (mpi_active() && ex->is_writer()) std::cerr << "ftstune falsify: " << ex->describe() << "\n";
   FalsifyResult r;
   try {
-    r = falsify(pb, s);
+    r = falsify(pb, s, *ex);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  if (!ex->is_writer()) return 0;
   std::cout << "ftstune " FTSTUNE_VERSION " falsify " << pb.source << ": maximise " << a.objective << " ("
             << to_string(s.scheme) << " scheme), " << a.optimizer << " + " << s.local << " polish ("
             << r.optimizer_status << "), " << r.search_evaluations << " rollouts each, seed " << a.seed << "\n";
@@ -83,6 +89,7 @@ void add_falsify(CLI::App& app, Commands& c) {
   cmd->add_option("--torque-max", a->torque_max, "constant torque disturbance box (N m; 0: not searched)")
       ->check(finite_at_least(0));
   cmd->add_option("--out", a->out, "write the worst case as a problem file that simulate replays");
+  add_parallel_options(cmd, a->parallel);
   c.add(cmd, [a] { return run(*a); });
 }
 

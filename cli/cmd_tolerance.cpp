@@ -7,10 +7,10 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/parallel.hpp"
 #include "cli/results.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
-#include "src/thread_pool.hpp"
 #include "verify/tolerance.hpp"
 
 namespace ftstune {
@@ -19,20 +19,27 @@ namespace {
 struct ToleranceArgs : ToleranceRequest {
   ProblemArgs problem;
   std::string json;
+  ParallelOptions parallel;  // its threads: ToleranceRequest::threads
 };
 
 int run(const ToleranceArgs& a) {
   Outputs out("tolerance");
   const ProblemFile pf = load_problem_file(a.problem);
-  out.file(a.json);
   const Problem& pb = pf.problem;
   const ToleranceSettings s = tolerance_settings(a);
+  // threads, or MPI ranks under mpirun: every process computes, the writer (rank 0) prints and writes
+  ParallelOptions po = a.parallel;
+  po.threads = a.threads;
+  const std::unique_ptr<campaign::Executor> ex = make_executor(po);
+  collective_check(*ex, [&] { out.file(a.json); });
+  if (mpi_active() && ex->is_writer()) std::cerr << "ftstune tolerance: " << ex->describe() << "\n";
   ToleranceResult r;
   try {
-    r = measure_tolerance_study(pb, s);
+    r = measure_tolerance_study(pb, s, *ex);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  if (!ex->is_writer()) return 0;
   const NeighbourhoodCheck& n = r.neighbourhood;
   std::cout << "ftstune " FTSTUNE_VERSION " tolerance " << pb.source << " (discrete scheme, kl = " << pb.discrete.kl
             << ", Gamma = " << pb.discrete.Gamma << ", p = " << pb.discrete.p << ", "
@@ -108,8 +115,8 @@ void add_tolerance(CLI::App& app, Commands& c) {
                 "rotation axes near a coordinate plane");
   cmd->add_option("--seed", a->seed, "first seed of the random disturbances (0 .. 2^63 - 1)")
       ->check(integer_in(0, 9223372036854775807LL));
-  cmd->add_option("--threads", a->threads, "threads (0: all cores; at most 4 x the cores)")->check(thread_range());
   cmd->add_option("--json", a->json, "write the result as JSON");
+  add_parallel_options(cmd, a->parallel, &a->threads);
   c.add(cmd, [a] { return run(*a); });
 }
 

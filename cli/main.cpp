@@ -54,6 +54,11 @@ int main(int argc, char** argv) {
     } catch (const UsageError& e) {
       std::cerr << "ftstune: error: " << e.what() << "\n";
       return 2;
+    } catch (const campaign::RankLost& e) {
+      // a rank of the MPI job went silent: MPI_Finalize would wait for it forever
+      std::cerr << "ftstune: error: " << e.what() << "\n";
+      abort_mpi(3);
+      return 3;
     } catch (const Interrupted& e) {
       std::cerr << "ftstune: " << e.what() << " (signal " << interrupt_signal().load() << "); "
                 << output_ledger().describe() << "\n";

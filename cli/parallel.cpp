@@ -31,6 +31,14 @@ bool have_mpi() {
 
 bool mpi_active() { return g_mpi_started; }
 
+void add_parallel_options(CLI::App* cmd, ParallelOptions& o, int* threads) {
+  cmd->add_option("--threads", threads ? *threads : o.threads,
+                  "compute threads (0: all cores; at most 4 x the cores; under MPI: per rank, default 1)")
+      ->check(thread_range());
+  cmd->add_flag("--mpi", o.mpi, "run as an MPI job even without a launcher's environment (mpirun -np P ftstune ...)");
+  cmd->add_option("--rank-timeout", o.rank_timeout_s, "MPI: a rank silent this long (s) is lost")->check(finite_above(0));
+}
+
 std::unique_ptr<campaign::Executor> make_executor(const ParallelOptions& o) {
   const bool mpi = o.mpi || launched_by_mpi();
   if (!mpi) return std::make_unique<campaign::ThreadExecutor>(thread_count(o.threads));

@@ -5,6 +5,7 @@
 // `--mpi` asks for it; a plain run never touches MPI and never needs mpirun. main() ends MPI
 // (finish_mpi) after the command returns.
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,6 +25,10 @@ struct ParallelOptions {
   bool mpi = false;             // --mpi: use MPI even when no launcher variable is set
   double rank_timeout_s = 30;   // a rank silent this long is lost (MPI)
 };
+
+/// --threads, --mpi and --rank-timeout on `cmd` (falsify, tolerance); `threads` (default:
+/// options.threads) receives --threads.
+void add_parallel_options(CLI::App* cmd, ParallelOptions& options, int* threads = nullptr);
 
 /// The executor the options ask for: MPI ranks (MPI initialised here, once, with
 /// MPI_THREAD_FUNNELED) or threads. Throws UsageError when MPI is asked for and the build has

@@ -59,6 +59,22 @@ if(FTSTUNE_WITH_MPI)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
 endif()
 
+# falsify and tolerance on the shared executor (issue 13): 1 thread against 2 threads and
+# against mpirun -np 2, stdout and output files byte for byte.
+set(parallel_cases falsify_threads tolerance_threads)
+if(FTSTUNE_WITH_MPI)
+  list(APPEND parallel_cases falsify_mpi tolerance_mpi)
+endif()
+foreach(c ${parallel_cases})
+  add_test(NAME parallel_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parallel_test.sh ${c} $<TARGET_FILE:ftstune>
+                                      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/parallel_work ${CAMPAIGN_MPIRUN})
+  set_tests_properties(parallel_${c} PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+  if(c MATCHES "_mpi$")
+    set_tests_properties(parallel_${c} PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
+  endif()
+endforeach()
+
 # The batch rollout against the scalar one (every kernel this CPU runs).
 add_executable(ftstune_batch_tests main.cpp test_batch.cpp)
 target_link_libraries(ftstune_batch_tests PRIVATE ftstune::batch Catch2::Catch2)

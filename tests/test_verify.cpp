@@ -13,6 +13,7 @@
 #include "src/rollout.hpp"
 #include "src/disturbance.hpp"
 #include "verify/tolerance.hpp"
+#include "campaign/executor.hpp"
 #include "src/problem_io.hpp"
 #include "src/run_summary.hpp"
 #include "tests/test_util.hpp"
@@ -241,6 +242,40 @@ TEST_CASE("the worst case written by falsify replays exactly", "[verify][falsify
   std::string status;
   CHECK(falsify_objective(back, s, &status) == r.search.objective);
   CHECK(status == "ok");
+}
+
+TEST_CASE("falsify on 3 threads equals 1 thread, and its baseline is the sequential first maximum", "[verify][falsify]") {
+  Problem pb;
+  pb.discrete.kl = 0.5;
+  pb.scenario.tf = 0.5;
+  FalsifySettings s;
+  s.objective = FalsifyObjective::final_error;
+  s.budget = 37;  // 15 baseline tasks of 2 or 3 points
+  s.seed = 5;
+  const FalsifyResult a = falsify(pb, s);
+  campaign::ThreadExecutor three(3);
+  const FalsifyResult b = falsify(pb, s, three);
+  CHECK(a.search.x == b.search.x);
+  CHECK(a.search_best_so_far == b.search_best_so_far);
+  CHECK(a.optimizer_status == b.optimizer_status);
+  CHECK(a.random.x == b.random.x);
+  CHECK(a.random.objective == b.random.objective);
+  // the baseline, sequentially: the splitmix64 chain over the box, the first of the maxima
+  const double lo[12] = {-M_PI, -M_PI, -M_PI, -1, -1, -1, -1, -1, -1, -0.5, -0.5, -0.5};
+  std::uint64_t state = Disturbance::splitmix64(s.seed ^ 0x5A5A5A5AULL);
+  double best = -HUGE_VAL;
+  std::vector<double> x(12), best_x;
+  for (long e = 0; e < a.search_evaluations; ++e) {
+    for (int i = 0; i < 12; ++i) {
+      state = Disturbance::splitmix64(state);
+      x[i] = lo[i] + (-2 * lo[i]) * (static_cast<double>(state >> 11) * 0x1.0p-53);
+    }
+    const double v = falsify_objective(falsify_problem(pb, s, x), s);
+    if (v > best) best = v, best_x = x;
+  }
+  CHECK(a.random_evaluations == a.search_evaluations);
+  CHECK(a.random.x == best_x);
+  CHECK(a.random.objective == best);
 }
 
 TEST_CASE("tolerance measurements do not depend on the number of threads", "[verify][tolerance]") {

@@ -1,9 +1,11 @@
 #include "verify/falsify.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "campaign/executor.hpp"
 #include "src/disturbance.hpp"
 #include "src/interrupt.hpp"
 #include "src/optimize.hpp"
@@ -74,58 +76,131 @@ void check_box(const FalsifySettings& s) {
 }
 }  // namespace
 
+namespace {
+/// The i-th point of a uniform sample of the box: n draws of the splitmix64 chain `state`.
+void draw(std::uint64_t& state, const std::vector<double>& lo, const std::vector<double>& hi, std::vector<double>& x) {
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    state = Disturbance::splitmix64(state);
+    x[i] = lo[i] + (hi[i] - lo[i]) * (static_cast<double>(state >> 11) * 0x1.0p-53);
+  }
+}
+constexpr std::uint64_t kBaselineTasks = 15;  // with the search: 16 tasks, within every executor's window
+}  // namespace
+
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
+  campaign::ThreadExecutor one(1);
+  return falsify(pb, s, one);
+}
+
+FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Executor& executor) {
   check_box(s);
   FalsifyResult out;
   std::vector<double> lo, hi;
   bounds(s, lo, hi);
   const int n = dimension(s);
-  // the search: global, then a local polish from its best point
-  double best = -HUGE_VAL;
-  std::vector<double> best_x((size_t)n, 0.0);
-  const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& x) {
-    const double v = falsify_objective(falsify_problem(pb, s, x), s);
-    if (v > best) best = v, best_x = x;
-    out.search_best_so_far.push_back(best);
-    return -v;
-  };
-  OptimizeSettings os;
-  os.seed = s.seed;
-  os.max_evals = std::max<long>(1, s.budget * 4 / 5);
-  os.xtol_rel = 1e-10;
-  os.ftol_rel = 0;
-  // start from a seeded point of the box, not its centre: the centre is the nominal initial
-  // condition, which (with the analytic v_d(0)) sits exactly on the singularity of (37)
-  std::vector<double> x0((size_t)n);
-  std::uint64_t st0 = Disturbance::splitmix64(s.seed ^ 0xC3C3C3C3ULL);
-  for (int i = 0; i < n; ++i) {
-    st0 = Disturbance::splitmix64(st0);
-    x0[i] = lo[i] + (hi[i] - lo[i]) * (static_cast<double>(st0 >> 11) * 0x1.0p-53);
+  // The baseline's tasks: consecutive runs of the uniform sample (same budget and seed),
+  // each starting at its point of the splitmix64 chain.
+  const std::uint64_t budget = static_cast<std::uint64_t>(s.budget);
+  const std::uint64_t tasks = std::min<std::uint64_t>(budget, kBaselineTasks);
+  std::vector<std::uint64_t> first(tasks + 1), state_at(tasks);
+  {
+    std::uint64_t state = Disturbance::splitmix64(s.seed ^ 0x5A5A5A5AULL);
+    std::vector<double> scratch((size_t)n);
+    for (std::uint64_t t = 0; t <= tasks; ++t) first[t] = budget * t / tasks;
+    for (std::uint64_t t = 0; t < tasks; ++t) {
+      state_at[t] = state;
+      for (std::uint64_t e = first[t]; e < first[t + 1]; ++e)
+        for (int i = 0; i < n; ++i) state = Disturbance::splitmix64(state);
+    }
   }
-  const OptimizeResult g = nlopt_minimize(s.optimizer, f, x0, lo, hi, os);
-  os.max_evals = std::max<long>(1, s.budget - static_cast<long>(out.search_best_so_far.size()));
-  const OptimizeResult l = nlopt_minimize(s.local, f, best_x, lo, hi, os);
-  out.optimizer_status = g.termination + " then " + l.termination;
+  // Task 0: the search, global then a local polish from its best point. Its record: the best
+  // point, then the best objective after each evaluation; fail_bits 1 and the message in
+  // `row` for a bad optimiser (std::invalid_argument on every process).
+  // Tasks 1..: the baseline over [first[t], first[t + 1]): the running maxima (index, value)
+  // — each point that beat every earlier one of its task.
+  const campaign::SampleFn task = [&](std::uint64_t k) {
+    campaign::Record rec;
+    if (k == 0) {
+      double best = -HUGE_VAL;
+      std::vector<double> best_x((size_t)n, 0.0), so_far;
+      const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& x) {
+        const double v = falsify_objective(falsify_problem(pb, s, x), s);
+        if (v > best) best = v, best_x = x;
+        so_far.push_back(best);
+        return -v;
+      };
+      OptimizeSettings os;
+      os.seed = s.seed;
+      os.max_evals = std::max<long>(1, s.budget * 4 / 5);
+      os.xtol_rel = 1e-10;
+      os.ftol_rel = 0;
+      // start from a seeded point of the box, not its centre: the centre is the nominal initial
+      // condition, which (with the analytic v_d(0)) sits exactly on the singularity of (37)
+      std::vector<double> x0((size_t)n);
+      std::uint64_t st0 = Disturbance::splitmix64(s.seed ^ 0xC3C3C3C3ULL);
+      draw(st0, lo, hi, x0);
+      try {
+        const OptimizeResult g = nlopt_minimize(s.optimizer, f, x0, lo, hi, os);
+        os.max_evals = std::max<long>(1, s.budget - static_cast<long>(so_far.size()));
+        const OptimizeResult l = nlopt_minimize(s.local, f, best_x, lo, hi, os);
+        rec.row = g.termination + " then " + l.termination;
+      } catch (const std::invalid_argument& e) {
+        rec.fail_bits = 1;
+        rec.row = e.what();
+        return rec;
+      }
+      rec.figures = best_x;
+      rec.figures.insert(rec.figures.end(), so_far.begin(), so_far.end());
+      return rec;
+    }
+    std::uint64_t state = state_at[k - 1];
+    std::vector<double> x((size_t)n);
+    double best = -HUGE_VAL;
+    for (std::uint64_t e = first[k - 1]; e < first[k]; ++e) {
+      throw_if_interrupted("the random baseline of falsify");
+      draw(state, lo, hi, x);
+      const double v = falsify_objective(falsify_problem(pb, s, x), s);
+      if (v > best) best = v, rec.figures.push_back(static_cast<double>(e)), rec.figures.push_back(v);
+    }
+    return rec;
+  };
+  campaign::ExecOptions eo;
+  eo.chunk = 1;  // the search is one long task: nothing may wait behind it
+  const campaign::TaskResults tr = campaign::map_tasks(executor, 1 + tasks, task, eo);
+  campaign::raise_if_failed(tr.exec, "falsify");
+  const campaign::Record& search = tr.records[0];
+  if (search.fail_bits) throw std::invalid_argument(search.row);
+  out.optimizer_status = search.row;
+  const std::vector<double> best_x(search.figures.begin(), search.figures.begin() + n);
+  out.search_best_so_far.assign(search.figures.begin() + n, search.figures.end());
   out.search_evaluations = static_cast<long>(out.search_best_so_far.size());
   out.search.x = best_x;
   out.search.problem = falsify_problem(pb, s, best_x);
   out.search.objective = falsify_objective(out.search.problem, s, &out.search.status);
-  // the baseline: uniform random samples in the same box, same budget and seed
-  std::uint64_t state = Disturbance::splitmix64(s.seed ^ 0x5A5A5A5AULL);
+  // the baseline: the first point of the maximum over the first search_evaluations points
+  // (each task's running maxima hold its prefix maxima, first occurrences first)
+  const std::uint64_t used = static_cast<std::uint64_t>(out.search_evaluations);
   double rbest = -HUGE_VAL;
-  std::vector<double> rx((size_t)n), rbest_x;
-  for (long e = 0; e < out.search_evaluations; ++e) {
-    throw_if_interrupted("the random baseline of falsify");
-    for (int i = 0; i < n; ++i) {
-      state = Disturbance::splitmix64(state);
-      rx[i] = lo[i] + (hi[i] - lo[i]) * (static_cast<double>(state >> 11) * 0x1.0p-53);
-    }
-    const double v = falsify_objective(falsify_problem(pb, s, rx), s);
-    if (v > rbest) rbest = v, rbest_x = rx;
+  std::uint64_t rbest_e = 0;
+  for (std::uint64_t t = 1; t <= tasks; ++t) {
+    const std::vector<double>& m = tr.records[t].figures;
+    double cand = -HUGE_VAL;
+    std::uint64_t cand_e = 0;
+    bool have = false;
+    for (std::size_t j = 0; j + 1 < m.size(); j += 2)
+      if (static_cast<std::uint64_t>(m[j]) < used) cand_e = static_cast<std::uint64_t>(m[j]), cand = m[j + 1], have = true;
+    if (have && cand > rbest) rbest = cand, rbest_e = cand_e;
   }
   out.random_evaluations = out.search_evaluations;
-  out.random.x = rbest_x;
-  out.random.problem = falsify_problem(pb, s, rbest_x);
+  {  // the point itself, from the chain (the first point if none had a value above -inf)
+    std::uint64_t t = 0;
+    while (first[t + 1] <= rbest_e) ++t;
+    std::uint64_t state = state_at[t];
+    std::vector<double> x((size_t)n);
+    for (std::uint64_t e = first[t]; e <= rbest_e; ++e) draw(state, lo, hi, x);
+    out.random.x = x;
+  }
+  out.random.problem = falsify_problem(pb, s, out.random.x);
   out.random.objective = falsify_objective(out.random.problem, s, &out.random.status);
   return out;
 }

@@ -12,6 +12,10 @@
 
 #include "src/problem.hpp"
 
+namespace ftstune::campaign {
+class Executor;
+}
+
 namespace ftstune {
 
 enum class FalsifyObjective { dV_max, final_error, settling_time };
@@ -60,7 +64,14 @@ Problem falsify_problem(const Problem& pb, const FalsifySettings& s, const std::
 /// The objective of one run (diverged/singular: 1e6 + fraction of the run completed ... see .cpp).
 double falsify_objective(const Problem& pb, const FalsifySettings& s, std::string* status = nullptr);
 
+/// The search and the baseline on one compute thread.
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s);
+/// The same result on `executor`'s threads or MPI ranks (collective under MPI; every process
+/// gets the result): the search (one sequential task) beside the baseline, which is cut into
+/// up to 15 tasks. The baseline draws `budget` points and keeps the first search_evaluations
+/// of them, so the result does not depend on how the work was spread. Throws Interrupted,
+/// campaign::RankLost, std::invalid_argument (a bad box or optimiser, on every process).
+FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Executor& executor);
 
 
 }  // namespace ftstune

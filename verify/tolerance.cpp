@@ -1,13 +1,14 @@
 #include "verify/tolerance.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
+#include "campaign/executor.hpp"
 #include "src/attitude_law.hpp"
 #include "src/interrupt.hpp"
 #include "src/rollout.hpp"
-#include "src/thread_pool.hpp"
 
 namespace ftstune {
 
@@ -203,63 +204,103 @@ GridCases cases_of(const Problem& pb, const ToleranceSettings& s) {
   return g;
 }
 
-ToleranceGrid measure_grid(const Problem& pb, const ToleranceSettings& s, const NeighbourhoodN& n, ThreadPool& pool) {
+/// One (Δt, T) made ready: its cases, initial conditions and the undisturbed check; its
+/// bisections (one per case) run as tasks of campaign::map_tasks.
+struct GridPlan {
+  Problem pb;
   ToleranceGrid out;
+  std::vector<Problem> ics;
+  GridCases g;
+  double t_enter = 0;
+  std::vector<std::pair<int, std::size_t>> jobs;  // (class, case) per bisection
+  std::vector<BisectionResult> res;
+};
+
+GridPlan plan_grid(const Problem& pb, const ToleranceSettings& s, const NeighbourhoodN& n) {
+  GridPlan plan;
+  plan.pb = pb;
+  ToleranceGrid& out = plan.out;
   out.grid = pb.grid();
   out.bound = tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);
   out.readings = tolerance_readings(pb, s.s_max, s.psi_max);
-  const double t_enter = s.enter_by * pb.scenario.tf;
+  plan.t_enter = s.enter_by * pb.scenario.tf;
   Problem clean = pb;
   clean.disturbance.torque = Disturbance{};
-  const std::vector<Problem> ics = tolerance_initial_conditions(clean, s);
-  const GridCases g = cases_of(clean, s);
+  plan.ics = tolerance_initial_conditions(clean, s);
+  plan.g = cases_of(clean, s);
   // the steady-state prediction over the constant class's directions
   out.steady_state_torque = HUGE_VAL;
-  for (const Case& c : g.classes[0]) {
+  for (const Case& c : plan.g.classes[0]) {
     const double t = steady_state_torque(pb, s.s_max, s.psi_max, c.shape.vector);
     if (t < out.steady_state_torque) out.steady_state_torque = t, out.steady_state_worst = c.name;
   }
   {
     RolloutWorkspace<double> ws;
     out.undisturbed_enters = true;
-    for (const Problem& p : ics) out.undisturbed_enters = out.undisturbed_enters && enters(p, n, t_enter, ws);
+    for (const Problem& p : plan.ics) out.undisturbed_enters = out.undisturbed_enters && enters(p, n, plan.t_enter, ws);
   }
-  struct Job {
-    int cls;
-    const Case* c;
-  };
-  std::vector<Job> jobs;
   for (int k = 0; k < 3; ++k)
-    for (const Case& c : g.classes[k]) jobs.push_back({k, &c});
-  std::vector<BisectionResult> res(jobs.size());
-  if (out.undisturbed_enters)
-    pool.parallel_for(static_cast<int>(jobs.size()), [&](int i) {
-      const Case& c = *jobs[i].c;
-      RolloutWorkspace<double> ws;
-      auto pass = [&](double delta) {
-        throw_if_interrupted("the tolerance measurement");
-        for (const Problem& p : ics)
-          if (!enters(with_torque(p, c.shape, delta, c.tf), n, t_enter, ws)) return false;
-        return true;
-      };
-      res[i] = bisect_tolerance(pass, std::max(out.bound.bound_torque, 1e-6), s.iterations, s.scan);
-    });
+    for (std::size_t c = 0; c < plan.g.classes[k].size(); ++c) plan.jobs.push_back({k, c});
+  plan.res.resize(plan.jobs.size());
+  return plan;
+}
+
+/// The bisection of one case of a plan (a pure function of the plan and the case).
+BisectionResult bisect_case(const GridPlan& plan, std::size_t job, const ToleranceSettings& s, const NeighbourhoodN& n) {
+  const Case& c = plan.g.classes[plan.jobs[job].first][plan.jobs[job].second];
+  RolloutWorkspace<double> ws;
+  auto pass = [&](double delta) {
+    throw_if_interrupted("the tolerance measurement");
+    for (const Problem& p : plan.ics)
+      if (!enters(with_torque(p, c.shape, delta, c.tf), n, plan.t_enter, ws)) return false;
+    return true;
+  };
+  return bisect_tolerance(pass, std::max(plan.out.bound.bound_torque, 1e-6), s.iterations, s.scan);
+}
+
+/// Every bisection of every plan whose undisturbed loop enters N, as one map over the
+/// executor (collective under MPI): results in plan order on every process.
+void run_plans(std::vector<GridPlan>& plans, const ToleranceSettings& s, const NeighbourhoodN& n,
+               campaign::Executor& executor) {
+  std::vector<std::pair<std::size_t, std::size_t>> tasks;  // (plan, job)
+  for (std::size_t p = 0; p < plans.size(); ++p)
+    if (plans[p].out.undisturbed_enters)
+      for (std::size_t j = 0; j < plans[p].jobs.size(); ++j) tasks.push_back({p, j});
+  const campaign::TaskResults tr = campaign::map_tasks(executor, tasks.size(), [&](std::uint64_t i) {
+    const BisectionResult b = bisect_case(plans[tasks[i].first], tasks[i].second, s, n);
+    campaign::Record rec;
+    rec.figures = {b.value, b.monotone ? 1.0 : 0.0, b.unbounded ? 1.0 : 0.0};
+    return rec;
+  });
+  campaign::raise_if_failed(tr.exec, "the tolerance measurement");
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const std::vector<double>& f = tr.records[i].figures;
+    BisectionResult& b = plans[tasks[i].first].res[tasks[i].second];
+    b.value = f[0];
+    b.monotone = f[1] != 0;
+    b.unbounded = f[2] != 0;
+  }
+}
+
+ToleranceGrid finish_grid(const GridPlan& plan) {
+  ToleranceGrid out = plan.out;
   const char* names[] = {"constant", "random", "sinusoidal"};
   out.ratio = HUGE_VAL;
   for (int k = 0; k < 3; ++k) {
     ToleranceClass tc;
     tc.name = names[k];
-    tc.cases = static_cast<int>(g.classes[k].size());
-    if (k == 2) tc.skipped = g.skipped_sinusoids;
+    tc.cases = static_cast<int>(plan.g.classes[k].size());
+    if (k == 2) tc.skipped = plan.g.skipped_sinusoids;
     if (!out.undisturbed_enters) {
       tc.worst = "the undisturbed closed loop does not enter N around I from every initial condition";
     } else if (tc.cases > 0) {
       tc.empirical_torque = HUGE_VAL;
-      for (size_t i = 0; i < jobs.size(); ++i) {
-        if (jobs[i].cls != k) continue;
-        tc.non_monotone += !res[i].monotone;
-        tc.unbounded += res[i].unbounded;
-        if (res[i].value < tc.empirical_torque) tc.empirical_torque = res[i].value, tc.worst = jobs[i].c->name;
+      for (size_t i = 0; i < plan.jobs.size(); ++i) {
+        if (plan.jobs[i].first != k) continue;
+        const BisectionResult& r = plan.res[i];
+        tc.non_monotone += !r.monotone;
+        tc.unbounded += r.unbounded;
+        if (r.value < tc.empirical_torque) tc.empirical_torque = r.value, tc.worst = plan.g.classes[k][plan.jobs[i].second].name;
       }
     }
     if (tc.cases > 0) out.ratio = std::min(out.ratio, tc.empirical_torque / out.bound.bound_torque);
@@ -289,30 +330,44 @@ bool enters_neighbourhood(const Problem& pb, const NeighbourhoodN& n, double ent
 }
 
 ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s) {
+  campaign::ThreadExecutor ex(std::max(1, s.threads));
+  return measure_tolerance(pb, s, ex);
+}
+
+ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor) {
   tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);  // validates the arguments
   NeighbourhoodN n = neighbourhood_of_identity(pb.discrete.K, s.s_max, s.psi_max);
   n.strict_S = s.strict_S;
-  ThreadPool pool(s.threads);
-  const ToleranceGrid g = measure_grid(pb, s, n, pool);
+  std::vector<GridPlan> plans;
+  plans.push_back(plan_grid(pb, s, n));
+  run_plans(plans, s, n, executor);
+  const ToleranceGrid g = finish_grid(plans[0]);
   ToleranceResult r = result_from(g, pb, s, n);
   r.per_dt.push_back(g);
   return r;
 }
 
 ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s) {
+  campaign::ThreadExecutor ex(std::max(1, s.threads));
+  return measure_tolerance_study(pb, s, ex);
+}
+
+ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor) {
   tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);
   NeighbourhoodN n = neighbourhood_of_identity(pb.discrete.K, s.s_max, s.psi_max);
   n.strict_S = s.strict_S;
-  ThreadPool pool(s.threads);
+  std::vector<GridPlan> plans;
+  for (const TimeGrid& t : pb.scenario.study) plans.push_back(plan_grid(pb.on_grid(t), s, n));
+  std::size_t own = plans.size();
+  for (std::size_t i = 0; i < plans.size() && own == plans.size(); ++i)
+    if (plans[i].out.grid.dt == pb.scenario.dt && plans[i].out.grid.tf == pb.scenario.tf) own = i;
+  const bool own_in_study = own < plans.size();
+  if (!own_in_study) plans.push_back(plan_grid(pb, s, n));  // measured, not listed in per_dt
+  run_plans(plans, s, n, executor);
   std::vector<ToleranceGrid> grids;
-  const ToleranceGrid* own = nullptr;
-  for (const TimeGrid& t : pb.scenario.study) {
-    grids.push_back(measure_grid(pb.on_grid(t), s, n, pool));
-  }
-  for (const ToleranceGrid& g : grids)
-    if (g.grid.dt == pb.scenario.dt && g.grid.tf == pb.scenario.tf) own = &g;
-  const ToleranceGrid own_grid = own ? *own : measure_grid(pb, s, n, pool);
-  ToleranceResult r = result_from(own_grid, pb, s, n);
+  for (const GridPlan& p : plans) grids.push_back(finish_grid(p));
+  ToleranceResult r = result_from(grids[own], pb, s, n);
+  if (!own_in_study) grids.pop_back();
   r.per_dt = grids;
   return r;
 }

@@ -13,7 +13,7 @@
 // is checked by re-running a few magnitudes below the one found. Beside it, the steady-state
 // prediction: a constant torque τ_D makes ψ_{k+1} = Φ(ψ_k)ψ_k + ΔtJ⁻¹τ_D settle at the fixed
 // point (1 − Φ(ψ*))ψ* = ΔtJ⁻¹τ_D, so the tolerated torque is the one whose ψ* reaches the edge
-// of N. Runs are parallel; results do not depend on the number of threads.
+// of N. Runs are parallel (threads or MPI ranks); results do not depend on their number.
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +23,10 @@
 #include <vector>
 
 #include "src/problem.hpp"
+
+namespace ftstune::campaign {
+class Executor;
+}
 
 namespace ftstune {
 
@@ -150,10 +154,15 @@ struct BisectionResult {
 template <class Pass>
 BisectionResult bisect_tolerance(Pass pass, double start, int iterations, const std::vector<double>& scan);
 
-/// The tolerance on the problem's own (Δt, T).
+/// The tolerance on the problem's own (Δt, T), on s.threads threads.
 ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s);
 /// The same, and per_dt on every (Δt, T) of pb.scenario.study.
 ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s);
+/// The same on `executor`'s threads or MPI ranks (s.threads unused): every bisection of every
+/// (Δt, T) is one task of campaign::map_tasks (collective under MPI; every process gets the
+/// result, identical for any thread or rank count). Throws Interrupted, campaign::RankLost.
+ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor);
+ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor);
 
 // ---------------------------------------------------------------------------
 

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# falsify and tolerance on the shared executor (issue 13): stdout and the output file of a run
+# on 1 thread, byte for byte against 2 threads and against mpirun --oversubscribe -np 2.
+#   parallel_test.sh CASE FTSTUNE SOURCE_DIR WORK_DIR [MPIRUN]
+# CASE: falsify_threads | falsify_mpi | tolerance_threads | tolerance_mpi.
+# Exit 77 (ctest: skipped) for the MPI cases when mpirun is absent or ftstune has no MPI.
+set -euo pipefail
+case_name=$1 ft=$2 src=$3 work=$4 mpirun=${5:-mpirun}
+P=$src/problems/paper-helix.toml
+fail() { echo "FAIL: $*" >&2; exit 1; }
+d=$work/$case_name
+rm -rf "$d"
+mkdir -p "$d"
+
+cmd=${case_name%_*} how=${case_name#*_}
+case $cmd in
+  falsify)
+    # budget 60: the search (48 global + 12 polish) beside 15 baseline tasks
+    args=(falsify "$P" --set discrete.kl=0.5 --tf 1 --objective final_error --budget 60 --seed 3)
+    out_opt=--out ext=toml
+    ;;
+  tolerance)
+    # one (dt, T), 26 + 2 + 12 bisections from 2 initial conditions
+    args=(tolerance "$P" --set discrete.kl=0.5 --set 'scenario.study=[[0.05, 25.0]]' --dt 0.05 --tf 25 --s-max 0.1
+      --psi-max 0.5 --random-runs 2 --initial-conditions 2)
+    out_opt=--json ext=json
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+
+"$ft" "${args[@]}" --threads 1 "$out_opt" "$d/ref.$ext" > "$d/ref.out"
+[[ -s $d/ref.$ext ]] || fail "the 1-thread run wrote no $ext"
+if [[ $cmd == tolerance ]]; then
+  grep -q "bound violated\|bound holds" "$d/ref.out" || fail "no bisection ran (the undisturbed loop must enter N)"
+fi
+case $how in
+  threads)
+    "$ft" "${args[@]}" --threads 2 "$out_opt" "$d/run.$ext" > "$d/run.out"
+    ;;
+  mpi)
+    command -v "$mpirun" > /dev/null 2>&1 || { echo "SKIP: no mpirun" >&2; exit 77; }
+    "$ft" "$cmd" --help | grep -q -- "--mpi" || fail "$cmd has no --mpi option"
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    set +e
+    timeout -s KILL 120 "$mpirun" --oversubscribe -np 2 "$ft" "${args[@]}" "$out_opt" "$d/run.$ext" \
+      > "$d/run.out" 2> "$d/run.err"
+    rc=$?
+    set -e
+    if grep -q "built without MPI" "$d/run.err"; then echo "SKIP: ftstune built without MPI" >&2; exit 77; fi
+    [[ $rc == 0 ]] || { cat "$d/run.err" >&2; fail "mpirun -np 2 exited $rc"; }
+    grep -q "mpi: 2 rank" "$d/run.err" || fail "not an MPI run of 2 ranks"
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+# the output file's name is printed: make it the reference's before comparing
+sed -i "s|$d/run.$ext|$d/ref.$ext|" "$d/run.out"
+cmp "$d/ref.out" "$d/run.out" || { diff "$d/ref.out" "$d/run.out" >&2; fail "stdout differs ($how)"; }
+cmp "$d/ref.$ext" "$d/run.$ext" || fail "$d/run.$ext differs from the 1-thread run ($how)"
+[[ $(grep -c "^ftstune" "$d/run.out") == 1 ]] || fail "the header was printed more than once (a rank other than 0 wrote)"
+echo "ok: $case_name ($(wc -c < "$d/ref.$ext") bytes of $ext and $(wc -l < "$d/ref.out") lines of stdout identical)"
