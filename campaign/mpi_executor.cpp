@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <csignal>
+#include <cstdlib>
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -87,6 +90,35 @@ std::string receive(MPI_Comm comm, const MPI_Status& st) {
   std::string buf(static_cast<std::size_t>(count), '\0');
   MPI_Recv(buf.data(), count, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, comm, MPI_STATUS_IGNORE);
   return buf;
+}
+
+/// Test-only fault injection (tests/campaign_test.sh): FTSTUNE_TEST_RANK_FAULT=R:exit:K makes
+/// worker rank R end its process (std::_Exit(1), no MPI_Finalize) right after it sent its
+/// K-th result (K >= 1, default 1), R:kill:K makes it SIGKILL itself there (a crash, the OOM
+/// killer), R:hang:K makes it stop talking instead (a rank that hangs, which only the rank
+/// timeout notices). Unset or malformed: nothing.
+struct Fault {
+  int rank = -1;
+  long after = 1;
+  std::string what;
+};
+Fault test_fault() {
+  Fault f;
+  const char* v = std::getenv("FTSTUNE_TEST_RANK_FAULT");
+  if (!v) return f;
+  char* end = nullptr;
+  const long r = std::strtol(v, &end, 10);
+  if (end == v || *end != ':' || r < 1) return f;
+  std::string what(end + 1);
+  const std::size_t colon = what.find(':');
+  if (colon != std::string::npos) {
+    f.after = std::atol(what.c_str() + colon + 1);
+    what.resize(colon);
+  }
+  if ((what != "exit" && what != "kill" && what != "hang") || f.after < 1) return f;
+  f.rank = static_cast<int>(r);
+  f.what = what;
+  return f;
 }
 
 }  // namespace
@@ -340,9 +372,18 @@ ExecResult MpiExecutor::Impl::run_worker(const SampleFn& f, const ExecOptions& o
   ExecStatus final_status = ExecStatus::kCompleted;
   std::vector<detail::ChunkResult> results;
   Backoff poll(opt.poll_us);
+  const Fault fault = test_fault();
+  long results_sent = 0;
   pool->start(&f);
   for (;;) {
     const auto now = Clock::now();
+    if (fault.rank == rank && results_sent >= fault.after) {  // the K-th result went out last time round
+      out.progress();
+      ::usleep(100000);  // let it reach rank 0
+      if (fault.what == "exit") std::_Exit(1);
+      if (fault.what == "kill") ::raise(SIGKILL);
+      for (;;) ::sleep(1000);
+    }
     for (;;) {
       int flag = 0;
       MPI_Status st;
@@ -383,6 +424,7 @@ ExecResult MpiExecutor::Impl::run_worker(const SampleFn& f, const ExecOptions& o
         detail::encode_chunk_result(b, r);
         out.send(0, kTagResult, std::move(b));
         sent = Clock::now();
+        ++results_sent;
       }
     if (finished && pool->in_flight() == 0) break;
     out.progress();

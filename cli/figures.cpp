@@ -1,9 +1,13 @@
 #include "cli/figures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <sstream>
 
+#include "campaign/report.hpp"
 #include "cli/format.hpp"
 #include "cli/process.hpp"
 #include "src/interrupt.hpp"
@@ -105,6 +109,66 @@ DrawResult draw_figures(const std::string& figures_dir, const std::vector<Figure
       fs::remove(log, ec);
   }
   return r;
+}
+
+namespace {
+/// gnuplot's single-quoted string: a quote doubled.
+std::string gp_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+}  // namespace
+
+void draw_campaign_figures(const std::string& dir, const std::vector<campaign::FailureAxis>& axes) {
+  const fs::path figs = fs::path(dir) / "figures";
+  std::vector<Figure> list;
+  std::vector<std::pair<std::string, std::string>> scripts;
+  // the CDFs from the quantile functions of cdf.csv: level (column 1) against each value
+  const std::pair<const char*, int> cdfs[] = {{"final_position_error", 2}, {"settling_time", 4}};
+  for (const auto& [name, col] : cdfs) {
+    const std::string fig = std::string("cdf_") + name;
+    const bool log = std::string(name) == "final_position_error";
+    std::string label = name;  // gnuplot's enhanced text reads '_' as a subscript
+    std::replace(label.begin(), label.end(), '_', ' ');
+    const std::string body = std::string(log ? "  set logscale x\n  set format x '10^{%L}'\n" : "") +
+                             "  set title 'empirical CDF of the " + label + " over the campaign'\n  set xlabel '" + label +
+                             (log ? " (m)" : " (s)") + "'\n  set ylabel 'fraction of samples <= x'\n  set yrange [0:1]\n" +
+                             "  plot 'data/cdf.csv' every ::1 using " + std::to_string(col) +
+                             ":1 with lines lw 2 notitle\n" + (log ? "  unset logscale x\n  set format x\n" : "");
+    scripts.push_back({fig, gnuplot_script(fig, body, 900, 650)});
+    list.push_back({fig, std::string("CDF of ") + name});
+  }
+  // failures over each axis: the failed fraction per bin with its interval (lo, hi: columns 7, 8)
+  for (const campaign::FailureAxis& ax : axes) {
+    const std::string fig = "failures_" + ax.name, data = "'data/failures_" + ax.name + ".csv'";
+    const std::string body = "  set title " + gp_quote("failed fraction over " + ax.label + " (Clopper-Pearson interval per bin)") +
+                             "\n  set xlabel " + gp_quote(ax.label) +
+                             "\n  set ylabel 'failed fraction'\n  set yrange [0:1]\n  plot " + data +
+                             " every ::1 using 3:6:7:8 with yerrorbars pt 7 lw 1.5 title 'failed fraction', " + data +
+                             " every ::1 using 3:6 with lines lw 1 notitle\n";
+    scripts.push_back({fig, gnuplot_script(fig, body, 900, 650)});
+    list.push_back({fig, "failures over " + ax.label});
+  }
+  std::error_code ec;
+  fs::create_directories(figs, ec);
+  for (const auto& [name, text] : scripts) {
+    std::ofstream f(figs / (name + ".gp"), std::ios::binary | std::ios::trunc);
+    f << text;
+    if (!f) {
+      std::cerr << "ftstune: cannot write " << (figs / (name + ".gp")).string() << ": no campaign images\n";
+      return;
+    }
+  }
+  const DrawResult d = draw_figures(figs.string(), list);
+  if (!d.have_gnuplot) {
+    std::cerr << "ftstune: gnuplot not found: wrote " << figs.string() << "/*.gp and figures/data/, but no images\n";
+    return;
+  }
+  std::cout << "  drew " << list.size() - d.failed.size() << " of " << list.size() << " figures in " << figs.string()
+            << " (PNG and SVG)\n";
+  for (const std::string& f : d.failed)
+    std::cerr << "ftstune: gnuplot failed on " << (figs / (f + ".gp")).string() << " (see " << f << ".log there)\n";
 }
 
 }  // namespace ftstune

@@ -7,6 +7,10 @@
 
 #include "src/step_record.hpp"
 
+namespace ftstune::campaign {
+struct FailureAxis;
+}
+
 namespace ftstune {
 
 struct Figure {
@@ -29,5 +33,12 @@ struct DrawResult {
 /// Runs gnuplot (found on PATH, started without a shell) on <name>.gp in `figures_dir` for
 /// every figure; throws Interrupted when a signal arrives meanwhile.
 DrawResult draw_figures(const std::string& figures_dir, const std::vector<Figure>& figures);
+
+/// The images of a complete campaign in `dir`/figures from its figures/data/ (campaign/report.hpp):
+/// cdf_final_position_error and cdf_settling_time (the empirical CDFs), failures_<axis> for each
+/// axis (the failed fraction per bin with its Clopper–Pearson interval): a .gp script each,
+/// drawn to .png and .svg by gnuplot when it is on PATH. Says on stdout what was drawn, on
+/// stderr when gnuplot is absent or failed (the data and the scripts are kept).
+void draw_campaign_figures(const std::string& dir, const std::vector<campaign::FailureAxis>& axes);
 
 }  // namespace ftstune

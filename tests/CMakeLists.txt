@@ -39,9 +39,9 @@ set(CAMPAIGN_MPIRUN mpirun)
 if(FTSTUNE_WITH_MPI AND MPIEXEC_EXECUTABLE)
   set(CAMPAIGN_MPIRUN ${MPIEXEC_EXECUTABLE})
 endif()
-set(campaign_cases threads2 shards resume_kill resume_sigint checks)
+set(campaign_cases threads2 shards resume_kill resume_sigint checks figures)
 if(FTSTUNE_WITH_MPI)
-  list(APPEND campaign_cases mpi_np2 mpi_np3)
+  list(APPEND campaign_cases mpi_np2 mpi_np3 mpi_rank_exit mpi_rank_kill mpi_rank_hang)
 endif()
 foreach(c ref ${campaign_cases})
   add_test(NAME campaign_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh ${c} $<TARGET_FILE:ftstune>
@@ -55,7 +55,7 @@ foreach(c ref ${campaign_cases})
 endforeach()
 if(FTSTUNE_WITH_MPI)
   # mpirun refuses to run as root without these: for the MPI cases only
-  set_tests_properties(campaign_mpi_np2 campaign_mpi_np3 PROPERTIES
+  set_tests_properties(campaign_mpi_np2 campaign_mpi_np3 campaign_mpi_rank_exit campaign_mpi_rank_kill campaign_mpi_rank_hang PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
 endif()
 

@@ -96,6 +96,61 @@ case $case_name in
     grep -q "mpi: $np rank" "$work/$case_name.out" || fail "not an MPI run of $np ranks"
     same "$d"
     ;;
+  figures)
+    # the images of the reference run (gnuplot on PATH): a PNG (and an SVG) beside each script,
+    # one per failure axis and the two CDFs; without gnuplot: a note on stderr, the data and scripts
+    if command -v gnuplot > /dev/null 2>&1; then
+      names=(cdf_final_position_error cdf_settling_time)
+      for f in "$ref"/figures/data/failures_*.csv; do names+=("$(basename "${f%.csv}")"); done
+      (( ${#names[@]} >= 4 )) || fail "expected failure data over several axes (got ${#names[@]} figures)"
+      printf '%s\n' "${names[@]}" | grep -qx failures_attitude_angle || fail "no failures over the attitude angle"
+      for n in "${names[@]}"; do
+        png=$ref/figures/$n.png
+        [[ -s $png ]] || fail "$png is missing or empty"
+        [[ $(head -c 8 "$png" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] || fail "$png is not a PNG file"
+        (( $(stat -c %s "$png") > 5000 )) || fail "$png is suspiciously small (nothing drawn?)"
+        [[ -s $ref/figures/$n.svg ]] || fail "$ref/figures/$n.svg is missing or empty"
+        [[ ! -e $ref/figures/$n.log ]] || fail "gnuplot failed on $n: $(cat "$ref/figures/$n.log")"
+      done
+      echo "figures: ${#names[@]} PNG files" >&2
+    fi
+    mkdir -p "$d.nopath"
+    PATH=$d.nopath "$ft" campaign "$problem" --samples 200 --seed 11 --no-progress --threads 1 --out "$d" \
+      > /dev/null 2> "$work/figures-nognuplot.err"
+    grep -q "gnuplot not found" "$work/figures-nognuplot.err" || fail "without gnuplot the campaign must say so on stderr"
+    [[ -s $d/figures/data/cdf.csv && -s $d/figures/cdf_settling_time.gp ]] || fail "without gnuplot: no data or scripts"
+    ! ls "$d"/figures/*.png > /dev/null 2>&1 || fail "without gnuplot there must be no PNG"
+    ;;
+  mpi_rank_exit | mpi_rank_kill | mpi_rank_hang)
+    # a rank that ends (std::_Exit(1) after its 20th result), crashes (SIGKILL there) or hangs
+    # (silent after it) mid-run: a non-zero exit within a bounded time naming rank 1 — Open MPI's
+    # runtime ends the job itself when a rank exits ("process rank 1 ... exited on signal 9", or
+    # "Process name: [[job,1],1]" for an exit code: vpid 1 is rank 1); a hang is our rank timeout
+    # ("rank 1 (pid P on H) has sent nothing for 3.0 s"). Then --resume equals the reference.
+    command -v "$mpirun" > /dev/null 2>&1 || { echo "SKIP: no mpirun" >&2; exit 77; }
+    fault=${case_name#mpi_rank_}
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    t0=$(date +%s)
+    set +e
+    FTSTUNE_TEST_RANK_FAULT=1:$fault:20 timeout -k 5 90 "$mpirun" --oversubscribe -np 2 "$ft" campaign "$problem" \
+      "${common[@]}" --rank-timeout 3 --manifest-interval 0 --out "$d" > "$work/$case_name.out" 2> "$work/$case_name.err"
+    rc=$?
+    set -e
+    t1=$(date +%s)
+    if grep -q "built without MPI" "$work/$case_name.err"; then echo "SKIP: ftstune built without MPI" >&2; exit 77; fi
+    echo "exit $rc after $((t1 - t0)) s; stderr:" >&2
+    cat "$work/$case_name.err" >&2
+    [[ $rc != 0 ]] || fail "a run that lost rank 1 exited 0"
+    [[ $rc != 124 && $rc != 137 || $fault == kill ]] || fail "the run hung until the test's timeout ended it"
+    (( t1 - t0 <= 60 )) || fail "a lost rank took $((t1 - t0)) s to end the job"
+    grep -q "rank 1 \|Process name: \[\[[0-9]*,[0-9]*\],1\]" "$work/$case_name.err" || fail "stderr does not name rank 1"
+    [[ ! -e $d/samples.csv ]] || fail "a run that lost a rank wrote samples.csv"
+    "$ft" campaign "$problem" "${common[@]}" --threads 2 --resume --out "$d" > "$work/$case_name.resume.out"
+    kept=$(sed -n 's/.*computed now, \([0-9]*\) kept from before/\1/p' "$work/$case_name.resume.out")
+    [[ -n $kept && $kept -gt 0 ]] || fail "the resume kept no samples from the run that lost a rank"
+    echo "resume kept $kept samples" >&2
+    same "$d"
+    ;;
   checks)
     # summary.json against samples.csv, and the Clopper–Pearson bounds by bisection on the binomial tails
     python3 - "$ref" << 'EOF'
