@@ -1,7 +1,8 @@
 // campaign_bench: the campaign's overhead over bare rollouts, and its speed-up on threads
 // (issue 13). Not a test: `cmake --build build --target campaign_bench`, then
 //   build/campaign_bench PROBLEM [samples] [reps]
-// prints, per configuration, the minimum and median wall time over reps and the CPU time:
+// prints, per configuration, the median and minimum wall time and the median CPU time over reps
+// (configurations in turn within each rep, so load from other processes hits all alike):
 //   bare        for i: draw(i), fly (the rollout and its summary) on one workspace
 //   evaluate    for i: draw + fly + the CSV record (the sample function)
 //   campaign T  run_campaign on ThreadExecutor(T) into a fresh directory (fsync off and on)
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -29,23 +31,23 @@ double cpu_s() {
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
+/// Wall and CPU seconds of each rep of one configuration.
 struct Times {
-  double min_wall = 1e300, median_wall = 0, min_cpu = 1e300;
-};
-Times measure(int reps, const std::function<void()>& f) {
-  std::vector<double> w;
-  Times t;
-  for (int r = 0; r < reps; ++r) {
-    const double c0 = cpu_s();
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    w.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    t.min_cpu = std::min(t.min_cpu, cpu_s() - c0);
+  std::vector<double> wall, cpu;
+  static double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   }
-  std::sort(w.begin(), w.end());
-  t.min_wall = w.front();
-  t.median_wall = w[w.size() / 2];
-  return t;
+  double median_wall() const { return median(wall); }
+  double median_cpu() const { return median(cpu); }
+  double min_wall() const { return *std::min_element(wall.begin(), wall.end()); }
+};
+void measure_once(Times& t, const std::function<void()>& f) {
+  const double c0 = cpu_s();
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  t.wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  t.cpu.push_back(cpu_s() - c0);
 }
 }  // namespace
 
@@ -69,31 +71,53 @@ int main(int argc, char** argv) {
               to_string(pf.campaign->scheme), pf.problem.scenario.tf);
   double sink = 0;
   RolloutWorkspace<double> ws;
-  const Times bare = measure(reps, [&] {
-    for (long i = 0; i < n; ++i) sink += model.fly(model.draw(static_cast<std::uint64_t>(i)), ws).summary.final_position_error;
-  });
-  const Times eval = measure(reps, [&] {
-    for (long i = 0; i < n; ++i) sink += model.evaluate(static_cast<std::uint64_t>(i)).figures[0];
-  });
-  auto print = [&](const char* what, const Times& t) {
-    std::printf("  %-26s wall min %.3f s (median %.3f), CPU %.3f s, %+.1f %% wall vs bare, %.0f samples/s\n", what,
-                t.min_wall, t.median_wall, t.min_cpu, 100 * (t.min_wall / bare.min_wall - 1), n / t.min_wall);
+  struct Config {
+    std::string name;
+    std::function<void()> run;
+    Times t;
   };
-  print("bare (draw + fly)", bare);
-  print("evaluate (+ record)", eval);
+  std::vector<Config> configs;
+  configs.push_back({"bare (draw + fly)", [&] {
+                       for (long i = 0; i < n; ++i)
+                         sink += model.fly(model.draw(static_cast<std::uint64_t>(i)), ws).summary.final_position_error;
+                     }, {}});
+  configs.push_back({"evaluate (+ record)", [&] {
+                       for (long i = 0; i < n; ++i) sink += model.evaluate(static_cast<std::uint64_t>(i)).figures[0];
+                     }, {}});
   for (bool durable : {false, true})
-    for (int threads : {1, 2}) {
-      const Times t = measure(reps, [&] {
-        std::filesystem::remove_all(dir);
-        ThreadExecutor ex(threads);
-        CampaignOptions o;
-        o.durable = durable;
-        const CampaignResult r = run_campaign(spec, [&](std::uint64_t i) { return model.evaluate(i); }, dir, ex, o);
-        if (!r.ok()) std::fprintf(stderr, "campaign_bench: %s\n", r.message.c_str());
-      });
-      const std::string what = "campaign, " + std::to_string(threads) + " thread(s)" + (durable ? ", fsync" : "");
-      print(what.c_str(), t);
-    }
+    for (int threads : {1, 2})
+      configs.push_back({"campaign, " + std::to_string(threads) + " thread(s)" + (durable ? ", fsync" : ""), [&, durable, threads] {
+                           std::filesystem::remove_all(dir);
+                           ThreadExecutor ex(threads);
+                           CampaignOptions o;
+                           o.durable = durable;
+                           const CampaignResult r =
+                               run_campaign(spec, [&](std::uint64_t i) { return model.evaluate(i); }, dir, ex, o);
+                           if (!r.ok()) std::fprintf(stderr, "campaign_bench: %s\n", r.message.c_str());
+                         }, {}});
+  // round robin: a burst of load from other processes hits every configuration alike
+  // CAMPAIGN_BENCH_ONLY=k: configuration k alone (0 bare, 1 evaluate, 2/3 campaign on 1/2
+  // threads, 4/5 the same with fsync), e.g. under `perf stat -e instructions:u` (load-independent)
+  if (const char* only = std::getenv("CAMPAIGN_BENCH_ONLY")) {
+    const std::size_t k = static_cast<std::size_t>(std::atoi(only));
+    if (k >= configs.size()) return 2;
+    for (int r = 0; r < reps; ++r) measure_once(configs[k].t, configs[k].run);
+    std::printf("  %-30s wall median %.3f s, CPU median %.3f s\n", configs[k].name.c_str(), configs[k].t.median_wall(),
+                configs[k].t.median_cpu());
+    std::filesystem::remove_all(dir);
+    return sink == 12345.678 ? 1 : 0;
+  }
+  for (int r = 0; r < reps; ++r)
+    for (Config& c : configs) measure_once(c.t, c.run);
+  const Times& bare = configs[0].t;
+  for (const Config& c : configs)
+    std::printf("  %-30s wall median %.3f s (min %.3f), CPU median %.3f s: %+.1f %% wall, %+.1f %% CPU vs bare, %.0f samples/s\n",
+                c.name.c_str(), c.t.median_wall(), c.t.min_wall(), c.t.median_cpu(),
+                100 * (c.t.median_wall() / bare.median_wall() - 1), 100 * (c.t.median_cpu() / bare.median_cpu() - 1),
+                n / c.t.median_wall());
+  const Times &one = configs[2].t, &two = configs[3].t;
+  std::printf("  2 threads vs 1 (no fsync): %.2fx on the wall-time medians; CPU %.3f vs %.3f s\n",
+              one.median_wall() / two.median_wall(), two.median_cpu(), one.median_cpu());
   std::filesystem::remove_all(dir);
   return sink == 12345.678 ? 1 : 0;
 }
