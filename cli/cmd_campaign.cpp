@@ -133,9 +133,10 @@ int run(CampaignArgs a) {
       std::cout << "  resumed: " << r.samples_computed << " samples computed now, "
                 << r.samples_done - r.samples_computed << " kept from before\n";
     if (r.blocks_rejected) std::cerr << "ftstune: " << r.blocks_rejected << " corrupt block(s) were recomputed\n";
-    if (r.status == CampaignStatus::kComplete) print_summary(*model, r, a.out);
-    if (r.status == CampaignStatus::kComplete) draw_campaign_figures(a.out, report.axes());
-    else if (r.status == CampaignStatus::kShardComplete)
+    if (r.status == CampaignStatus::kComplete) {
+      print_summary(*model, r, a.out);
+      draw_campaign_figures(a.out, report.axes());
+    } else if (r.status == CampaignStatus::kShardComplete)
       std::cout << "  shard " << co.shard.str() << " complete: " << r.samples_done << " samples in " << r.blocks_done
                 << " blocks; combine the shards with ftstune merge DIR... --out DIR\n";
   }
@@ -170,8 +171,12 @@ int run_merge(const MergeArgs& a) {
   CampaignReport report(*model, {kWorstHeader});
   const CampaignResult r = merge_campaigns(a.inputs, a.out, !a.no_fsync, report.finisher(!a.no_fsync));
   std::cout << kFingerprint << " merge: " << a.inputs.size() << " shard(s) into " << a.out << "\n";
-  if (r.status == CampaignStatus::kComplete) print_summary(*model, r, a.out), draw_campaign_figures(a.out, report.axes());
-  else std::cerr << "ftstune: " << (r.status == CampaignStatus::kBadInput ? "error: " : "") << r.message << "\n";
+  if (r.status == CampaignStatus::kComplete) {
+    print_summary(*model, r, a.out);
+    draw_campaign_figures(a.out, report.axes());
+  } else {
+    std::cerr << "ftstune: " << (r.status == CampaignStatus::kBadInput ? "error: " : "") << r.message << "\n";
+  }
   return exit_code(r);
 }
 
