@@ -63,13 +63,13 @@ endif()
 # against mpirun -np 2, stdout and output files byte for byte.
 set(parallel_cases falsify_threads tolerance_threads)
 if(FTSTUNE_WITH_MPI)
-  list(APPEND parallel_cases falsify_mpi tolerance_mpi)
+  list(APPEND parallel_cases falsify_mpi tolerance_mpi tolerance_lost)
 endif()
 foreach(c ${parallel_cases})
   add_test(NAME parallel_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parallel_test.sh ${c} $<TARGET_FILE:ftstune>
                                       ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/parallel_work ${CAMPAIGN_MPIRUN})
   set_tests_properties(parallel_${c} PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
-  if(c MATCHES "_mpi$")
+  if(c MATCHES "_(mpi|lost)$")
     set_tests_properties(parallel_${c} PROPERTIES
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
   endif()

@@ -2,7 +2,8 @@
 # falsify and tolerance on the shared executor (issue 13): stdout and the output file of a run
 # on 1 thread, byte for byte against 2 threads and against mpirun --oversubscribe -np 2.
 #   parallel_test.sh CASE FTSTUNE SOURCE_DIR WORK_DIR [MPIRUN]
-# CASE: falsify_threads | falsify_mpi | tolerance_threads | tolerance_mpi.
+# CASE: falsify_threads | falsify_mpi | tolerance_threads | tolerance_mpi | tolerance_lost (rank 1
+# hangs after its first result: exit 3 within the rank timeout, naming rank 1, no file written).
 # Exit 77 (ctest: skipped) for the MPI cases when mpirun is absent or ftstune has no MPI.
 set -euo pipefail
 case_name=$1 ft=$2 src=$3 work=$4 mpirun=${5:-mpirun}
@@ -13,6 +14,26 @@ rm -rf "$d"
 mkdir -p "$d"
 
 cmd=${case_name%_*} how=${case_name#*_}
+if [[ $how == lost ]]; then
+  command -v "$mpirun" > /dev/null 2>&1 || { echo "SKIP: no mpirun" >&2; exit 77; }
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  t0=$(date +%s)
+  set +e
+  FTSTUNE_TEST_RANK_FAULT=1:hang:1 timeout -k 5 60 "$mpirun" --oversubscribe -np 2 "$ft" tolerance "$P" \
+    --set discrete.kl=0.5 --set 'scenario.study=[[0.05, 25.0]]' --dt 0.05 --tf 25 --s-max 0.1 --psi-max 0.5 \
+    --random-runs 2 --initial-conditions 2 --rank-timeout 2 --json "$d/lost.json" > "$d/lost.out" 2> "$d/lost.err"
+  rc=$?
+  set -e
+  t1=$(date +%s)
+  if grep -q "built without MPI" "$d/lost.err"; then echo "SKIP: ftstune built without MPI" >&2; exit 77; fi
+  cat "$d/lost.err" >&2
+  [[ $rc == 3 ]] || fail "a lost rank must end tolerance with exit 3 (got $rc after $((t1 - t0)) s)"
+  (( t1 - t0 <= 30 )) || fail "the lost rank took $((t1 - t0)) s to end the job"
+  grep -q "error: rank 1 (pid" "$d/lost.err" || fail "stderr does not name rank 1"
+  [[ ! -e $d/lost.json ]] || fail "tolerance wrote its JSON after losing a rank"
+  echo "ok: $case_name (exit 3 after $((t1 - t0)) s)"
+  exit 0
+fi
 case $cmd in
   falsify)
     # budget 60: the search (48 global + 12 polish) beside 15 baseline tasks
