@@ -13,6 +13,7 @@
 #include "campaign/store.hpp"
 #include "cli/campaign_run.hpp"
 #include "cli/command.hpp"
+#include "cli/figures.hpp"
 #include "cli/format.hpp"
 #include "cli/outputs.hpp"
 #include "cli/parallel.hpp"
@@ -120,8 +121,10 @@ int run(CampaignArgs a) {
       std::cout << "  resumed: " << r.samples_computed << " samples computed now, "
                 << r.samples_done - r.samples_computed << " kept from before\n";
     if (r.blocks_rejected) std::cerr << "ftstune: " << r.blocks_rejected << " corrupt block(s) were recomputed\n";
-    if (r.status == CampaignStatus::kComplete) print_summary(*model, r, a.out);
-    else if (r.status == CampaignStatus::kShardComplete)
+    if (r.status == CampaignStatus::kComplete) {
+      print_summary(*model, r, a.out);
+      draw_campaign_figures(a.out, report.axes());
+    } else if (r.status == CampaignStatus::kShardComplete)
       std::cout << "  shard " << co.shard.str() << " complete: " << r.samples_done << " samples in " << r.blocks_done
                 << " blocks; combine the shards with ftstune merge DIR... --out DIR\n";
   }
@@ -156,8 +159,12 @@ int run_merge(const MergeArgs& a) {
   CampaignReport report(*model, {kWorstHeader});
   const CampaignResult r = merge_campaigns(a.inputs, a.out, !a.no_fsync, report.finisher(!a.no_fsync));
   std::cout << kFingerprint << " merge: " << a.inputs.size() << " shard(s) into " << a.out << "\n";
-  if (r.status == CampaignStatus::kComplete) print_summary(*model, r, a.out);
-  else std::cerr << "ftstune: " << (r.status == CampaignStatus::kBadInput ? "error: " : "") << r.message << "\n";
+  if (r.status == CampaignStatus::kComplete) {
+    print_summary(*model, r, a.out);
+    draw_campaign_figures(a.out, report.axes());
+  } else {
+    std::cerr << "ftstune: " << (r.status == CampaignStatus::kBadInput ? "error: " : "") << r.message << "\n";
+  }
   return exit_code(r);
 }
 

@@ -39,9 +39,9 @@ set(CAMPAIGN_MPIRUN mpirun)
 if(FTSTUNE_WITH_MPI AND MPIEXEC_EXECUTABLE)
   set(CAMPAIGN_MPIRUN ${MPIEXEC_EXECUTABLE})
 endif()
-set(campaign_cases threads2 shards resume_kill resume_sigint checks)
+set(campaign_cases threads2 shards resume_kill resume_sigint checks figures)
 if(FTSTUNE_WITH_MPI)
-  list(APPEND campaign_cases mpi_np2 mpi_np3)
+  list(APPEND campaign_cases mpi_np2 mpi_np3 mpi_rank_exit mpi_rank_kill mpi_rank_hang)
 endif()
 foreach(c ref ${campaign_cases})
   add_test(NAME campaign_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh ${c} $<TARGET_FILE:ftstune>
@@ -55,9 +55,25 @@ foreach(c ref ${campaign_cases})
 endforeach()
 if(FTSTUNE_WITH_MPI)
   # mpirun refuses to run as root without these: for the MPI cases only
-  set_tests_properties(campaign_mpi_np2 campaign_mpi_np3 PROPERTIES
+  set_tests_properties(campaign_mpi_np2 campaign_mpi_np3 campaign_mpi_rank_exit campaign_mpi_rank_kill campaign_mpi_rank_hang PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
 endif()
+
+# falsify and tolerance on the shared executor (issue 13): 1 thread against 2 threads and
+# against mpirun -np 2, stdout and output files byte for byte.
+set(parallel_cases falsify_threads tolerance_threads)
+if(FTSTUNE_WITH_MPI)
+  list(APPEND parallel_cases falsify_mpi tolerance_mpi tolerance_lost)
+endif()
+foreach(c ${parallel_cases})
+  add_test(NAME parallel_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parallel_test.sh ${c} $<TARGET_FILE:ftstune>
+                                      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/parallel_work ${CAMPAIGN_MPIRUN})
+  set_tests_properties(parallel_${c} PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+  if(c MATCHES "_(mpi|lost)$")
+    set_tests_properties(parallel_${c} PROPERTIES
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
+  endif()
+endforeach()
 
 # The batch rollout against the scalar one (every kernel this CPU runs).
 add_executable(ftstune_batch_tests main.cpp test_batch.cpp)
