@@ -57,7 +57,9 @@ template <class B>
 class LaneController {
  public:
   LaneController(const ClosedLoopModel<B>& m, const std::vector<ReferenceSample>& ref, bool reuse)
-      : m_(m), pb_(m.pb()), ref_(ref), reuse_(reuse) {}
+      : m_(m), pb_(m.pb()), ref_(ref), reuse_(reuse) {
+    carry_.enabled = reuse;
+  }
 
   mask_t<B> active = mask_t<B>(true);  // lanes still running (memo entries must match on them)
 
@@ -68,12 +70,11 @@ class LaneController {
     pinned_ = 0;
     const B dt = m_.dt;
     F = so3_exp(dt * x.Omega);
-    const PositionErrors<B> e = errors(x.b, x.v, k);
     const LaneForceAt<B>& s0 = law_at(k, x.b, x.v);
     const DiscretePositionOut<B>& pd = s0.pos;
     add(st, prefix, pd.status, "");
     if (all(st.failed || !active)) return;
-    row.V_pos = e.b_err.dot(m_.discrete.P * e.b_err) / B(2);
+    row.V_pos = pd.V_pos;  // (35), the law's own: the same expression
     const mask_t<B> pd_ok = ok_mask(pd.status);
     row.l = where(pd_ok, pd.l, Vec3<B>(Vec3<B>::Zero()));
     row.V_l = where(pd_ok, pd.V_l, B(0));
@@ -85,6 +86,7 @@ class LaneController {
     row.f = thrust_magnitude(s0.phi, x.R, pb_.options.thrust);
     force = applied(s0.phi, row.f, x.R);
     AttitudeLawInput<B> in;
+    Mat3<B> Rd1, Rd2;
     in.Q = s0.Rd.transpose() * x.R;
     in.F = F;
     in.Omega = x.Omega;
@@ -101,9 +103,12 @@ class LaneController {
       const LaneForceAt<B>& s2 = law_at(k + 2, b2, v2);
       add(st, prefix, s2.status, "at the predicted step k+2: ");
       if (all(st.failed || !active)) return;
-      in.Omegad = so3_log(s0.Rd.transpose() * s1.Rd) / dt;
+      in.Omegad = carry_.desired_rate(s0.Rd, s1.Rd, dt, active);
       in.Omegad_next = so3_log(s1.Rd.transpose() * s2.Rd) / dt;
       in.Q_next = s1.Rd.transpose() * R1;
+      carry_.offer_z(in, active);
+      Rd1 = s1.Rd;
+      Rd2 = s2.Rd;
     } else {
       in.Omegad = has_prev_ ? Vec3<B>(so3_log(Rd_prev_.transpose() * s0.Rd) / dt) : Vec3<B>(Vec3<B>::Zero());
       const Mat3<B> Fd = so3_exp(dt * in.Omegad);
@@ -114,6 +119,7 @@ class LaneController {
     }
     const DiscreteAttitudeOut<B> att = discrete_attitude_law(m_.discrete, m_.plant.J, in, dt);
     add(st, prefix, att.status, "");
+    if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) carry_.keep(in, att, Rd1, Rd2);
     row.tau = att.tau;
     row.Rd = s0.Rd;
     row.Omegad = in.Omegad;
@@ -200,6 +206,7 @@ class LaneController {
   unsigned pinned_ = 0;
   bool has_prev_ = false;
   Mat3<B> Rd_prev_ = Mat3<B>::Identity();
+  AttitudeCarry<B> carry_;
 };
 
 /// Lane-wise choice of a state.

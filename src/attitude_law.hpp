@@ -67,6 +67,8 @@ struct AttitudeLawInput {
   Vec3<T> Omega;       // Ω_k
   Vec3<T> Omegad;      // Ω_d,k
   Vec3<T> Omegad_next; // Ω_d,k+1
+  bool has_z = false;  // z below is z_K(Q_k), eq (60), known to the caller (the last step's z_next)
+  Vec3<T> z;
 };
 
 template <class T>
@@ -76,6 +78,7 @@ struct DiscreteAttitudeOut {
   Vec3<T> omega;      // ω_k = Ω_k − Q_kᵀ Ω_d,k, eq (9)
   Vec3<T> psi;        // ψ_k, eq (63)
   Vec3<T> Omega_next; // Ω_{k+1} the law targets, eq (79)
+  Vec3<T> z_next;     // z_K(Q_{k+1}), eq (60)
   T Phi = T(0);       // Φ_k, eq (69)
   T V_psi = T(0);     // ½ ψᵀJψ (eq 66, J-weighted as in (67))
   T V_morse = T(0);   // k_p <I − Q, K>
@@ -89,12 +92,12 @@ DiscreteAttitudeOut<T> discrete_attitude_law(const DiscreteGainsT<T>& gains, con
   DiscreteAttitudeOut<T> out;
   const T q = gains.q();
   out.omega = in.Omega - in.Q.transpose() * in.Omegad;             // (9)
-  out.psi = out.omega + gains.kl * z_K(s_K(in.Q, gains.K), q);     // (63)
+  out.psi = out.omega + gains.kl * (in.has_z ? in.z : z_K(s_K(in.Q, gains.K), q));  // (63)
   const T x = out.psi.dot(J * out.psi);
   const T a = pow_q(x, q);
   out.Phi = (a - gains.Gamma) / (a + gains.Gamma);                 // (69)
-  const Vec3<T> omega_next =
-      out.Phi * out.psi - gains.kl * z_K(s_K(in.Q_next, gains.K), q);  // (62)/(76)
+  out.z_next = z_K(s_K(in.Q_next, gains.K), q);
+  const Vec3<T> omega_next = out.Phi * out.psi - gains.kl * out.z_next;  // (62)/(76)
   out.Omega_next = omega_next + in.Q_next.transpose() * in.Omegad_next;  // (79)
   out.u = J * out.Omega_next - in.F.transpose() * (J * in.Omega);       // (80)
   out.tau = out.u / dt;

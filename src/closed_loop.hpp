@@ -81,19 +81,78 @@ struct ForceAt {
   DiscretePositionOut<T> pos;      // the discrete law's quantities (discrete scheme)
 };
 
+/// Reusing an earlier evaluation because its inputs match bit for bit is sound for double and
+/// for lane types (the same inputs give the same bits); not for ceres::Jet or Taylor2, whose ==
+/// compares values and not derivatives.
+template <class T>
+inline constexpr bool reuse_by_bits_v = std::is_same_v<T, double> || is_lane_type_v<T>;
+
+/// Coefficient-wise a == b (per lane for a lane type).
+template <class DA, class DB>
+mask_t<typename DA::Scalar> same_values(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) {
+  mask_t<typename DA::Scalar> m = a(0) == b(0);
+  for (Eigen::Index i = 1; i < a.size(); ++i) m = m && a(i) == b(i);
+  return m;
+}
+
+/// What step k's discrete attitude law leaves for step k+1 (spec §5, predictive): when the plant
+/// reached the predicted state, step k+1's Q_k is step k's Q_{k+1} (= R_d,k+1ᵀ R_k F_k, and
+/// R_{k+1} = R_k F_k is the same product) and its Ω_d,k is step k's Ω_d,k+1 (the same R_d,k+1,
+/// R_d,k+2). Step k+1 reuses z_K(Q_{k+1}) (60) and Ω_d,k+1 only where its own inputs equal these
+/// bit for bit (on every running lane), so reuse changes no bit of the result.
+template <class T>
+struct AttitudeCarry {
+  bool enabled = true;  // false: never reuse (rollout's reuse_predictions = false)
+  bool valid = false;
+  Mat3<T> Q_next;       // Q_{k+1}
+  Vec3<T> z_next;       // z_K(Q_{k+1}), eq (60)
+  Mat3<T> Rd1, Rd2;     // R_d,k+1, R_d,k+2 of the prediction
+  Vec3<T> Omegad_next;  // Ω_d,k+1 = vee(log(R_d,k+1ᵀ R_d,k+2))/Δt
+
+  /// Ω_d,k = vee(log(R_d,kᵀ R_d,k+1))/Δt, from the carry when (Rd0, Rd1) are its (Rd1, Rd2).
+  Vec3<T> desired_rate(const Mat3<T>& Rd0, const Mat3<T>& Rd1_now, const T& dt, const mask_t<T>& running) const {
+    if constexpr (reuse_by_bits_v<T>)
+      if (valid && all(!running || (same_values(Rd0, Rd1) && same_values(Rd1_now, Rd2)))) return Omegad_next;
+    return so3_log(Rd0.transpose() * Rd1_now) / dt;
+  }
+  /// Sets in.z (z_K(Q_k)) when Q_k is the carried Q_{k+1}.
+  void offer_z(AttitudeLawInput<T>& in, const mask_t<T>& running) const {
+    if constexpr (reuse_by_bits_v<T>)
+      if (valid && all(!running || same_values(in.Q, Q_next))) {
+        in.has_z = true;
+        in.z = z_next;
+      }
+  }
+  /// Keeps what step k computed for step k+1.
+  void keep(const AttitudeLawInput<T>& in, const DiscreteAttitudeOut<T>& att, const Mat3<T>& Rd1_, const Mat3<T>& Rd2_) {
+    if constexpr (reuse_by_bits_v<T>) {
+      valid = enabled;
+      Q_next = in.Q_next;
+      z_next = att.z_next;
+      Rd1 = Rd1_;
+      Rd2 = Rd2_;
+      Omegad_next = in.Omegad_next;
+    }
+  }
+};
+
 /// What the controller carries from one step to the next, explicitly: no hidden mutable
-/// state in a law. `memo` caches the last position-law evaluations keyed by (step, b, v)
+/// state in a law. `memo` holds the last position-law evaluations keyed by (step, b, v)
 /// compared bit for bit: the one- and two-step predictions made at step k are exactly
 /// the evaluations steps k+1 and k+2 need when no disturbance intervened (the plant and
 /// the prediction share translational_step), so reuse changes no bit of the result.
+/// A step uses at most three entries (steps k, k+1, k+2), pinned while it runs.
 template <class T>
 struct ControllerMemory {
   bool has_prev = false;
   Mat3<T> Rd_prev = Mat3<T>::Identity();
   Vec3<T> Omegad_prev = Vec3<T>::Zero();
   bool reuse = true;
-  ForceAt<T> memo[3];
+  static constexpr int kSlots = 4;
+  ForceAt<T> memo[kSlots];
   int next = 0;
+  unsigned pinned = 0;
+  AttitudeCarry<T> carry;
 };
 
 namespace detail {
@@ -117,6 +176,14 @@ template <class T>
 void record_position_scores(StepRecord<T>& row, const PositionErrors<T>& e, const DiscretePositionOut<T>& pd,
                             const Mat3<T>& P) {
   row.V_pos = e.b_err.dot(P * e.b_err) / T(2);
+  row.l = pd.status.ok() ? pd.l : Vec3<T>::Zero();
+  row.V_l = pd.status.ok() ? pd.V_l : T(0);
+}
+
+/// The same from the law's output alone, whose V_pos is (35) at the row's state.
+template <class T>
+void record_position_scores(StepRecord<T>& row, const DiscretePositionOut<T>& pd) {
+  row.V_pos = pd.V_pos;
   row.l = pd.status.ok() ? pd.l : Vec3<T>::Zero();
   row.V_l = pd.status.ok() ? pd.V_l : T(0);
 }
@@ -181,29 +248,28 @@ class ClosedLoop {
   /// the law is singular at this step.
   Status control(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
                  Vec3<T>& applied_force, Mat3<T>& F) const {
+    mem.pinned = 0;
     F = so3_exp(m_.dt * x.Omega);
     // Scores common to both schemes (spec §8): discrete V_pos, V_l and continuous V_ct.
-    const PositionErrors<T> e = errors(x.b, x.v, k);
-    ForceAt<T> s0;
-    DiscretePositionOut<T> pd;
+    const ForceAt<T>* s0 = nullptr;
     if (m_.scheme == Scheme::discrete) {
-      s0 = law_at(k, x.b, x.v, mem);
-      pd = s0.pos;
-      if (!pd.status.ok()) return pd.status;
+      s0 = &law_at(k, x.b, x.v, mem);
+      if (!s0->pos.status.ok()) return s0->pos.status;
+      record_position_scores(row, s0->pos);  // the law's own V_pos (35): the same expression
     } else {
-      pd = discrete_position_law(m_.discrete, m_.plant, e, x.v, m_.dt);
+      const PositionErrors<T> e = errors(x.b, x.v, k);
+      record_position_scores(row, e, discrete_position_law(m_.discrete, m_.plant, e, x.v, m_.dt), m_.discrete.P);
     }
-    record_position_scores(row, e, pd, m_.discrete.P);
     const Vec3<T> b_err_a = x.b - ref_[k].b.template cast<T>();
     const Vec3<T> v_err_a = x.v - ref_[k].v.template cast<T>();
     row.V_ct = detail::continuous_translational_V(m_.continuous, b_err_a, v_err_a);
-    if (m_.scheme == Scheme::continuous) s0 = law_at(k, x.b, x.v, mem);
-    if (!s0.status.ok()) return s0.status;
-    row.phi = s0.phi;
-    row.f = thrust_magnitude(s0.phi, x.R, pb_.options.thrust);
-    applied_force = applied(s0.phi, row.f, x.R);
-    return m_.scheme == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, s0)
-                                         : control_continuous(k, x, mem, row, applied_force, F, s0);
+    if (m_.scheme == Scheme::continuous) s0 = &law_at(k, x.b, x.v, mem);
+    if (!s0->status.ok()) return s0->status;
+    row.phi = s0->phi;
+    row.f = thrust_magnitude(s0->phi, x.R, pb_.options.thrust);
+    applied_force = applied(s0->phi, row.f, x.R);
+    return m_.scheme == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, *s0)
+                                         : control_continuous(k, x, mem, row, applied_force, F, *s0);
   }
 
  private:
@@ -215,14 +281,24 @@ class ClosedLoop {
     return pb_.options.coupling == Coupling::underactuated ? Vec3<T>(f * R.col(2)) : phi;
   }
 
-  /// The scheme's own position law (and the desired attitude it implies) at (b, v), step j.
-  ForceAt<T> law_at(long j, const Vec3<T>& b, const Vec3<T>& v, ControllerMemory<T>& mem) const {
+  /// The scheme's own position law (and the desired attitude it implies) at (b, v), step j:
+  /// an entry of mem.memo, valid until the next control() call.
+  const ForceAt<T>& law_at(long j, const Vec3<T>& b, const Vec3<T>& v, ControllerMemory<T>& mem) const {
     if constexpr (std::is_same_v<T, double>) {
       if (mem.reuse)
-        for (const ForceAt<T>& m : mem.memo)
-          if (m.step == j && (m.b.array() == b.array()).all() && (m.v.array() == v.array()).all()) return m;
+        for (int i = 0; i < ControllerMemory<T>::kSlots; ++i) {
+          const ForceAt<T>& m = mem.memo[i];
+          if (m.step == j && (m.b.array() == b.array()).all() && (m.v.array() == v.array()).all()) {
+            mem.pinned |= 1u << i;
+            return m;
+          }
+        }
     }
-    ForceAt<T> out;
+    int slot = mem.next;
+    while ((mem.pinned >> slot) & 1u) slot = (slot + 1) % ControllerMemory<T>::kSlots;
+    mem.next = (slot + 1) % ControllerMemory<T>::kSlots;
+    mem.pinned |= 1u << slot;
+    ForceAt<T>& out = mem.memo[slot];
     out.step = j;
     out.b = b;
     out.v = v;
@@ -243,12 +319,6 @@ class ClosedLoop {
       out.status = std::move(d.status);
       out.Rd = d.Rd;
     }
-    if constexpr (std::is_same_v<T, double>) {
-      if (mem.reuse) {
-        mem.memo[mem.next] = out;
-        mem.next = (mem.next + 1) % 3;
-      }
-    }
     return out;
   }
 
@@ -259,11 +329,11 @@ class ClosedLoop {
     Vec3<T> b1, v1, b2, v2;
     const Vec3<T> zero = Vec3<T>::Zero();
     translational_step(m_.plant, m_.dt, x.b, x.v, applied0, zero, b1, v1);
-    const ForceAt<T> s1 = law_at(k + 1, b1, v1, mem);
+    const ForceAt<T>& s1 = law_at(k + 1, b1, v1, mem);
     if (!s1.status.ok()) return Status::failure(s1.status.code, "at the predicted step k+1: " + s1.status.message());
     const T f1 = thrust_magnitude(s1.phi, R1, pb_.options.thrust);
     translational_step(m_.plant, m_.dt, b1, v1, applied(s1.phi, f1, R1), zero, b2, v2);
-    const ForceAt<T> s2 = law_at(k + 2, b2, v2, mem);
+    const ForceAt<T>& s2 = law_at(k + 2, b2, v2, mem);
     if (!s2.status.ok()) return Status::failure(s2.status.code, "at the predicted step k+2: " + s2.status.message());
     Rd1 = s1.Rd;
     Rd2 = s2.Rd;
@@ -280,9 +350,15 @@ class ClosedLoop {
     if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) {
       Mat3<T> Rd1, Rd2, R1;
       if (Status st = predict(k, x, F, applied_force, mem, Rd1, Rd2, R1); !st.ok()) return st;
-      in.Omegad = so3_log(s0.Rd.transpose() * Rd1) / dt;
+      in.Omegad = mem.carry.desired_rate(s0.Rd, Rd1, dt, true);
       in.Omegad_next = so3_log(Rd1.transpose() * Rd2) / dt;
       in.Q_next = Rd1.transpose() * R1;
+      mem.carry.offer_z(in, true);
+      const DiscreteAttitudeOut<T> att = discrete_attitude_law(m_.discrete, m_.plant.J, in, dt);
+      if (!att.status.ok()) return att.status;
+      mem.carry.keep(in, att, Rd1, Rd2);
+      record_attitude(row, att, s0.Rd, in.Omegad, in.Q);
+      return {};
     } else {
       in.Omegad = mem.has_prev ? Vec3<T>(so3_log(mem.Rd_prev.transpose() * s0.Rd) / dt) : Vec3<T>::Zero();
       const Mat3<T> Fd = so3_exp(dt * in.Omegad);

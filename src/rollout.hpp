@@ -68,6 +68,7 @@ RolloutResult rollout(const ClosedLoopModel<T>& model, const RigidBodyState<T>& 
   const ClosedLoop<T> loop(model, ws.ref);
   ControllerMemory<T> mem;
   mem.reuse = reuse_predictions;
+  mem.carry.enabled = reuse_predictions;
   RigidBodyState<T> x = x0;  // the true state
   if (!state_within_bounds(pb, x, ws.ref[0].b)) {
     begin_row(ws.rows[0], 0, 0.0, x, ws.ref[0]);
