@@ -123,7 +123,7 @@ int run(CampaignArgs a) {
     if (r.blocks_rejected) std::cerr << "ftstune: " << r.blocks_rejected << " corrupt block(s) were recomputed\n";
     if (r.status == CampaignStatus::kComplete) {
       print_summary(*model, r, a.out);
-      draw_campaign_figures(a.out, report.axes());
+      draw_campaign_figures(a.out, setup.report->axes());
     } else if (r.status == CampaignStatus::kShardComplete)
       std::cout << "  shard " << co.shard.str() << " complete: " << r.samples_done << " samples in " << r.blocks_done
                 << " blocks; combine the shards with ftstune merge DIR... --out DIR\n";

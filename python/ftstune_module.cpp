@@ -25,6 +25,7 @@
 #include "cli/command.hpp"
 #include "cli/outputs.hpp"
 #include "cli/output.hpp"
+#include "cli/figures.hpp"
 #include "cli/results.hpp"
 #include "ftstune_version.hpp"
 #include "src/interrupt.hpp"
@@ -998,6 +999,10 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   if (!r.ok()) throw std::runtime_error("campaign: " + r.message);
   py::dict d;
   if (r.status == CampaignStatus::kComplete) {
+    if (out) {
+      py::gil_scoped_release nogil;
+      draw_campaign_figures(*out, setup.report->axes());  // the CLI's images too (cli/figures.cpp)
+    }
     d = to_py(nlohmann::json::parse(campaign::summary_json(setup.spec, r.summary))).cast<py::dict>();
     d["table"] = samples_table(setup.spec.csv_header, rows, setup.model->criteria());
   }
