@@ -52,7 +52,10 @@ int run(const FalsifyArgs& a) {
   if (!ex->is_writer()) return 0;
   std::cout << "ftstune " FTSTUNE_VERSION " falsify " << pb.source << ": maximise " << a.objective << " ("
             << to_string(s.scheme) << " scheme), " << a.optimizer << " + " << s.local << " polish ("
-            << r.optimizer_status << "), " << r.search_evaluations << " rollouts each, seed " << a.seed << "\n";
+            << r.optimizer_status << "), " << r.search_evaluations << " rollouts"
+            << (r.random_evaluations == r.search_evaluations ? std::string(" each")
+                                                              : " (random baseline " + std::to_string(r.random_evaluations) + ")")
+            << ", seed " << a.seed << "\n";
   show("worst case found by the search", r.search, a.objective);
   show("worst case found by random sampling (baseline)", r.random, a.objective);
   std::cout << (r.search.objective > r.random.objective

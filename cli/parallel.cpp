@@ -94,6 +94,8 @@ void collective_check(campaign::Executor& executor, const std::function<void()>&
       check();
     } catch (const UsageError& e) {
       error = e.what();
+    } catch (const std::exception& e) {  // e.g. filesystem_error: the other ranks must not wait forever
+      error = e.what();
     }
   executor.broadcast(error);
   if (!error.empty()) throw UsageError(error);

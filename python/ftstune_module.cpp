@@ -3,6 +3,7 @@
 // Problems keep their text and overrides, so every change goes through the loader's
 // validation exactly like `--set`; results are the commands' JSON as Python objects;
 // trajectories are numpy arrays that own their memory. Long calls release the GIL.
+#include <charconv>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -921,7 +922,11 @@ py::dict samples_table(const std::string& header, const std::vector<std::string>
     } else {
       a = new_array<double>(1, &n);
       auto* o = array_data<double>(a);
-      for (Py_intptr_t i = 0; i < n; ++i) o[i] = std::strtod(col[i].c_str(), nullptr);
+      for (Py_intptr_t i = 0; i < n; ++i) {  // from_chars: independent of the C locale, the writer's to_chars inverse
+        const std::string& c = col[i];
+        if (std::from_chars(c.data(), c.data() + c.size(), o[i]).ec != std::errc())
+          o[i] = c == "nan" ? std::nan("") : c == "inf" ? HUGE_VAL : c == "-inf" ? -HUGE_VAL : std::nan("");
+      }
     }
     d[py::str(name)] = a;
   }

@@ -87,7 +87,9 @@ struct ForceAt {
 template <class T>
 inline constexpr bool reuse_by_bits_v = std::is_same_v<T, double> || is_lane_type_v<T>;
 
-/// Coefficient-wise a == b (per lane for a lane type).
+/// Coefficient-wise a == b (per lane for a lane type). Equal values, not bits: +0 == −0, so a
+/// reuse may differ from a recomputation in the sign of a zero, the same way in the scalar and
+/// the lane code (NaN never matches).
 template <class DA, class DB>
 mask_t<typename DA::Scalar> same_values(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) {
   mask_t<typename DA::Scalar> m = a(0) == b(0);
@@ -295,7 +297,8 @@ class ClosedLoop {
         }
     }
     int slot = mem.next;
-    while ((mem.pinned >> slot) & 1u) slot = (slot + 1) % ControllerMemory<T>::kSlots;
+    for (int n = 0; n < ControllerMemory<T>::kSlots && ((mem.pinned >> slot) & 1u); ++n)
+      slot = (slot + 1) % ControllerMemory<T>::kSlots;  // a step pins at most 3 of the 4
     mem.next = (slot + 1) % ControllerMemory<T>::kSlots;
     mem.pinned |= 1u << slot;
     ForceAt<T>& out = mem.memo[slot];

@@ -179,7 +179,9 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Exe
   out.search.objective = falsify_objective(out.search.problem, s, &out.search.status);
   // the baseline: the first point of the maximum over the first search_evaluations points
   // (each task's running maxima hold its prefix maxima, first occurrences first)
-  const std::uint64_t used = static_cast<std::uint64_t>(out.search_evaluations);
+  // (the local polish gets at least one evaluation, so the search may use budget + 1; the
+  // baseline drew `budget` points and compares over at most those)
+  const std::uint64_t used = std::min<std::uint64_t>(static_cast<std::uint64_t>(out.search_evaluations), first[tasks]);
   double rbest = -HUGE_VAL;
   std::uint64_t rbest_e = 0;
   for (std::uint64_t t = 1; t <= tasks; ++t) {
@@ -191,7 +193,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Exe
       if (static_cast<std::uint64_t>(m[j]) < used) cand_e = static_cast<std::uint64_t>(m[j]), cand = m[j + 1], have = true;
     if (have && cand > rbest) rbest = cand, rbest_e = cand_e;
   }
-  out.random_evaluations = out.search_evaluations;
+  out.random_evaluations = static_cast<long>(used);
   {  // the point itself, from the chain (the first point if none had a value above -inf)
     std::uint64_t t = 0;
     while (first[t + 1] <= rbest_e) ++t;
