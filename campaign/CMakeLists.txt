@@ -3,7 +3,7 @@
 # bounds and quantiles, deterministic samplers, a progress bar) and the campaign's sample
 # function ([campaign], the sampled problem, its rollout and pass criteria, the worst cases
 # and figure data). Builds on the core only; verify uses its executor for falsify and
-# tolerance. ftstune::campaign_mpi adds the MPI backend (rank 0 schedules and writes).
+# tolerance, certify for its branch and bound. ftstune::campaign_mpi adds the MPI backend (rank 0 schedules and writes).
 add_library(ftstune_campaign STATIC
   record.cpp local_pool.cpp executor.cpp store.cpp stats.cpp samplers.cpp progress.cpp
   campaign_schema.cpp model.cpp report.cpp)

@@ -7,10 +7,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
+#include <type_traits>
 
+#include "campaign/executor.hpp"
 #include "src/interrupt.hpp"
-#include "src/thread_pool.hpp"
 
 namespace ftstune {
 namespace certify {
@@ -228,6 +232,74 @@ class Runner {
 
 bool key_less(const Key& a, const Key& b) { return a[0] != b[0] ? a[0] < b[0] : a[1] < b[1]; }
 
+// A box's outcome as a campaign::Record (the figures: doubles travel as their IEEE bits
+// through every executor): [code, g, V, then with a counterexample: ce.g, ce.V, g_double,
+// V_double, point], each interval as its two bounds (copied as the object, so any bounds
+// come back exactly). code = flags | verdict << 8 | (split_dim + 1) << 16 (split_dim >= -1,
+// below 30), an integer < 2^53.
+static_assert(std::is_trivially_copyable<Interval>::value && sizeof(Interval) == 2 * sizeof(double),
+              "Interval is copied as two doubles");
+
+void put_interval(std::vector<double>& f, const Interval& x) {
+  double b[2];
+  std::memcpy(b, &x, sizeof b);
+  f.push_back(b[0]);
+  f.push_back(b[1]);
+}
+
+Interval get_interval(const double* p) {
+  Interval x;
+  std::memcpy(static_cast<void*>(&x), p, sizeof x);  // trivially copyable (asserted above)
+  return x;
+}
+
+campaign::Record encode(const Outcome& o, int skipped) {
+  campaign::Record r;
+  const std::uint64_t flags = std::uint64_t(o.evaluated) | std::uint64_t(o.valid) << 1 |
+                              std::uint64_t(o.inconsistent) << 2 | std::uint64_t(o.split) << 3 |
+                              std::uint64_t(o.has_ce) << 4 | std::uint64_t(o.violated_everywhere) << 5 |
+                              std::uint64_t(skipped) << 6;
+  const std::uint64_t code = flags | std::uint64_t(o.verdict) << 8 | std::uint64_t(o.split_dim + 1) << 16;
+  r.figures.reserve(5 + (o.has_ce ? 6 + o.ce.point.size() : 0));
+  r.figures.push_back(static_cast<double>(code));
+  put_interval(r.figures, o.g);
+  put_interval(r.figures, o.V);
+  if (o.has_ce) {
+    put_interval(r.figures, o.ce.g);
+    put_interval(r.figures, o.ce.V);
+    r.figures.push_back(o.ce.g_double);
+    r.figures.push_back(o.ce.V_double);
+    r.figures.insert(r.figures.end(), o.ce.point.begin(), o.ce.point.end());
+  }
+  return r;
+}
+
+/// The inverse of encode for a box of `n` coordinates; false if the record is malformed.
+bool decode(const campaign::Record& r, int n, Outcome& o, char& skipped) {
+  const std::vector<double>& f = r.figures;
+  if (f.size() < 5) return false;
+  const std::uint64_t code = static_cast<std::uint64_t>(f[0]);
+  o.evaluated = code & 1;
+  o.valid = code >> 1 & 1;
+  o.inconsistent = code >> 2 & 1;
+  o.split = code >> 3 & 1;
+  o.has_ce = code >> 4 & 1;
+  o.violated_everywhere = code >> 5 & 1;
+  skipped = static_cast<char>(code >> 6 & 3);
+  o.verdict = static_cast<Verdict>(code >> 8 & 3);
+  o.split_dim = static_cast<int>(code >> 16 & 0xff) - 1;
+  o.g = get_interval(&f[1]);
+  o.V = get_interval(&f[3]);
+  if (!o.has_ce) return f.size() == 5;
+  if (f.size() != 11 + static_cast<size_t>(n)) return false;
+  o.ce.g = get_interval(&f[5]);
+  o.ce.V = get_interval(&f[7]);
+  o.ce.g_double = f[9];
+  o.ce.V_double = f[10];
+  o.ce.point.assign(f.begin() + 11, f.end());
+  return true;
+}
+
 }  // namespace
 
 CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt) {
@@ -259,7 +331,12 @@ CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt)
     }
   }
   Runner runner(ev, opt);
-  ThreadPool pool(std::max(1, opt.threads));
+  std::unique_ptr<campaign::Executor> own;
+  campaign::Executor* executor = opt.executor;
+  if (!executor) {
+    own = std::make_unique<campaign::ThreadExecutor>(std::max(1, opt.threads));
+    executor = own.get();
+  }
 
   struct Pending {
     Leaf leaf;
@@ -295,26 +372,40 @@ CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt)
         if (needs_eval) --budget;
       }
     }
-    pool.parallel_for(static_cast<int>(nf), [&](int i) {
+    // One task per box (the executor groups consecutive boxes into chunks); every process
+    // gets every outcome, in frontier order.
+    const campaign::SampleFn task = [&](std::uint64_t k) {
+      const long i = static_cast<long>(k);
       throw_if_interrupted("certify (branch and bound)");
       const Node& nd = frontier[i];
+      Outcome o;
+      int skip = 0;
       if (!run_it[i]) {
         // Over the box budget. A box with an inherited counterexample is still a refuted
         // leaf (its point is known); any other box is undecided.
-        skipped[i] = 1;
+        skip = 1;
         if (nd.inherited >= 0) {
-          out[i].has_ce = true;
-          out[i].ce = inherited_store[nd.inherited];
-          out[i].verdict = Verdict::refuted;
+          o.has_ce = true;
+          o.ce = inherited_store[nd.inherited];
+          o.verdict = Verdict::refuted;
         }
-        return;
+        return encode(o, skip);
       }
       const double el = std::chrono::duration<double>(Clock::now() - t0).count();
       const bool time_up = el > opt.limits.max_seconds;
       const Counterexample* inh = nd.inherited >= 0 ? &inherited_store[nd.inherited] : nullptr;
-      out[i] = runner.run(nd, inh, time_up);
-      if (time_up && !out[i].evaluated && !inh) skipped[i] = 2;
-    });
+      o = runner.run(nd, inh, time_up);
+      if (time_up && !o.evaluated && !inh) skip = 2;
+      return encode(o, skip);
+    };
+    {
+      const campaign::TaskResults tr = campaign::map_tasks(*executor, static_cast<std::uint64_t>(nf), task);
+      campaign::raise_if_failed(tr.exec, "certify (branch and bound)");
+      if (tr.records.size() != frontier.size()) throw std::logic_error("certify: the executor lost outcomes");
+      for (long i = 0; i < nf; ++i)
+        if (!decode(tr.records[i], n, out[i], skipped[i]))
+          throw std::logic_error("certify: a box outcome did not decode");
+    }
     std::vector<Node> next;
     std::vector<Counterexample> next_store;
     for (long i = 0; i < nf; ++i) {
@@ -370,7 +461,7 @@ CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt)
     }
     frontier = std::move(next);
     inherited_store = std::move(next_store);
-    if (opt.progress)
+    if (opt.progress && executor->is_writer())
       opt.progress(S.boxes_evaluated, static_cast<long>(frontier.size()),
                    std::chrono::duration<double>(Clock::now() - t0).count());
   }

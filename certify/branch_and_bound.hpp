@@ -8,11 +8,14 @@
 //   undecided   none of the above when a limit stopped the bisection (depth, boxes, time).
 //
 // Algorithm: rounds over the frontier of the bisection tree (breadth first). Every box of a
-// round is evaluated independently on the thread pool (the outcome is a function of the box
-// alone), then, in frontier order, it becomes a leaf or is bisected into (left, right). The
-// leaves are returned in pre-order of the tree, so the result does not depend on the number
-// of threads. The time limit is the only input that makes it depend on timing: boxes not
-// evaluated when the time is up are left undecided (CertifySummary::hit_time tells).
+// round is evaluated independently, one task of campaign::map_tasks on the shared executor
+// (threads, or MPI ranks: the outcome is a function of the box alone and travels bit for
+// bit, so every process holds the same outcomes), then, on every process, in frontier order,
+// it becomes a leaf or is bisected into (left, right). The leaves are returned in pre-order
+// of the tree, so the result does not depend on the number of threads or ranks. The time
+// limit is the only input that makes it depend on timing: boxes not evaluated when the time
+// is up are left undecided (CertifySummary::hit_time tells); each box's task decides that
+// from its own process's clock (seconds since that process entered certify_region).
 //
 // Bisection rule: the coordinate with the largest split score sup|∂g/∂x_j|·width_j from the
 // evaluator's derivative enclosures; coordinates with an unbounded derivative enclosure come
@@ -29,6 +32,10 @@
 #include <vector>
 
 #include "certify/box_evaluator.hpp"
+
+namespace ftstune::campaign {
+class Executor;
+}
 
 namespace ftstune {
 namespace certify {
@@ -53,8 +60,11 @@ struct CertifyOptions {
   bool use_v_min = false;             // exclude boxes with sup V <= v_min
   double v_min = 0;
   CertifyLimits limits;
-  int threads = 1;
-  /// Called on the calling thread after every round (boxes evaluated so far, frontier size,
+  int threads = 1;  // without `executor`: a ThreadExecutor of this many threads
+  /// Where the boxes are evaluated (threads or MPI ranks; collective under MPI: every rank
+  /// calls certify_region with the same options and gets the same summary). May be null.
+  campaign::Executor* executor = nullptr;
+  /// Called on the calling thread (the writer's, under MPI) after every round (boxes evaluated so far, frontier size,
   /// seconds); for progress output by the caller. May be empty.
   std::function<void(long, long, double)> progress;
 };

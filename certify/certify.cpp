@@ -13,6 +13,7 @@
 #include "certify/attitude_step.hpp"
 #include "certify/mp_interval.hpp"
 #include "certify/position_step.hpp"
+#include "campaign/executor.hpp"
 #include "src/thread_pool.hpp"
 
 namespace ftstune {
@@ -121,6 +122,12 @@ SampleCheck sample_certified(const BoxEvaluator& ev, const CertifySummary& s, lo
 
 CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int threads,
                               std::function<void(long, long, double)> progress) {
+  campaign::ThreadExecutor ex(std::max(1, threads));
+  return certify_problem(pb, spec, ex, std::move(progress));
+}
+
+CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, campaign::Executor& executor,
+                              std::function<void(long, long, double)> progress) {
   CertifyResult R;
   R.spec = spec;
   R.tracking = is_tracking(spec);
@@ -160,7 +167,8 @@ CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int th
   o.limits.max_boxes = spec.max_boxes;
   o.limits.max_seconds = spec.max_seconds;
   o.limits.refine_refuted_depth = static_cast<int>(spec.refine_refuted);
-  o.threads = threads;
+  o.executor = &executor;
+  o.threads = executor.workers();
   o.progress = std::move(progress);
   R.summary = certify_region(*ev, o);
   if (R.summary.status == CertifyStatus::bad_input) throw std::invalid_argument("certify: " + R.summary.message);

@@ -12,6 +12,7 @@
 #include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/outputs.hpp"
+#include "cli/parallel.hpp"
 #include "cli/results.hpp"
 #include "ftstune_version.hpp"
 #include "src/problem_io.hpp"
@@ -27,6 +28,7 @@ struct CertifyArgs {
   ProblemArgs problem;
   std::string json, out, check;
   int threads = 0;
+  ParallelOptions parallel;  // its threads: `threads`
   long bits = 128;
   long max_sub_boxes = 64;
 };
@@ -160,10 +162,18 @@ int run(const CertifyArgs& a) {
   Outputs out("certify");
   const ProblemFile pf = load_problem_file(a.problem);
   if (!pf.certify) throw UsageError(pf.problem.source + ": no [certify] section (see problems/hover-attitude-certify.toml)");
-  out.file(a.json);
-  out.directory(a.out);
-  const int threads = thread_count(a.threads);
-  const CertifyResult R = run_certify(pf, threads);
+  // threads, or MPI ranks under mpirun: every process computes, the writer (rank 0) prints and writes
+  ParallelOptions po = a.parallel;
+  po.threads = a.threads;
+  const std::unique_ptr<campaign::Executor> ex = make_executor(po);
+  collective_check(*ex, [&] {
+    out.file(a.json);
+    out.directory(a.out);
+  });
+  if (mpi_active() && ex->is_writer()) std::cerr << "ftstune certify: " << ex->describe() << "\n";
+  const int threads = ex->workers();  // every compute thread of every process
+  const CertifyResult R = run_certify(pf, *ex);
+  if (!ex->is_writer()) return 0;
   const certify::CertifySummary& S = R.summary;
   std::cout << "ftstune " FTSTUNE_VERSION " certify " << pf.problem.source << "\n  function  " << R.function_text
             << "\n  condition " << R.condition_text << "\n  region   ";
@@ -175,7 +185,8 @@ int run(const CertifyArgs& a) {
             << sci(S.fractions.undecided, 3) << "\n  certified " << fixed(100 * S.certified_of_judged, 4)
             << " % of the non-excluded volume; " << S.counterexamples.size() << " counterexamples\n"
             << "  " << S.boxes_evaluated << " boxes in " << fixed(S.seconds, 1) << " s (" << fixed(S.boxes_per_second, 0)
-            << " boxes/s, " << threads << " threads), max depth " << S.max_depth_reached << ", invalid evaluations "
+            << " boxes/s, " << (mpi_active() ? ex->describe() : std::to_string(threads) + " threads")
+            << "), max depth " << S.max_depth_reached << ", invalid evaluations "
             << S.invalid_evaluations << ", inconsistent enclosures " << S.inconsistent_enclosures << "\n"
             << "  " << R.samples.points << " seeded points in certified boxes (seed " << R.spec.seed << "): "
             << R.samples.violations << " violate the condition in double beyond rounding; largest dV "
@@ -254,7 +265,7 @@ void add_certify(CLI::App& app, Commands& c) {
   add_problem_options(cmd, a->problem, true);
   cmd->add_option("--json", a->json, "write the certificate (every leaf, counterexamples, fractions) as JSON");
   cmd->add_option("--out", a->out, "write certificate.json, counterexample problem files and 2-D slice figures");
-  cmd->add_option("--threads", a->threads, "threads (0: all cores; at most 4 x the cores)")->check(thread_range());
+  add_parallel_options(cmd, a->parallel, &a->threads);
   cmd->add_option("--check", a->check, "re-check this certificate independently (MPFI) and fail if any box does not hold");
   cmd->add_option("--bits", a->bits, "--check: MPFI precision in bits")->check(integer_in(64, 4096));
   cmd->add_option("--max-sub-boxes", a->max_sub_boxes, "--check: MPFI evaluations per box at most")

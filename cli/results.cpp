@@ -406,6 +406,14 @@ certify::CertifyResult run_certify(const ProblemFile& pf, int threads) {
   }
 }
 
+certify::CertifyResult run_certify(const ProblemFile& pf, campaign::Executor& executor) {
+  try {
+    return certify::certify_problem(pf.problem, *pf.certify, executor);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
 nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads) {
   const certify::CertifySummary& S = R.summary;
   nlohmann::json j;

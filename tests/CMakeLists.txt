@@ -59,11 +59,11 @@ if(FTSTUNE_WITH_MPI)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
 endif()
 
-# falsify and tolerance on the shared executor (issue 13): 1 thread against 2 threads and
-# against mpirun -np 2, stdout and output files byte for byte.
-set(parallel_cases falsify_threads tolerance_threads)
+# falsify, tolerance and certify on the shared executor (issue 13): 1 thread against 2 threads
+# and against mpirun -np 2, stdout and output files byte for byte (certify: but for timing).
+set(parallel_cases falsify_threads tolerance_threads certify_threads)
 if(FTSTUNE_WITH_MPI)
-  list(APPEND parallel_cases falsify_mpi tolerance_mpi tolerance_lost)
+  list(APPEND parallel_cases falsify_mpi tolerance_mpi tolerance_lost certify_mpi)
 endif()
 foreach(c ${parallel_cases})
   add_test(NAME parallel_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parallel_test.sh ${c} $<TARGET_FILE:ftstune>

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# falsify and tolerance on the shared executor (issue 13): stdout and the output file of a run
-# on 1 thread, byte for byte against 2 threads and against mpirun --oversubscribe -np 2.
+# falsify, tolerance and certify on the shared executor (issue 13): stdout and the output file
+# of a run on 1 thread, byte for byte against 2 threads and against mpirun --oversubscribe -np 2
+# (certify: apart from its timing line and the JSON's top-level seconds, boxes_per_second and
+# threads).
 #   parallel_test.sh CASE FTSTUNE SOURCE_DIR WORK_DIR [MPIRUN]
 # CASE: falsify_threads | falsify_mpi | tolerance_threads | tolerance_mpi | tolerance_lost (rank 1
-# hangs after its first result: exit 3 within the rank timeout, naming rank 1, no file written).
+# hangs after its first result: exit 3 within the rank timeout, naming rank 1, no file written) |
+# certify_threads | certify_mpi.
 # Exit 77 (ctest: skipped) for the MPI cases when mpirun is absent or ftstune has no MPI.
 set -euo pipefail
 case_name=$1 ft=$2 src=$3 work=$4 mpirun=${5:-mpirun}
@@ -46,6 +49,13 @@ case $cmd in
       --psi-max 0.5 --random-runs 2 --initial-conditions 2)
     out_opt=--json ext=json
     ;;
+  certify)
+    # kl = 0.01: refuted boxes and counterexamples beside certified ones; 3000 boxes over ~12
+    # rounds of the frontier, 2000 sample points
+    args=(certify "$src/problems/hover-attitude-certify.toml" --set discrete.kl=0.01 --set certify.max_boxes=3000
+      --set certify.samples=2000)
+    out_opt=--json ext=json
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 
@@ -53,6 +63,11 @@ esac
 [[ -s $d/ref.$ext ]] || fail "the 1-thread run wrote no $ext"
 if [[ $cmd == tolerance ]]; then
   grep -q "bound violated\|bound holds" "$d/ref.out" || fail "no bisection ran (the undisturbed loop must enter N)"
+fi
+if [[ $cmd == certify ]]; then
+  grep -q '"verdict": "certified"' "$d/ref.json" || fail "no certified box"
+  grep -q '"verdict": "refuted"' "$d/ref.json" || fail "no refuted box"
+  grep -q '"dV_enclosure"' "$d/ref.json" || fail "no counterexample"
 fi
 case $how in
   threads)
@@ -75,6 +90,17 @@ case $how in
 esac
 # the output file's name is printed: make it the reference's before comparing
 sed -i "s|$d/run.$ext|$d/ref.$ext|" "$d/run.out"
+if [[ $cmd == certify ]]; then
+  # timing: the line "N boxes in T s (R boxes/s, how), ..." and the JSON's seconds,
+  # boxes_per_second and threads (top level, one per line in the 2-space indented JSON)
+  for f in ref run; do
+    grep -q " boxes in .* s (.* boxes/s, " "$d/$f.out" || fail "no timing line in $f.out"
+    sed -i 's/ boxes in .* s (.* boxes\/s, .*), max depth / boxes in (timing), max depth /' "$d/$f.out"
+    grep -Ev '^  "(seconds|boxes_per_second|threads)": ' "$d/$f.json" > "$d/$f.json.tmp"
+    [[ $(($(wc -l < "$d/$f.json") - $(wc -l < "$d/$f.json.tmp"))) == 3 ]] || fail "$f.json: not 3 timing keys"
+    mv "$d/$f.json.tmp" "$d/$f.json"
+  done
+fi
 cmp "$d/ref.out" "$d/run.out" || { diff "$d/ref.out" "$d/run.out" >&2; fail "stdout differs ($how)"; }
 cmp "$d/ref.$ext" "$d/run.$ext" || fail "$d/run.$ext differs from the 1-thread run ($how)"
 [[ $(grep -c "^ftstune" "$d/run.out") == 1 ]] || fail "the header was printed more than once (a rank other than 0 wrote)"

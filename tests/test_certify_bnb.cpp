@@ -2,8 +2,10 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <random>
 
+#include "campaign/executor.hpp"
 #include "certify/branch_and_bound.hpp"
 #include "certify/known_answer.hpp"
 
@@ -136,6 +138,57 @@ TEST_CASE("results do not depend on the number of threads", "[certify][bnb]") {
   for (size_t i = 1; i < a.leaves.size(); ++i) REQUIRE(a.leaves[i].lower[0] == a.leaves[i - 1].upper[0]);
   CHECK(a.leaves.front().lower[0] == -1.0);
   CHECK(a.leaves.back().upper[0] == 1.0);
+}
+
+namespace {
+bool same_bits(const Interval& a, const Interval& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+}  // namespace
+
+TEST_CASE("on the shared executor: outcomes travel bit for bit", "[certify][bnb]") {
+  // Every box outcome goes through campaign::map_tasks as a Record; the leaves' enclosures and
+  // the counterexamples must be exactly what the evaluator gives for that box or point.
+  ScalarFtsMap map;
+  const MeanValueEvaluator<ScalarFtsMap> ev(map);
+  CertifyOptions o = one_d(-1.0, 1.0, 14);
+  ftstune::campaign::ThreadExecutor three(3);
+  o.executor = &three;
+  const CertifySummary s = certify_region(ev, o);
+  o.executor = nullptr;
+  o.threads = 1;
+  const CertifySummary r = certify_region(ev, o);
+  REQUIRE(s.status == r.status);
+  REQUIRE(s.tree == r.tree);
+  REQUIRE(s.leaves.size() == r.leaves.size());
+  REQUIRE(s.boxes_evaluated == r.boxes_evaluated);
+  long checked = 0;
+  for (size_t i = 0; i < s.leaves.size(); ++i) {
+    const Leaf& l = s.leaves[i];
+    REQUIRE(l.lower == r.leaves[i].lower);
+    REQUIRE(l.upper == r.leaves[i].upper);
+    REQUIRE(l.verdict == r.leaves[i].verdict);
+    REQUIRE(l.violated_everywhere == r.leaves[i].violated_everywhere);
+    REQUIRE(same_bits(l.g, r.leaves[i].g));
+    if (l.evaluated && l.valid) {
+      const BoxEnclosure e = ev.enclose(l.lower.data(), l.upper.data());
+      REQUIRE(same_bits(l.g, e.g));
+      REQUIRE(same_bits(l.V, e.V));
+      ++checked;
+    }
+  }
+  CHECK(checked > 10);
+  REQUIRE(!s.counterexamples.empty());
+  REQUIRE(s.counterexamples.size() == r.counterexamples.size());
+  for (const Counterexample& c : s.counterexamples) {
+    const PointValue pv = ev.evaluate_double(c.point.data());
+    const BoxEnclosure e = ev.enclose_point(c.point.data());
+    REQUIRE(std::memcmp(&pv.g, &c.g_double, sizeof pv.g) == 0);
+    REQUIRE(std::memcmp(&pv.V, &c.V_double, sizeof pv.V) == 0);
+    REQUIRE(same_bits(c.g, e.g));
+    REQUIRE(same_bits(c.V, e.V));
+    REQUIRE(c.g.lo() >= 0);
+  }
 }
 
 TEST_CASE("limits leave boxes undecided and say so", "[certify][bnb]") {
