@@ -5,7 +5,7 @@ median wall time of simulate() against the median of the bare C++ rollout it run
 
     PYTHONPATH=build/python /usr/bin/python3 python/bench_overhead.py [--problem P] [--repeats N]
 
-simulate() returns every array (copied into numpy arrays) and a trajectory whose summary
+simulate() returns every array (read-only views into the run's rows) and a trajectory whose summary
 (the run summary: noise floors, increments, settling; summary.json's content as a dict) is
 made when first read: the overhead of simulate() is everything beyond the rollout until the
 arrays are there; the second figure adds reading tr.summary against the C++ rollout + run

@@ -404,50 +404,86 @@ struct ArraySet {
   }
 };
 
+/// A read-only view (no copy) of memory that `base` keeps alive: an array of nd dimensions
+/// with the given byte strides, numpy's C API directly.
+template <class T>
+py::array view_array(int nd, Py_intptr_t* dims, Py_intptr_t* strides, const void* data, const py::object& base) {
+  const auto& api = py::detail::npy_api::get();
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, api.PyArray_DescrFromType_(npy_type<T>()), nd, dims,
+                                          strides, const_cast<void*>(data), 0, nullptr);  // flags 0: read-only
+  if (!a) throw py::error_already_set();
+  py::array arr = py::reinterpret_steal<py::array>(a);
+  if (api.PyArray_SetBaseObject_(a, base.inc_ref().ptr()) != 0) throw py::error_already_set();  // steals
+  return arr;
+}
+
+/// The arrays of one run as views into its rows (StepRecord<double>, an array of structs:
+/// row stride sizeof(StepRecord), a 3-vector's entries 8 bytes apart, a 3x3 matrix
+/// column-major so R[k, i, j] = R_k(i, j) has strides (row, 8, 24)); V_att and V, sums the
+/// rows do not store, are computed into arrays of their own. `keep` owns the rows.
+py::dict view_arrays(const std::vector<StepRecord<double>>& x, long rows, const py::object& keep) {
+  using S = StepRecord<double>;
+  Py_intptr_t dims[3] = {static_cast<Py_intptr_t>(rows), 3, 3};
+  Py_intptr_t st[3] = {static_cast<Py_intptr_t>(sizeof(S)), 8, 24};
+  py::dict d;
+  auto off = [](const auto& member) { return static_cast<const void*>(&member); };
+  auto v1 = [&](const char* name, const double& m) { d[py::str(name)] = view_array<double>(1, dims, st, off(m), keep); };
+  auto v3 = [&](const char* name, const Vec3d& m) { d[py::str(name)] = view_array<double>(2, dims, st, off(m), keep); };
+  auto v9 = [&](const char* name, const Mat3d& m) { d[py::str(name)] = view_array<double>(3, dims, st, off(m), keep); };
+  auto sum = [&](const char* name, auto get) {
+    py::array a = new_array<double>(1, dims);
+    double* o = array_data<double>(a);
+    for (long r = 0; r < rows; ++r) o[r] = get(x[static_cast<size_t>(r)]);
+    make_read_only(a);
+    d[py::str(name)] = a;
+  };
+  static_assert(sizeof(long) == 8 && sizeof(bool) == 1, "k as int64, clipped as numpy bool");
+  const S& r0 = x.front();
+  d["k"] = view_array<std::int64_t>(1, dims, st, off(r0.k), keep);
+  v1("t", r0.t), v3("b", r0.b), v3("v", r0.v), v3("b_d", r0.bd), v9("R", r0.R), v3("Omega", r0.Omega), v1("f", r0.f),
+      v3("tau", r0.tau), v1("V_pos", r0.V_pos);
+  sum("V_att", [](const S& y) { return y.V_att(); });
+  v1("V_l", r0.V_l), v1("att_err", r0.att_err), v3("v_d", r0.vd), v3("phi", r0.phi), v9("R_d", r0.Rd),
+      v3("Omega_d", r0.Omegad), v3("omega", r0.omega), v3("psi", r0.psi), v3("l", r0.l), v1("Phi", r0.Phi),
+      v1("V_psi", r0.V_psi), v1("V_morse", r0.V_morse), v1("V_ct", r0.V_ct);
+  sum("V", [](const S& y) { return y.V(); });
+  v1("f_applied", r0.f_applied), v3("tau_applied", r0.tau_applied);
+  d["clipped"] = view_array<bool>(1, dims, st, off(r0.clipped), keep);
+  return d;
+}
+
 /// A run's arrays and summary (what `ftstune simulate` writes), independent of the problem.
-/// The run summary (noise floors and increments, src/run_summary.hpp) and its dict are made
-/// from the run's rows when summary is first read; until then the trajectory holds the run.
+/// The arrays are views into the run's rows, which live while the trajectory or any of its
+/// arrays does and then go back to the problem's cache (the next simulate reuses the prepared
+/// workspace). The run summary (noise floors and increments, src/run_summary.hpp) and its
+/// dict are made from the rows when summary is first read.
 struct Trajectory {
   py::dict arrays;
   std::shared_ptr<const ProblemFile> problem;  // the snapshot it ran
   std::shared_ptr<RecordCache> record;         // its record
   long rows = 0;
-  Trajectory() = default;
-  Trajectory(Trajectory&&) = default;
-  ~Trajectory() { release(); }
+  std::shared_ptr<SimulationRun> run;          // the rows the arrays view
 
   py::object summary() const {
     if (!summary_dict) {
       {
         py::gil_scoped_release nogil;
         std::lock_guard<std::mutex> l(*m);
-        if (run && !json) {
+        if (!json) {
           summarize_simulation(problem->problem, *run, false);
           json = std::make_unique<nlohmann::json>(std::move(run->json));
           json->update(*record->get(problem->problem));  // as run_simulation(..., with_record = true)
         }
       }
       if (!summary_dict) summary_dict = to_py(*json);
-      release();
     }
     return summary_dict;
   }
   std::string status() const { return summary()["status"].cast<std::string>(); }
 
-  mutable std::unique_ptr<SimulationRun> run;      // until the summary is made
-  std::weak_ptr<SimulationCache> cache;            // where run goes back to
-  mutable std::unique_ptr<nlohmann::json> json;    // summary.json
+  mutable std::unique_ptr<nlohmann::json> json;  // summary.json
   mutable py::object summary_dict;
   std::unique_ptr<std::mutex> m = std::make_unique<std::mutex>();
-
- private:
-  void release() const {
-    if (!m) return;  // moved from
-    std::lock_guard<std::mutex> l(*m);
-    if (!run) return;
-    if (const auto c = cache.lock()) c->give(std::move(run));
-    run.reset();
-  }
 };
 
 Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::string& plant,
@@ -455,16 +491,20 @@ Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::st
   Trajectory t;
   t.problem = p.pf;
   t.record = p.record;
-  t.cache = p.cache;
-  t.run = p.cache->take();
+  // the run goes back to the cache when its last holder (the trajectory, an array) is freed
+  t.run = std::shared_ptr<SimulationRun>(p.cache->take().release(),
+                                         [c = std::weak_ptr<SimulationCache>(p.cache)](SimulationRun* r) {
+                                           std::unique_ptr<SimulationRun> u(r);
+                                           if (const auto cache = c.lock()) cache->give(std::move(u));
+                                         });
   {
     py::gil_scoped_release nogil;
     run_rollout(t.problem->problem, scheme, plant, mode.value_or(""), *t.run);
   }
   t.rows = t.run->res.rows;
-  ArraySet set({static_cast<py::ssize_t>(t.rows)}, false);
-  set.fill(t.run->ws, t.rows, 0);
-  t.arrays = set.to_dict();
+  const py::capsule keep(new std::shared_ptr<SimulationRun>(t.run),
+                         [](void* q) { delete static_cast<std::shared_ptr<SimulationRun>*>(q); });
+  t.arrays = view_arrays(t.run->ws.rows, t.rows, keep);
   return t;
 }
 
@@ -1111,7 +1151,8 @@ PYBIND11_MODULE(ftstune, m) {
 
   py::class_<Trajectory>(m, "Trajectory",
                          "One closed-loop run: every column group of trajectory.csv as a read-only numpy array\n"
-                         "that owns its memory (it outlives the problem), and summary, a dict equal to\n"
+                         "(a strided view into the run's rows, kept alive by the array: it outlives the\n"
+                         "trajectory and the problem; np.array(a) copies), and summary, a dict equal to\n"
                          "summary.json. Rows: N + 1 (= problem.steps + 1) for a complete run; fewer when the\n"
                          "run failed (summary['status'] says why, summary['failure_step'] where).\n"
                          "Arrays (float64 unless noted; rows = len(t)):\n"

@@ -1,4 +1,5 @@
-# The documented shapes and dtypes; arrays own their memory and outlive their problem.
+# The documented shapes and dtypes; arrays are read-only views that keep their run alive: they
+# outlive their trajectory and problem, and a later run never writes into them.
 import gc
 
 import numpy as np
@@ -20,7 +21,7 @@ def test_shapes_and_dtypes():
             a = getattr(tr, name)
             assert a.dtype == np.float64, name
             assert a.shape == {1: (n,), 3: (n, 3), 9: (n, 3, 3)}[w], name
-            assert a.flags.c_contiguous and a.flags.owndata and not a.flags.writeable, name
+            assert not a.flags.writeable, name
     assert tr.k.dtype == np.int64 and np.array_equal(tr.k, np.arange(n))
     assert tr.clipped.dtype == np.bool_ and tr.clipped.shape == (n,)
     assert np.allclose(tr.t, np.arange(n) * p.get("scenario.dt"), rtol=0, atol=1e-12)
@@ -43,7 +44,26 @@ def test_trajectory_outlives_problem():
     gc.collect()
     for k, v in tr.arrays.items():
         assert np.array_equal(v, copies[k]), k
-    assert all(v.flags.owndata for v in tr.arrays.values())
+
+
+def test_array_outlives_its_trajectory():
+    # only the array is kept: its run must stay alive (not go back to the problem's cache and
+    # be overwritten by the next simulate of the same problem)
+    p = ftstune.load(set={"discrete.kl": 0.5})
+    b = ftstune.simulate(p).b
+    R = ftstune.simulate(p).R
+    gc.collect()
+    want_b, want_R = np.array(b, copy=True), np.array(R, copy=True)
+    p.set("discrete.kl", 0.1)
+    others = [ftstune.simulate(p) for _ in range(3)]
+    assert not np.array_equal(others[0].b, want_b)
+    del p, others
+    gc.collect()
+    assert np.array_equal(b, want_b) and np.array_equal(R, want_R)
+    assert b.base is not None and not b.flags.writeable
+    # a copy is an ordinary C-contiguous array
+    c = np.ascontiguousarray(b)
+    assert c.flags.c_contiguous and np.array_equal(c, want_b)
 
 
 def test_rerun_on_same_problem_leaves_earlier_trajectory():
