@@ -180,15 +180,11 @@ void add_campaign(CLI::App& app, Commands& c) {
   cmd->add_option("--samples", a->samples, "number of samples (campaign.samples)")->check(integer_in(1, 1000000000000LL));
   cmd->add_option("--seed", a->seed, "campaign seed (campaign.seed; 0 .. 2^63 - 1)")
       ->check(integer_in(0, 9223372036854775807LL));
-  cmd->add_option("--threads", a->parallel.threads, "compute threads (0: all cores; under MPI: per rank, default 1)")
-      ->check(thread_range());
+  add_parallel_options(cmd, a->parallel);  // --threads, --mpi, --rank-timeout (cli/parallel.hpp)
   cmd->add_option("--shard", a->shard, "I/N: only the blocks B with B mod N = I (a job array); merge the N shards");
   cmd->add_flag("--resume", a->resume, "continue the campaign in DIR (same bytes as an uninterrupted run)");
   cmd->add_flag("--progress", a->progress, "draw the progress bar on stderr even when it is not a terminal");
   cmd->add_flag("--no-progress", a->no_progress, "never draw the progress bar");
-  cmd->add_flag("--mpi", a->parallel.mpi, "run as an MPI job even without a launcher's environment");
-  cmd->add_option("--rank-timeout", a->parallel.rank_timeout_s, "MPI: a rank silent this long (s) is lost")
-      ->check(finite_above(0));
   cmd->add_flag("--no-fsync", a->no_fsync, "do not fsync blocks and outputs (faster; a power loss may lose them)");
   cmd->add_option("--manifest-interval", a->manifest_interval_s,
                   "rewrite the manifest at most this often (s): the finished work a SIGKILL may lose")
