@@ -18,7 +18,10 @@ std::string short_number(double x) {
 }
 
 namespace {
+// A TOML number that reads back to the same double: 17 significant digits, and -0 as the
+// float "-0.0" (TOML reads "-0" as the integer 0, which loses the sign).
 std::string g17(double x) {
+  if (x == 0 && std::signbit(x)) return "-0.0";
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", x);
   return b;

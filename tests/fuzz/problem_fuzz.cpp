@@ -30,8 +30,9 @@ void fuzz_problem_input(const std::uint8_t* data, std::size_t size) {
   // a file that loads writes back to text that loads to the same text
   try {
     const ProblemFile back = read_problem_file(ProblemDocument::parse(written, "fuzz-roundtrip.toml"));
-    if (problem_file_toml(back) != written) {
-      std::fprintf(stderr, "fuzz: the written problem does not read back to itself:\n%s\n", written.c_str());
+    if (const std::string again = problem_file_toml(back); again != written) {
+      std::fprintf(stderr, "fuzz: the written problem does not read back to itself:\n%s\n-- read back and written again:\n%s\n",
+                   written.c_str(), again.c_str());
       std::abort();
     }
   } catch (const ProblemError& e) {
