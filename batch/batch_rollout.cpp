@@ -98,13 +98,40 @@ std::string batch_unsupported(const Problem& pb, Scheme scheme) {
   return {};
 }
 
-BatchRunner::BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, long steps, BatchMath math)
-    : k_(std::move(k)), isa_(isa), lanes_(lanes), steps_(steps), math_(math), ends_(static_cast<size_t>(lanes)) {}
+BatchRunner::BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, const Problem& pb, Scheme scheme,
+                         BatchMath math)
+    : k_(std::move(k)),
+      isa_(isa),
+      lanes_(lanes),
+      steps_(pb.steps()),
+      dt_(pb.scenario.dt),
+      tf_(pb.scenario.tf),
+      scheme_(scheme),
+      math_(math),
+      ends_(static_cast<size_t>(lanes)) {}
 BatchRunner::~BatchRunner() = default;
 
 void BatchRunner::run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutResult* results) {
   if (count < 1 || count > lanes_) throw std::invalid_argument("BatchRunner::run: count must be in 1..lanes()");
   k_->run(x0, gains, count, ends_.data());
+  results_from_ends(count, results);
+}
+
+void BatchRunner::run_problems(const Problem* const* problems, int count, RolloutResult* results) {
+  if (count < 1 || count > lanes_) throw std::invalid_argument("BatchRunner::run_problems: count must be in 1..lanes()");
+  for (int i = 0; i < count; ++i) {
+    const Problem& p = *problems[i];
+    if (!(p.scenario.dt == dt_) || !(p.scenario.tf == tf_) || p.steps() != steps_)
+      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) +
+                                  " has another time grid (scenario.dt, scenario.tf) than the runner's");
+    if (std::string why = batch_unsupported(p, scheme_); !why.empty())
+      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) + ": " + why);
+  }
+  k_->run_problems(problems, count, ends_.data());
+  results_from_ends(count, results);
+}
+
+void BatchRunner::results_from_ends(int count, RolloutResult* results) const {
   for (int i = 0; i < count; ++i) {
     const LaneEnd& e = ends_[static_cast<size_t>(i)];
     RolloutResult r;
@@ -135,8 +162,8 @@ void BatchRunner::copy_rows(int lane, long first, long n, StepRecord<double>* ou
 std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt) {
   if (std::string why = batch_unsupported(pb, scheme); !why.empty()) throw std::invalid_argument(why);
   const KernelEntry& k = kernel_for(opt.isa);
-  return std::make_unique<BatchRunner>(k.make(pb, scheme, opt.math, opt.reuse_predictions), k.isa, k.lanes,
-                                       pb.steps(), opt.math);
+  return std::make_unique<BatchRunner>(k.make(pb, scheme, opt.math, opt.reuse_predictions), k.isa, k.lanes, pb,
+                                       scheme, opt.math);
 }
 
 }  // namespace ftstune::batch

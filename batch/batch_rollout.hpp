@@ -45,6 +45,7 @@ class LaneKernel {
  public:
   virtual ~LaneKernel() = default;
   virtual void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, LaneEnd* ends) = 0;
+  virtual void run_problems(const Problem* const* problems, int count, LaneEnd* ends) = 0;
   virtual void copy_rows(int lane, long first, long n, StepRecord<double>* out) const = 0;
 };
 
@@ -53,7 +54,7 @@ class LaneKernel {
 /// status messages of lanes that failed.
 class BatchRunner {
  public:
-  BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, long steps, BatchMath math);
+  BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, const Problem& pb, Scheme scheme, BatchMath math);
   ~BatchRunner();
   Isa isa() const { return isa_; }
   int lanes() const { return lanes_; }
@@ -65,6 +66,15 @@ class BatchRunner {
   /// message, step, rows, state_rows). Unused lanes run a copy of sample 0 and are ignored.
   void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutResult* results);
 
+  /// Runs `count` (1..lanes()) problems of the runner's family, one per lane: lane i flies
+  /// problems[i]'s initial state, plant, vehicle ([vehicle] m, J), discrete and continuous gains
+  /// and disturbances, each bitwise as rollout(*problems[i], scheme) would. What the lanes
+  /// share is the runner's: Δt, horizon, reference, options; a problem whose Δt or horizon
+  /// differs, or that batch_unsupported() refuses, is refused (std::invalid_argument). The
+  /// caller keeps the reference and [options] those of the runner's problem (a campaign's
+  /// draws do: they change only the per-lane quantities).
+  void run_problems(const Problem* const* problems, int count, RolloutResult* results);
+
   /// Rows [first, first + n) of lane `lane` of the last run, as the scalar rollout writes them
   /// (valid for rows < results[lane].state_rows).
   void copy_rows(int lane, long first, long n, StepRecord<double>* out) const;
@@ -74,8 +84,11 @@ class BatchRunner {
   Isa isa_;
   int lanes_;
   long steps_;
+  double dt_, tf_;
+  Scheme scheme_;
   BatchMath math_;
   std::vector<LaneEnd> ends_;
+  void results_from_ends(int count, RolloutResult* results) const;
 };
 
 /// The runner for this CPU (or the kernel `opt.isa` names). Throws std::invalid_argument when

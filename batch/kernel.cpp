@@ -45,6 +45,48 @@ namespace {
 constexpr int W = BExact::lanes;
 
 
+// Lane l of a lane-typed value takes a double's bits.
+template <class B>
+void set_lane(B& to, int l, double x) { to.set_lane(l, x); }
+template <class B, int R, int C>
+void set_lane(Eigen::Matrix<B, R, C>& to, int l, const Eigen::Matrix<double, R, C>& x) {
+  for (Eigen::Index i = 0; i < to.size(); ++i) to(i).set_lane(l, x(i));
+}
+template <class B>
+void set_lane(PlantT<B>& to, int l, const Plant& x) {
+  set_lane(to.m, l, x.m);
+  set_lane(to.g, l, x.g);
+  set_lane(to.J, l, x.J);
+}
+template <class B>
+void set_lane(DiscreteGainsT<B>& to, int l, const DiscreteGains& g) {
+  set_lane(to.p, l, g.p);
+  set_lane(to.P, l, g.P);
+  set_lane(to.beta, l, g.beta);
+  set_lane(to.kappa, l, g.kappa);
+  set_lane(to.kl, l, g.kl);
+  set_lane(to.Gamma, l, g.Gamma);
+  set_lane(to.K, l, g.K);
+  set_lane(to.kp, l, g.kp);
+}
+template <class B>
+void set_lane(ContinuousGainsT<B>& to, int l, const ContinuousGains& g) {
+  set_lane(to.p, l, g.p);
+  set_lane(to.Pr, l, g.Pr);
+  set_lane(to.kt, l, g.kt);
+  set_lane(to.L, l, g.L);
+  set_lane(to.kp, l, g.kp);
+  set_lane(to.kr, l, g.kr);
+  set_lane(to.K, l, g.K);
+}
+template <class B>
+void set_lane(RigidBodyState<B>& to, int l, const RigidBodyState<double>& x) {
+  set_lane(to.b, l, x.b);
+  set_lane(to.v, l, x.v);
+  set_lane(to.R, l, x.R);
+  set_lane(to.Omega, l, x.Omega);
+}
+
 template <class B>
 class Kernel final : public LaneKernel {
  public:
@@ -60,35 +102,37 @@ class Kernel final : public LaneKernel {
     m_.dt = B(pb_.scenario.dt);
     m_.steps = d.steps;
     m_.J_inv = d.J_inv.cast<B>();
+    base_ = m_;
     ws_.prepare(pb_);
   }
 
   void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, LaneEnd* ends) override {
+    m_ = base_;  // the problem's plant, vehicle and gains in every lane (run_problems changes them)
     RigidBodyState<B> x;
     for (int l = 0; l < W; ++l) {
       const int s = l < count ? l : 0;
-      const RigidBodyState<double>& xs = x0[s];
-      for (int i = 0; i < 3; ++i) {
-        x.b(i).set_lane(l, xs.b(i));
-        x.v(i).set_lane(l, xs.v(i));
-        x.Omega(i).set_lane(l, xs.Omega(i));
-      }
-      for (int i = 0; i < 9; ++i) x.R(i).set_lane(l, xs.R(i));
-      if (gains) {
-        const DiscreteGains& g = gains[s];
-        DiscreteGainsT<B>& G = m_.discrete;
-        G.p.set_lane(l, g.p);
-        G.beta.set_lane(l, g.beta);
-        G.kappa.set_lane(l, g.kappa);
-        G.kl.set_lane(l, g.kl);
-        G.Gamma.set_lane(l, g.Gamma);
-        G.kp.set_lane(l, g.kp);
-        for (int i = 0; i < 9; ++i) G.P(i).set_lane(l, g.P(i));
-        for (int i = 0; i < 3; ++i) G.K(i).set_lane(l, g.K(i));
-      }
+      set_lane(x, l, x0[s]);
+      if (gains) set_lane(m_.discrete, l, gains[s]);
     }
-    if (!gains) m_.discrete = pb_.discrete.cast<B>();
     lane_rollout<B>(m_, x, ws_, reuse_, out_);
+    for (int l = 0; l < count; ++l) ends[l] = out_.end[static_cast<size_t>(l)];
+  }
+
+  void run_problems(const Problem* const* pbs, int count, LaneEnd* ends) override {
+    RigidBodyState<B> x;
+    LaneDisturbances<B> dist{};
+    for (int l = 0; l < W; ++l) {
+      const Problem& p = *pbs[l < count ? l : 0];
+      const ClosedLoopModel<double> d = closed_loop_model(p, m_.scheme);  // J⁻¹: the scalar's bits
+      set_lane(x, l, initial_state<double>(p));
+      set_lane(m_.plant, l, d.plant);
+      set_lane(m_.vehicle, l, d.vehicle);
+      set_lane(m_.J_inv, l, d.J_inv);
+      set_lane(m_.discrete, l, d.discrete);
+      set_lane(m_.continuous, l, d.continuous);
+      dist[static_cast<size_t>(l)] = &p.disturbance;
+    }
+    lane_rollout<B>(m_, x, ws_, reuse_, out_, &dist);
     for (int l = 0; l < count; ++l) ends[l] = out_.end[static_cast<size_t>(l)];
   }
 
@@ -130,7 +174,7 @@ class Kernel final : public LaneKernel {
  private:
   Problem pb_;
   bool reuse_;
-  ClosedLoopModel<B> m_;
+  ClosedLoopModel<B> m_, base_;
   RolloutWorkspace<B> ws_;
   LaneOutcome<B> out_;
 };

@@ -225,11 +225,29 @@ mask_t<B> lanes_within_bounds(const Problem& pb, const RigidBodyState<B>& x, con
          !(b_err.squaredNorm() > B(pmax * pmax)) && !(x.Omega.squaredNorm() > B(wmax * wmax));
 }
 
-/// W rollouts from x0 (one per lane) with the model's plant and per-lane gains; rows in ws
-/// (lane i of every entry). Lane i ends as out.end[i] says.
+/// Each lane's disturbances (force, torque): nullptr entries or no table: the problem's own.
+template <class B>
+using LaneDisturbances = std::array<const Disturbances*, lane_traits<B>::lanes>;
+
+/// The disturbance (force or torque) at (t, k) per lane.
+template <class B>
+Vec3<B> lane_disturbance(const Problem& pb, const LaneDisturbances<B>* lanes, bool force, double t, long k) {
+  if (!lanes) return (force ? pb.disturbance.force : pb.disturbance.torque).at(t, k).template cast<B>();
+  Vec3<B> out;
+  for (int l = 0; l < lane_traits<B>::lanes; ++l) {
+    const Disturbances& d = (*lanes)[static_cast<size_t>(l)] ? *(*lanes)[static_cast<size_t>(l)] : pb.disturbance;
+    const Vec3d v = (force ? d.force : d.torque).at(t, k);
+    for (int i = 0; i < 3; ++i) out(i).set_lane(l, v(i));
+  }
+  return out;
+}
+
+/// W rollouts from x0 (one per lane) with the model's per-lane plant, vehicle and gains and,
+/// when `disturbances` is given, each lane's own disturbances; rows in ws (lane i of every
+/// entry). Lane i ends as out.end[i] says.
 template <class B>
 void lane_rollout(const ClosedLoopModel<B>& model, const RigidBodyState<B>& x0, RolloutWorkspace<B>& ws,
-                  bool reuse, LaneOutcome<B>& out) {
+                  bool reuse, LaneOutcome<B>& out, const LaneDisturbances<B>* disturbances = nullptr) {
   using M = mask_t<B>;
   constexpr int W = lane_traits<B>::lanes;
   const Problem& pb = model.pb();
@@ -280,8 +298,8 @@ void lane_rollout(const ClosedLoopModel<B>& model, const RigidBodyState<B>& x0, 
     if (none(out.active)) return;
     if (k == N) break;
     const double t = row.t;
-    const Vec3<B> fd = pb.disturbance.force.at(t, k).cast<B>();
-    const Vec3<B> td = pb.disturbance.torque.at(t, k).cast<B>();
+    const Vec3<B> fd = lane_disturbance<B>(pb, disturbances, true, t, k);
+    const Vec3<B> td = lane_disturbance<B>(pb, disturbances, false, t, k);
     const RigidBodyState<B> x_next = lgvi_step(model.vehicle, model.J_inv, model.dt, x, F, force, row.tau_applied, fd, td);
     // lanes leaving the bounds keep x_{k+1} (row k+1 holds it, as in the scalar rollout)
     const M advance = out.active;

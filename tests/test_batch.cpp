@@ -231,3 +231,95 @@ TEST_CASE("batch: what it cannot run is refused", "[batch]") {
   RigidBodyState<double> x0 = initial_state<double>(pb);
   CHECK_THROWS_AS(r->run(&x0, nullptr, r->lanes() + 1, res.data()), std::invalid_argument);
 }
+
+TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains and disturbances, bitwise its scalar rollout",
+          "[batch]") {
+  Problem base;
+  base.scenario.tf = 1.5;
+  test::Rng rng{21};
+  std::vector<Problem> pbs;
+  for (int i = 0; i < 19; ++i) {
+    Problem p = base;
+    p.scenario.b0 += rng.vec(0.3);
+    p.scenario.R0 = so3_exp(rng.vec(0.6));
+    p.scenario.Omega0 = rng.vec(0.3);
+    if (i % 2) p.vehicle.m = base.plant.m * rng.uniform(0.9, 1.1);                      // the vehicle that flies
+    if (i % 3) p.vehicle.J = Mat3d(Vec3d(rng.uniform(0.9, 1.1), 1.0, rng.uniform(0.9, 1.1)).asDiagonal() * base.plant.J);
+    if (i % 5 == 4) p.plant.m = base.plant.m * 1.05;                                    // the model the laws use
+    p.discrete.kl = rng.uniform(0.2, 1.0);
+    p.continuous.kt = rng.uniform(0.5, 1.0);                                            // V_ct's gain
+    switch (i % 4) {
+      case 0: break;  // none
+      case 1:
+        p.disturbance.force.kind = DisturbanceKind::constant;
+        p.disturbance.force.vector = rng.vec(0.5);
+        break;
+      case 2:
+        p.disturbance.force.kind = DisturbanceKind::sinusoidal;
+        p.disturbance.force.vector = rng.vec(0.5);
+        p.disturbance.force.omega = rng.uniform(1, 5);
+        p.disturbance.torque.kind = DisturbanceKind::constant;
+        p.disturbance.torque.vector = rng.vec(0.01);
+        break;
+      default:
+        p.disturbance.torque.kind = DisturbanceKind::random;
+        p.disturbance.torque.bound = 0.02;
+        p.disturbance.torque.seed = static_cast<std::uint64_t>(i);
+    }
+    pbs.push_back(p);
+  }
+  pbs[7].scenario.b0 += Vec3d(2 * base.options.max_position_error, 0, 0);  // outside the bounds at t = 0
+  for (const std::string& isa : isas()) {
+    BatchOptions opt;
+    opt.isa = isa;
+    auto runner = make_batch_runner(base, Scheme::discrete, opt);
+    const int W = runner->lanes();
+    RolloutWorkspace<double> ws;
+    ws.prepare(base);
+    std::vector<StepRecord<double>> rows(static_cast<size_t>(base.steps() + 1));
+    std::vector<RolloutResult> res(static_cast<size_t>(W));
+    long ok = 0, failed = 0;
+    for (size_t first = 0; first < pbs.size(); first += static_cast<size_t>(W)) {
+      const int count = static_cast<int>(std::min<size_t>(static_cast<size_t>(W), pbs.size() - first));
+      std::vector<const Problem*> ptr;
+      for (int i = 0; i < count; ++i) ptr.push_back(&pbs[first + static_cast<size_t>(i)]);
+      runner->run_problems(ptr.data(), count, res.data());
+      for (int i = 0; i < count; ++i) {
+        const RolloutResult r = rollout(*ptr[static_cast<size_t>(i)], Scheme::discrete, ws);
+        const RolloutResult& b = res[static_cast<size_t>(i)];
+        INFO("isa " << isa << " problem " << first + static_cast<size_t>(i) << ": scalar '" << r.status.message()
+                    << "' step " << r.step << ", batch '" << b.status.message() << "' step " << b.step);
+        REQUIRE(b.status.code == r.status.code);
+        REQUIRE(b.status.message() == r.status.message());
+        REQUIRE(b.step == r.step);
+        REQUIRE(b.state_rows == r.state_rows);
+        runner->copy_rows(i, 0, r.state_rows, rows.data());
+        long diff = 0;
+        for (long k = 0; k < r.state_rows; ++k)
+          diff += compare_rows(rows[static_cast<size_t>(k)], ws.rows[static_cast<size_t>(k)], k >= r.rows);
+        CHECK(diff == 0);
+        (r.ok() ? ok : failed) += 1;
+      }
+    }
+    CHECK(ok >= 15);
+    CHECK(failed >= 1);
+    // run() afterwards flies the runner's own problem again (plant, vehicle, disturbance reset)
+    const RigidBodyState<double> x0 = initial_state<double>(base);
+    runner->run(&x0, nullptr, 1, res.data());
+    const RolloutResult r = rollout(base, Scheme::discrete, ws);
+    REQUIRE(res[0].ok());
+    REQUIRE(r.ok());
+    runner->copy_rows(0, 0, r.rows, rows.data());
+    long diff = 0;
+    for (long k = 0; k < r.rows; ++k) diff += compare_rows(rows[static_cast<size_t>(k)], ws.rows[static_cast<size_t>(k)], false);
+    CHECK(diff == 0);
+    // another time grid, or what the batch cannot fly, is refused
+    Problem other = base;
+    other.scenario.dt = 0.02;
+    const Problem* po = &other;
+    CHECK_THROWS_WITH(runner->run_problems(&po, 1, res.data()), Catch::Contains("time grid"));
+    other = base;
+    other.sensor.position = 1e-3;
+    CHECK_THROWS_WITH(runner->run_problems(&po, 1, res.data()), Catch::Contains("sensor"));
+  }
+}
