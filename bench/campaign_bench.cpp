@@ -5,7 +5,9 @@
 // (configurations in turn within each rep, so load from other processes hits all alike):
 //   bare        for i: draw(i), fly (the rollout and its summary) on one workspace
 //   evaluate    for i: draw + fly + the CSV record (the sample function)
-//   campaign T  run_campaign on ThreadExecutor(T) into a fresh directory (fsync off and on)
+//   evaluate_group  the same in groups of 64 through CampaignModel::evaluate_group (SIMD lanes)
+//   campaign T  run_campaign on ThreadExecutor(T) into a fresh directory (fsync off and on;
+//               and with the SIMD lane groups, fsync off)
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -84,6 +86,14 @@ int main(int argc, char** argv) {
   configs.push_back({"evaluate (+ record)", [&] {
                        for (long i = 0; i < n; ++i) sink += model.evaluate(static_cast<std::uint64_t>(i)).figures[0];
                      }, {}});
+  std::vector<Record> group(64);
+  configs.push_back({"evaluate_group (SIMD lanes)", [&] {
+                       for (long i = 0; i < n; i += 64) {
+                         const long m = std::min(64L, n - i);
+                         model.evaluate_group(static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(m), group.data());
+                         sink += group[0].figures[0];
+                       }
+                     }, {}});
   for (bool durable : {false, true})
     for (int threads : {1, 2})
       configs.push_back({"campaign, " + std::to_string(threads) + " thread(s)" + (durable ? ", fsync" : ""), [&, durable, threads] {
@@ -95,9 +105,21 @@ int main(int argc, char** argv) {
                                run_campaign(spec, [&](std::uint64_t i) { return model.evaluate(i); }, dir, ex, o);
                            if (!r.ok()) std::fprintf(stderr, "campaign_bench: %s\n", r.message.c_str());
                          }, {}});
+  for (int threads : {1, 2})
+    configs.push_back({"campaign, " + std::to_string(threads) + " thread(s), SIMD lanes", [&, threads] {
+                         std::filesystem::remove_all(dir);
+                         ThreadExecutor ex(threads);
+                         CampaignOptions o;
+                         o.durable = false;
+                         o.exec.group.width = static_cast<std::uint64_t>(model.group_width());
+                         o.exec.group.run = [&](std::uint64_t b, std::uint64_t m, Record* out) { model.evaluate_group(b, m, out); };
+                         const CampaignResult r =
+                             run_campaign(spec, [&](std::uint64_t i) { return model.evaluate(i); }, dir, ex, o);
+                         if (!r.ok()) std::fprintf(stderr, "campaign_bench: %s\n", r.message.c_str());
+                       }, {}});
   // round robin: a burst of load from other processes hits every configuration alike
-  // CAMPAIGN_BENCH_ONLY=k: configuration k alone (0 bare, 1 evaluate, 2/3 campaign on 1/2
-  // threads, 4/5 the same with fsync), e.g. under `perf stat -e instructions:u` (load-independent)
+  // CAMPAIGN_BENCH_ONLY=k: configuration k alone (0 bare, 1 evaluate, 2 evaluate_group, 3/4
+  // campaign on 1/2 threads, 5/6 the same with fsync, 7/8 on 1/2 threads in SIMD lanes), e.g. under `perf stat -e instructions:u` (load-independent)
   if (const char* only = std::getenv("CAMPAIGN_BENCH_ONLY")) {
     const std::size_t k = static_cast<std::size_t>(std::atoi(only));
     if (k >= configs.size()) return 2;
@@ -115,7 +137,7 @@ int main(int argc, char** argv) {
                 c.name.c_str(), c.t.median_wall(), c.t.min_wall(), c.t.median_cpu(),
                 100 * (c.t.median_wall() / bare.median_wall() - 1), 100 * (c.t.median_cpu() / bare.median_cpu() - 1),
                 n / c.t.median_wall());
-  const Times &one = configs[2].t, &two = configs[3].t;
+  const Times &one = configs[3].t, &two = configs[4].t;
   std::printf("  2 threads vs 1 (no fsync): %.2fx on the wall-time medians; CPU %.3f vs %.3f s\n",
               one.median_wall() / two.median_wall(), two.median_cpu(), one.median_cpu());
   std::filesystem::remove_all(dir);

@@ -2,7 +2,7 @@
 # a thread backend, durable blocks with a manifest, resume, shards and merge, Clopper–Pearson
 # bounds and quantiles, deterministic samplers, a progress bar) and the campaign's sample
 # function ([campaign], the sampled problem, its rollout and pass criteria, the worst cases
-# and figure data). Builds on the core only; verify uses its executor for falsify and
+# and figure data; its LGVI samples fly in SIMD lanes through batch/). Builds on the core and batch/; verify uses its executor for falsify and
 # tolerance, certify for its branch and bound. ftstune::campaign_mpi adds the MPI backend (rank 0 schedules and writes).
 add_library(ftstune_campaign STATIC
   record.cpp local_pool.cpp executor.cpp store.cpp stats.cpp samplers.cpp progress.cpp
@@ -10,7 +10,7 @@ add_library(ftstune_campaign STATIC
 add_library(ftstune::campaign ALIAS ftstune_campaign)
 target_link_libraries(ftstune_campaign
   PUBLIC ftstune::core Threads::Threads
-  PRIVATE Boost::headers nlohmann_json::nlohmann_json)
+  PRIVATE ftstune::batch Boost::headers nlohmann_json::nlohmann_json)
 
 if(FTSTUNE_WITH_MPI)
   add_library(ftstune_campaign_mpi STATIC mpi_executor.cpp)

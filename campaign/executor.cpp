@@ -50,12 +50,13 @@ ExecResult ThreadExecutor::run(const std::vector<IndexRange>& work, const Sample
   detail::LocalPool& pool = impl_->pool;
   const int t = pool.threads();
   const std::uint64_t n = detail::total_size(work);
-  const std::uint64_t chunk = options.chunk ? options.chunk : detail::auto_chunk(n, t);
+  const std::uint64_t chunk =
+      options.chunk ? options.chunk : detail::auto_chunk(n, t, options.group.on() ? options.group.width : 1);
   const std::size_t capacity = 2 * static_cast<std::size_t>(t);
   detail::Scheduler sched(work, chunk, 8 * capacity);
   std::vector<detail::ChunkResult> results;
   bool stopping = false, stop_announced = false;
-  pool.start(&f);
+  pool.start(&f, &options.group);
   for (;;) {
     if (!stopping && stop_requested(options)) {
       stopping = true;

@@ -30,6 +30,15 @@ struct IndexRange {
 /// sample_seed(campaign_seed, index)), callable from several threads at once. It may throw;
 /// the run then fails at the lowest index that threw (see ExecStatus::kSampleFailed).
 using SampleFn = std::function<Record(std::uint64_t index)>;
+/// Optional companion of a SampleFn that evaluates up to `width` consecutive indices at once
+/// (e.g. W rollouts in SIMD lanes): run(begin, n, out) fills out[0..n) with the records f gives
+/// for begin, begin + 1, ... — exactly those, so it changes speed, never bytes. A group that
+/// throws is evaluated again by f index by index, so the failing index is the one f names.
+struct GroupFn {
+  std::uint64_t width = 0;  // 0 or 1: no groups
+  std::function<void(std::uint64_t begin, std::uint64_t n, Record* out)> run;
+  bool on() const { return width > 1 && run; }
+};
 /// The writer: called on the calling thread (rank 0 under MPI), in increasing index order,
 /// once per delivered index.
 using SinkFn = std::function<void(std::uint64_t index, Record&& record)>;
@@ -44,8 +53,12 @@ enum class ExecStatus {
 const char* to_string(ExecStatus s);
 
 struct ExecOptions {
-  /// Indices per chunk; 0 picks clamp(n / (64·workers), 1, 64). Changes speed, not bytes.
+  /// Indices per chunk; 0 picks clamp(n / (64·workers), 1, 64), rounded up to a multiple of
+  /// the group width. Changes speed, not bytes.
   std::uint64_t chunk = 0;
+  /// Evaluates chunks in groups of group.width indices when on (every process's run() must be
+  /// given the same group width; under MPI each rank uses its own run).
+  GroupFn group;
   /// Non-zero stops the run: samples under way finish, nothing new starts. By default the
   /// core's interrupt flag, which the command line's SIGINT/SIGTERM handler sets
   /// (src/interrupt.hpp); nullptr: never.

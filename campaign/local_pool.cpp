@@ -77,9 +77,10 @@ LocalPool::~LocalPool() {
   for (auto& t : threads_) t.join();
 }
 
-void LocalPool::start(const SampleFn* f) {
+void LocalPool::start(const SampleFn* f, const GroupFn* group) {
   std::lock_guard<std::mutex> lock(m_);
   f_ = f;
+  group_ = group && group->on() ? group : nullptr;
   cancel_ = false;
   in_flight_ = 0;
 }
@@ -97,6 +98,7 @@ void LocalPool::work() {
   for (;;) {
     Chunk c;
     const SampleFn* f;
+    const GroupFn* group;
     {
       std::unique_lock<std::mutex> lock(m_);
       work_cv_.wait(lock, [&] { return shutdown_ || !queue_.empty(); });
@@ -104,30 +106,54 @@ void LocalPool::work() {
       c = queue_.front();
       queue_.pop_front();
       f = f_;
+      group = group_;
       ++running_;
     }
     ChunkResult r;
     r.seq = c.seq;
     r.begin = c.begin;
     r.records.reserve(static_cast<std::size_t>(c.end - c.begin));
-    for (std::uint64_t i = c.begin; i < c.end; ++i) {
+    auto one = [&](std::uint64_t i) {  // false: f threw at i (recorded in r)
+      try {
+        r.records.push_back((*f)(i));
+        return true;
+      } catch (const std::exception& e) {
+        r.error = e.what();
+      } catch (...) {
+        r.error = "unknown exception";
+      }
+      r.state = ChunkState::kThrew;
+      r.error_index = i;
+      return false;
+    };
+    std::vector<Record> grouped;
+    for (std::uint64_t i = c.begin; i < c.end;) {
       if (cancel_.load(std::memory_order_relaxed)) {
         r.state = ChunkState::kStopped;
         break;
       }
-      try {
-        r.records.push_back((*f)(i));
-      } catch (const std::exception& e) {
-        r.state = ChunkState::kThrew;
-        r.error_index = i;
-        r.error = e.what();
-        break;
-      } catch (...) {
-        r.state = ChunkState::kThrew;
-        r.error_index = i;
-        r.error = "unknown exception";
-        break;
+      const std::uint64_t n = group ? std::min(group->width, c.end - i) : 1;
+      if (n > 1) {
+        bool threw = false;
+        try {
+          grouped.assign(static_cast<std::size_t>(n), Record{});
+          group->run(i, n, grouped.data());
+        } catch (...) {
+          threw = true;  // again index by index below: the failing index is f's
+        }
+        if (!threw) {
+          for (Record& rec : grouped) r.records.push_back(std::move(rec));
+          i += n;
+          continue;
+        }
+        bool ok = true;
+        for (std::uint64_t j = i; j < i + n && ok; ++j) ok = one(j);
+        if (!ok) break;
+        i += n;
+        continue;
       }
+      if (!one(i)) break;
+      ++i;
     }
     {
       std::lock_guard<std::mutex> lock(m_);
@@ -223,8 +249,9 @@ ExecResult Scheduler::result(bool stopped, const std::string& stop_reason) const
   return res;
 }
 
-std::uint64_t auto_chunk(std::uint64_t n, int w) {
-  return std::clamp<std::uint64_t>(n / (64 * static_cast<std::uint64_t>(std::max(w, 1))), 1, 64);
+std::uint64_t auto_chunk(std::uint64_t n, int w, std::uint64_t group) {
+  const std::uint64_t c = std::clamp<std::uint64_t>(n / (64 * static_cast<std::uint64_t>(std::max(w, 1))), 1, 64);
+  return group > 1 ? (c + group - 1) / group * group : c;
 }
 
 std::uint64_t total_size(const std::vector<IndexRange>& work) {

@@ -61,8 +61,8 @@ class LocalPool {
   LocalPool(const LocalPool&) = delete;
   LocalPool& operator=(const LocalPool&) = delete;
   int threads() const { return static_cast<int>(threads_.size()); }
-  /// Starts a run of `f` (which must outlive it, until finish()).
-  void start(const SampleFn* f);
+  /// Starts a run of `f` (which must outlive it, until finish()), in groups when `group` is on.
+  void start(const SampleFn* f, const GroupFn* group = nullptr);
   void push(const Chunk& c);
   /// Chunks pushed and not yet collected (nor dropped by cancel()).
   std::size_t in_flight() const { return in_flight_; }
@@ -86,6 +86,7 @@ class LocalPool {
   bool shutdown_ = false, woken_ = false;
   std::atomic<bool> cancel_{false};
   const SampleFn* f_ = nullptr;
+  const GroupFn* group_ = nullptr;
   std::size_t in_flight_ = 0;  // owner thread only
 };
 
@@ -119,8 +120,9 @@ class Scheduler {
   std::string halt_error_;
 };
 
-/// Default chunk size for n indices on w workers: clamp(n / (64 w), 1, 64).
-std::uint64_t auto_chunk(std::uint64_t n, int w);
+/// Default chunk size for n indices on w workers: clamp(n / (64 w), 1, 64), rounded up to a
+/// multiple of `group` (a group's width) when group > 1.
+std::uint64_t auto_chunk(std::uint64_t n, int w, std::uint64_t group = 1);
 std::uint64_t total_size(const std::vector<IndexRange>& work);
 
 }  // namespace ftstune::campaign::detail

@@ -5,12 +5,18 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <atomic>
+#include <memory>
+
+#include "batch/batch_rollout.hpp"
 #include "campaign/samplers.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/rollout.hpp"
 
 namespace ftstune::campaign {
 namespace {
+
+std::atomic<std::uint64_t> model_serial{0};
 
 /// One stream of draws per sampled quantity (sample_stream's channel).
 enum Channel : std::uint64_t { kGrid = 1, kAttitude, kAngularVelocity, kPosition, kVelocity, kMass, kInertia, kForce, kTorque };
@@ -108,6 +114,12 @@ const std::vector<std::string>& CampaignModel::figure_names() {
 CampaignModel::CampaignModel(const Problem& base, const CampaignSettings& settings) : base_(base), settings_(settings) {
   const CampaignSettings& s = settings_;
   if (s.grids.empty()) throw std::invalid_argument("campaign.grids must not be empty");
+  serial_ = ++model_serial;
+  // the draws change the initial state, the vehicle, the disturbances and the grid: what a
+  // lane carries of its own (batch::BatchRunner::run_problems)
+  if (s.plant == CampaignPlant::lgvi && batch::batch_unsupported(base_, s.scheme).empty() &&
+      !batch::available_isas().empty())
+    lane_width_ = batch::make_batch_runner(base_, s.scheme)->lanes();  // the kernel runners will use
   if (s.plant == CampaignPlant::cvode) base_.cvode.mode = CvodeMode::sampled;  // what a replay of worst/ uses by default
   double shortest = HUGE_VAL;
   for (const TimeGrid& g : s.grids) shortest = std::min(shortest, g.tf);
@@ -254,6 +266,12 @@ SampleOutcome CampaignModel::fly(const SampleDraw& d, RolloutWorkspace<double>& 
     CvodeStats stats;
     res = rollout_cvode(p, s.scheme, CvodeMode::sampled, ws, stats);
   }
+  return judge(d, res, ws);
+}
+
+SampleOutcome CampaignModel::judge(const SampleDraw& d, const RolloutResult& res, const RolloutWorkspace<double>& ws) const {
+  const CampaignSettings& s = settings_;
+  const Problem& p = d.problem;
   SampleOutcome o;
   o.summary = summarize(p, s.scheme, res, ws, s.criteria.track_tolerance);
   const RunSummary& sum = o.summary;
@@ -307,16 +325,74 @@ Record CampaignModel::record(const SampleDraw& d, const SampleOutcome& o) const 
   return r;
 }
 
-Record CampaignModel::evaluate(std::uint64_t index) const {
-  // this thread's workspaces, one per grid (prepared once: a workspace samples the reference)
-  thread_local std::vector<RolloutWorkspace<double>> workspaces;
-  const SampleDraw d = draw(index);
+namespace {
+// this thread's workspaces, one per grid (prepared once: a workspace samples the reference)
+thread_local std::vector<RolloutWorkspace<double>> workspaces;
+}  // namespace
+
+std::size_t CampaignModel::grid_slot(const Problem& p) const {
   std::size_t slot = 0;
-  while (slot < settings_.grids.size() && !(settings_.grids[slot].dt == d.problem.scenario.dt &&
-                                            settings_.grids[slot].tf == d.problem.scenario.tf))
+  while (slot < settings_.grids.size() &&
+         !(settings_.grids[slot].dt == p.scenario.dt && settings_.grids[slot].tf == p.scenario.tf))
     ++slot;
+  return slot;
+}
+
+Record CampaignModel::evaluate(std::uint64_t index) const {
+  const SampleDraw d = draw(index);
+  const std::size_t slot = grid_slot(d.problem);
   if (workspaces.size() <= slot) workspaces.resize(slot + 1);
   return record(d, fly(d, workspaces[slot]));
+}
+
+int CampaignModel::group_width() const { return lanes_on_ ? lane_width_ : 0; }
+
+void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, Record* out) const {
+  if (group_width() == 0) {
+    for (std::uint64_t j = 0; j < n; ++j) out[j] = evaluate(begin + j);
+    return;
+  }
+  // this thread's runners for this model, one per grid (a runner holds its problem's reference)
+  thread_local std::uint64_t runners_of = 0;
+  thread_local std::vector<std::unique_ptr<batch::BatchRunner>> runners;
+  if (runners_of != serial_) {
+    runners.clear();
+    runners_of = serial_;
+  }
+  std::vector<SampleDraw> draws(static_cast<std::size_t>(n));
+  for (std::uint64_t j = 0; j < n; ++j) draws[j] = draw(begin + j);
+  std::vector<std::size_t> slots(draws.size());
+  for (std::size_t j = 0; j < draws.size(); ++j) slots[j] = grid_slot(draws[j].problem);
+  std::vector<const Problem*> lane_problems;
+  std::vector<std::size_t> lane_of;
+  std::vector<RolloutResult> results;
+  for (std::size_t slot = 0; slot < settings_.grids.size(); ++slot) {
+    lane_of.clear();
+    for (std::size_t j = 0; j < draws.size(); ++j)
+      if (slots[j] == slot) lane_of.push_back(j);
+    if (lane_of.empty()) continue;
+    const Problem& first = draws[lane_of[0]].problem;
+    if (runners.size() <= slot) runners.resize(slot + 1);
+    if (!runners[slot]) runners[slot] = batch::make_batch_runner(first, settings_.scheme);
+    batch::BatchRunner& runner = *runners[slot];
+    if (workspaces.size() <= slot) workspaces.resize(slot + 1);
+    RolloutWorkspace<double>& ws = workspaces[slot];
+    if (!ws.fits(first)) ws.prepare(first);
+    const auto W = static_cast<std::size_t>(runner.lanes());
+    results.resize(W);
+    for (std::size_t a = 0; a < lane_of.size(); a += W) {
+      const std::size_t count = std::min(W, lane_of.size() - a);
+      lane_problems.clear();
+      for (std::size_t i = 0; i < count; ++i) lane_problems.push_back(&draws[lane_of[a + i]].problem);
+      runner.run_problems(lane_problems.data(), static_cast<int>(count), results.data());
+      for (std::size_t i = 0; i < count; ++i) {
+        const RolloutResult& res = results[i];
+        runner.copy_rows(static_cast<int>(i), 0, res.state_rows, ws.rows.data());
+        const SampleDraw& d = draws[lane_of[a + i]];
+        out[lane_of[a + i]] = record(d, judge(d, res, ws));
+      }
+    }
+  }
 }
 
 }  // namespace ftstune::campaign

@@ -73,12 +73,30 @@ class CampaignModel {
   /// draw + fly (on this thread's workspaces) + record: the sample function. Thread-safe.
   Record evaluate(std::uint64_t index) const;
 
+  /// Fly samples in SIMD lanes (batch/, bitwise the scalar rollout) where they can: the
+  /// discrete scheme on the LGVI plant without [sensor] noise or an actuator model. On by
+  /// default; off: every sample through rollout(). Either way the records are the same bytes.
+  void set_lanes(bool on) { lanes_on_ = on; }
+  /// The lanes a group of evaluate_group has (0: the samples cannot fly in lanes, or lanes
+  /// are off). The kernel is the best this CPU runs (or $FTSTUNE_SIMD_ISA's).
+  int group_width() const;
+  /// out[j] = evaluate(begin + j) for j < n: the samples of each time grid flown W at a time
+  /// in lanes, then judged as fly() judges. Thread-safe.
+  void evaluate_group(std::uint64_t begin, std::uint64_t n, Record* out) const;
+
  private:
   Problem base_;
   CampaignSettings settings_;
   std::vector<std::string> value_names_, criteria_;
   std::vector<bool> integer_value_;  // written as an integer (drawn seeds)
+  /// The judgement of a flown draw (criteria, critical point) from its rollout's rows in ws.
+  SampleOutcome judge(const SampleDraw& d, const RolloutResult& res, const RolloutWorkspace<double>& ws) const;
+  std::size_t grid_slot(const Problem& p) const;
+
   double track_by_ = 0;
+  bool lanes_on_ = true;
+  int lane_width_ = 0;  // the lanes of this CPU's kernel; 0: the samples cannot fly in lanes
+  std::uint64_t serial_ = 0;  // tells this thread's lane runners of one model from another's
   int bit_completed_ = -1, bit_tracked_ = -1, bit_attitude_ = -1, bit_inputs_ = -1, bit_lyapunov_ = -1;
 };
 

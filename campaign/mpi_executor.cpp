@@ -213,7 +213,9 @@ ExecResult MpiExecutor::Impl::run_master(const std::vector<IndexRange>& work_in,
   const std::vector<IndexRange>& work = bad.empty() ? work_in : none;
   int total_threads = 0;
   for (int t : threads) total_threads += t;
-  const std::uint64_t chunk = options.chunk ? options.chunk : detail::auto_chunk(detail::total_size(work), total_threads);
+  const std::uint64_t chunk = options.chunk ? options.chunk
+                                            : detail::auto_chunk(detail::total_size(work), total_threads,
+                                                                 options.group.on() ? options.group.width : 1);
   std::vector<std::size_t> cap(static_cast<std::size_t>(size));
   std::size_t cap_sum = 0;
   for (int r = 0; r < size; ++r) cap_sum += cap[r] = static_cast<std::size_t>(threads[r]) + 1;  // one computing, one queued
@@ -227,7 +229,7 @@ ExecResult MpiExecutor::Impl::run_master(const std::vector<IndexRange>& work_in,
   std::string stop_reason;
   std::vector<detail::ChunkResult> results;
   Backoff poll(opt.poll_us);
-  pool->start(&f);
+  pool->start(&f, &options.group);
 
   auto begin_stop = [&](std::string why) {
     if (stopping) return;
@@ -374,7 +376,7 @@ ExecResult MpiExecutor::Impl::run_worker(const SampleFn& f, const ExecOptions& o
   Backoff poll(opt.poll_us);
   const Fault fault = test_fault();
   long results_sent = 0;
-  pool->start(&f);
+  pool->start(&f, &options.group);
   for (;;) {
     const auto now = Clock::now();
     if (fault.rank == rank && results_sent >= fault.after) {  // the K-th result went out last time round

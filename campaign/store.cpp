@@ -599,6 +599,12 @@ CampaignResult run_campaign(const CampaignSpec& spec, const SampleFn& f, const s
   };
   const SinkFn no_sink = [](std::uint64_t, Record&&) {};
   ExecOptions exec = options.exec;
+  if (exec.group.on())  // the same check on grouped records (a throw: the executor asks `checked`)
+    exec.group.run = [&spec, g = exec.group.run](std::uint64_t begin, std::uint64_t n, Record* out) {
+      g(begin, n, out);
+      for (std::uint64_t j = 0; j < n; ++j)
+        if (!check_record(spec, out[j]).empty()) throw std::invalid_argument("invalid record");
+    };
 
   if (!executor.is_writer()) {  // an MPI worker: serve rank 0 until it says the run is over
     res.exec = executor.run({}, checked, no_sink, exec);

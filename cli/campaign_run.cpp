@@ -39,7 +39,18 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
   co.durable = a.durable;
   co.manifest_interval_s = a.manifest_interval_s;
   co.finisher = s.report->finisher(co.durable);
+  s.model->set_lanes(a.lanes);
+  if (const int w = s.model->group_width()) {
+    const CampaignModel* m = s.model.get();
+    co.exec.group.width = static_cast<std::uint64_t>(w);
+    co.exec.group.run = [m](std::uint64_t begin, std::uint64_t n, Record* out) { m->evaluate_group(begin, n, out); };
+  }
   return s;
+}
+
+std::string CampaignSetup::engine() const {
+  if (const int w = model->group_width()) return "SIMD lanes: " + std::to_string(w);
+  return "scalar rollouts";
 }
 
 }  // namespace ftstune

@@ -30,6 +30,7 @@ struct CampaignRequest {
   std::string shard = "0/1";
   bool resume = false, durable = true;
   double manifest_interval_s = 1.0;
+  bool lanes = true;                  // fly LGVI samples in SIMD lanes (same bytes as without)
 };
 
 /// A campaign ready for run_campaign (the model and report live behind pointers: the
@@ -39,10 +40,12 @@ struct CampaignSetup {
   std::unique_ptr<campaign::CampaignModel> model;
   campaign::CampaignSpec spec;
   std::unique_ptr<campaign::CampaignReport> report;
-  campaign::CampaignOptions options;  // shard, resume, durability, manifest interval, finisher
+  campaign::CampaignOptions options;  // shard, resume, durability, manifest interval, finisher, lane groups
   const campaign::CampaignSettings& settings() const { return *pf.campaign; }
   /// The sample function (model->evaluate).
   campaign::SampleFn sample_function() const;
+  /// "SIMD lanes: 8 (avx512)" or "scalar rollouts (...)": how the samples fly.
+  std::string engine() const;
 };
 
 /// UsageError naming the rule: no [campaign] section, a malformed --shard, settings the

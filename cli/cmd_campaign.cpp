@@ -32,7 +32,7 @@ struct CampaignArgs {
   std::optional<long> samples;
   std::optional<std::int64_t> seed;
   ParallelOptions parallel;
-  bool resume = false, progress = false, no_progress = false, no_fsync = false;
+  bool resume = false, progress = false, no_progress = false, no_fsync = false, no_simd = false;
   double manifest_interval_s = 1.0;
 };
 
@@ -94,6 +94,7 @@ int run(CampaignArgs a) {
   req.resume = a.resume;
   req.durable = !a.no_fsync;
   req.manifest_interval_s = a.manifest_interval_s;
+  req.lanes = !a.no_simd;
   CampaignSetup setup = prepare_campaign(load_problem_file(a.problem), req);  // cli/campaign_run.cpp
   const ProblemFile& pf = setup.pf;
   const CampaignSettings& cs = setup.settings();
@@ -112,7 +113,7 @@ int run(CampaignArgs a) {
   if (writer)
     std::cout << kFingerprint << " " << pf.problem.source << ": " << cs.samples << " samples, seed " << cs.seed << ", "
               << to_string(cs.scheme) << " scheme on " << to_string(cs.plant) << ", shard " << co.shard.str() << ", "
-              << ex->describe() << (a.resume ? ", resuming" : "") << std::endl;
+              << ex->describe() << ", " << setup.engine() << (a.resume ? ", resuming" : "") << std::endl;
   const CampaignResult r = run_campaign(setup.spec, setup.sample_function(), a.out, *ex, co);
   if (bar) bar->finish();
   const int code = exit_code(r);
@@ -186,6 +187,9 @@ void add_campaign(CLI::App& app, Commands& c) {
   cmd->add_flag("--progress", a->progress, "draw the progress bar on stderr even when it is not a terminal");
   cmd->add_flag("--no-progress", a->no_progress, "never draw the progress bar");
   cmd->add_flag("--no-fsync", a->no_fsync, "do not fsync blocks and outputs (faster; a power loss may lose them)");
+  cmd->add_flag("--no-simd", a->no_simd,
+                "fly every sample through the scalar rollout (the same bytes as the SIMD lanes, which fly LGVI samples of the "
+                "discrete scheme by default)");
   cmd->add_option("--manifest-interval", a->manifest_interval_s,
                   "rewrite the manifest at most this often (s): the finished work a SIGKILL may lose")
       ->check(finite_at_least(0));

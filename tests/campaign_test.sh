@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # ftstune campaign end to end (issue 13): one reference run (1 thread), and each case compares
-# the whole directory byte for byte with it (diff -r): 2 threads, 2 shards merged, a run killed
+# the whole directory byte for byte with it (diff -r): 2 threads, the scalar rollout instead of
+# the SIMD lanes (--no-simd), 2 shards merged, a run killed
 # (SIGKILL) or interrupted (SIGINT) part-way and resumed, mpirun -np 2 and -np 3. Also: the
 # worst samples replay with simulate, summary.json agrees with samples.csv and an independent
 # Clopper–Pearson bisection, bad input is exit 2 with one line.
@@ -27,6 +28,12 @@ case $case_name in
     ;;
   threads2)
     "$ft" campaign "$problem" "${common[@]}" --threads 2 --out "$d" > /dev/null
+    same "$d"
+    ;;
+  no_simd)  # the reference flew its samples in SIMD lanes; the scalar rollout writes the same bytes
+    grep -q "SIMD lanes: [0-9]" "$work/ref.out" || fail "the reference run did not fly in SIMD lanes"
+    "$ft" campaign "$problem" "${common[@]}" --threads 2 --no-simd --out "$d" > "$work/no_simd.out"
+    grep -q "scalar rollouts" "$work/no_simd.out" || fail "--no-simd did not fly scalar rollouts"
     same "$d"
     ;;
   shards)

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -289,4 +291,86 @@ TEST_CASE("A sample's problem replays to its record; draws depend on (seed, inde
     CHECK(m.draw(i).values == d.values);  // pure
   }
   CHECK(m.draw(3).values != m.draw(4).values);
+}
+
+TEST_CASE("SIMD lane groups give evaluate()'s records byte for byte, and the same campaign files", "[campaign]") {
+  const CampaignModel& m = model();
+  REQUIRE(m.group_width() >= 2);  // every x86-64 runs at least the SSE2 kernel
+  // two time grids (the lanes of each grid fly together), failures among the samples
+  ProblemFile pf = load_problem_file(test::problem_path("paper-helix-campaign.toml"),
+                                     {"scenario.tf=1.5", "campaign.criteria.track_by=0.5",
+                                      "campaign.grids=[[0.01, 1.5], [0.02, 1.0]]", "options.max_position_error=0.9"});
+  pf.campaign->samples = 61;
+  const CampaignModel two(pf.problem, *pf.campaign);
+  for (const CampaignModel* model : {&m, &two}) {
+    const std::uint64_t n = 61;
+    std::vector<Record> grouped(n);
+    model->evaluate_group(0, n, grouped.data());
+    long differing = 0, failed = 0;
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const Record one = model->evaluate(i);
+      differing += one.row != grouped[i].row || one.fail_bits != grouped[i].fail_bits ||
+                   std::memcmp(one.figures.data(), grouped[i].figures.data(), sizeof(double) * one.figures.size()) != 0;
+      failed += one.fail_bits != 0;
+    }
+    CHECK(differing == 0);
+    CHECK(failed > 0);
+  }
+  // off: every sample through the scalar rollout; the CVODE plant never flies in lanes
+  CampaignModel off(pf.problem, *pf.campaign);
+  off.set_lanes(false);
+  CHECK(off.group_width() == 0);
+  pf.campaign->plant = CampaignPlant::cvode;
+  CHECK(CampaignModel(pf.problem, *pf.campaign).group_width() == 0);
+  // a campaign run with groups on 2 threads writes the files of the plain 1-thread run
+  const std::string plain = tmpdir("lanes-plain"), lanes = tmpdir("lanes-groups");
+  {
+    ThreadExecutor ex(1);
+    REQUIRE(run_campaign(spec(), sample_fn(), plain, ex, quick()).status == CampaignStatus::kComplete);
+  }
+  {
+    ThreadExecutor ex(2);
+    CampaignOptions o = quick();
+    o.exec.group.width = static_cast<std::uint64_t>(m.group_width());
+    o.exec.group.run = [&m](std::uint64_t b, std::uint64_t k, Record* out) { m.evaluate_group(b, k, out); };
+    REQUIRE(run_campaign(spec(), sample_fn(), lanes, ex, o).status == CampaignStatus::kComplete);
+  }
+  CHECK(tree(lanes) == tree(plain));
+}
+
+TEST_CASE("The executor's groups: a group that throws is evaluated index by index", "[campaign]") {
+  auto rec = [](std::uint64_t i) {
+    Record r;
+    r.row = std::to_string(i * i);
+    return r;
+  };
+  const SampleFn f = [&](std::uint64_t i) {
+    if (i == 53) throw std::runtime_error("f fails at 53");
+    return rec(i);
+  };
+  std::atomic<int> groups{0};
+  ExecOptions o;
+  o.stop = nullptr;
+  o.chunk = 16;
+  o.group.width = 4;
+  o.group.run = [&](std::uint64_t b, std::uint64_t n, Record* out) {
+    ++groups;
+    if (b <= 41 && 41 < b + n) throw std::runtime_error("the group fails where f does not");
+    if (b <= 53 && 53 < b + n) throw std::runtime_error("the group fails where f does");
+    for (std::uint64_t j = 0; j < n; ++j) out[j] = rec(b + j);
+  };
+  for (int threads : {1, 3}) {
+    ThreadExecutor ex(threads);
+    std::vector<std::string> got;
+    const ExecResult r = ex.run({{0, 50}}, f, [&](std::uint64_t, Record&& x) { got.push_back(x.row); }, o);
+    REQUIRE(r.ok());
+    REQUIRE(got.size() == 50);
+    for (std::uint64_t i = 0; i < 50; ++i) CHECK(got[i] == rec(i).row);  // 40..43 from f, the rest from groups
+    got.clear();
+    const ExecResult bad = ex.run({{0, 70}}, f, [&](std::uint64_t, Record&& x) { got.push_back(x.row); }, o);
+    CHECK(bad.status == ExecStatus::kSampleFailed);
+    CHECK(bad.failed_index == 53);
+    CHECK(got.size() == 53);
+  }
+  CHECK(groups > 0);
 }
