@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "batch/batch_rollout.hpp"
 #include "campaign/executor.hpp"
 #include "src/disturbance.hpp"
 #include "src/interrupt.hpp"
@@ -44,10 +46,10 @@ Problem falsify_problem(const Problem& pb, const FalsifySettings& s, const std::
   return p;
 }
 
-double falsify_objective(const Problem& p, const FalsifySettings& s, std::string* status) {
-  RolloutWorkspace<double> ws;
-  ws.prepare(p);
-  const RolloutResult res = rollout(p, s.scheme, ws);
+namespace {
+/// The objective of p's rollout `res`, whose rows are in ws.
+double objective_of(const Problem& p, const FalsifySettings& s, const RolloutResult& res,
+                    const RolloutWorkspace<double>& ws, std::string* status) {
   if (status) *status = to_string(res.status);
   if (!res.ok()) {
     // the worst outcome: above any finite objective, earlier failures worse
@@ -61,6 +63,50 @@ double falsify_objective(const Problem& p, const FalsifySettings& s, std::string
   }
   return 0;
 }
+}  // namespace
+
+double falsify_objective(const Problem& p, const FalsifySettings& s, std::string* status) {
+  RolloutWorkspace<double> ws;
+  ws.prepare(p);
+  return objective_of(p, s, rollout(p, s.scheme, ws), ws, status);
+}
+
+namespace {
+/// falsify_objective of each problem, W at a time in SIMD lanes (batch/: bitwise the scalar
+/// rollout, so the values are falsify_objective's).
+class LaneObjective {
+ public:
+  LaneObjective(const Problem& pb, const FalsifySettings& s) : s_(s) {
+    if (batch::batch_unsupported(pb, s.scheme).empty() && !batch::available_isas().empty()) {
+      runner_ = batch::make_batch_runner(pb, s.scheme);
+      ws_.prepare(pb);
+      results_.resize(static_cast<std::size_t>(runner_->lanes()));
+    }
+  }
+  /// Lanes per call (1: no lanes, falsify_objective one by one).
+  std::size_t width() const { return runner_ ? static_cast<std::size_t>(runner_->lanes()) : 1; }
+  void evaluate(const std::vector<Problem>& pbs, std::size_t count, double* out) {
+    if (!runner_) {
+      for (std::size_t i = 0; i < count; ++i) out[i] = falsify_objective(pbs[i], s_);
+      return;
+    }
+    ptr_.clear();
+    for (std::size_t i = 0; i < count; ++i) ptr_.push_back(&pbs[i]);
+    runner_->run_problems(ptr_.data(), static_cast<int>(count), results_.data());
+    for (std::size_t i = 0; i < count; ++i) {
+      runner_->copy_rows(static_cast<int>(i), 0, results_[i].state_rows, ws_.rows.data());
+      out[i] = objective_of(pbs[i], s_, results_[i], ws_, nullptr);
+    }
+  }
+
+ private:
+  const FalsifySettings& s_;
+  std::unique_ptr<batch::BatchRunner> runner_;
+  RolloutWorkspace<double> ws_;
+  std::vector<RolloutResult> results_;
+  std::vector<const Problem*> ptr_;
+};
+}  // namespace
 
 namespace {
 void check_box(const FalsifySettings& s) {
@@ -156,11 +202,20 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Exe
     std::uint64_t state = state_at[k - 1];
     std::vector<double> x((size_t)n);
     double best = -HUGE_VAL;
-    for (std::uint64_t e = first[k - 1]; e < first[k]; ++e) {
+    LaneObjective lanes(pb, s);  // W points at a time: the same values as one by one
+    const std::size_t W = lanes.width();
+    std::vector<Problem> points(W);
+    std::vector<double> values(W);
+    for (std::uint64_t e = first[k - 1]; e < first[k];) {
       throw_if_interrupted("the random baseline of falsify");
-      draw(state, lo, hi, x);
-      const double v = falsify_objective(falsify_problem(pb, s, x), s);
-      if (v > best) best = v, rec.figures.push_back(static_cast<double>(e)), rec.figures.push_back(v);
+      const std::size_t count = static_cast<std::size_t>(std::min<std::uint64_t>(W, first[k] - e));
+      for (std::size_t i = 0; i < count; ++i) {
+        draw(state, lo, hi, x);
+        points[i] = falsify_problem(pb, s, x);
+      }
+      lanes.evaluate(points, count, values.data());
+      for (std::size_t i = 0; i < count; ++i, ++e)
+        if (values[i] > best) best = values[i], rec.figures.push_back(static_cast<double>(e)), rec.figures.push_back(values[i]);
     }
     return rec;
   };
