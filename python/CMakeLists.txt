@@ -18,4 +18,10 @@ if(FTSTUNE_BUILD_TESTS)
   set_tests_properties(python PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;FTSTUNE_EXE=$<TARGET_FILE:ftstune>;FTSTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
     TIMEOUT 300)
+  # the NumPy implementation of the same closed loop (bench/python_baseline.py, the speed
+  # comparison's baseline) agrees with ftstune.simulate and simulate_batch to 1e-9 (0.5 s horizon)
+  add_test(NAME python_numpy_baseline
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_baseline.py --tf 0.5 --check-only)
+  set_tests_properties(python_numpy_baseline PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 endif()
