@@ -47,7 +47,7 @@ struct LyapunovFloor {
   double l = 0;      // 𝒱_l = ½ lᵀl (46)
   double psi = 0;    // ½ ψᵀJψ (66), the scheme's own attitude variable
   double morse = 0;  // k_p <I − Q, K> (66)
-  double ct = 0;     // V_ct = ½ b̃ᵀb̃ + σᵀσ/(2κ_t), the continuous scheme's translational V
+  double ct = 0;     // V_ct = ½ b̃ᵀb̃ + σᵀσ/(2κ_t), the continuous scheme's translational V (0 in a discrete run: unused)
 };
 
 /// Norms the floors use, computed once per model.

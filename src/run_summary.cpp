@@ -60,12 +60,14 @@ std::vector<LyapunovFloor> noise_floors(const ClosedLoopModel<double>& m, const 
     const double x = e.b_err.dot(g.P * e.b_err);
     const PositionFloorInput in{e.b_err, e.v_err, e.b_err_next, r.v, r.l, x, pow_q(x, g.q()), g.beta, g.q(), m.dt};
     discrete_position_floors(in, rho[k], fc, f);
-    // V_ct against the analytic reference
-    const Vec3d ba = r.b - ws.ref[k].b, va = r.v - ws.ref[k].v;
-    const double xa = ba.squaredNorm(), xq = pow_q(xa, cg.q());
-    Vec3d sigma = va;
-    if (xa > 0) sigma += cg.kt * ba / xq;
-    f.ct = continuous_translational_floor(ba, va, sigma, xq, cg.q(), cg.kt, r.V_ct, rho[k]);
+    // V_ct against the analytic reference: only the continuous scheme's own V uses its floor
+    if (!discrete) {
+      const Vec3d ba = r.b - ws.ref[k].b, va = r.v - ws.ref[k].v;
+      const double xa = ba.squaredNorm(), xq = pow_q(xa, cg.q());
+      Vec3d sigma = va;
+      if (xa > 0) sigma += cg.kt * ba / xq;
+      f.ct = continuous_translational_floor(ba, va, sigma, xq, cg.q(), cg.kt, r.V_ct, rho[k]);
+    }
     // the attitude parts, with Q = R_dᵀR as the law formed it
     const Mat3d Q = r.Rd.transpose() * r.R;
     f.psi = psi_floor(r.psi, r.omega, s_K(Q, K), k_att, q_att, K.maxCoeff(), r.Omegad, r.V_psi, rho[k], fc);

@@ -312,6 +312,7 @@ TEST_CASE("SIMD lane groups give evaluate()'s records byte for byte, and the sam
       differing += one.row != grouped[i].row || one.fail_bits != grouped[i].fail_bits ||
                    std::memcmp(one.figures.data(), grouped[i].figures.data(), sizeof(double) * one.figures.size()) != 0;
       failed += one.fail_bits != 0;
+      if (one.row != grouped[i].row && differing == 1) WARN("first differing sample " << i << ":\n" << one.row << "\n" << grouped[i].row);
     }
     CHECK(differing == 0);
     CHECK(failed > 0);
