@@ -1,6 +1,8 @@
 #include "tuning/population.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <vector>
 
 #include "campaign/model.hpp"
 #include "campaign/stats.hpp"
@@ -15,8 +17,14 @@ double failure_probability_upper(const Problem& candidate, const campaign::Campa
   const campaign::CampaignModel model(candidate, s);
   std::atomic<long> failed{0};
   ThreadPool pool(threads);
-  pool.parallel_for(static_cast<int>(samples), [&](int i) {
-    if (model.evaluate(static_cast<std::uint64_t>(i)).fail_bits != 0) ++failed;
+  // groups of W samples in SIMD lanes where they can fly so (the records are evaluate()'s)
+  const long W = std::max(1, model.group_width());
+  pool.parallel_for(static_cast<int>((samples + W - 1) / W), [&](int g) {
+    const auto begin = static_cast<std::uint64_t>(g) * static_cast<std::uint64_t>(W);
+    const auto n = static_cast<std::uint64_t>(std::min<long>(W, samples - static_cast<long>(begin)));
+    std::vector<campaign::Record> records(static_cast<std::size_t>(n));
+    model.evaluate_group(begin, n, records.data());
+    for (const campaign::Record& r : records) failed += r.fail_bits != 0;
   });
   return campaign::clopper_pearson(static_cast<std::uint64_t>(failed.load()), static_cast<std::uint64_t>(samples),
                                    s.confidence)
