@@ -977,7 +977,7 @@ py::dict samples_table(const std::string& header, const std::vector<std::string>
 /// or a temporary directory removed afterwards.
 py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, const std::optional<std::int64_t>& seed,
                        int threads, const std::optional<std::string>& out, const std::string& shard, bool resume,
-                       bool no_fsync, double manifest_interval, const py::object& progress) {
+                       bool no_fsync, double manifest_interval, const py::object& progress, bool simd) {
   if (samples) require_integer_in("--samples", *samples, 1, 1000000000000LL);
   if (seed) require_integer_in("--seed", *seed, 0, 9223372036854775807LL);
   require_integer_in("--threads", threads, 0, max_threads());
@@ -990,6 +990,7 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   req.resume = resume;
   req.durable = out && !no_fsync;  // a temporary directory needs no fsync
   req.manifest_interval_s = manifest_interval;
+  req.lanes = simd;
   CampaignSetup setup = prepare_campaign(*snap, req);
   // the directory: out (checked as the command line does) or a fresh temporary one
   std::string dir;
@@ -1268,7 +1269,9 @@ PYBIND11_MODULE(ftstune, m) {
   m.def("campaign", &campaign_py, py::arg("problem"), py::arg("samples") = py::none(), py::arg("seed") = py::none(),
         py::arg("threads") = 0, py::arg("out") = py::none(), py::arg("shard") = "0/1", py::arg("resume") = false,
         py::arg("no_fsync") = false, py::arg("manifest_interval") = 1.0, py::arg("progress") = py::none(),
+        py::arg("simd") = true,
         "Monte Carlo verification over the problem's [campaign] population, as `ftstune campaign`\n"
+        "(simd=False: every sample through the scalar rollout, as --no-simd; the same records)\n"
         "(samples, seed: campaign.samples / campaign.seed; threads 0: all cores): the content of\n"
         "summary.json (samples, seed, passed, failures, failure_probability with its\n"
         "Clopper-Pearson interval, criteria, quantiles, ...) plus 'table', samples.csv as a dict\n"

@@ -110,3 +110,12 @@ def test_campaign_releases_the_gil(src):
         done.set()
         t.join()
     assert len(ticks) > 10
+
+
+def test_simd_lanes_and_scalar_rollouts_give_the_same_table(src):
+    a = ftstune.campaign(ftstune.load(PROBLEM), samples=45, seed=7, threads=2)
+    b = ftstune.campaign(ftstune.load(PROBLEM), samples=45, seed=7, threads=1, simd=False)
+    assert a["failure_probability"] == b["failure_probability"]
+    assert set(a["table"]) == set(b["table"])
+    for name, col in a["table"].items():
+        assert (col == b["table"][name]).all() or name == "status" and list(col) == list(b["table"][name]), name
