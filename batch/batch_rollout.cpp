@@ -54,9 +54,9 @@ const KernelEntry* built(Isa isa) {
 }
 
 const KernelEntry& kernel_for(const std::string& requested) {
-  std::string name = requested;
+  std::string name = requested, where = "BatchOptions::isa";
   if (name.empty())
-    if (const char* env = std::getenv("FTSTUNE_SIMD_ISA")) name = env;
+    if (const char* env = std::getenv("FTSTUNE_SIMD_ISA")) name = env, where = "FTSTUNE_SIMD_ISA (environment)";
   if (name.empty()) {
     const std::vector<Isa> av = available_isas();
     if (av.empty()) throw std::runtime_error("no SIMD kernel of this build runs on this CPU");
@@ -66,9 +66,10 @@ const KernelEntry& kernel_for(const std::string& requested) {
   if (name == "sse2") isa = Isa::sse2;
   else if (name == "avx2") isa = Isa::avx2;
   else if (name == "avx512") isa = Isa::avx512;
-  else throw std::runtime_error("SIMD ISA '" + name + "': expected sse2, avx2 or avx512");
-  if (!built(isa)) throw std::runtime_error("SIMD kernel '" + name + "' is not part of this build (FTSTUNE_SIMD_KERNELS)");
-  if (!cpu_has(isa)) throw std::runtime_error("this CPU does not support the '" + name + "' SIMD kernel");
+  else throw std::invalid_argument(where + ": SIMD ISA '" + name + "': expected sse2, avx2 or avx512");
+  if (!built(isa))
+    throw std::invalid_argument(where + ": SIMD kernel '" + name + "' is not part of this build (FTSTUNE_SIMD_KERNELS)");
+  if (!cpu_has(isa)) throw std::invalid_argument(where + ": this CPU does not support the '" + name + "' SIMD kernel");
   return *built(isa);
 }
 
@@ -106,6 +107,7 @@ BatchRunner::BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, cons
       steps_(pb.steps()),
       dt_(pb.scenario.dt),
       tf_(pb.scenario.tf),
+      reference_(pb.scenario.reference),
       scheme_(scheme),
       math_(math),
       ends_(static_cast<size_t>(lanes)) {}
@@ -124,6 +126,9 @@ void BatchRunner::run_problems(const Problem* const* problems, int count, Rollou
     if (!(p.scenario.dt == dt_) || !(p.scenario.tf == tf_) || p.steps() != steps_)
       throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) +
                                   " has another time grid (scenario.dt, scenario.tf) than the runner's");
+    if (!(p.scenario.reference == reference_))
+      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) +
+                                  " has another reference ([trajectory]) than the runner's");
     if (std::string why = batch_unsupported(p, scheme_); !why.empty())
       throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) + ": " + why);
   }
@@ -159,10 +164,20 @@ void BatchRunner::copy_rows(int lane, long first, long n, StepRecord<double>* ou
   k_->copy_rows(lane, first, n, out);
 }
 
+int lane_width(const BatchOptions& opt) {
+  if (opt.isa.empty() && available_isas().empty() && !std::getenv("FTSTUNE_SIMD_ISA")) return 0;
+  return kernel_for(opt.isa).lanes;
+}
+
+void BatchRunner::copy_all_rows(long first, long n, StepRecord<double>* const* out) const {
+  if (first < 0 || n < 0 || first + n > steps_ + 1) throw std::out_of_range("BatchRunner::copy_all_rows: row range out of range");
+  k_->copy_all_rows(first, n, out);
+}
+
 std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt) {
   if (std::string why = batch_unsupported(pb, scheme); !why.empty()) throw std::invalid_argument(why);
   const KernelEntry& k = kernel_for(opt.isa);
-  return std::make_unique<BatchRunner>(k.make(pb, scheme, opt.math, opt.reuse_predictions), k.isa, k.lanes, pb,
+  return std::make_unique<BatchRunner>(k.make(pb, scheme, opt.math, opt.reuse_predictions, opt.record_V_ct), k.isa, k.lanes, pb,
                                        scheme, opt.math);
 }
 

@@ -29,6 +29,7 @@ const char* to_string(BatchMath m);
 struct BatchOptions {
   BatchMath math = BatchMath::exact;
   bool reuse_predictions = true;  // as rollout(..., reuse_predictions)
+  bool record_V_ct = true;        // as ClosedLoopModel::record_V_ct (false: V_ct = 0 in the rows)
   // Which kernel: empty = the best this CPU supports (or $FTSTUNE_SIMD_ISA if set);
   // "sse2", "avx2", "avx512" force one (refused if the CPU or the build lacks it).
   std::string isa;
@@ -47,6 +48,7 @@ class LaneKernel {
   virtual void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, LaneEnd* ends) = 0;
   virtual void run_problems(const Problem* const* problems, int count, LaneEnd* ends) = 0;
   virtual void copy_rows(int lane, long first, long n, StepRecord<double>* out) const = 0;
+  virtual void copy_all_rows(long first, long n, StepRecord<double>* const* out) const = 0;
 };
 
 /// W rollouts in lock-step for one problem and scheme. The workspace (steps + 1 rows of W lanes,
@@ -69,15 +71,18 @@ class BatchRunner {
   /// Runs `count` (1..lanes()) problems of the runner's family, one per lane: lane i flies
   /// problems[i]'s initial state, plant, vehicle ([vehicle] m, J), discrete and continuous gains
   /// and disturbances, each bitwise as rollout(*problems[i], scheme) would. What the lanes
-  /// share is the runner's: Δt, horizon, reference, options; a problem whose Δt or horizon
-  /// differs, or that batch_unsupported() refuses, is refused (std::invalid_argument). The
-  /// caller keeps the reference and [options] those of the runner's problem (a campaign's
-  /// draws do: they change only the per-lane quantities).
+  /// share is the runner's: Δt, horizon, reference, options; a problem whose Δt, horizon or
+  /// reference differs, or that batch_unsupported() refuses, is refused (std::invalid_argument).
+  /// The caller keeps [options] those of the runner's problem (not compared; a campaign's
+  /// draws and falsify's points change only the per-lane quantities).
   void run_problems(const Problem* const* problems, int count, RolloutResult* results);
 
   /// Rows [first, first + n) of lane `lane` of the last run, as the scalar rollout writes them
   /// (valid for rows < results[lane].state_rows).
   void copy_rows(int lane, long first, long n, StepRecord<double>* out) const;
+  /// Rows [first, first + n) of every lane at once, lane i into out[i] (lanes() pointers): each
+  /// lane row is read once, where lanes() calls of copy_rows read the workspace lanes() times.
+  void copy_all_rows(long first, long n, StepRecord<double>* const* out) const;
 
  private:
   std::unique_ptr<LaneKernel> k_;
@@ -85,15 +90,22 @@ class BatchRunner {
   int lanes_;
   long steps_;
   double dt_, tf_;
+  Reference reference_;
   Scheme scheme_;
   BatchMath math_;
   std::vector<LaneEnd> ends_;
   void results_from_ends(int count, RolloutResult* results) const;
 };
 
-/// The runner for this CPU (or the kernel `opt.isa` names). Throws std::invalid_argument when
-/// batch_unsupported(pb, scheme) is not empty, std::runtime_error when the named ISA is not
-/// supported by this CPU or not built.
+/// The lanes of the kernel make_batch_runner(…, opt) would use: this CPU's widest, or the one
+/// opt.isa or $FTSTUNE_SIMD_ISA names (0: no kernel of this build runs on this CPU). Throws
+/// std::invalid_argument naming the option or the variable when it names no kernel this build
+/// has and this CPU runs.
+int lane_width(const BatchOptions& opt = {});
+
+/// The runner for this CPU (or the kernel `opt.isa` or $FTSTUNE_SIMD_ISA names). Throws
+/// std::invalid_argument when batch_unsupported(pb, scheme) is not empty or the named ISA is
+/// unknown, not built or not supported by this CPU; std::runtime_error when no kernel runs here.
 std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt = {});
 
 /// The ISAs this build has kernels for and this CPU can run, best last.
@@ -103,7 +115,7 @@ std::vector<Isa> available_isas();
 struct KernelEntry {
   Isa isa;
   int lanes;
-  std::unique_ptr<LaneKernel> (*make)(const Problem&, Scheme, BatchMath, bool reuse);
+  std::unique_ptr<LaneKernel> (*make)(const Problem&, Scheme, BatchMath, bool reuse, bool record_V_ct);
 };
 
 }  // namespace ftstune::batch

@@ -90,7 +90,7 @@ void set_lane(RigidBodyState<B>& to, int l, const RigidBodyState<double>& x) {
 template <class B>
 class Kernel final : public LaneKernel {
  public:
-  Kernel(const Problem& pb, Scheme scheme, bool reuse) : pb_(pb), reuse_(reuse) {
+  Kernel(const Problem& pb, Scheme scheme, bool reuse, bool record_V_ct) : pb_(pb), reuse_(reuse) {
     // the model in double, then broadcast: J⁻¹ and the vehicle are the scalar rollout's bits
     const ClosedLoopModel<double> d = closed_loop_model(pb_, scheme);
     m_.problem = &pb_;
@@ -102,6 +102,7 @@ class Kernel final : public LaneKernel {
     m_.dt = B(pb_.scenario.dt);
     m_.steps = d.steps;
     m_.J_inv = d.J_inv.cast<B>();
+    m_.record_V_ct = record_V_ct;
     base_ = m_;
     ws_.prepare(pb_);
   }
@@ -130,18 +131,33 @@ class Kernel final : public LaneKernel {
       set_lane(m_.J_inv, l, d.J_inv);
       set_lane(m_.discrete, l, d.discrete);
       set_lane(m_.continuous, l, d.continuous);
-      dist[static_cast<size_t>(l)] = &p.disturbance;
+      dist.lane[static_cast<size_t>(l)] = &p.disturbance;
+    }
+    dist.force_any = dist.torque_any = false;
+    for (const Disturbances* d : dist.lane) {
+      dist.force_any = dist.force_any || d->force.kind != DisturbanceKind::none;
+      dist.torque_any = dist.torque_any || d->torque.kind != DisturbanceKind::none;
     }
     lane_rollout<B>(m_, x, ws_, reuse_, out_, &dist);
     for (int l = 0; l < count; ++l) ends[l] = out_.end[static_cast<size_t>(l)];
   }
 
   void copy_rows(int lane, long first, long n, StepRecord<double>* out) const override {
-    auto v3 = [lane](const Vec3<B>& a, Vec3d& o) { for (int i = 0; i < 3; ++i) o(i) = a(i).lane(lane); };
-    auto m3 = [lane](const Mat3<B>& a, Mat3d& o) { for (int i = 0; i < 9; ++i) o(i) = a(i).lane(lane); };
+    for (long j = 0; j < n; ++j) copy_row(ws_.rows[static_cast<size_t>(first + j)], lane, out[j]);
+  }
+
+  void copy_all_rows(long first, long n, StepRecord<double>* const* out) const override {
     for (long j = 0; j < n; ++j) {
       const StepRecord<B>& r = ws_.rows[static_cast<size_t>(first + j)];
-      StepRecord<double>& o = out[j];
+      for (int lane = 0; lane < W; ++lane) copy_row(r, lane, out[lane][j]);
+    }
+  }
+
+ private:
+  static void copy_row(const StepRecord<B>& r, int lane, StepRecord<double>& o) {
+    auto v3 = [lane](const Vec3<B>& a, Vec3d& x) { for (int i = 0; i < 3; ++i) x(i) = a(i).lane(lane); };
+    auto m3 = [lane](const Mat3<B>& a, Mat3d& x) { for (int i = 0; i < 9; ++i) x(i) = a(i).lane(lane); };
+    {
       o.k = r.k;
       o.t = r.t;
       v3(r.b, o.b);
@@ -171,7 +187,6 @@ class Kernel final : public LaneKernel {
     }
   }
 
- private:
   Problem pb_;
   bool reuse_;
   ClosedLoopModel<B> m_, base_;
@@ -179,9 +194,9 @@ class Kernel final : public LaneKernel {
   LaneOutcome<B> out_;
 };
 
-std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath math, bool reuse) {
-  if (math == BatchMath::exact) return std::make_unique<Kernel<BExact>>(pb, scheme, reuse);
-  return std::make_unique<Kernel<BFast>>(pb, scheme, reuse);
+std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath math, bool reuse, bool record_V_ct) {
+  if (math == BatchMath::exact) return std::make_unique<Kernel<BExact>>(pb, scheme, reuse, record_V_ct);
+  return std::make_unique<Kernel<BFast>>(pb, scheme, reuse, record_V_ct);
 }
 
 }  // namespace

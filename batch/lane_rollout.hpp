@@ -65,11 +65,12 @@ class LaneController {
 
   /// The law at step k (row, force, F); `st` gets each lane's first failure, with `prefix`
   /// naming where (nullptr: the law at k itself).
-  void control(long k, const RigidBodyState<B>& x, StepRecord<B>& row, Vec3<B>& force, Mat3<B>& F,
+  void control(long k, const RigidBodyState<B>& x, StepRecord<B>& row, Vec3<B>& force, Mat3<B>& F, Mat3<B>& R1,
                law_status_t<B>& st, std::array<const char*, lane_traits<B>::lanes>& prefix) {
     pinned_ = 0;
     const B dt = m_.dt;
     F = so3_exp(dt * x.Omega);
+    R1 = x.R * F;  // R_{k+1} of (15), which the prediction needs too
     const LaneForceAt<B>& s0 = law_at(k, x.b, x.v);
     const DiscretePositionOut<B>& pd = s0.pos;
     add(st, prefix, pd.status, "");
@@ -78,8 +79,9 @@ class LaneController {
     const mask_t<B> pd_ok = ok_mask(pd.status);
     row.l = where(pd_ok, pd.l, Vec3<B>(Vec3<B>::Zero()));
     row.V_l = where(pd_ok, pd.V_l, B(0));
-    row.V_ct = detail::continuous_translational_V(m_.continuous, Vec3<B>(x.b - ref_[k].b.template cast<B>()),
-                                                  Vec3<B>(x.v - ref_[k].v.template cast<B>()));
+    row.V_ct = m_.records_V_ct() ? detail::continuous_translational_V(m_.continuous, Vec3<B>(x.b - ref_[k].b.template cast<B>()),
+                                                                      Vec3<B>(x.v - ref_[k].v.template cast<B>()))
+                                 : B(0);
     add(st, prefix, s0.status, "");
     if (all(st.failed || !active)) return;
     row.phi = s0.phi;
@@ -91,7 +93,6 @@ class LaneController {
     in.F = F;
     in.Omega = x.Omega;
     if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) {
-      const Mat3<B> R1 = x.R * F;
       Vec3<B> b1, v1, b2, v2;
       const Vec3<B> zero = Vec3<B>::Zero();
       translational_step(m_.plant, dt, x.b, x.v, force, zero, b1, v1);
@@ -225,17 +226,22 @@ mask_t<B> lanes_within_bounds(const Problem& pb, const RigidBodyState<B>& x, con
          !(b_err.squaredNorm() > B(pmax * pmax)) && !(x.Omega.squaredNorm() > B(wmax * wmax));
 }
 
-/// Each lane's disturbances (force, torque): nullptr entries or no table: the problem's own.
+/// Each lane's disturbances (force, torque), all set; `force_any` / `torque_any`: some lane's
+/// is not kind none (else the channel is zero on every lane, without a call per lane).
 template <class B>
-using LaneDisturbances = std::array<const Disturbances*, lane_traits<B>::lanes>;
+struct LaneDisturbances {
+  std::array<const Disturbances*, lane_traits<B>::lanes> lane{};
+  bool force_any = true, torque_any = true;
+};
 
-/// The disturbance (force or torque) at (t, k) per lane.
+/// The disturbance (force or torque) at (t, k) per lane (no table: the problem's own).
 template <class B>
 Vec3<B> lane_disturbance(const Problem& pb, const LaneDisturbances<B>* lanes, bool force, double t, long k) {
   if (!lanes) return (force ? pb.disturbance.force : pb.disturbance.torque).at(t, k).template cast<B>();
+  if (!(force ? lanes->force_any : lanes->torque_any)) return Vec3<B>::Zero();
   Vec3<B> out;
   for (int l = 0; l < lane_traits<B>::lanes; ++l) {
-    const Disturbances& d = (*lanes)[static_cast<size_t>(l)] ? *(*lanes)[static_cast<size_t>(l)] : pb.disturbance;
+    const Disturbances& d = *lanes->lane[static_cast<size_t>(l)];
     const Vec3d v = (force ? d.force : d.torque).at(t, k);
     for (int i = 0; i < 3; ++i) out(i).set_lane(l, v(i));
   }
@@ -268,11 +274,11 @@ void lane_rollout(const ClosedLoopModel<B>& model, const RigidBodyState<B>& x0, 
     StepRecord<B>& row = ws.rows[k];
     begin_row(row, k, k * pb.scenario.dt, x, ws.ref[k]);
     Vec3<B> force;
-    Mat3<B> F;
+    Mat3<B> F, R1;
     law_status_t<B> st;
     std::array<const char*, W> prefix{};
     loop.active = out.active;
-    loop.control(k, x, row, force, F, st, prefix);
+    loop.control(k, x, row, force, F, R1, st, prefix);
     if (any(st.failed && out.active)) {
       const std::uint32_t bits = (st.failed && out.active).bits();
       for (int i = 0; i < W; ++i)
@@ -300,7 +306,7 @@ void lane_rollout(const ClosedLoopModel<B>& model, const RigidBodyState<B>& x0, 
     const double t = row.t;
     const Vec3<B> fd = lane_disturbance<B>(pb, disturbances, true, t, k);
     const Vec3<B> td = lane_disturbance<B>(pb, disturbances, false, t, k);
-    const RigidBodyState<B> x_next = lgvi_step(model.vehicle, model.J_inv, model.dt, x, F, force, row.tau_applied, fd, td);
+    const RigidBodyState<B> x_next = lgvi_step(model.vehicle, model.J_inv, model.dt, x, F, R1, force, row.tau_applied, fd, td);
     // lanes leaving the bounds keep x_{k+1} (row k+1 holds it, as in the scalar rollout)
     const M advance = out.active;
     out.stop(!lanes_within_bounds(pb, x_next, ws.ref[k + 1].b), StatusCode::diverged, "", kLeftBounds, k + 1, k + 1,

@@ -56,8 +56,8 @@ struct ExecOptions {
   /// Indices per chunk; 0 picks clamp(n / (64·workers), 1, 64), rounded up to a multiple of
   /// the group width. Changes speed, not bytes.
   std::uint64_t chunk = 0;
-  /// Evaluates chunks in groups of group.width indices when on (every process's run() must be
-  /// given the same group width; under MPI each rank uses its own run).
+  /// Evaluates chunks in groups of group.width indices when on (under MPI each rank uses its
+  /// own; ranks may differ in width, e.g. CPUs with other SIMD kernels: the bytes do not).
   GroupFn group;
   /// Non-zero stops the run: samples under way finish, nothing new starts. By default the
   /// core's interrupt flag, which the command line's SIGINT/SIGTERM handler sets

@@ -117,9 +117,19 @@ CampaignModel::CampaignModel(const Problem& base, const CampaignSettings& settin
   serial_ = ++model_serial;
   // the draws change the initial state, the vehicle, the disturbances and the grid: what a
   // lane carries of its own (batch::BatchRunner::run_problems)
-  if (s.plant == CampaignPlant::lgvi && batch::batch_unsupported(base_, s.scheme).empty() &&
-      !batch::available_isas().empty())
-    lane_width_ = batch::make_batch_runner(base_, s.scheme)->lanes();  // the kernel runners will use
+  if (s.plant == CampaignPlant::lgvi && batch::batch_unsupported(base_, s.scheme).empty()) {
+    try {
+      lane_width_ = batch::lane_width();  // the kernel the runners will use
+    } catch (const std::invalid_argument& e) {
+      lane_error_ = e.what();
+    }
+    // a long horizon's lane workspace (W rows per step) would not stay in cache: scalar
+    long steps = 0;
+    for (const TimeGrid& g : s.grids) steps = std::max(steps, base_.on_grid(g).steps());
+    if (static_cast<double>(lane_width_) * static_cast<double>(steps + 1) * sizeof(StepRecord<double>) >
+        kMaxLaneWorkspaceBytes)
+      lane_width_ = 0;
+  }
   if (s.plant == CampaignPlant::cvode) base_.cvode.mode = CvodeMode::sampled;  // what a replay of worst/ uses by default
   double shortest = HUGE_VAL;
   for (const TimeGrid& g : s.grids) shortest = std::min(shortest, g.tf);
@@ -261,7 +271,9 @@ SampleOutcome CampaignModel::fly(const SampleDraw& d, RolloutWorkspace<double>& 
   if (!ws.fits(p)) ws.prepare(p);
   RolloutResult res;
   if (s.plant == CampaignPlant::lgvi) {
-    res = rollout(p, s.scheme, ws);
+    ClosedLoopModel<double> model = closed_loop_model(p, s.scheme);
+    model.record_V_ct = false;  // no record reads it (the summary's floors of a discrete run neither)
+    res = rollout<double>(model, initial_state<double>(p), ws);
   } else {
     CvodeStats stats;
     res = rollout_cvode(p, s.scheme, CvodeMode::sampled, ws, stats);
@@ -345,18 +357,26 @@ Record CampaignModel::evaluate(std::uint64_t index) const {
   return record(d, fly(d, workspaces[slot]));
 }
 
-int CampaignModel::group_width() const { return lanes_on_ ? lane_width_ : 0; }
+int CampaignModel::group_width() const { return lanes_on_ && lane_error_.empty() ? lane_width_ : 0; }
+
+void CampaignModel::set_lanes(bool on) {
+  lanes_on_ = on;
+  if (on && !lane_error_.empty()) throw std::invalid_argument(lane_error_);
+}
 
 void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, Record* out) const {
   if (group_width() == 0) {
     for (std::uint64_t j = 0; j < n; ++j) out[j] = evaluate(begin + j);
     return;
   }
-  // this thread's runners for this model, one per grid (a runner holds its problem's reference)
+  // this thread's runners for this model, one per grid (a runner holds its problem's reference),
+  // and a workspace per lane and grid for the rows copied out of the lanes
   thread_local std::uint64_t runners_of = 0;
   thread_local std::vector<std::unique_ptr<batch::BatchRunner>> runners;
+  thread_local std::vector<std::vector<RolloutWorkspace<double>>> lane_ws;
   if (runners_of != serial_) {
     runners.clear();
+    lane_ws.clear();
     runners_of = serial_;
   }
   std::vector<SampleDraw> draws(static_cast<std::size_t>(n));
@@ -373,23 +393,33 @@ void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, Record*
     if (lane_of.empty()) continue;
     const Problem& first = draws[lane_of[0]].problem;
     if (runners.size() <= slot) runners.resize(slot + 1);
-    if (!runners[slot]) runners[slot] = batch::make_batch_runner(first, settings_.scheme);
+    if (!runners[slot]) {
+      batch::BatchOptions opt;
+      opt.record_V_ct = false;  // as fly()
+      runners[slot] = batch::make_batch_runner(first, settings_.scheme, opt);
+    }
     batch::BatchRunner& runner = *runners[slot];
-    if (workspaces.size() <= slot) workspaces.resize(slot + 1);
-    RolloutWorkspace<double>& ws = workspaces[slot];
-    if (!ws.fits(first)) ws.prepare(first);
     const auto W = static_cast<std::size_t>(runner.lanes());
+    if (lane_ws.size() <= slot) lane_ws.resize(slot + 1);
+    std::vector<RolloutWorkspace<double>>& ws = lane_ws[slot];
+    ws.resize(W);
+    std::vector<StepRecord<double>*> rows(W);
+    for (std::size_t i = 0; i < W; ++i) {
+      if (!ws[i].fits(first)) ws[i].prepare(first);
+      rows[i] = ws[i].rows.data();
+    }
     results.resize(W);
     for (std::size_t a = 0; a < lane_of.size(); a += W) {
       const std::size_t count = std::min(W, lane_of.size() - a);
       lane_problems.clear();
       for (std::size_t i = 0; i < count; ++i) lane_problems.push_back(&draws[lane_of[a + i]].problem);
       runner.run_problems(lane_problems.data(), static_cast<int>(count), results.data());
+      long most = 0;
+      for (std::size_t i = 0; i < count; ++i) most = std::max(most, results[i].state_rows);
+      runner.copy_all_rows(0, most, rows.data());  // each lane row read once
       for (std::size_t i = 0; i < count; ++i) {
-        const RolloutResult& res = results[i];
-        runner.copy_rows(static_cast<int>(i), 0, res.state_rows, ws.rows.data());
         const SampleDraw& d = draws[lane_of[a + i]];
-        out[lane_of[a + i]] = record(d, judge(d, res, ws));
+        out[lane_of[a + i]] = record(d, judge(d, results[i], ws[i]));
       }
     }
   }

@@ -74,12 +74,17 @@ class CampaignModel {
   Record evaluate(std::uint64_t index) const;
 
   /// Fly samples in SIMD lanes (batch/, bitwise the scalar rollout) where they can: the
-  /// discrete scheme on the LGVI plant without [sensor] noise or an actuator model. On by
-  /// default; off: every sample through rollout(). Either way the records are the same bytes.
-  void set_lanes(bool on) { lanes_on_ = on; }
-  /// The lanes a group of evaluate_group has (0: the samples cannot fly in lanes, or lanes
-  /// are off). The kernel is the best this CPU runs (or $FTSTUNE_SIMD_ISA's).
+  /// discrete scheme on the LGVI plant without [sensor] noise or an actuator model, and a lane
+  /// workspace of at most kMaxLaneWorkspaceBytes (longer horizons fly scalar). On by default;
+  /// off: every sample through rollout(). Either way the records are the same bytes. Turning
+  /// it on throws std::invalid_argument when the samples could fly in lanes but the kernel
+  /// cannot be had ($FTSTUNE_SIMD_ISA naming no kernel of this build and CPU); by default
+  /// such a model flies scalar.
+  void set_lanes(bool on);
+  /// The lanes a group of evaluate_group has (0: the samples fly one by one). The kernel is
+  /// the best this CPU runs (or $FTSTUNE_SIMD_ISA's).
   int group_width() const;
+  static constexpr double kMaxLaneWorkspaceBytes = 8e6;  // ~1800 steps at W = 8: measured break-even ~2000
   /// out[j] = evaluate(begin + j) for j < n: the samples of each time grid flown W at a time
   /// in lanes, then judged as fly() judges. Thread-safe.
   void evaluate_group(std::uint64_t begin, std::uint64_t n, Record* out) const;
@@ -95,7 +100,8 @@ class CampaignModel {
 
   double track_by_ = 0;
   bool lanes_on_ = true;
-  int lane_width_ = 0;  // the lanes of this CPU's kernel; 0: the samples cannot fly in lanes
+  int lane_width_ = 0;      // the lanes of this CPU's kernel; 0: the samples cannot fly in lanes
+  std::string lane_error_;  // why the kernel cannot be had (a bad $FTSTUNE_SIMD_ISA)
   std::uint64_t serial_ = 0;  // tells this thread's lane runners of one model from another's
   int bit_completed_ = -1, bit_tracked_ = -1, bit_attitude_ = -1, bit_inputs_ = -1, bit_lyapunov_ = -1;
 };

@@ -39,7 +39,11 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
   co.durable = a.durable;
   co.manifest_interval_s = a.manifest_interval_s;
   co.finisher = s.report->finisher(co.durable);
-  s.model->set_lanes(a.lanes);
+  try {
+    s.model->set_lanes(a.lanes);  // a bad FTSTUNE_SIMD_ISA: exit 2 naming it (--no-simd flies without)
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string(e.what()) + " (or pass --no-simd)");
+  }
   if (const int w = s.model->group_width()) {
     const CampaignModel* m = s.model.get();
     co.exec.group.width = static_cast<std::uint64_t>(w);

@@ -44,7 +44,7 @@ struct CampaignSetup {
   const campaign::CampaignSettings& settings() const { return *pf.campaign; }
   /// The sample function (model->evaluate).
   campaign::SampleFn sample_function() const;
-  /// "SIMD lanes: 8 (avx512)" or "scalar rollouts (...)": how the samples fly.
+  /// "SIMD lanes: 8" or "scalar rollouts": how the samples fly.
   std::string engine() const;
 };
 

@@ -93,16 +93,30 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
   ws.prepare(pb);
   RolloutResult res;
   for (int i = 0; i < 5; ++i) res = rollout(pb, scheme, ws);
-  std::vector<double> us;
+  // the rollout as costs fly it (tuning, campaigns, falsify: V_ct not recorded), in turn with
+  // the full one so that the machine's load hits both alike
+  ClosedLoopModel<double> cost_model = closed_loop_model(pb, scheme);
+  cost_model.record_V_ct = false;
+  const bool cost_differs = !cost_model.records_V_ct();
+  const RigidBodyState<double> x0 = initial_state<double>(pb);
+  std::vector<double> us, cost_us;
   us.reserve(static_cast<size_t>(repeats));
+  cost_us.reserve(static_cast<size_t>(repeats));
   const std::uint64_t alloc0 = heap_allocations();
   for (int i = 0; i < repeats; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     res = rollout(pb, scheme, ws);
     us.push_back(1e6 * seconds_since(t0));
+    if (cost_differs) {
+      const auto t1 = std::chrono::steady_clock::now();
+      rollout<double>(cost_model, x0, ws);
+      cost_us.push_back(1e6 * seconds_since(t1));
+    }
   }
+  res = rollout(pb, scheme, ws);  // the rows of the full rollout stay in ws
   const std::uint64_t allocs = heap_allocations() - alloc0;
   std::sort(us.begin(), us.end());
+  std::sort(cost_us.begin(), cost_us.end());
   const double median = us[us.size() / 2];
   const long steps = std::max<long>(1, res.rows);
   const double per_step_allocs = static_cast<double>(allocs) / (static_cast<double>(repeats) * steps);
@@ -112,6 +126,10 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
             << repeats << " timed rollouts after 5 warm-up runs: median " << fixed(median, 1) << " us, min "
             << fixed(us.front(), 1) << " us, max " << fixed(us.back(), 1) << " us\n"
             << "heap allocations inside the timed rollouts: " << allocs << "\n";
+  if (cost_differs)
+    std::cout << "as costs fly it (tuning, campaigns, falsify: V_ct not recorded): median "
+              << fixed(cost_us[cost_us.size() / 2], 1) << " us (" << fixed(1000.0 * cost_us[cost_us.size() / 2] / std::max<long>(1, res.rows), 1)
+              << " ns/step), least " << fixed(cost_us.front(), 1) << " us\n";
   char line[160];
   std::snprintf(line, sizeof line, "rollout_us=%.1f step_ns=%.1f allocations_per_step=%g", median,
                 1000.0 * median / steps, per_step_allocs);

@@ -43,6 +43,11 @@ struct ClosedLoopModel {
   T dt = T(0);
   long steps = 0;
   Mat3<T> J_inv;       // the vehicle's J⁻¹
+  /// false: a discrete run's rows hold V_ct = 0 instead of the continuous scheme's
+  /// translational V (a pow per step that no cost, summary or campaign record of a discrete
+  /// run reads; simulate's trajectory shows it). The continuous scheme always records it.
+  bool record_V_ct = true;
+  bool records_V_ct() const { return record_V_ct || scheme == Scheme::continuous; }
 
   const Problem& pb() const { return *problem; }
 };
@@ -233,8 +238,9 @@ class ClosedLoop {
   void rescore(long k, const RigidBodyState<T>& x, StepRecord<T>& row) const {
     const PositionErrors<T> e = errors(x.b, x.v, k);
     record_position_scores(row, e, discrete_position_law(m_.discrete, m_.plant, e, x.v, m_.dt), m_.discrete.P);
-    row.V_ct = detail::continuous_translational_V(m_.continuous, Vec3<T>(x.b - ref_[k].b.template cast<T>()),
-                                                  Vec3<T>(x.v - ref_[k].v.template cast<T>()));
+    row.V_ct = m_.records_V_ct() ? detail::continuous_translational_V(m_.continuous, Vec3<T>(x.b - ref_[k].b.template cast<T>()),
+                                                                      Vec3<T>(x.v - ref_[k].v.template cast<T>()))
+                                 : T(0);
     const Mat3<T> Q = row.Rd.transpose() * x.R;
     const bool discrete = m_.scheme == Scheme::discrete;
     const T q = discrete ? m_.discrete.q() : m_.continuous.q();
@@ -246,12 +252,14 @@ class ClosedLoop {
     row.att_err = attitude_error_angle(Q);
   }
 
-  /// Sets the force vector the plant receives and F = exp(Δt Ω_k^); a failed status when
-  /// the law is singular at this step.
+  /// Sets the force vector the plant receives, F = exp(Δt Ω_k^) and R1 = R_k F (the attitude
+  /// the plant reaches, which the prediction needs too); a failed status when the law is
+  /// singular at this step.
   Status control(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
-                 Vec3<T>& applied_force, Mat3<T>& F) const {
+                 Vec3<T>& applied_force, Mat3<T>& F, Mat3<T>& R1) const {
     mem.pinned = 0;
     F = so3_exp(m_.dt * x.Omega);
+    R1 = x.R * F;
     // Scores common to both schemes (spec §8): discrete V_pos, V_l and continuous V_ct.
     const ForceAt<T>* s0 = nullptr;
     if (m_.scheme == Scheme::discrete) {
@@ -262,16 +270,20 @@ class ClosedLoop {
       const PositionErrors<T> e = errors(x.b, x.v, k);
       record_position_scores(row, e, discrete_position_law(m_.discrete, m_.plant, e, x.v, m_.dt), m_.discrete.P);
     }
-    const Vec3<T> b_err_a = x.b - ref_[k].b.template cast<T>();
-    const Vec3<T> v_err_a = x.v - ref_[k].v.template cast<T>();
-    row.V_ct = detail::continuous_translational_V(m_.continuous, b_err_a, v_err_a);
+    if (m_.records_V_ct()) {
+      const Vec3<T> b_err_a = x.b - ref_[k].b.template cast<T>();
+      const Vec3<T> v_err_a = x.v - ref_[k].v.template cast<T>();
+      row.V_ct = detail::continuous_translational_V(m_.continuous, b_err_a, v_err_a);
+    } else {
+      row.V_ct = T(0);
+    }
     if (m_.scheme == Scheme::continuous) s0 = &law_at(k, x.b, x.v, mem);
     if (!s0->status.ok()) return s0->status;
     row.phi = s0->phi;
     row.f = thrust_magnitude(s0->phi, x.R, pb_.options.thrust);
     applied_force = applied(s0->phi, row.f, x.R);
-    return m_.scheme == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, *s0)
-                                         : control_continuous(k, x, mem, row, applied_force, F, *s0);
+    return m_.scheme == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, R1, *s0)
+                                         : control_continuous(k, x, mem, row, applied_force, F, R1, *s0);
   }
 
  private:
@@ -326,9 +338,8 @@ class ClosedLoop {
   }
 
   /// One- and two-step prediction of the desired attitude (spec §5): R_d,k+1, R_d,k+2.
-  Status predict(long k, const RigidBodyState<T>& x, const Mat3<T>& F, const Vec3<T>& applied0,
-                 ControllerMemory<T>& mem, Mat3<T>& Rd1, Mat3<T>& Rd2, Mat3<T>& R1) const {
-    R1 = x.R * F;
+  Status predict(long k, const RigidBodyState<T>& x, const Mat3<T>& R1, const Vec3<T>& applied0,
+                 ControllerMemory<T>& mem, Mat3<T>& Rd1, Mat3<T>& Rd2) const {
     Vec3<T> b1, v1, b2, v2;
     const Vec3<T> zero = Vec3<T>::Zero();
     translational_step(m_.plant, m_.dt, x.b, x.v, applied0, zero, b1, v1);
@@ -344,15 +355,16 @@ class ClosedLoop {
   }
 
   Status control_discrete(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
-                          const Vec3<T>& applied_force, const Mat3<T>& F, const ForceAt<T>& s0) const {
+                          const Vec3<T>& applied_force, const Mat3<T>& F, const Mat3<T>& R1,
+                          const ForceAt<T>& s0) const {
     const T dt = m_.dt;
     AttitudeLawInput<T> in;
     in.Q = s0.Rd.transpose() * x.R;
     in.F = F;
     in.Omega = x.Omega;
     if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) {
-      Mat3<T> Rd1, Rd2, R1;
-      if (Status st = predict(k, x, F, applied_force, mem, Rd1, Rd2, R1); !st.ok()) return st;
+      Mat3<T> Rd1, Rd2;
+      if (Status st = predict(k, x, R1, applied_force, mem, Rd1, Rd2); !st.ok()) return st;
       in.Omegad = mem.carry.desired_rate(s0.Rd, Rd1, dt, true);
       in.Omegad_next = so3_log(Rd1.transpose() * Rd2) / dt;
       in.Q_next = Rd1.transpose() * R1;
@@ -377,12 +389,14 @@ class ClosedLoop {
   }
 
   Status control_continuous(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
-                            const Vec3<T>& applied_force, const Mat3<T>& F, const ForceAt<T>& s0) const {
+                            const Vec3<T>& applied_force, const Mat3<T>& F, const Mat3<T>& R1,
+                            const ForceAt<T>& s0) const {
+    (void)F;
     const T dt = m_.dt;
     Vec3<T> Omegad, Omegad_dot;
     if (pb_.options.desired_rates == DesiredRates::predictive) {
-      Mat3<T> Rd1, Rd2, R1;
-      if (Status st = predict(k, x, F, applied_force, mem, Rd1, Rd2, R1); !st.ok()) return st;
+      Mat3<T> Rd1, Rd2;
+      if (Status st = predict(k, x, R1, applied_force, mem, Rd1, Rd2); !st.ok()) return st;
       Omegad = so3_log(s0.Rd.transpose() * Rd1) / dt;
       const Vec3<T> Omegad1 = so3_log(Rd1.transpose() * Rd2) / dt;
       Omegad_dot = (Omegad1 - Omegad) / dt;

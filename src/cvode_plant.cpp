@@ -440,10 +440,10 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     stats.max_orthogonality_error = std::max(stats.max_orthogonality_error, orth);
     stats.final_orthogonality_error = orth;
     if (mode == CvodeMode::sampled) {
-      Mat3d F;
+      Mat3d F, R1;
       Vec3d applied;
       const RigidBodyState<double> xm = sensing ? pb.sensor.measure<double>(x, k) : x;
-      if (Status st = loop.control(k, xm, mem, row, applied, F); !st.ok()) return {std::move(st), k, k, k + 1};
+      if (Status st = loop.control(k, xm, mem, row, applied, F, R1); !st.ok()) return {std::move(st), k, k, k + 1};
       if (sensing) loop.rescore(k, x, row);
       if (const char* what = row.first_non_finite())
         return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);

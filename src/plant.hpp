@@ -31,6 +31,21 @@ void translational_step(const PlantT<T>& plant, const T& dt, const Vec3<T>& b, c
   v_next = v + dt * plant.g * e3 - dt * (applied_force + force_dist) / plant.m;
 }
 
+/// One step of (15) with R_{k+1} = R_k F_k formed by the caller (`R_next`: the controller's
+/// prediction forms the same product). `F` is exp(Δt Ω_k^), `tau` the torque (u_k = Δt τ_k),
+/// `J_inv` the precomputed J⁻¹.
+template <class T>
+RigidBodyState<T> lgvi_step(const PlantT<T>& plant, const Mat3<T>& J_inv, const T& dt,
+                            const RigidBodyState<T>& x, const Mat3<T>& F, const Mat3<T>& R_next,
+                            const Vec3<T>& applied_force, const Vec3<T>& tau,
+                            const Vec3<T>& force_dist, const Vec3<T>& torque_dist) {
+  RigidBodyState<T> n;
+  translational_step(plant, dt, x.b, x.v, applied_force, force_dist, n.b, n.v);
+  n.R = R_next;
+  n.Omega = J_inv * (F.transpose() * (plant.J * x.Omega) + dt * (tau + torque_dist));
+  return n;
+}
+
 /// One step of (15). `F` is exp(Δt Ω_k^), `tau` the torque (u_k = Δt τ_k),
 /// `J_inv` the precomputed J⁻¹.
 template <class T>
@@ -38,11 +53,7 @@ RigidBodyState<T> lgvi_step(const PlantT<T>& plant, const Mat3<T>& J_inv, const 
                             const RigidBodyState<T>& x, const Mat3<T>& F,
                             const Vec3<T>& applied_force, const Vec3<T>& tau,
                             const Vec3<T>& force_dist, const Vec3<T>& torque_dist) {
-  RigidBodyState<T> n;
-  translational_step(plant, dt, x.b, x.v, applied_force, force_dist, n.b, n.v);
-  n.R = x.R * F;
-  n.Omega = J_inv * (F.transpose() * (plant.J * x.Omega) + dt * (tau + torque_dist));
-  return n;
+  return lgvi_step(plant, J_inv, dt, x, F, Mat3<T>(x.R * F), applied_force, tau, force_dist, torque_dist);
 }
 
 }  // namespace ftstune

@@ -87,12 +87,14 @@ RolloutResult rollout(const ClosedLoopModel<T>& model, const RigidBodyState<T>& 
     begin_row(row, k, k * pb.scenario.dt, x, ws.ref[k]);
     Vec3<T> force;  // what the law believes the plant receives: f R e3 (or φ)
     Mat3<T> F;      // exp(Δt Ω_k^) of the state the law read
+    Mat3<T> R1;     // R_k F, R_{k+1} of (15)
     if (sensing) {
       const RigidBodyState<T> xm = pb.sensor.measure<T>(x, k);
-      if (Status st = loop.control(k, xm, mem, row, force, F); !st.ok()) return {std::move(st), k, k, k + 1};
+      if (Status st = loop.control(k, xm, mem, row, force, F, R1); !st.ok()) return {std::move(st), k, k, k + 1};
       loop.rescore(k, x, row);  // V on the true state
       F = so3_exp(model.dt * x.Omega);
-    } else if (Status st = loop.control(k, x, mem, row, force, F); !st.ok()) {
+      R1 = x.R * F;
+    } else if (Status st = loop.control(k, x, mem, row, force, F, R1); !st.ok()) {
       return {std::move(st), k, k, k + 1};
     }
     row.f_applied = row.f;
@@ -114,7 +116,7 @@ RolloutResult rollout(const ClosedLoopModel<T>& model, const RigidBodyState<T>& 
     const double t = row.t;
     const Vec3<T> fd = pb.disturbance.force.at(t, k).cast<T>();
     const Vec3<T> td = pb.disturbance.torque.at(t, k).cast<T>();
-    x = lgvi_step(model.vehicle, model.J_inv, model.dt, x, F, force, row.tau_applied, fd, td);
+    x = lgvi_step(model.vehicle, model.J_inv, model.dt, x, F, R1, force, row.tau_applied, fd, td);
     if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
       begin_row(ws.rows[k + 1], k + 1, (k + 1) * pb.scenario.dt, x, ws.ref[k + 1]);
       return RolloutResult::failed(StatusCode::diverged, kLeftBounds, k + 1, k + 1);

@@ -321,5 +321,20 @@ TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains and dist
     other = base;
     other.sensor.position = 1e-3;
     CHECK_THROWS_WITH(runner->run_problems(&po, 1, res.data()), Catch::Contains("sensor"));
+    other = base;
+    other.scenario.reference.omega = 2.0;
+    CHECK_THROWS_WITH(runner->run_problems(&po, 1, res.data()), Catch::Contains("reference"));
+    // every lane at once (copy_all_rows) is each lane's copy_rows
+    runner->run_problems(std::vector<const Problem*>{&pbs[0], &pbs[1]}.data(), 2, res.data());
+    std::vector<std::vector<StepRecord<double>>> all(static_cast<size_t>(W), rows);
+    std::vector<StepRecord<double>*> outs;
+    for (auto& a : all) outs.push_back(a.data());
+    runner->copy_all_rows(0, res[0].state_rows, outs.data());
+    for (int i = 0; i < 2; ++i) {
+      runner->copy_rows(i, 0, res[0].state_rows, rows.data());
+      long d = 0;
+      for (long k = 0; k < res[0].state_rows; ++k) d += compare_rows(all[static_cast<size_t>(i)][static_cast<size_t>(k)], rows[static_cast<size_t>(k)], false);
+      CHECK(d == 0);
+    }
   }
 }

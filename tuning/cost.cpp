@@ -102,7 +102,8 @@ CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<
     DiscreteGains dg;
     ContinuousGains cg;
     apply_parameters<double>(spec_.parameters, u.data(), s, dg, cg);
-    const ClosedLoopModel<double> model = closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg);
+    ClosedLoopModel<double> model = closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg);
+    model.record_V_ct = false;  // no cost term or summary of a discrete run reads it
     const RolloutResult res = rollout<double>(model, initial_state<double>(s), workspaces_[i]);
     costs[i] = rollout_cost(model, spec_.weights, res, workspaces_[i]);
     if (summaries) (*summaries)[i] = summarize(s, spec_.scheme, res, workspaces_[i], spec_.weights.settle_tol);

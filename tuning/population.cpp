@@ -14,7 +14,8 @@ double failure_probability_upper(const Problem& candidate, const campaign::Campa
                                  int threads) {
   campaign::CampaignSettings s = c;
   s.samples = samples;
-  const campaign::CampaignModel model(candidate, s);
+  campaign::CampaignModel model(candidate, s);
+  model.set_lanes(true);  // throws (std::invalid_argument) where the lanes' kernel cannot be had
   std::atomic<long> failed{0};
   ThreadPool pool(threads);
   // groups of W samples in SIMD lanes where they can fly so (the records are evaluate()'s)
@@ -29,6 +30,10 @@ double failure_probability_upper(const Problem& candidate, const campaign::Campa
   return campaign::clopper_pearson(static_cast<std::uint64_t>(failed.load()), static_cast<std::uint64_t>(samples),
                                    s.confidence)
       .upper;
+}
+
+void check_population_lanes(const Problem& pb, const campaign::CampaignSettings& c) {
+  campaign::CampaignModel(pb, c).set_lanes(true);
 }
 
 }  // namespace ftstune

@@ -46,8 +46,9 @@ class TrajectoryResiduals {
       apply_parameters<T>(spec_.parameters, params[0], s, dg, cg);
       RolloutWorkspace<T> ws;
       ws.prepare(s);
-      const RolloutResult res =
-          rollout<T>(closed_loop_model<T>(s, spec_.scheme, s.plant.cast<T>(), dg, cg), initial_state<T>(s), ws);
+      ClosedLoopModel<T> model = closed_loop_model<T>(s, spec_.scheme, s.plant.cast<T>(), dg, cg);
+      model.record_V_ct = false;  // no residual reads it (a Jet pow per step saved)
+      const RolloutResult res = rollout<T>(model, initial_state<T>(s), ws);
       if (!res.ok()) return false;
       const double dt = s.scenario.dt, mg = s.plant.m * s.plant.g;
       const double fmax = w.thrust_max < 0 ? 2 * mg : w.thrust_max;

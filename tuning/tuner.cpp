@@ -222,6 +222,7 @@ SearchOutcome multistart_search(const Problem& pb, const TuneSpec& spec, const T
     merge_start(out.opt, r, better, static_cast<int>(i), static_cast<int>(starts.size()));
   }
   out.u = constraints.m > 0 ? ledger.best() : out.opt.usable() ? out.opt.x : starts[0];
+  if (out.u.size() != starts[0].size()) out.u = starts[0];  // no point was evaluated (the optimiser failed at once)
   return out;
 }
 
@@ -238,11 +239,14 @@ void check_optimizer(const TuneSettings& settings, bool constrained) {
   if (settings.multistart < 1) throw std::invalid_argument("multistart must be >= 1");
 }
 
-void check_population(const TuneSpec& spec, const TuneSettings& settings) {
-  for (const Requirement& r : spec.requirements)
-    if (r.figure == RequirementFigure::failure_probability_upper && !settings.population)
+void check_population(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings) {
+  for (const Requirement& r : spec.requirements) {
+    if (r.figure != RequirementFigure::failure_probability_upper) continue;
+    if (!settings.population)
       throw std::invalid_argument(
           "a failure_probability_upper requirement needs the population it is over: a [campaign] section");
+    check_population_lanes(pb, *settings.population);  // e.g. a bad FTSTUNE_SIMD_ISA: before any evaluation
+  }
 }
 
 /// The population figure (failure_probability_upper) at the gains u: the candidate problem is
@@ -273,7 +277,7 @@ std::vector<RequirementCheck> recheck(const Problem& tuned, const TuneSpec& spec
 TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings) {
   const bool constrained = !spec.requirements.empty();
   check_optimizer(settings, constrained);
-  check_population(spec, settings);
+  check_population(pb, spec, settings);
   TuneResult out;
   CostEvaluator ev(pb, spec, settings.threads);
   out.u0 = initial_variables(pb, spec);
@@ -309,7 +313,7 @@ TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings&
 ParetoResult pareto_front(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings, int goal_a, int goal_b,
                           int points) {
   check_optimizer(settings, true);
-  check_population(spec, settings);
+  check_population(pb, spec, settings);
   if (goal_a == goal_b || goal_a < 0 || goal_b < 0 || goal_a >= kPenalty || goal_b >= kPenalty)
     throw std::invalid_argument("--pareto needs two different cost terms");
   if (points < 2) throw std::invalid_argument("--points must be >= 2");

@@ -8,6 +8,7 @@
 
 #include "batch/batch_rollout.hpp"
 #include "campaign/executor.hpp"
+#include "campaign/model.hpp"
 #include "src/disturbance.hpp"
 #include "src/interrupt.hpp"
 #include "src/optimize.hpp"
@@ -68,7 +69,9 @@ double objective_of(const Problem& p, const FalsifySettings& s, const RolloutRes
 double falsify_objective(const Problem& p, const FalsifySettings& s, std::string* status) {
   RolloutWorkspace<double> ws;
   ws.prepare(p);
-  return objective_of(p, s, rollout(p, s.scheme, ws), ws, status);
+  ClosedLoopModel<double> model = closed_loop_model(p, s.scheme);
+  model.record_V_ct = false;  // no objective reads it
+  return objective_of(p, s, rollout<double>(model, initial_state<double>(p), ws), ws, status);
 }
 
 namespace {
@@ -77,11 +80,27 @@ namespace {
 class LaneObjective {
  public:
   LaneObjective(const Problem& pb, const FalsifySettings& s) : s_(s) {
-    if (batch::batch_unsupported(pb, s.scheme).empty() && !batch::available_isas().empty()) {
-      runner_ = batch::make_batch_runner(pb, s.scheme);
-      ws_.prepare(pb);
-      results_.resize(static_cast<std::size_t>(runner_->lanes()));
+    if (lanes_possible(pb, s)) {
+      batch::BatchOptions opt;
+      opt.record_V_ct = false;  // as falsify_objective
+      runner_ = batch::make_batch_runner(pb, s.scheme, opt);
+      const auto W = static_cast<std::size_t>(runner_->lanes());
+      ws_.resize(W);
+      rows_.resize(W);
+      for (std::size_t i = 0; i < W; ++i) {
+        ws_[i].prepare(pb);
+        rows_[i] = ws_[i].rows.data();
+      }
+      results_.resize(W);
     }
+  }
+  /// The batch can fly pb's points and its lane workspace stays small (W rows per step);
+  /// throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here.
+  static bool lanes_possible(const Problem& pb, const FalsifySettings& s) {
+    if (!batch::batch_unsupported(pb, s.scheme).empty()) return false;
+    const int W = batch::lane_width();
+    return W > 0 && static_cast<double>(W) * static_cast<double>(pb.steps() + 1) * sizeof(StepRecord<double>) <=
+                        campaign::CampaignModel::kMaxLaneWorkspaceBytes;
   }
   /// Lanes per call (1: no lanes, falsify_objective one by one).
   std::size_t width() const { return runner_ ? static_cast<std::size_t>(runner_->lanes()) : 1; }
@@ -93,16 +112,17 @@ class LaneObjective {
     ptr_.clear();
     for (std::size_t i = 0; i < count; ++i) ptr_.push_back(&pbs[i]);
     runner_->run_problems(ptr_.data(), static_cast<int>(count), results_.data());
-    for (std::size_t i = 0; i < count; ++i) {
-      runner_->copy_rows(static_cast<int>(i), 0, results_[i].state_rows, ws_.rows.data());
-      out[i] = objective_of(pbs[i], s_, results_[i], ws_, nullptr);
-    }
+    long most = 0;
+    for (std::size_t i = 0; i < count; ++i) most = std::max(most, results_[i].state_rows);
+    runner_->copy_all_rows(0, most, rows_.data());  // each lane row read once
+    for (std::size_t i = 0; i < count; ++i) out[i] = objective_of(pbs[i], s_, results_[i], ws_[i], nullptr);
   }
 
  private:
   const FalsifySettings& s_;
   std::unique_ptr<batch::BatchRunner> runner_;
-  RolloutWorkspace<double> ws_;
+  std::vector<RolloutWorkspace<double>> ws_;
+  std::vector<StepRecord<double>*> rows_;
   std::vector<RolloutResult> results_;
   std::vector<const Problem*> ptr_;
 };
@@ -140,6 +160,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
 
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Executor& executor) {
   check_box(s);
+  LaneObjective::lanes_possible(pb, s);  // a bad $FTSTUNE_SIMD_ISA: std::invalid_argument before any work
   FalsifyResult out;
   std::vector<double> lo, hi;
   bounds(s, lo, hi);
