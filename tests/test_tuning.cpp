@@ -4,6 +4,8 @@
 #include <ceres/ceres.h>
 
 #include <catch2/catch.hpp>
+
+#include "batch/batch_rollout.hpp"
 #include <cmath>
 
 #include "tuning/cost.hpp"
@@ -199,4 +201,43 @@ TEST_CASE("tuning rules: unknown names and bounds that break a law's rule are re
   CHECK(err("tune.parameters=[{name=\"discrete.beta\", lower=0, upper=1, scale=\"log\"}]").find("log scale") != std::string::npos);
   CHECK(err("tune.cost.position=-1").find("tune.cost.position") != std::string::npos);
   CHECK(err("tune.aggregate=median").find("tune.aggregate") != std::string::npos);
+}
+
+TEST_CASE("scenarios of one grid flown side by side in SIMD lanes cost what they cost one by one", "[tuning]") {
+  TuningProblem tp = load_tuning_problem(kRobust);
+  tp.problem.scenario.tf = 1.0;
+  tp.problem.disturbance.torque.kind = DisturbanceKind::random;  // per-scenario seeds below
+  tp.problem.disturbance.torque.bound = 0.01;
+  tp.tune.scenarios.clear();
+  for (int i = 0; i < 11; ++i) {  // 10 on one grid (two groups at W = 8), one alone on another, one diverging
+    ScenarioOverride s;
+    s.dt = i == 10 ? 0.02 : 0.01;
+    s.tf = 1.0;
+    s.b0 = Vec3d(1.0 + 0.05 * i, 0.02 * i, -0.03 * i);
+    s.seed = static_cast<std::uint64_t>(i + 1);
+    if (i % 3 == 1) s.vehicle_m = 4.0 * (1.0 + 0.02 * i);
+    if (i == 4) s.b0 = Vec3d(3e4, 0, 0);  // outside options.max_position_error: the penalty
+    tp.tune.scenarios.push_back(s);
+  }
+  tp.tune.worst_case = false;
+  CostEvaluator lanes(tp.problem, tp.tune, 2), scalar(tp.problem, tp.tune, 1, false);
+  const int W = ftstune::batch::lane_width();
+  REQUIRE(W >= 2);
+  CHECK(lanes.lane_groups() == (10 + W - 1) / W);  // the 10 scenarios of the 0.01 grid
+  CHECK(scalar.lane_groups() == 0);
+  const std::vector<double> u = initial_variables(tp.problem, tp.tune);
+  std::vector<CostBreakdown> a, b;
+  std::vector<RunSummary> sa, sb;
+  const CostBreakdown ca = lanes.evaluate(u, &a, &sa), cb = scalar.evaluate(u, &b, &sb);
+  REQUIRE(a.size() == 11);
+  long differing = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    differing += a[i].total != b[i].total || a[i].status != b[i].status || a[i].terms != b[i].terms;
+    differing += sa[i].final_position_error != sb[i].final_position_error || sa[i].total.dV_max != sb[i].total.dV_max ||
+                 sa[i].total.significant != sb[i].total.significant || sa[i].result.step != sb[i].result.step;
+  }
+  CHECK(differing == 0);
+  CHECK(ca.total == cb.total);
+  CHECK(a[4].status != StatusCode::ok);
+  CHECK(a[0].total != a[1].total);  // the scenarios really differ
 }

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
+#include "batch/batch_rollout.hpp"
+#include "campaign/model.hpp"
 #include "src/run_summary.hpp"
 #include "tuning/params.hpp"
 
@@ -87,28 +90,103 @@ CostBreakdown rollout_cost(const ClosedLoopModel<double>& model, const CostWeigh
 
 // ---- evaluator ------------------------------------------------------------------------
 
-CostEvaluator::CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads)
-    : pb_(pb), spec_(spec), scenarios_(tuning_scenarios(pb, spec)), workspaces_(scenarios_.size()),
-      pool_(std::min<int>(threads, static_cast<int>(scenarios_.size()))) {
+/// Up to W scenarios of one grid, flown together: each lane's problem is its scenario with the
+/// evaluated gains.
+struct CostEvaluator::LaneGroup {
+  std::vector<std::size_t> scenario;  // ≤ W indices into scenarios_
+  std::vector<Problem> lane_pb;       // the scenarios, gains set per evaluation
+  std::unique_ptr<batch::BatchRunner> runner;
+  std::vector<StepRecord<double>> spare;  // rows of lanes without a scenario
+};
+
+CostEvaluator::CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads, bool lanes)
+    : pb_(pb), spec_(spec), scenarios_(tuning_scenarios(pb, spec)), workspaces_(scenarios_.size()) {
   for (size_t i = 0; i < scenarios_.size(); ++i) workspaces_[i].prepare(scenarios_[i]);
+  // scenarios of one grid side by side in lanes (a group of one flies alone)
+  const int W = lanes ? batch::lane_width() : 0;  // throws for a bad $FTSTUNE_SIMD_ISA
+  std::vector<bool> grouped(scenarios_.size(), false);
+  for (size_t i = 0; i < scenarios_.size() && W > 1; ++i) {
+    if (grouped[i] || !batch::batch_unsupported(scenarios_[i], spec_.scheme).empty()) continue;
+    const Problem& a = scenarios_[i];
+    if (static_cast<double>(W) * static_cast<double>(a.steps() + 1) * sizeof(StepRecord<double>) >
+        campaign::CampaignModel::kMaxLaneWorkspaceBytes)
+      continue;
+    std::vector<std::size_t> same{i};
+    for (size_t j = i + 1; j < scenarios_.size(); ++j)
+      if (!grouped[j] && scenarios_[j].scenario.dt == a.scenario.dt && scenarios_[j].scenario.tf == a.scenario.tf &&
+          scenarios_[j].scenario.reference == a.scenario.reference &&
+          batch::batch_unsupported(scenarios_[j], spec_.scheme).empty())
+        same.push_back(j);
+    if (same.size() < 2) continue;
+    for (size_t at = 0; at < same.size(); at += static_cast<size_t>(W)) {
+      LaneGroup g;
+      for (size_t k = at; k < std::min(same.size(), at + static_cast<size_t>(W)); ++k) {
+        g.scenario.push_back(same[k]);
+        g.lane_pb.push_back(scenarios_[same[k]]);
+        grouped[same[k]] = true;
+      }
+      batch::BatchOptions opt;
+      opt.record_V_ct = false;  // as the scalar path
+      g.runner = batch::make_batch_runner(a, spec_.scheme, opt);
+      g.spare.resize(static_cast<size_t>(a.steps() + 1));
+      groups_.push_back(std::move(g));
+    }
+  }
+  for (size_t i = 0; i < scenarios_.size(); ++i)
+    if (!grouped[i]) singles_.push_back(i);
+  pool_ = std::make_unique<ThreadPool>(std::min<int>(threads, static_cast<int>(groups_.size() + singles_.size())));
 }
+
+CostEvaluator::~CostEvaluator() = default;
+
+int CostEvaluator::lane_groups() const { return static_cast<int>(groups_.size()); }
 
 CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario,
                                       std::vector<RunSummary>* summaries) {
   std::vector<CostBreakdown> costs(scenarios_.size());
   if (summaries) summaries->assign(scenarios_.size(), RunSummary{});
-  const std::function<void(int)> job = [&](int i) {
-    const Problem& s = scenarios_[i];
+  auto model_of = [&](const Problem& s) {
     DiscreteGains dg;
     ContinuousGains cg;
     apply_parameters<double>(spec_.parameters, u.data(), s, dg, cg);
     ClosedLoopModel<double> model = closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg);
     model.record_V_ct = false;  // no cost term or summary of a discrete run reads it
-    const RolloutResult res = rollout<double>(model, initial_state<double>(s), workspaces_[i]);
-    costs[i] = rollout_cost(model, spec_.weights, res, workspaces_[i]);
-    if (summaries) (*summaries)[i] = summarize(s, spec_.scheme, res, workspaces_[i], spec_.weights.settle_tol);
+    return model;
   };
-  pool_.parallel_for(static_cast<int>(scenarios_.size()), job);
+  auto score = [&](std::size_t i, const ClosedLoopModel<double>& model, const RolloutResult& res) {
+    costs[i] = rollout_cost(model, spec_.weights, res, workspaces_[i]);
+    if (summaries)
+      (*summaries)[i] = summarize(scenarios_[i], spec_.scheme, res, workspaces_[i], spec_.weights.settle_tol);
+  };
+  const std::function<void(int)> job = [&](int j) {
+    if (static_cast<std::size_t>(j) < groups_.size()) {
+      LaneGroup& g = groups_[static_cast<std::size_t>(j)];
+      const int W = g.runner->lanes();
+      std::vector<ClosedLoopModel<double>> models;
+      std::vector<const Problem*> ptr;
+      for (std::size_t l = 0; l < g.scenario.size(); ++l) {
+        models.push_back(model_of(scenarios_[g.scenario[l]]));
+        g.lane_pb[l].discrete = models.back().discrete;
+        g.lane_pb[l].continuous = models.back().continuous;
+        ptr.push_back(&g.lane_pb[l]);
+      }
+      std::vector<RolloutResult> res(static_cast<std::size_t>(W));
+      g.runner->run_problems(ptr.data(), static_cast<int>(ptr.size()), res.data());
+      std::vector<StepRecord<double>*> rows(static_cast<std::size_t>(W), g.spare.data());
+      long most = 0;
+      for (std::size_t l = 0; l < g.scenario.size(); ++l) {
+        rows[l] = workspaces_[g.scenario[l]].rows.data();
+        most = std::max(most, res[l].state_rows);
+      }
+      g.runner->copy_all_rows(0, most, rows.data());
+      for (std::size_t l = 0; l < g.scenario.size(); ++l) score(g.scenario[l], models[l], res[l]);
+      return;
+    }
+    const std::size_t i = singles_[static_cast<std::size_t>(j) - groups_.size()];
+    const ClosedLoopModel<double> model = model_of(scenarios_[i]);
+    score(i, model, rollout<double>(model, initial_state<double>(scenarios_[i]), workspaces_[i]));
+  };
+  pool_->parallel_for(static_cast<int>(groups_.size() + singles_.size()), job);
   CostBreakdown agg;
   if (spec_.worst_case) {
     agg = costs[0];

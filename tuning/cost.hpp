@@ -5,6 +5,7 @@
 // in a fixed order, so results do not depend on the number of threads.
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,21 +40,32 @@ CostBreakdown rollout_cost(const ClosedLoopModel<double>& model, const CostWeigh
                            const RolloutWorkspace<double>& ws);
 
 /// Evaluates the cost of optimiser variables u over every scenario (double rollouts).
+/// Scenarios of one time grid that the batch rollout can fly (the discrete scheme, no sensor
+/// noise, no actuator model) fly side by side in SIMD lanes (batch/: bitwise the scalar
+/// rollout, so the costs are the same bits); `lanes` false: each through rollout().
 class CostEvaluator {
  public:
-  CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads);
+  /// Throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here (when lanes
+  /// would be used).
+  CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads, bool lanes = true);
+  ~CostEvaluator();
   /// Aggregated cost; per-scenario breakdowns in `per_scenario` and the runs' summaries in
   /// `summaries` (settling to the cost's settle_tol) if non-null.
   CostBreakdown evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario = nullptr,
                          std::vector<RunSummary>* summaries = nullptr);
   const std::vector<Problem>& scenarios() const { return scenarios_; }
+  /// Groups of scenarios flown side by side in lanes (0: every scenario alone).
+  int lane_groups() const;
 
  private:
   Problem pb_;
   TuneSpec spec_;
   std::vector<Problem> scenarios_;
   std::vector<RolloutWorkspace<double>> workspaces_;
-  ThreadPool pool_;
+  struct LaneGroup;                    // scenarios of one grid flown in lanes (cost.cpp)
+  std::vector<LaneGroup> groups_;      // jobs 0..groups_.size()−1
+  std::vector<std::size_t> singles_;   // then one job per scenario flown alone
+  std::unique_ptr<ThreadPool> pool_;
 };
 
 }  // namespace ftstune
