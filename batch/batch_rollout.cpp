@@ -4,6 +4,7 @@
 
 #include "batch/batch_rollout.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -134,6 +135,14 @@ void BatchRunner::run_problems(const Problem* const* problems, int count, Rollou
   }
   k_->run_problems(problems, count, ends_.data());
   results_from_ends(count, results);
+}
+
+void BatchRunner::run_problems_into(const Problem* const* problems, int count, RolloutResult* results,
+                                    StepRecord<double>* const* rows) {
+  run_problems(problems, count, results);
+  long most = 0;
+  for (int i = 0; i < count; ++i) most = std::max(most, results[i].state_rows);
+  copy_all_rows(0, most, rows);  // each lane row read once
 }
 
 void BatchRunner::results_from_ends(int count, RolloutResult* results) const {

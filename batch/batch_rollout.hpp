@@ -76,6 +76,10 @@ class BatchRunner {
   /// The caller keeps [options] those of the runner's problem (not compared; a campaign's
   /// draws and falsify's points change only the per-lane quantities).
   void run_problems(const Problem* const* problems, int count, RolloutResult* results);
+  /// run_problems, then every lane's valid rows into rows[i] (lanes() pointers: lanes past
+  /// `count` too, each rows[i] with room for steps() + 1 rows) by copy_all_rows.
+  void run_problems_into(const Problem* const* problems, int count, RolloutResult* results,
+                         StepRecord<double>* const* rows);
 
   /// Rows [first, first + n) of lane `lane` of the last run, as the scalar rollout writes them
   /// (valid for rows < results[lane].state_rows).
@@ -96,6 +100,15 @@ class BatchRunner {
   std::vector<LaneEnd> ends_;
   void results_from_ends(int count, RolloutResult* results) const;
 };
+
+/// Lane workspaces (steps + 1 rows of W lanes) above this stop paying: measured break-even
+/// ~2000 steps at W = 8 (memory-bound beyond; docs/speed.md).
+inline constexpr double kMaxLaneWorkspaceBytes = 8e6;
+/// Whether `steps` steps in `lanes` lanes stay within kMaxLaneWorkspaceBytes (and lanes > 1).
+inline bool lanes_pay(long steps, int lanes) {
+  return lanes > 1 && static_cast<double>(lanes) * static_cast<double>(steps + 1) * sizeof(StepRecord<double>) <=
+                          kMaxLaneWorkspaceBytes;
+}
 
 /// The lanes of the kernel make_batch_runner(…, opt) would use: this CPU's widest, or the one
 /// opt.isa or $FTSTUNE_SIMD_ISA names (0: no kernel of this build runs on this CPU). Throws

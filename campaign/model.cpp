@@ -123,12 +123,10 @@ CampaignModel::CampaignModel(const Problem& base, const CampaignSettings& settin
     } catch (const std::invalid_argument& e) {
       lane_error_ = e.what();
     }
-    // a long horizon's lane workspace (W rows per step) would not stay in cache: scalar
+    // a long horizon's lane workspace (W rows per step) does not pay: scalar
     long steps = 0;
     for (const TimeGrid& g : s.grids) steps = std::max(steps, base_.on_grid(g).steps());
-    if (static_cast<double>(lane_width_) * static_cast<double>(steps + 1) * sizeof(StepRecord<double>) >
-        kMaxLaneWorkspaceBytes)
-      lane_width_ = 0;
+    if (!batch::lanes_pay(steps, lane_width_)) lane_width_ = 0;
   }
   if (s.plant == CampaignPlant::cvode) base_.cvode.mode = CvodeMode::sampled;  // what a replay of worst/ uses by default
   double shortest = HUGE_VAL;
@@ -413,10 +411,7 @@ void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, Record*
       const std::size_t count = std::min(W, lane_of.size() - a);
       lane_problems.clear();
       for (std::size_t i = 0; i < count; ++i) lane_problems.push_back(&draws[lane_of[a + i]].problem);
-      runner.run_problems(lane_problems.data(), static_cast<int>(count), results.data());
-      long most = 0;
-      for (std::size_t i = 0; i < count; ++i) most = std::max(most, results[i].state_rows);
-      runner.copy_all_rows(0, most, rows.data());  // each lane row read once
+      runner.run_problems_into(lane_problems.data(), static_cast<int>(count), results.data(), rows.data());
       for (std::size_t i = 0; i < count; ++i) {
         const SampleDraw& d = draws[lane_of[a + i]];
         out[lane_of[a + i]] = record(d, judge(d, results[i], ws[i]));

@@ -75,7 +75,7 @@ class CampaignModel {
 
   /// Fly samples in SIMD lanes (batch/, bitwise the scalar rollout) where they can: the
   /// discrete scheme on the LGVI plant without [sensor] noise or an actuator model, and a lane
-  /// workspace of at most kMaxLaneWorkspaceBytes (longer horizons fly scalar). On by default;
+  /// workspace that pays (batch::lanes_pay; longer horizons fly scalar). On by default;
   /// off: every sample through rollout(). Either way the records are the same bytes. Turning
   /// it on throws std::invalid_argument when the samples could fly in lanes but the kernel
   /// cannot be had ($FTSTUNE_SIMD_ISA naming no kernel of this build and CPU); by default
@@ -84,7 +84,6 @@ class CampaignModel {
   /// The lanes a group of evaluate_group has (0: the samples fly one by one). The kernel is
   /// the best this CPU runs (or $FTSTUNE_SIMD_ISA's).
   int group_width() const;
-  static constexpr double kMaxLaneWorkspaceBytes = 8e6;  // ~1800 steps at W = 8: measured break-even ~2000
   /// out[j] = evaluate(begin + j) for j < n: the samples of each time grid flown W at a time
   /// in lanes, then judged as fly() judges. Thread-safe.
   void evaluate_group(std::uint64_t begin, std::uint64_t n, Record* out) const;

@@ -113,7 +113,6 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
       cost_us.push_back(1e6 * seconds_since(t1));
     }
   }
-  res = rollout(pb, scheme, ws);  // the rows of the full rollout stay in ws
   const std::uint64_t allocs = heap_allocations() - alloc0;
   std::sort(us.begin(), us.end());
   std::sort(cost_us.begin(), cost_us.end());

@@ -283,7 +283,7 @@ class ClosedLoop {
     row.f = thrust_magnitude(s0->phi, x.R, pb_.options.thrust);
     applied_force = applied(s0->phi, row.f, x.R);
     return m_.scheme == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, R1, *s0)
-                                         : control_continuous(k, x, mem, row, applied_force, F, R1, *s0);
+                                         : control_continuous(k, x, mem, row, applied_force, R1, *s0);
   }
 
  private:
@@ -389,9 +389,7 @@ class ClosedLoop {
   }
 
   Status control_continuous(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
-                            const Vec3<T>& applied_force, const Mat3<T>& F, const Mat3<T>& R1,
-                            const ForceAt<T>& s0) const {
-    (void)F;
+                            const Vec3<T>& applied_force, const Mat3<T>& R1, const ForceAt<T>& s0) const {
     const T dt = m_.dt;
     Vec3<T> Omegad, Omegad_dot;
     if (pb_.options.desired_rates == DesiredRates::predictive) {

@@ -5,7 +5,6 @@
 #include <memory>
 
 #include "batch/batch_rollout.hpp"
-#include "campaign/model.hpp"
 #include "src/run_summary.hpp"
 #include "tuning/params.hpp"
 
@@ -108,9 +107,7 @@ CostEvaluator::CostEvaluator(const Problem& pb, const TuneSpec& spec, int thread
   for (size_t i = 0; i < scenarios_.size() && W > 1; ++i) {
     if (grouped[i] || !batch::batch_unsupported(scenarios_[i], spec_.scheme).empty()) continue;
     const Problem& a = scenarios_[i];
-    if (static_cast<double>(W) * static_cast<double>(a.steps() + 1) * sizeof(StepRecord<double>) >
-        campaign::CampaignModel::kMaxLaneWorkspaceBytes)
-      continue;
+    if (!batch::lanes_pay(a.steps(), W)) continue;
     std::vector<std::size_t> same{i};
     for (size_t j = i + 1; j < scenarios_.size(); ++j)
       if (!grouped[j] && scenarios_[j].scenario.dt == a.scenario.dt && scenarios_[j].scenario.tf == a.scenario.tf &&
@@ -171,14 +168,9 @@ CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<
         ptr.push_back(&g.lane_pb[l]);
       }
       std::vector<RolloutResult> res(static_cast<std::size_t>(W));
-      g.runner->run_problems(ptr.data(), static_cast<int>(ptr.size()), res.data());
       std::vector<StepRecord<double>*> rows(static_cast<std::size_t>(W), g.spare.data());
-      long most = 0;
-      for (std::size_t l = 0; l < g.scenario.size(); ++l) {
-        rows[l] = workspaces_[g.scenario[l]].rows.data();
-        most = std::max(most, res[l].state_rows);
-      }
-      g.runner->copy_all_rows(0, most, rows.data());
+      for (std::size_t l = 0; l < g.scenario.size(); ++l) rows[l] = workspaces_[g.scenario[l]].rows.data();
+      g.runner->run_problems_into(ptr.data(), static_cast<int>(ptr.size()), res.data(), rows.data());
       for (std::size_t l = 0; l < g.scenario.size(); ++l) score(g.scenario[l], models[l], res[l]);
       return;
     }

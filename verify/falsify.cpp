@@ -8,7 +8,6 @@
 
 #include "batch/batch_rollout.hpp"
 #include "campaign/executor.hpp"
-#include "campaign/model.hpp"
 #include "src/disturbance.hpp"
 #include "src/interrupt.hpp"
 #include "src/optimize.hpp"
@@ -98,9 +97,7 @@ class LaneObjective {
   /// throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here.
   static bool lanes_possible(const Problem& pb, const FalsifySettings& s) {
     if (!batch::batch_unsupported(pb, s.scheme).empty()) return false;
-    const int W = batch::lane_width();
-    return W > 0 && static_cast<double>(W) * static_cast<double>(pb.steps() + 1) * sizeof(StepRecord<double>) <=
-                        campaign::CampaignModel::kMaxLaneWorkspaceBytes;
+    return batch::lanes_pay(pb.steps(), batch::lane_width());
   }
   /// Lanes per call (1: no lanes, falsify_objective one by one).
   std::size_t width() const { return runner_ ? static_cast<std::size_t>(runner_->lanes()) : 1; }
@@ -111,10 +108,7 @@ class LaneObjective {
     }
     ptr_.clear();
     for (std::size_t i = 0; i < count; ++i) ptr_.push_back(&pbs[i]);
-    runner_->run_problems(ptr_.data(), static_cast<int>(count), results_.data());
-    long most = 0;
-    for (std::size_t i = 0; i < count; ++i) most = std::max(most, results_[i].state_rows);
-    runner_->copy_all_rows(0, most, rows_.data());  // each lane row read once
+    runner_->run_problems_into(ptr_.data(), static_cast<int>(count), results_.data(), rows_.data());
     for (std::size_t i = 0; i < count; ++i) out[i] = objective_of(pbs[i], s_, results_[i], ws_[i], nullptr);
   }
 
