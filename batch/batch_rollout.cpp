@@ -93,6 +93,11 @@ std::vector<Isa> available_isas() {
   return out;
 }
 
+void lane_pow(Isa isa, const double* x, const double* y, double* out, long n) {
+  if (!built(isa) || !cpu_has(isa)) throw std::invalid_argument(std::string("lane_pow: kernel ") + to_string(isa) + " not available");
+  built(isa)->pow(x, y, out, n);
+}
+
 std::string batch_unsupported(const Problem& pb, Scheme scheme) {
   if (scheme != Scheme::discrete) return "the batch rollout runs the discrete scheme only";
   if (pb.sensor.enabled()) return "the batch rollout has no sensor noise ([sensor])";

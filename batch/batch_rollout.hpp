@@ -20,7 +20,7 @@ namespace ftstune::batch {
 
 enum class Isa { sse2, avx2, avx512 };
 enum class BatchMath {
-  exact,  // libm per lane for pow/sin/cos/atan2: every lane bitwise equal to the scalar rollout
+  exact,  // the core's pow on all lanes, libm per lane for sin/cos/atan2: every lane bitwise the scalar rollout
   fast    // xsimd's vectorised pow/sin/cos/atan2: a few ulp per call, trajectories drift
 };
 const char* to_string(Isa i);
@@ -129,6 +129,11 @@ struct KernelEntry {
   Isa isa;
   int lanes;
   std::unique_ptr<LaneKernel> (*make)(const Problem&, Scheme, BatchMath, bool reuse, bool record_V_ct);
+  /// out[i] = x[i]^y[i] by the exact lanes' pow (src/pow_core.hpp), W at a time (tests).
+  void (*pow)(const double* x, const double* y, double* out, long n);
 };
+
+/// The exact lanes' pow of kernel `isa` (which must be built and run on this CPU) over n values.
+void lane_pow(Isa isa, const double* x, const double* y, double* out, long n);
 
 }  // namespace ftstune::batch

@@ -194,6 +194,17 @@ class Kernel final : public LaneKernel {
   LaneOutcome<B> out_;
 };
 
+void pow_lanes(const double* x, const double* y, double* out, long n) {
+  alignas(64) double a[W], b[W], c[W];
+  for (long i = 0; i < n; i += W) {
+    const long m = std::min<long>(W, n - i);
+    for (int l = 0; l < W; ++l) a[l] = l < m ? x[i + l] : 1.0, b[l] = l < m ? y[i + l] : 1.0;
+    using std::pow;
+    pow(BExact::load(a), BExact::load(b)).store(c);
+    for (long l = 0; l < m; ++l) out[i + l] = c[l];
+  }
+}
+
 std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath math, bool reuse, bool record_V_ct) {
   if (math == BatchMath::exact) return std::make_unique<Kernel<BExact>>(pb, scheme, reuse, record_V_ct);
   return std::make_unique<Kernel<BFast>>(pb, scheme, reuse, record_V_ct);
@@ -211,6 +222,6 @@ std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath mat
 #endif
 
 extern "C" __attribute__((visibility("default"))) const ftstune::batch::KernelEntry* FTSTUNE_KERNEL_SYMBOL() {
-  static const ftstune::batch::KernelEntry e{ftstune::batch::kIsa, ftstune::batch::W, &ftstune::batch::make};
+  static const ftstune::batch::KernelEntry e{ftstune::batch::kIsa, ftstune::batch::W, &ftstune::batch::make, &ftstune::batch::pow_lanes};
   return &e;
 }

@@ -9,9 +9,12 @@
 //     `Eigen::internal::packet_traits<Batch>` below: Eigen is told that Batch vectorises exactly
 //     like double does with SSE2 (packets of 2), so it picks the same traversal, hence the same
 //     summation order, as the double code of the baseline build.
-//   - Transcendentals: M = MathMode::exact calls the same libm function per lane as the scalar
-//     code (pow, sin, cos, atan2): bitwise equal to the scalar rollout. M = MathMode::fast uses
-//     xsimd's vectorised versions (a few ulp per call; trajectories drift, docs/speed.md).
+//   - Transcendentals: M = MathMode::exact evaluates pow with the core's own algorithm on all
+//     lanes at once (src/pow_core.hpp: the scalar pow_q runs the same operations) and calls the
+//     same libm function per lane as the scalar code for sin, cos and atan2 (outside the series
+//     regimes of src/so3.hpp, where the scalar code calls them): bitwise equal to the scalar
+//     rollout. M = MathMode::fast uses xsimd's vectorised versions (a few ulp per call;
+//     trajectories drift, docs/speed.md).
 //   - Comparisons return a Mask that does not convert to bool: every branch of code
 //     instantiated with Batch must be written with any/all/none/where (src/lanes.hpp).
 //
@@ -26,6 +29,7 @@
 #include <cstdint>
 
 #include "src/lanes.hpp"
+#include "src/pow_core.hpp"
 
 namespace ftstune::simd {
 
@@ -124,11 +128,20 @@ class Batch {
     if constexpr (M == MathMode::fast) {
       return Batch(xsimd::pow(x.v, y.v));
     } else {
-      alignas(64) double a[lanes], b[lanes];
-      x.v.store_aligned(a);
-      y.v.store_aligned(b);
-      for (int i = 0; i < lanes; ++i) a[i] = std::pow(a[i], b[i]);
-      return Batch(reg::load_aligned(a));
+      // ftstune's own pow (src/pow_core.hpp) on all lanes at once; lanes outside its domain
+      // take std::pow, as the scalar pow_pos does
+      mask ok;
+      Batch r = powcore::pow_core<Batch, powcore::PowOps<Batch>>(x, y, ok);
+      if (!all(ok)) {
+        alignas(64) double a[lanes], b[lanes], c[lanes];
+        x.v.store_aligned(a);
+        y.v.store_aligned(b);
+        r.v.store_aligned(c);
+        for (int i = 0; i < lanes; ++i)
+          if (!ok.lane(i)) c[i] = std::pow(a[i], b[i]);
+        r = Batch(reg::load_aligned(c));
+      }
+      return r;
     }
   }
   friend Batch sin(const Batch& x) {
@@ -231,6 +244,56 @@ Eigen::Matrix<Batch<A, M>, R, C, O, MR, MC> where(const Mask<A>& c,
 }
 
 }  // namespace ftstune::simd
+
+namespace ftstune::powcore {
+
+/// The lane operations of pow_core: 64-bit integer lanes beside the double lanes; table entries
+/// loaded lane by lane (the same entries the scalar code loads).
+template <class A, simd::MathMode Mode>
+struct PowOps<simd::Batch<A, Mode>> {
+  using T = simd::Batch<A, Mode>;
+  using I = xsimd::batch<std::int64_t, A>;
+  using M = typename T::mask;
+  static constexpr int W = T::lanes;
+  static I bits(const T& x) { return xsimd::bitwise_cast<I>(x.v); }
+  static T from_bits(const I& i) { return T(xsimd::bitwise_cast<typename T::reg>(i)); }
+  static I srl(const I& i, int n) {  // logical
+    return xsimd::bitwise_cast<I>(xsimd::bitwise_cast<xsimd::batch<std::uint64_t, A>>(i) >> n);
+  }
+  static I shl(const I& i, int n) { return i << n; }
+  static I add(const I& a, const I& b) { return a + b; }
+  static I sub(const I& a, const I& b) { return a - b; }
+  static I band(const I& a, const I& b) { return a & b; }
+  static I bxor(const I& a, const I& b) { return a ^ b; }
+  static I splat(std::int64_t c) { return I(c); }
+  static T to_double(const I& i) { return T(xsimd::to_float(i)); }
+  static void log_entry(const I& i, T& invc, T& logc, T& logctail) {
+    alignas(64) std::int64_t idx[W];
+    i.store_aligned(idx);
+    alignas(64) double a[W], b[W], c[W];
+    for (int l = 0; l < W; ++l) {
+      const LogEntry& e = kLogTable[idx[l]];
+      a[l] = e.invc, b[l] = e.logc, c[l] = e.logctail;
+    }
+    invc = T(T::reg::load_aligned(a));
+    logc = T(T::reg::load_aligned(b));
+    logctail = T(T::reg::load_aligned(c));
+  }
+  static void exp_entry(const I& j, T& tail, I& sbits) {
+    alignas(64) std::int64_t idx[W], s[W];
+    j.store_aligned(idx);
+    alignas(64) double t[W];
+    for (int l = 0; l < W; ++l) {
+      const std::uint64_t u = kExpTable[2 * idx[l]];
+      std::memcpy(&t[l], &u, sizeof u);
+      s[l] = static_cast<std::int64_t>(kExpTable[2 * idx[l] + 1]);
+    }
+    tail = T(T::reg::load_aligned(t));
+    sbits = I::load_aligned(s);
+  }
+};
+
+}  // namespace ftstune::powcore
 
 namespace ftstune {
 template <class A, simd::MathMode M>

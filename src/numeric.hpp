@@ -3,10 +3,12 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Core>
 
 #include "src/lanes.hpp"
+#include "src/pow_core.hpp"
 
 namespace ftstune {
 
@@ -21,11 +23,15 @@ inline constexpr double kEps = std::numeric_limits<double>::epsilon();
 /// (certify/interval.hpp); without one, the branch below is undecided on a box touching 0.
 template <class T>
 T pow_q(const T& x, const T& q) {
-  using std::pow;
-  const mask_t<T> nonpos = x <= T(0);
-  if (all(nonpos)) return T(0);
-  if (none(nonpos)) return pow(x, q);
-  return where(nonpos, T(0), T(pow(where(nonpos, T(1), x), q)));
+  if constexpr (std::is_same_v<T, double>) {
+    return x <= 0 ? 0.0 : pow_pos(x, q);  // ftstune's own pow (src/pow_core.hpp), as the lanes'
+  } else {
+    using std::pow;
+    const mask_t<T> nonpos = x <= T(0);
+    if (all(nonpos)) return T(0);
+    if (none(nonpos)) return pow(x, q);
+    return where(nonpos, T(0), T(pow(where(nonpos, T(1), x), q)));
+  }
 }
 
 /// Every coefficient finite (works for Jet and Taylor2 through their isfinite).

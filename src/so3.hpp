@@ -37,23 +37,29 @@ Vec3<typename D::Scalar> vee(const Eigen::MatrixBase<D>& X_in) {
   return Vec3<T>((X(2, 1) - X(1, 2)) / T(2), (X(0, 2) - X(2, 0)) / T(2), (X(1, 0) - X(0, 1)) / T(2));
 }
 
+/// Below this θ² (θ ≈ 0.1 rad) the Rodrigues coefficients and asin(s)/s are evaluated by their
+/// series (no sin, cos or atan2: one step's rotation and a converged attitude error lie here).
+inline constexpr double kSeriesTheta2 = 1e-2;
+
 /// Rodrigues coefficients A = sin θ/θ and B = (1 − cos θ)/θ² as functions of θ² = theta2.
-/// Below θ = 1e-4 they use their Taylor series in θ² (error < 1e-27).
+/// Below θ² = 1e-2 they use their Taylor series in θ² to θ¹⁰ (the first term left out is below
+/// 2e-22 of the value).
 /// Customisation point: so3_exp and so3_exp_minus_identity call it unqualified, so a scalar
 /// type may supply its own overload (found by argument-dependent lookup). An interval scalar
-/// must (certify/interval_core.hpp): the branch on θ² is undecided on a box straddling 1e-8,
+/// must (certify/interval_core.hpp): the branch on θ² is undecided on a box straddling 1e-2,
 /// and the truncated series does not enclose the exact coefficients.
 template <class T>
 void rodrigues_coefficients(const T& theta2, T& A, T& B) {
   using std::cos;
   using std::sin;
   using std::sqrt;
-  const mask_t<T> small = theta2 < T(1e-8);  // per lane; series lanes see θ² = 1 in Rodrigues
+  const mask_t<T> small = theta2 < T(kSeriesTheta2);  // per lane; series lanes see θ² = 1 in Rodrigues
   A = T(0);
   B = T(0);
   if (any(small)) {
-    A = T(1) - theta2 / T(6) + theta2 * theta2 / T(120);
-    B = T(0.5) - theta2 / T(24) + theta2 * theta2 / T(720);
+    const T t = theta2;
+    A = T(1) - t * (T(1.0 / 6) - t * (T(1.0 / 120) - t * (T(1.0 / 5040) - t * (T(1.0 / 362880) - t * T(1.0 / 39916800)))));
+    B = T(0.5) - t * (T(1.0 / 24) - t * (T(1.0 / 720) - t * (T(1.0 / 40320) - t * (T(1.0 / 3628800) - t * T(1.0 / 479001600)))));
   }
   if (!all(small)) {
     const T t2 = where(small, T(1), theta2);
@@ -63,6 +69,14 @@ void rodrigues_coefficients(const T& theta2, T& A, T& B) {
     A = where(small, A, T(sin_theta / theta));
     B = where(small, B, T((T(1) - cos_theta) / t2));
   }
+}
+
+/// asin(s)/s by its series in s² = s2 < kSeriesTheta2, to s¹⁴ (the first term left out is below
+/// 2e-18 of the value): θ/sin θ for θ < π/2.
+template <class T>
+T asin_over_s(const T& s2) {
+  return T(1) + s2 * (T(1.0 / 6) + s2 * (T(3.0 / 40) + s2 * (T(5.0 / 112) + s2 * (T(35.0 / 1152) +
+         s2 * (T(63.0 / 2816) + s2 * (T(231.0 / 13312) + s2 * T(143.0 / 10240)))))));
 }
 
 /// exp : so(3) -> SO(3), Rodrigues: I + (sin θ/θ) W + ((1 − cos θ)/θ²) W².
@@ -91,8 +105,8 @@ Mat3<typename D::Scalar> so3_exp_minus_identity(const Eigen::MatrixBase<D>& w_in
 }
 
 /// log : SO(3) -> so(3) as a rotation vector with angle in [0, π].
-/// Three regimes: near 0 the series asin(s)/s = 1 + s²/6 + 3s⁴/40 (s = sin θ,
-/// no sqrt at zero); the generic atan2 form; and near π the axis from the
+/// Three regimes: below θ ≈ 0.1 the series of asin(s)/s (s = sin θ, asin_over_s: no sqrt at
+/// zero, no atan2); the generic atan2 form; and near π the axis from the
 /// symmetric part (R + Rᵀ)/2 = cos θ I + (1 − cos θ) n nᵀ, signed by the skew part.
 template <class D>
 Vec3<typename D::Scalar> so3_log(const Eigen::MatrixBase<D>& R_in) {
@@ -107,10 +121,10 @@ Vec3<typename D::Scalar> so3_log(const Eigen::MatrixBase<D>& R_in) {
   c = where(c < T(-1), T(-1), c);
   // per lane for a lane type: each regime is evaluated when some lane is in it, on arguments
   // made benign for the lanes that are not, and every lane selects its own regime
-  const mask_t<T> series = c > T(0) && s2 < T(1e-6);
+  const mask_t<T> series = c > T(0) && s2 < T(kSeriesTheta2);
   Vec3<T> out_series = Vec3<T>::Zero();
   if (any(series)) {
-    out_series = v * (T(1) + s2 / T(6) + T(3) * s2 * s2 / T(40));
+    out_series = v * asin_over_s(s2);
     if (all(series)) return out_series;
   }
   const T s = sqrt(s2);
@@ -142,7 +156,8 @@ Vec3<typename D::Scalar> so3_log(const Eigen::MatrixBase<D>& R_in) {
 
 /// Principal rotation angle of an attitude error Q, eq (96): acos((tr Q − 1)/2).
 /// Computed as atan2(|vee(Q)|, (tr Q − 1)/2), the same angle without acos's loss
-/// of accuracy near 0 (acos gives ~1e-8 rad of rounding noise at Q = I).
+/// of accuracy near 0 (acos gives ~1e-8 rad of rounding noise at Q = I); below θ ≈ 0.1 as
+/// |vee(Q)| asin_over_s(|vee(Q)|²) (no atan2).
 template <class D>
 typename D::Scalar attitude_error_angle(const Eigen::MatrixBase<D>& Q_in) {
   using T = typename D::Scalar;
@@ -153,8 +168,13 @@ typename D::Scalar attitude_error_angle(const Eigen::MatrixBase<D>& Q_in) {
   const T c = (Q.trace() - T(1)) / T(2);
   const mask_t<T> zero = s2 == T(0);
   if (all(zero)) return where(c > T(0), T(0), T(M_PI));
-  if (none(zero)) return atan2(sqrt(s2), c);
-  return where(zero, where(c > T(0), T(0), T(M_PI)), T(atan2(sqrt(where(zero, T(1), s2)), c)));
+  const T s = sqrt(where(zero, T(1), s2));
+  const mask_t<T> series = !zero && c > T(0) && s2 < T(kSeriesTheta2);
+  if (all(series)) return s * asin_over_s(s2);
+  const T generic = atan2(s, c);
+  if (none(zero) && none(series)) return generic;
+  const T by_series = any(series) ? T(s * asin_over_s(s2)) : T(0);
+  return where(zero, where(c > T(0), T(0), T(M_PI)), where(series, by_series, generic));
 }
 
 /// ‖RᵀR − I‖ (Frobenius): how far a matrix is from SO(3)'s orthogonality.

@@ -5,9 +5,12 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include "batch/batch_rollout.hpp"
+#include "src/pow_core.hpp"
 #include "src/rollout.hpp"
 #include "tests/test_util.hpp"
 
@@ -336,5 +339,32 @@ TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains and dist
       for (long k = 0; k < res[0].state_rows; ++k) d += compare_rows(all[static_cast<size_t>(i)][static_cast<size_t>(k)], rows[static_cast<size_t>(k)], false);
       CHECK(d == 0);
     }
+  }
+}
+
+TEST_CASE("batch: the exact lanes' pow is bitwise the scalar pow_pos, on every kernel, inside and outside its domain",
+          "[batch]") {
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> log_x(-75, 25), unit(0, 1);
+  std::vector<double> x, y;
+  for (int i = 0; i < 20000; ++i) {
+    x.push_back(std::exp(log_x(gen)));
+    y.push_back(unit(gen));
+  }
+  // lanes that leave the table path (std::pow) beside lanes that take it, and a ragged tail
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double s : {0.0, 1e-310, 4.9e-324, inf, std::nan(""), 1e300, -2.0}) {
+    x.push_back(s);
+    y.push_back(s == 1e300 ? 3.0 : 0.5);  // 1e300^3 overflows
+  }
+  x.push_back(0.37);
+  y.push_back(0.3);
+  for (Isa isa : available_isas()) {
+    std::vector<double> out(x.size());
+    lane_pow(isa, x.data(), y.data(), out.data(), static_cast<long>(x.size()));
+    long differ = 0;
+    for (size_t i = 0; i < x.size(); ++i) differ += !same(out[i], pow_pos(x[i], y[i]));
+    INFO(to_string(isa));
+    CHECK(differ == 0);
   }
 }

@@ -233,7 +233,7 @@ TEST_CASE("the core's branchy templates on intervals record undecided branches",
   {
     FlagScope s;
     Interval A, B;
-    ftstune::rodrigues_coefficients<Interval>(Interval(0.0, 1e-6), A, B);  // straddles 1e-8
+    ftstune::rodrigues_coefficients<Interval>(Interval(0.0, 0.1), A, B);  // straddles kSeriesTheta2 = 1e-2
     CHECK(s.flags().undecided == 1);
   }
   {
