@@ -7,14 +7,17 @@
 //   x = 2^k z, z in [0x1.69555p-1, 0x1.69555p0) split into 128 subintervals by 7 bits of z;
 //   log x = k ln2 + log c + log1p(z/c − 1), c near the subinterval's centre with 1/c = m/128 or
 //   m/256 (so z/c − 1 is exact in a split form), log c in two doubles (generated with 113-bit
-//   logarithms, src/pow_tables.hpp), log1p by its Taylor series to r^8 (|r| < 0.0055: the first
-//   neglected term is below 2^-70 of the result); log x carried as hi + lo;
+//   logarithms, src/pow_tables.hpp), log1p by its Taylor series to r^10 (|r| < 0.00575: the
+//   first neglected term is below 2^-78 of log x where c = 1 and log x ≈ r); log x carried as
+//   hi + lo (measured: within 2^-68 of log x relatively);
 //   y log x = ehi + elo exactly enough (Dekker's split, no FMA: the build has -ffp-contract=off);
 //   e^t = 2^(j/128 + n) (1 + r + r²/2 + ... + r⁶/720), |r| ≤ ln2/256, 2^(j/128) from a table.
-// Measured against libquadmath's powq (tests/test_pow.cpp): at most 0.52 ulp over 10^6 random
-// arguments of the laws' ranges. Only finite x ≥ DBL_MIN with |y log x| < 700 take this path;
-// everything else (subnormal x, 0, inf, NaN, results near over- or underflow) is std::pow's,
-// decided per value, so a lane and the scalar make the same choice.
+// Measured against libquadmath's powq (tests/test_pow.cpp): below 0.52 ulp over the laws'
+// arguments (y in (0, 1), x from 3e-33 to 7e10) and over x within 0.6 % of 1 with |y log x| up
+// to 700 (y ~ 1e5), where the error is |y log x| times that of log x. Only finite x ≥ DBL_MIN
+// with |y log x| < 700 take this path; everything else (subnormal x, 0, inf, NaN, results near
+// over- or underflow) is std::pow's, decided per value, so a lane and the scalar make the same
+// choice.
 
 #include <cfloat>
 #include <cmath>
@@ -105,9 +108,10 @@ void log_hi_lo(const typename O::I& ix, T& hi_out, T& lo_out) {
   const T hi = t2 + arhi2;
   const T lo3 = rlo * (ar + arhi);
   const T lo4 = t2 - hi + arhi2;
-  // log1p(r) − r + r²/2 = r³/3 − r⁴/4 + ... − r⁸/8, in powers of ar2 = −r²/2
+  // log1p(r) − r + r²/2 = r³/3 − r⁴/4 + ... − r¹⁰/10, in powers of ar2 = −r²/2
   const T p = ar3 * (T(-2.0 / 3) + r * T(0.5) +
-                     ar2 * (T(0.8) + r * T(-2.0 / 3) + ar2 * (T(-8.0 / 7) + r * T(1))));
+                     ar2 * (T(0.8) + r * T(-2.0 / 3) +
+                            ar2 * (T(-8.0 / 7) + r * T(1) + ar2 * (T(16.0 / 9) + r * T(-1.6)))));
   const T lo = lo1 + lo2 + lo3 + lo4 + p;
   const T y = hi + lo;
   hi_out = y;

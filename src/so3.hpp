@@ -66,8 +66,12 @@ void rodrigues_coefficients(const T& theta2, T& A, T& B) {
     const T theta = sqrt(t2);
     T sin_theta, cos_theta;
     sin_cos(theta, sin_theta, cos_theta);
-    A = where(small, A, T(sin_theta / theta));
-    B = where(small, B, T((T(1) - cos_theta) / t2));
+    const T A_gen = sin_theta / theta;
+    // (1 − cos θ)/θ² cancels for small θ (~100 ulp at θ = 0.1): A²/(1 + cos θ) is the same
+    // value without cancellation while cos θ > 0
+    const T B_gen = where(cos_theta > T(0), T(A_gen * A_gen / (T(1) + cos_theta)), T((T(1) - cos_theta) / t2));
+    A = where(small, A, A_gen);
+    B = where(small, B, B_gen);
   }
 }
 

@@ -13,6 +13,7 @@
 #include "src/numeric.hpp"
 #include "src/pow_core.hpp"
 #include "src/pow_tables_gen.hpp"
+#include "src/so3.hpp"
 
 using namespace ftstune;
 using namespace ftstune::powcore;
@@ -112,4 +113,56 @@ TEST_CASE("pow: exact cases, and std::pow outside the table path's domain", "[po
   CHECK(pow_q(0.0, 0.3) == 0.0);
   CHECK(pow_q(-1.0, 0.3) == 0.0);
   CHECK(same_bits(pow_q(0.37, 0.3), pow_pos(0.37, 0.3)));
+}
+
+TEST_CASE("pow: below 0.53 ulp where |y log x| is large and x is near 1 (the error scales with |y log x|)",
+          "[pow]") {
+  // x in the two table entries with c = 1, where log x ≈ r and the log1p series' truncation is
+  // largest relative to log x; |y log x| from 100 to 700 (y up to ~1e5)
+  std::mt19937_64 gen(3);
+  std::uniform_real_distribution<double> near1(0.9948, 1.0052), target(100, 699);
+  double worst = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double x = near1(gen);
+    if (x == 1.0) continue;
+    const double y = target(gen) / std::fabs(std::log(x)) * (i % 2 ? 1 : -1);
+    worst = std::max(worst, ulp_error(pow_pos(x, y), x, y));
+  }
+  // found by the review with the series to r⁸: 0.78 and 0.86 ulp
+  const double a = ulp_error(pow_pos(0x1.015284810c27bp+0, 0x1.e25925b307c4p+16), 0x1.015284810c27bp+0, 0x1.e25925b307c4p+16);
+  const double b = ulp_error(pow_pos(0x1.0154b472b0269p+0, 0x1.07a9d7274b6dcp+17), 0x1.0154b472b0269p+0, 0x1.07a9d7274b6dcp+17);
+  INFO("largest error " << worst << " ulp; the review's two inputs " << a << ", " << b);
+  CHECK(worst < 0.53);
+  CHECK(a < 0.52);
+  CHECK(b < 0.52);
+}
+
+TEST_CASE("so3: the Rodrigues coefficients and asin(s)/s within a few ulp of 113-bit values, across the series threshold",
+          "[so3][pow]") {
+  double worst_A = 0, worst_B = 0, worst_asin = 0, jump_B = 0;
+  auto rel = [](double v, __float128 e) { return static_cast<double>(fabsq((v - e) / e)) / kEps; };
+  for (int i = 0; i <= 20000; ++i) {
+    // θ² from 1e-6 to 1 (log-spaced), densest around the threshold 1e-2
+    const double t = std::pow(10.0, -6.0 + 6.0 * i / 20000);
+    double A, B;
+    rodrigues_coefficients(t, A, B);
+    const __float128 th = sqrtq(static_cast<__float128>(t));
+    worst_A = std::max(worst_A, rel(A, sinq(th) / th));
+    worst_B = std::max(worst_B, rel(B, (1 - cosq(th)) / static_cast<__float128>(t)));
+    if (t < kSeriesTheta2 / 4) {  // s = sin θ with s² below the threshold: asin(s)/s
+      const __float128 s = sqrtq(static_cast<__float128>(t));
+      worst_asin = std::max(worst_asin, rel(asin_over_s(t), asinq(s) / s));
+    }
+  }
+  const double below = std::nextafter(kSeriesTheta2, 0.0);
+  double A0, B0, A1, B1;
+  rodrigues_coefficients(below, A0, B0);
+  rodrigues_coefficients(kSeriesTheta2, A1, B1);
+  jump_B = std::fabs(B1 - B0) / (kEps * B0);
+  INFO("A " << worst_A << ", B " << worst_B << ", asin(s)/s " << worst_asin << " (units of eps); B's jump at the threshold "
+            << jump_B);
+  CHECK(worst_A < 4);
+  CHECK(worst_B < 4);  // (1 − cos θ)/θ² alone was ~100 ulp off at θ = 0.1
+  CHECK(worst_asin < 2);
+  CHECK(jump_B < 4);
 }
