@@ -98,6 +98,11 @@ void lane_pow(Isa isa, const double* x, const double* y, double* out, long n) {
   built(isa)->pow(x, y, out, n);
 }
 
+void lane_angle(Isa isa, const double* s, const double* c, double* out, long n) {
+  if (!built(isa) || !cpu_has(isa)) throw std::invalid_argument(std::string("lane_angle: kernel ") + to_string(isa) + " not available");
+  built(isa)->angle(s, c, out, n);
+}
+
 std::string batch_unsupported(const Problem& pb, Scheme scheme) {
   if (scheme != Scheme::discrete) return "the batch rollout runs the discrete scheme only";
   if (pb.sensor.enabled()) return "the batch rollout has no sensor noise ([sensor])";

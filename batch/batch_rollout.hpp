@@ -131,9 +131,13 @@ struct KernelEntry {
   std::unique_ptr<LaneKernel> (*make)(const Problem&, Scheme, BatchMath, bool reuse, bool record_V_ct);
   /// out[i] = x[i]^y[i] by the exact lanes' pow (src/pow_core.hpp), W at a time (tests).
   void (*pow)(const double* x, const double* y, double* out, long n);
+  /// out[i] = atan2(s[i], c[i]) (s[i] >= 0) by the lanes' angle (src/angle_core.hpp), W at a time (tests).
+  void (*angle)(const double* s, const double* c, double* out, long n);
 };
 
 /// The exact lanes' pow of kernel `isa` (which must be built and run on this CPU) over n values.
 void lane_pow(Isa isa, const double* x, const double* y, double* out, long n);
+/// The lanes' atan2(s, c) for s >= 0 of kernel `isa` over n values.
+void lane_angle(Isa isa, const double* s, const double* c, double* out, long n);
 
 }  // namespace ftstune::batch

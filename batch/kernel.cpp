@@ -205,6 +205,16 @@ void pow_lanes(const double* x, const double* y, double* out, long n) {
   }
 }
 
+void angle_lanes(const double* s, const double* c, double* out, long n) {
+  alignas(64) double a[W], b[W], r[W];
+  for (long i = 0; i < n; i += W) {
+    const long m = std::min<long>(W, n - i);
+    for (int l = 0; l < W; ++l) a[l] = l < m ? s[i + l] : 1.0, b[l] = l < m ? c[i + l] : 1.0;
+    powcore::angle_core<BExact>(BExact::load(a), BExact::load(b)).store(r);
+    for (long l = 0; l < m; ++l) out[i + l] = r[l];
+  }
+}
+
 std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath math, bool reuse, bool record_V_ct) {
   if (math == BatchMath::exact) return std::make_unique<Kernel<BExact>>(pb, scheme, reuse, record_V_ct);
   return std::make_unique<Kernel<BFast>>(pb, scheme, reuse, record_V_ct);
@@ -222,6 +232,7 @@ std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath mat
 #endif
 
 extern "C" __attribute__((visibility("default"))) const ftstune::batch::KernelEntry* FTSTUNE_KERNEL_SYMBOL() {
-  static const ftstune::batch::KernelEntry e{ftstune::batch::kIsa, ftstune::batch::W, &ftstune::batch::make, &ftstune::batch::pow_lanes};
+  static const ftstune::batch::KernelEntry e{ftstune::batch::kIsa, ftstune::batch::W, &ftstune::batch::make, &ftstune::batch::pow_lanes,
+                                               &ftstune::batch::angle_lanes};
   return &e;
 }

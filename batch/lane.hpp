@@ -267,6 +267,13 @@ struct PowOps<simd::Batch<A, Mode>> {
   static I bxor(const I& a, const I& b) { return a ^ b; }
   static I splat(std::int64_t c) { return I(c); }
   static T to_double(const I& i) { return T(xsimd::to_float(i)); }
+  static T lookup(const double* table, const I& i) {
+    alignas(64) std::int64_t idx[W];
+    i.store_aligned(idx);
+    alignas(64) double a[W];
+    for (int l = 0; l < W; ++l) a[l] = table[idx[l]];
+    return T(T::reg::load_aligned(a));
+  }
   static void log_entry(const I& i, T& invc, T& logc, T& logctail) {
     alignas(64) std::int64_t idx[W];
     i.store_aligned(idx);

@@ -27,6 +27,12 @@ int main() {
     std::printf("    0x%016llxULL, 0x%016llxULL,\n", static_cast<unsigned long long>(tail),
                 static_cast<unsigned long long>(hi));
   }
+  std::printf("};\n\n// atan(k/8) = [2k] + [2k+1], k = 0..8\ninline constexpr double kAtanTable[2 * (kAtanN + 1)] = {\n");
+  for (int k = 0; k <= kAtanN; ++k) {
+    double hi, lo;
+    atan_entry(k, hi, lo);
+    std::printf("    %a, %a,\n", hi, lo);
+  }
   std::printf("};\n\n}  // namespace ftstune::powcore\n");
   return 0;
 }

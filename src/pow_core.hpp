@@ -66,6 +66,7 @@ struct PowOps<double> {
   static I bxor(I a, I b) { return a ^ b; }
   static I splat(std::int64_t c) { return c; }
   static double to_double(I i) { return static_cast<double>(i); }
+  static double lookup(const double* table, I i) { return table[i]; }
   static void log_entry(I i, double& invc, double& logc, double& logctail) {
     const LogEntry& e = kLogTable[i];
     invc = e.invc, logc = e.logc, logctail = e.logctail;

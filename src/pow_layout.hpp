@@ -8,6 +8,7 @@ namespace ftstune::powcore {
 
 inline constexpr int kLogN = 128;  // log table entries (7 bits of z)
 inline constexpr int kExpN = 128;  // exp table entries (2^(j/128))
+inline constexpr int kAtanN = 8;   // atan table: atan(k/8), k = 0..8
 inline constexpr std::int64_t kOff = 0x3fe6955500000000LL;  // bits of the lower end of z's range
 
 struct LogEntry {

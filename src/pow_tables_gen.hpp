@@ -47,4 +47,11 @@ inline void exp_entry(int j, std::uint64_t& tail, std::uint64_t& hi) {
   hi = double_to_bits(H) - (static_cast<std::uint64_t>(j) << 45);
 }
 
+/// atan(k/8) = hi + lo, k = 0..8 (the attitude error angle, src/angle_core.hpp).
+inline void atan_entry(int k, double& hi, double& lo) {
+  const __float128 a = atanq(static_cast<__float128>(k) / 8);
+  hi = static_cast<double>(a);
+  lo = static_cast<double>(a - hi);
+}
+
 }  // namespace ftstune::powcore

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "src/angle_core.hpp"
 #include "src/lanes.hpp"
 
 namespace ftstune {
@@ -161,7 +162,9 @@ Vec3<typename D::Scalar> so3_log(const Eigen::MatrixBase<D>& R_in) {
 /// Principal rotation angle of an attitude error Q, eq (96): acos((tr Q − 1)/2).
 /// Computed as atan2(|vee(Q)|, (tr Q − 1)/2), the same angle without acos's loss
 /// of accuracy near 0 (acos gives ~1e-8 rad of rounding noise at Q = I); below θ ≈ 0.1 as
-/// |vee(Q)| asin_over_s(|vee(Q)|²) (no atan2).
+/// |vee(Q)| asin_over_s(|vee(Q)|²); above, for double and lanes, by the core's own atan2
+/// (src/angle_core.hpp, within 2 ulp: lanes need no libm call; the angle is an output, no law
+/// reads it).
 template <class D>
 typename D::Scalar attitude_error_angle(const Eigen::MatrixBase<D>& Q_in) {
   using T = typename D::Scalar;
@@ -175,7 +178,11 @@ typename D::Scalar attitude_error_angle(const Eigen::MatrixBase<D>& Q_in) {
   const T s = sqrt(where(zero, T(1), s2));
   const mask_t<T> series = !zero && c > T(0) && s2 < T(kSeriesTheta2);
   if (all(series)) return s * asin_over_s(s2);
-  const T generic = atan2(s, c);
+  T generic;
+  if constexpr (std::is_same_v<T, double> || is_lane_type_v<T>)
+    generic = powcore::angle_core<T>(s, c);  // the same operations on every lane (src/angle_core.hpp)
+  else
+    generic = atan2(s, c);
   if (none(zero) && none(series)) return generic;
   const T by_series = any(series) ? T(s * asin_over_s(s2)) : T(0);
   return where(zero, where(c > T(0), T(0), T(M_PI)), where(series, by_series, generic));

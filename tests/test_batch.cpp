@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "batch/batch_rollout.hpp"
+#include "src/angle_core.hpp"
 #include "src/pow_core.hpp"
 #include "src/rollout.hpp"
 #include "tests/test_util.hpp"
@@ -364,6 +365,27 @@ TEST_CASE("batch: the exact lanes' pow is bitwise the scalar pow_pos, on every k
     lane_pow(isa, x.data(), y.data(), out.data(), static_cast<long>(x.size()));
     long differ = 0;
     for (size_t i = 0; i < x.size(); ++i) differ += !same(out[i], pow_pos(x[i], y[i]));
+    INFO(to_string(isa));
+    CHECK(differ == 0);
+  }
+}
+
+TEST_CASE("batch: the lanes' atan2 (the attitude error angle) is bitwise the scalar angle_core, on every kernel",
+          "[batch]") {
+  std::mt19937_64 gen(13);
+  std::uniform_real_distribution<double> angle(0, M_PI), radius(0.5, 2.0), expo(-40, 0);
+  std::vector<double> s, c;
+  for (int i = 0; i < 20003; ++i) {
+    const double a = i % 5 == 4 ? std::exp(expo(gen)) : angle(gen), r = radius(gen);
+    s.push_back(std::fabs(r * std::sin(a)));
+    c.push_back(r * std::cos(a));
+  }
+  for (auto [a, b] : {std::pair{1.0, 0.0}, {1.0, 1.0}, {1.0, -1.0}, {0x1p-600, -1.0}, {1.0, -0.0}}) s.push_back(a), c.push_back(b);
+  for (Isa isa : available_isas()) {
+    std::vector<double> out(s.size());
+    lane_angle(isa, s.data(), c.data(), out.data(), static_cast<long>(s.size()));
+    long differ = 0;
+    for (size_t i = 0; i < s.size(); ++i) differ += !same(out[i], powcore::angle_core<double>(s[i], c[i]));
     INFO(to_string(isa));
     CHECK(differ == 0);
   }

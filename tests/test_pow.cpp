@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "src/angle_core.hpp"
 #include "src/numeric.hpp"
 #include "src/pow_core.hpp"
 #include "src/pow_tables_gen.hpp"
@@ -165,4 +166,36 @@ TEST_CASE("so3: the Rodrigues coefficients and asin(s)/s within a few ulp of 113
   CHECK(worst_B < 4);  // (1 − cos θ)/θ² alone was ~100 ulp off at θ = 0.1
   CHECK(worst_asin < 2);
   CHECK(jump_B < 4);
+}
+
+TEST_CASE("angle: atan2(s, c) for s >= 0 within 2 ulp of the exact angle; its table and constants", "[pow]") {
+  for (int k = 0; k <= kAtanN; ++k) {
+    double hi, lo;
+    atan_entry(k, hi, lo);
+    INFO("atan entry " << k);
+    CHECK(same_bits(kAtanTable[2 * k], hi));
+    CHECK(same_bits(kAtanTable[2 * k + 1], lo));
+  }
+  const __float128 pi = acosq(static_cast<__float128>(-1));
+  CHECK(static_cast<double>(fabsq(static_cast<__float128>(kPiHi) + kPiLo - pi)) < 0x1p-105);
+  CHECK(static_cast<double>(fabsq(static_cast<__float128>(kPi2Hi) + kPi2Lo - pi / 2)) < 0x1p-106);
+  std::mt19937_64 gen(5);
+  std::uniform_real_distribution<double> angle(0, M_PI), radius(0.5, 2.0), expo(-40, 0);
+  double worst = 0, worst_at = 0;
+  for (int i = 0; i < 200000; ++i) {
+    double a = i % 5 == 4 ? std::exp(expo(gen)) : angle(gen);
+    if (i % 7 == 6) a = M_PI - std::exp(expo(gen));
+    const double r = radius(gen), s = std::fabs(r * std::sin(a)), c = r * std::cos(a);
+    if (s == 0 && c == 0) continue;
+    const __float128 e = atan2q(static_cast<__float128>(s), static_cast<__float128>(c));
+    const double ed = static_cast<double>(e), ulp = std::nextafter(ed, INFINITY) - ed;
+    const double err = static_cast<double>(fabsq(static_cast<__float128>(angle_core<double>(s, c)) - e) / ulp);
+    if (err > worst) worst = err, worst_at = a;
+  }
+  INFO("largest error " << worst << " ulp at angle " << worst_at);
+  CHECK(worst < 2);
+  CHECK(angle_core<double>(1.0, 0.0) == kPi2Hi);
+  CHECK(angle_core<double>(1.0, 1.0) == 0x1.921fb54442d18p-1);
+  CHECK(angle_core<double>(0x1p-600, -1.0) == kPiHi);
+  CHECK(angle_core<double>(1e-300, 1.0) == 1e-300);
 }
