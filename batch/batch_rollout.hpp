@@ -20,7 +20,7 @@ namespace ftstune::batch {
 
 enum class Isa { sse2, avx2, avx512 };
 enum class BatchMath {
-  exact,  // the core's pow on all lanes, libm per lane for sin/cos/atan2: every lane bitwise the scalar rollout
+  exact,  // the core's pow and angle on all lanes, libm per lane for sin/cos, so3_log's atan2: bitwise the scalar
   fast    // xsimd's vectorised pow/sin/cos/atan2: a few ulp per call, trajectories drift
 };
 const char* to_string(Isa i);

@@ -9,11 +9,11 @@
 //     `Eigen::internal::packet_traits<Batch>` below: Eigen is told that Batch vectorises exactly
 //     like double does with SSE2 (packets of 2), so it picks the same traversal, hence the same
 //     summation order, as the double code of the baseline build.
-//   - Transcendentals: M = MathMode::exact evaluates pow with the core's own algorithm on all
-//     lanes at once (src/pow_core.hpp: the scalar pow_q runs the same operations) and calls the
-//     same libm function per lane as the scalar code for sin, cos and atan2 (outside the series
-//     regimes of src/so3.hpp, where the scalar code calls them): bitwise equal to the scalar
-//     rollout. M = MathMode::fast uses xsimd's vectorised versions (a few ulp per call;
+//   - Transcendentals: M = MathMode::exact evaluates pow and the attitude error angle with the
+//     core's own algorithms on all lanes at once (src/pow_core.hpp, src/angle_core.hpp: the
+//     scalar code runs the same operations) and calls the same libm function per lane as the
+//     scalar code for sin, cos and so3_log's atan2 (outside the series regimes of src/so3.hpp,
+//     where the scalar code calls them): bitwise equal to the scalar rollout. M = MathMode::fast uses xsimd's vectorised versions (a few ulp per call;
 //     trajectories drift, docs/speed.md).
 //   - Comparisons return a Mask that does not convert to bool: every branch of code
 //     instantiated with Batch must be written with any/all/none/where (src/lanes.hpp).
