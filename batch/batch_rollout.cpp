@@ -93,14 +93,20 @@ std::vector<Isa> available_isas() {
   return out;
 }
 
+namespace {
+/// The kernel of `isa` for a test hook; refused when this build or CPU lacks it.
+const KernelEntry& tested_kernel(Isa isa, const char* what) {
+  if (!built(isa) || !cpu_has(isa)) throw std::invalid_argument(std::string(what) + ": kernel " + to_string(isa) + " not available");
+  return *built(isa);
+}
+}  // namespace
+
 void lane_pow(Isa isa, const double* x, const double* y, double* out, long n) {
-  if (!built(isa) || !cpu_has(isa)) throw std::invalid_argument(std::string("lane_pow: kernel ") + to_string(isa) + " not available");
-  built(isa)->pow(x, y, out, n);
+  tested_kernel(isa, "lane_pow").pow(x, y, out, n);
 }
 
 void lane_angle(Isa isa, const double* s, const double* c, double* out, long n) {
-  if (!built(isa) || !cpu_has(isa)) throw std::invalid_argument(std::string("lane_angle: kernel ") + to_string(isa) + " not available");
-  built(isa)->angle(s, c, out, n);
+  tested_kernel(isa, "lane_angle").angle(s, c, out, n);
 }
 
 std::string batch_unsupported(const Problem& pb, Scheme scheme) {

@@ -194,25 +194,24 @@ class Kernel final : public LaneKernel {
   LaneOutcome<B> out_;
 };
 
-void pow_lanes(const double* x, const double* y, double* out, long n) {
-  alignas(64) double a[W], b[W], c[W];
-  for (long i = 0; i < n; i += W) {
-    const long m = std::min<long>(W, n - i);
-    for (int l = 0; l < W; ++l) a[l] = l < m ? x[i + l] : 1.0, b[l] = l < m ? y[i + l] : 1.0;
-    using std::pow;
-    pow(BExact::load(a), BExact::load(b)).store(c);
-    for (long l = 0; l < m; ++l) out[i + l] = c[l];
-  }
-}
-
-void angle_lanes(const double* s, const double* c, double* out, long n) {
+/// out[i] = f(x[i], y[i]) for n values, W lanes at a time (a ragged tail padded with 1).
+template <class F>
+void over_lanes(const double* x, const double* y, double* out, long n, F f) {
   alignas(64) double a[W], b[W], r[W];
   for (long i = 0; i < n; i += W) {
     const long m = std::min<long>(W, n - i);
-    for (int l = 0; l < W; ++l) a[l] = l < m ? s[i + l] : 1.0, b[l] = l < m ? c[i + l] : 1.0;
-    powcore::angle_core<BExact>(BExact::load(a), BExact::load(b)).store(r);
+    for (int l = 0; l < W; ++l) a[l] = l < m ? x[i + l] : 1.0, b[l] = l < m ? y[i + l] : 1.0;
+    f(BExact::load(a), BExact::load(b)).store(r);
     for (long l = 0; l < m; ++l) out[i + l] = r[l];
   }
+}
+
+void pow_lanes(const double* x, const double* y, double* out, long n) {
+  over_lanes(x, y, out, n, [](const BExact& a, const BExact& b) { return pow(a, b); });
+}
+
+void angle_lanes(const double* s, const double* c, double* out, long n) {
+  over_lanes(s, c, out, n, [](const BExact& a, const BExact& b) { return powcore::angle_core<BExact>(a, b); });
 }
 
 std::unique_ptr<LaneKernel> make(const Problem& pb, Scheme scheme, BatchMath math, bool reuse, bool record_V_ct) {

@@ -13,8 +13,9 @@
 //     core's own algorithms on all lanes at once (src/pow_core.hpp, src/angle_core.hpp: the
 //     scalar code runs the same operations) and calls the same libm function per lane as the
 //     scalar code for sin, cos and so3_log's atan2 (outside the series regimes of src/so3.hpp,
-//     where the scalar code calls them): bitwise equal to the scalar rollout. M = MathMode::fast uses xsimd's vectorised versions (a few ulp per call;
-//     trajectories drift, docs/speed.md).
+//     where the scalar code calls them): bitwise equal to the scalar rollout.
+//     M = MathMode::fast uses xsimd's vectorised versions (a few ulp per call; trajectories
+//     drift, docs/speed.md).
 //   - Comparisons return a Mask that does not convert to bool: every branch of code
 //     instantiated with Batch must be written with any/all/none/where (src/lanes.hpp).
 //
