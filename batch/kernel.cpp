@@ -6,6 +6,7 @@
 // ODR hazard of mixing -m flags), and nothing here runs unless the dispatcher calls it on a CPU
 // that has the ISA.
 
+#include <cassert>
 #include <stdexcept>
 
 #include "batch/batch_rollout.hpp"
@@ -146,49 +147,70 @@ class Kernel final : public LaneKernel {
     for (long j = 0; j < n; ++j) copy_row(ws_.rows[static_cast<size_t>(first + j)], lane, out[j]);
   }
 
+  /// Each lane-valued field of a row is stored once for all lanes (lane(i) stores it per call).
   void copy_all_rows(long first, long n, StepRecord<double>* const* out) const override {
+    alignas(64) double buf[kLaneFields * W];
     for (long j = 0; j < n; ++j) {
       const StepRecord<B>& r = ws_.rows[static_cast<size_t>(first + j)];
-      for (int lane = 0; lane < W; ++lane) copy_row(r, lane, out[lane][j]);
+      int f = 0;
+      StepRecord<double> unused;  // the first pass only reads the lanes
+      for_each_lane_field(r, unused, [&](const B& a, double&) { a.v.store_aligned(buf + W * f++); });
+      assert(f <= kLaneFields);
+      for (int lane = 0; lane < W; ++lane) {
+        StepRecord<double>& o = out[lane][j];
+        copy_shared(r, o);
+        f = 0;
+        for_each_lane_field(r, o, [&](const B&, double& x) { x = buf[W * f++ + lane]; });
+      }
     }
   }
 
  private:
+  static constexpr int kLaneFields = 64;  // ≥ the count for_each_lane_field visits (57)
+
+  /// fn(lane value, the double row's field) for every lane-valued field of a row, in one order.
+  template <class Fn>
+  static void for_each_lane_field(const StepRecord<B>& r, StepRecord<double>& o, Fn&& fn) {
+    auto v3 = [&](const Vec3<B>& a, Vec3d& x) { for (int i = 0; i < 3; ++i) fn(a(i), x(i)); };
+    auto m3 = [&](const Mat3<B>& a, Mat3d& x) { for (int i = 0; i < 9; ++i) fn(a(i), x(i)); };
+    v3(r.b, o.b);
+    v3(r.v, o.v);
+    m3(r.R, o.R);
+    v3(r.Omega, o.Omega);
+    v3(r.phi, o.phi);
+    fn(r.f, o.f);
+    v3(r.tau, o.tau);
+    m3(r.Rd, o.Rd);
+    v3(r.Omegad, o.Omegad);
+    v3(r.omega, o.omega);
+    v3(r.psi, o.psi);
+    v3(r.l, o.l);
+    fn(r.Phi, o.Phi);
+    fn(r.V_pos, o.V_pos);
+    fn(r.V_l, o.V_l);
+    fn(r.V_psi, o.V_psi);
+    fn(r.V_morse, o.V_morse);
+    fn(r.V_ct, o.V_ct);
+    fn(r.att_err, o.att_err);
+    fn(r.f_applied, o.f_applied);
+    v3(r.tau_applied, o.tau_applied);
+  }
+  /// The fields every lane shares.
+  static void copy_shared(const StepRecord<B>& r, StepRecord<double>& o) {
+    o.k = r.k;
+    o.t = r.t;
+    o.bd = r.bd;
+    o.vd = r.vd;
+    o.clipped = r.clipped;
+  }
   static void copy_row(const StepRecord<B>& r, int lane, StepRecord<double>& o) {
-    auto v3 = [lane](const Vec3<B>& a, Vec3d& x) { for (int i = 0; i < 3; ++i) x(i) = a(i).lane(lane); };
-    auto m3 = [lane](const Mat3<B>& a, Mat3d& x) { for (int i = 0; i < 9; ++i) x(i) = a(i).lane(lane); };
-    {
-      o.k = r.k;
-      o.t = r.t;
-      v3(r.b, o.b);
-      v3(r.v, o.v);
-      m3(r.R, o.R);
-      v3(r.Omega, o.Omega);
-      o.bd = r.bd;
-      o.vd = r.vd;
-      v3(r.phi, o.phi);
-      o.f = r.f.lane(lane);
-      v3(r.tau, o.tau);
-      m3(r.Rd, o.Rd);
-      v3(r.Omegad, o.Omegad);
-      v3(r.omega, o.omega);
-      v3(r.psi, o.psi);
-      v3(r.l, o.l);
-      o.Phi = r.Phi.lane(lane);
-      o.V_pos = r.V_pos.lane(lane);
-      o.V_l = r.V_l.lane(lane);
-      o.V_psi = r.V_psi.lane(lane);
-      o.V_morse = r.V_morse.lane(lane);
-      o.V_ct = r.V_ct.lane(lane);
-      o.att_err = r.att_err.lane(lane);
-      o.f_applied = r.f_applied.lane(lane);
-      v3(r.tau_applied, o.tau_applied);
-      o.clipped = r.clipped;
-    }
+    copy_shared(r, o);
+    for_each_lane_field(r, o, [lane](const B& a, double& x) { x = a.lane(lane); });
   }
 
   Problem pb_;
   bool reuse_;
+
   ClosedLoopModel<B> m_, base_;
   RolloutWorkspace<B> ws_;
   LaneOutcome<B> out_;

@@ -88,7 +88,8 @@ class LaneController {
     row.f = thrust_magnitude(s0.phi, x.R, pb_.options.thrust);
     force = applied(s0.phi, row.f, x.R);
     AttitudeLawInput<B> in;
-    Mat3<B> Rd1, Rd2;
+    const Mat3<B>* Rd1 = nullptr;  // R_d,k+1, R_d,k+2 of the prediction (memo entries, valid this step)
+    const Mat3<B>* Rd2 = nullptr;
     in.Q = s0.Rd.transpose() * x.R;
     in.F = F;
     in.Omega = x.Omega;
@@ -108,8 +109,8 @@ class LaneController {
       in.Omegad_next = so3_log(s1.Rd.transpose() * s2.Rd) / dt;
       in.Q_next = s1.Rd.transpose() * R1;
       carry_.offer_z(in, active);
-      Rd1 = s1.Rd;
-      Rd2 = s2.Rd;
+      Rd1 = &s1.Rd;
+      Rd2 = &s2.Rd;
     } else {
       in.Omegad = has_prev_ ? Vec3<B>(so3_log(Rd_prev_.transpose() * s0.Rd) / dt) : Vec3<B>(Vec3<B>::Zero());
       const Mat3<B> Fd = so3_exp(dt * in.Omegad);
@@ -120,7 +121,7 @@ class LaneController {
     }
     const DiscreteAttitudeOut<B> att = discrete_attitude_law(m_.discrete, m_.plant.J, in, dt);
     add(st, prefix, att.status, "");
-    if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) carry_.keep(in, att, Rd1, Rd2);
+    if (Rd1) carry_.keep(in, att, *Rd1, *Rd2);
     row.tau = att.tau;
     row.Rd = s0.Rd;
     row.Omegad = in.Omegad;
