@@ -156,6 +156,16 @@ void BatchRunner::run_problems(const Problem* const* problems, int count, Rollou
 void BatchRunner::run_problems_into(const Problem* const* problems, int count, RolloutResult* results,
                                     StepRecord<double>* const* rows) {
   run_problems(problems, count, results);
+  copy_valid_rows(count, results, rows);
+}
+
+void BatchRunner::run_into(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count,
+                           RolloutResult* results, StepRecord<double>* const* rows) {
+  run(x0, gains, count, results);
+  copy_valid_rows(count, results, rows);
+}
+
+void BatchRunner::copy_valid_rows(int count, const RolloutResult* results, StepRecord<double>* const* rows) const {
   long most = 0;
   for (int i = 0; i < count; ++i) most = std::max(most, results[i].state_rows);
   copy_all_rows(0, most, rows);  // each lane row read once

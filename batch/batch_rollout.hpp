@@ -67,6 +67,9 @@ class BatchRunner {
   /// discrete gains for all). results[i] is what rollout() returns for sample i (status,
   /// message, step, rows, state_rows). Unused lanes run a copy of sample 0 and are ignored.
   void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutResult* results);
+  /// run, then every lane's valid rows into rows[i], as run_problems_into.
+  void run_into(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutResult* results,
+                StepRecord<double>* const* rows);
 
   /// Runs `count` (1..lanes()) problems of the runner's family, one per lane: lane i flies
   /// problems[i]'s initial state, plant, vehicle ([vehicle] m, J), discrete and continuous gains
@@ -89,6 +92,8 @@ class BatchRunner {
   void copy_all_rows(long first, long n, StepRecord<double>* const* out) const;
 
  private:
+  void copy_valid_rows(int count, const RolloutResult* results, StepRecord<double>* const* rows) const;
+
   std::unique_ptr<LaneKernel> k_;
   Isa isa_;
   int lanes_;

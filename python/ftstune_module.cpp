@@ -322,7 +322,8 @@ const std::vector<Column>& columns() {
 }
 
 /// The arrays of one run or a batch: made with the GIL held, filled through raw pointers
-/// (without it). `padded`: rows after a run's end are NaN (k = -1, clipped = False).
+/// (without it). `padded`: rows after a run's end are NaN (k = -1, clipped = False): fill() writes them, so
+/// every run must be filled once.
 /// lead: the leading axes, (N+1,) or (M, N+1).
 struct ArraySet {
   std::vector<py::array> arrays;  // in the order of columns()
@@ -331,28 +332,24 @@ struct ArraySet {
   std::int64_t* k_data = nullptr;
   bool* clipped_data = nullptr;
 
+  py::ssize_t run_rows = 0;  // padded: rows per run (the last lead axis), the tail fill() pads
+
   ArraySet(std::initializer_list<py::ssize_t> lead, bool padded) {
     const int nl = static_cast<int>(lead.size());
     Py_intptr_t dims[4];
     std::copy(lead.begin(), lead.end(), dims);
-    py::ssize_t n = 1;
-    for (py::ssize_t x : lead) n *= x;
+    if (padded) run_rows = dims[nl - 1];
     arrays.reserve(columns().size());
     data.reserve(columns().size());
     for (const Column& c : columns()) {
       dims[nl] = dims[nl + 1] = 3;
       arrays.push_back(new_array<double>(nl + (c.width == 3 ? 1 : c.width == 9 ? 2 : 0), dims));
       data.push_back(array_data<double>(arrays.back()));
-      if (padded) std::fill(data.back(), data.back() + n * c.width, std::nan(""));
     }
     k = new_array<std::int64_t>(nl, dims);
     clipped = new_array<bool>(nl, dims);
     k_data = array_data<std::int64_t>(k);
     clipped_data = array_data<bool>(clipped);
-    if (padded) {
-      std::fill(k_data, k_data + n, -1);
-      std::fill(clipped_data, clipped_data + n, false);
-    }
   }
   /// Copies rows 0..rows−1 of ws to row offset `first` (run i of a batch: first = i (N+1)),
   /// one column at a time (in the order of columns(); sequential writes, faster than a row
@@ -387,6 +384,15 @@ struct ArraySet {
     for (long r = 0; r < rows; ++r) {
       k_data[first + r] = x[r].k;
       clipped_data[first + r] = x[r].clipped;
+    }
+    if (run_rows > rows) {  // the run's rows after its end (each run is filled once)
+      const py::ssize_t end = first + run_rows;
+      for (size_t i = 0; i < data.size(); ++i) {
+        const int w = columns()[i].width;
+        std::fill(data[i] + w * (first + rows), data[i] + w * end, std::nan(""));
+      }
+      std::fill(k_data + first + rows, k_data + end, -1);
+      std::fill(clipped_data + first + rows, clipped_data + end, false);
     }
   }
   /// The arrays by name, read-only.
@@ -600,7 +606,7 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
     if (simd && batch::batch_unsupported(pb, scheme).empty()) {
       // the batched rollout (batch/batch_rollout.hpp, exact math: each lane bitwise equal to
       // rollout()), one runner per thread, each on chunks of `lanes` runs; the rows of each
-      // lane copied into a scalar workspace for the summary and the arrays
+      // lane copied into its own scalar workspace (copy_all_rows) for the summary and the arrays
       std::vector<std::unique_ptr<batch::BatchRunner>> runners;
       for (int c = 0; c < nthreads; ++c) runners.push_back(batch::make_batch_runner(pb, scheme));
       const int W = runners.front()->lanes();
@@ -609,17 +615,20 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
       const long chunks = (M + W - 1) / W;
       pool.parallel_for(nthreads, [&](int c) {
         batch::BatchRunner& runner = *runners[c];
-        RolloutWorkspace<double> ws;
-        ws.prepare(pb);
+        std::vector<RolloutWorkspace<double>> ws(static_cast<size_t>(W));  // one per lane
+        std::vector<StepRecord<double>*> rows(static_cast<size_t>(W));
+        for (int l = 0; l < W; ++l) {
+          ws[l].prepare(pb);
+          rows[l] = ws[l].rows.data();
+        }
         for (long j = c; j < chunks; j += nthreads) {
           const long first = j * W;
           const int count = static_cast<int>(std::min<long>(W, M - first));
-          runner.run(&x0[first], nullptr, count, &results[first]);
+          runner.run_into(&x0[first], nullptr, count, &results[first], rows.data());
           for (int l = 0; l < count; ++l) {
             const long i = first + l;
-            runner.copy_rows(l, 0, results[i].state_rows, ws.rows.data());
-            summaries[i] = summarize(pb, scheme, results[i], ws);
-            set.fill(ws, results[i].rows, static_cast<py::ssize_t>(i * N1));
+            summaries[i] = summarize(pb, scheme, results[i], ws[l]);
+            set.fill(ws[l], results[i].rows, static_cast<py::ssize_t>(i * N1));
           }
         }
       });

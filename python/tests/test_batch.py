@@ -91,6 +91,13 @@ def test_batched_rollout_equals_scalar_path_with_failures():
     statuses = {s["status"] for s in slow.summaries}
     assert "diverged" in statuses and "ok" in statuses, statuses
     assert np.array_equal(fast.rows, slow.rows)
+    # rows after a run's end are padding: k = -1, NaN values, clipped False
+    assert (slow.rows < p.steps + 1).any()
+    for i in range(M):
+        n = slow.rows[i]
+        assert np.array_equal(slow.arrays["k"][i, :n], np.arange(n)) and np.all(slow.arrays["k"][i, n:] == -1)
+        assert np.all(np.isfinite(slow.arrays["b"][i, :n])) and np.all(np.isnan(slow.arrays["b"][i, n:]))
+        assert np.all(np.isnan(slow.arrays["R_d"][i, n:])) and not slow.arrays["clipped"][i, n:].any()
     for name, a in slow.arrays.items():
         b = fast.arrays[name]
         assert a.dtype == b.dtype and a.shape == b.shape, name
