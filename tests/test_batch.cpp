@@ -36,8 +36,10 @@ long differing(const M& a, const M& b) {
 /// Number of differing values between the batch lane's rows and the scalar rollout's.
 long compare_rows(const StepRecord<double>& a, const StepRecord<double>& b, bool state_only) {
   long n = differing(a.b, b.b) + differing(a.v, b.v) + differing(a.R, b.R) + differing(a.Omega, b.Omega);
+  n += differing(a.bd, b.bd) + differing(a.vd, b.vd);  // the reference, in every row
   n += a.k != b.k || a.t != b.t;
   if (state_only) return n;
+  n += a.clipped != b.clipped;
   n += differing(a.phi, b.phi) + differing(a.tau, b.tau) + differing(a.Rd, b.Rd) + differing(a.Omegad, b.Omegad) +
        differing(a.omega, b.omega) + differing(a.psi, b.psi) + differing(a.l, b.l) + differing(a.tau_applied, b.tau_applied);
   for (auto [x, y] : {std::pair{a.f, b.f}, {a.Phi, b.Phi}, {a.V_pos, b.V_pos}, {a.V_l, b.V_l}, {a.V_psi, b.V_psi},
@@ -178,14 +180,17 @@ TEST_CASE("batch: lagged desired attitude, disturbance, fully actuated, no reuse
   pb.disturbance.torque.seed = 7;
   pb.scenario.tf = 2.0;
   const std::vector<Sample> samples = varied_samples(pb, 9, 3, 0.3);
-  BatchOptions opt;
-  check_against_scalar(pb, samples, opt);
   Problem fa;
   fa.options.coupling = Coupling::fully_actuated;
   fa.options.thrust = ThrustMode::projection;
   fa.scenario.tf = 2.0;
-  opt.reuse_predictions = false;
-  check_against_scalar(fa, varied_samples(fa, 9, 4, 0.3), opt);
+  for (const std::string& isa : isas()) {  // every kernel, not only $FTSTUNE_SIMD_ISA's or the best
+    BatchOptions opt;
+    opt.isa = isa;
+    check_against_scalar(pb, samples, opt);
+    opt.reuse_predictions = false;
+    check_against_scalar(fa, varied_samples(fa, 9, 4, 0.3), opt);
+  }
 }
 
 TEST_CASE("batch: fast math stays within 1e-6 m of the scalar trajectory on the paper problem", "[batch]") {

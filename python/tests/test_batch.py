@@ -85,6 +85,7 @@ def test_batched_rollout_equals_scalar_path_with_failures():
     rng = np.random.default_rng(4)
     b0 = np.array([1.0, 0.0, 0.0]) + rng.uniform(-0.3, 0.3, size=(M, 3))
     R0 = np.stack([rot(rng.normal(size=3), rng.uniform(0, 2.5)) for _ in range(M)])
+    b0[M - 1] += [3.0, 0.0, 0.0]  # outside the bounds at t = 0 (no rows), in the partial last chunk
     fast = ftstune.simulate_batch(p, b0=b0, R0=R0, threads=2)
     slow = ftstune.simulate_batch(p, b0=b0, R0=R0, threads=1, simd=False)
     assert fast.engine.startswith("batched rollout") and slow.engine == "scalar rollout on 1 thread"
@@ -92,12 +93,14 @@ def test_batched_rollout_equals_scalar_path_with_failures():
     assert "diverged" in statuses and "ok" in statuses, statuses
     assert np.array_equal(fast.rows, slow.rows)
     # rows after a run's end are padding: k = -1, NaN values, clipped False
-    assert (slow.rows < p.steps + 1).any()
+    assert (slow.rows < p.steps + 1).any() and slow.rows[M - 1] == 0
     for i in range(M):
         n = slow.rows[i]
         assert np.array_equal(slow.arrays["k"][i, :n], np.arange(n)) and np.all(slow.arrays["k"][i, n:] == -1)
-        assert np.all(np.isfinite(slow.arrays["b"][i, :n])) and np.all(np.isnan(slow.arrays["b"][i, n:]))
-        assert np.all(np.isnan(slow.arrays["R_d"][i, n:])) and not slow.arrays["clipped"][i, n:].any()
+        assert np.all(np.isfinite(slow.arrays["b"][i, :n])) and not slow.arrays["clipped"][i, n:].any()
+        for name, a in slow.arrays.items():  # every float column's tail (fill() pads each by its width)
+            if a.dtype == np.float64:
+                assert np.all(np.isnan(a[i, n:])), (i, name)
     for name, a in slow.arrays.items():
         b = fast.arrays[name]
         assert a.dtype == b.dtype and a.shape == b.shape, name
