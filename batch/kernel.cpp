@@ -6,7 +6,6 @@
 // ODR hazard of mixing -m flags), and nothing here runs unless the dispatcher calls it on a CPU
 // that has the ISA.
 
-#include <cassert>
 #include <stdexcept>
 
 #include "batch/batch_rollout.hpp"
@@ -92,6 +91,13 @@ template <class B>
 class Kernel final : public LaneKernel {
  public:
   Kernel(const Problem& pb, Scheme scheme, bool reuse, bool record_V_ct) : pb_(pb), reuse_(reuse) {
+    {  // copy_all_rows' buffer holds every lane field of a row
+      int fields = 0;
+      const StepRecord<B> row;
+      StepRecord<double> out;
+      for_each_lane_field(row, out, [&](const B&, double&) { ++fields; });
+      if (fields > kLaneFields) throw std::logic_error("batch kernel: StepRecord has more lane fields than kLaneFields");
+    }
     // the model in double, then broadcast: J⁻¹ and the vehicle are the scalar rollout's bits
     const ClosedLoopModel<double> d = closed_loop_model(pb_, scheme);
     m_.problem = &pb_;
@@ -155,7 +161,6 @@ class Kernel final : public LaneKernel {
       int f = 0;
       StepRecord<double> unused;  // the first pass only reads the lanes
       for_each_lane_field(r, unused, [&](const B& a, double&) { a.v.store_aligned(buf + W * f++); });
-      assert(f <= kLaneFields);
       for (int lane = 0; lane < W; ++lane) {
         StepRecord<double>& o = out[lane][j];
         copy_shared(r, o);

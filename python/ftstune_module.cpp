@@ -614,6 +614,7 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
                " lanes, exact math";
       const long chunks = (M + W - 1) / W;
       pool.parallel_for(nthreads, [&](int c) {
+        if (c >= chunks) return;  // nothing for this thread (M < threads × lanes)
         batch::BatchRunner& runner = *runners[c];
         std::vector<RolloutWorkspace<double>> ws(static_cast<size_t>(W));  // one per lane
         std::vector<StepRecord<double>*> rows(static_cast<size_t>(W));
