@@ -603,18 +603,20 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
     py::gil_scoped_release nogil;
     const int nthreads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
     ThreadPool pool(nthreads);
+    int used = nthreads;  // the threads that get work (the engine's text)
     if (simd && batch::batch_unsupported(pb, scheme).empty()) {
       // the batched rollout (batch/batch_rollout.hpp, exact math: each lane bitwise equal to
       // rollout()), one runner per thread, each on chunks of `lanes` runs; the rows of each
       // lane copied into its own scalar workspace (copy_all_rows) for the summary and the arrays
       std::vector<std::unique_ptr<batch::BatchRunner>> runners;
-      for (int c = 0; c < nthreads; ++c) runners.push_back(batch::make_batch_runner(pb, scheme));
+      runners.push_back(batch::make_batch_runner(pb, scheme));
       const int W = runners.front()->lanes();
       engine = std::string("batched rollout, ") + batch::to_string(runners.front()->isa()) + ", " + std::to_string(W) +
                " lanes, exact math";
       const long chunks = (M + W - 1) / W;
-      pool.parallel_for(nthreads, [&](int c) {
-        if (c >= chunks) return;  // nothing for this thread (M < threads × lanes)
+      used = static_cast<int>(std::min<long>(nthreads, chunks));  // no runner without a chunk
+      while (static_cast<int>(runners.size()) < used) runners.push_back(batch::make_batch_runner(pb, scheme));
+      pool.parallel_for(used, [&](int c) {
         batch::BatchRunner& runner = *runners[c];
         std::vector<RolloutWorkspace<double>> ws(static_cast<size_t>(W));  // one per lane
         std::vector<StepRecord<double>*> rows(static_cast<size_t>(W));
@@ -622,7 +624,7 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
           ws[l].prepare(pb);
           rows[l] = ws[l].rows.data();
         }
-        for (long j = c; j < chunks; j += nthreads) {
+        for (long j = c; j < chunks; j += used) {
           const long first = j * W;
           const int count = static_cast<int>(std::min<long>(W, M - first));
           runner.run_into(&x0[first], nullptr, count, &results[first], rows.data());
@@ -647,7 +649,7 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
         }
       });
     }
-    engine += " on " + std::to_string(nthreads) + (nthreads == 1 ? " thread" : " threads");
+    engine += " on " + std::to_string(used) + (used == 1 ? " thread" : " threads");
   }
   Batch b;
   b.engine = engine;

@@ -109,5 +109,7 @@ def test_batched_rollout_equals_scalar_path_with_failures():
         else:
             assert np.array_equal(a, b), name
     assert json.dumps(fast.summaries) == json.dumps(slow.summaries)  # NaN (no attitude error) == NaN
+    # runs for one chunk of lanes keep one thread busy, and the engine says so
+    assert ftstune.simulate_batch(p, b0=b0[:2], threads=2).engine.endswith("exact math on 1 thread")
     # what the batched path cannot run goes to the scalar rollout
     assert ftstune.simulate_batch(p, b0=b0[:2], scheme="continuous").engine.startswith("scalar rollout")
