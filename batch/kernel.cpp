@@ -156,10 +156,10 @@ class Kernel final : public LaneKernel {
   /// Each lane-valued field of a row is stored once for all lanes (lane(i) stores it per call).
   void copy_all_rows(long first, long n, StepRecord<double>* const* out) const override {
     alignas(64) double buf[kLaneFields * W];
+    StepRecord<double> unused;  // the first pass only reads the lanes
     for (long j = 0; j < n; ++j) {
       const StepRecord<B>& r = ws_.rows[static_cast<size_t>(first + j)];
       int f = 0;
-      StepRecord<double> unused;  // the first pass only reads the lanes
       for_each_lane_field(r, unused, [&](const B& a, double&) { a.v.store_aligned(buf + W * f++); });
       for (int lane = 0; lane < W; ++lane) {
         StepRecord<double>& o = out[lane][j];
@@ -215,7 +215,6 @@ class Kernel final : public LaneKernel {
 
   Problem pb_;
   bool reuse_;
-
   ClosedLoopModel<B> m_, base_;
   RolloutWorkspace<B> ws_;
   LaneOutcome<B> out_;

@@ -322,8 +322,8 @@ const std::vector<Column>& columns() {
 }
 
 /// The arrays of one run or a batch: made with the GIL held, filled through raw pointers
-/// (without it). `padded`: rows after a run's end are NaN (k = -1, clipped = False): fill() writes them, so
-/// every run must be filled once.
+/// (without it). `padded`: rows after a run's end are NaN (k = -1, clipped = False), written by
+/// fill(), so every run must be filled once.
 /// lead: the leading axes, (N+1,) or (M, N+1).
 struct ArraySet {
   std::vector<py::array> arrays;  // in the order of columns()
