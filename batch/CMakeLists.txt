@@ -30,9 +30,10 @@ foreach(isa IN LISTS FTSTUNE_SIMD_KERNELS)
   # the baseline's static alignment, so that Eigen members of shared structs (Problem,
   # StepRecord<double>) have the same layout on both sides of the boundary
   target_compile_definitions(ftstune_batch_${isa} PRIVATE FTSTUNE_KERNEL_ISA_${ISA} EIGEN_MAX_STATIC_ALIGN_BYTES=16)
-  # -O3 as rollout.cpp (the scalar loop): at -O2 GCC leaves xsimd's mask operators and small
-  # Eigen loops over lanes out of line (measured: avx512 lanes 12.3k -> 17.0k rollouts/s)
-  target_compile_options(ftstune_batch_${isa} PRIVATE ${FTSTUNE_FLAGS_${isa}} -O3)
+  # -O3 (FTSTUNE_HOT_LOOP_OPT) as rollout.cpp (the scalar loop): at -O2 GCC leaves xsimd's mask
+  # operators and small Eigen loops over lanes out of line (measured: avx512 lanes 12.3k -> 17.0k
+  # rollouts/s)
+  target_compile_options(ftstune_batch_${isa} PRIVATE ${FTSTUNE_FLAGS_${isa}} ${FTSTUNE_HOT_LOOP_OPT})
   set_target_properties(ftstune_batch_${isa} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_link_options(ftstune_batch_${isa} PRIVATE
     -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/kernel.map -Wl,-Bsymbolic)

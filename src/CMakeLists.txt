@@ -9,4 +9,4 @@ target_link_libraries(ftstune_core
   PUBLIC Eigen3::Eigen
   PRIVATE tomlplusplus::tomlplusplus SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared NLopt::nlopt Threads::Threads)
-set_source_files_properties(rollout.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(rollout.cpp PROPERTIES COMPILE_OPTIONS "${FTSTUNE_HOT_LOOP_OPT}")

@@ -11,7 +11,15 @@ set -euo pipefail
 case_name=$1 ft=$2 src=$3 work=$4 mpirun=${5:-mpirun}
 problem=$src/problems/paper-helix-campaign.toml
 ref=$work/ref
-common=(--samples 3000 --seed 11 --set campaign.block_size=200 --no-progress)
+# FTSTUNE_CAMPAIGN_TEST_SAMPLES: fewer samples for a slow build only (CI's sanitizer stage, where
+# 1000 samples are 5 blocks of ~5 s and an interruption lands part-way; an optimised build flies
+# 1000 before the resume cases can interrupt them, and those cases then fail)
+n_samples=${FTSTUNE_CAMPAIGN_TEST_SAMPLES:-3000}
+if ! [[ $n_samples =~ ^[0-9]+$ && $n_samples -ge 1000 ]]; then
+  echo "FAIL: FTSTUNE_CAMPAIGN_TEST_SAMPLES must be an integer >= 1000 (got '$n_samples')" >&2
+  exit 1
+fi
+common=(--samples "$n_samples" --seed 11 --set campaign.block_size=200 --no-progress)
 fail() { echo "FAIL: $*" >&2; exit 1; }
 same() { diff -r "$ref" "$1" > "$work/$case_name.diff" || fail "$1 differs from the reference (see $work/$case_name.diff)"; }
 mkdir -p "$work"
@@ -23,8 +31,8 @@ case $case_name in
   ref)
     rm -rf "$ref"
     "$ft" campaign "$problem" "${common[@]}" --threads 1 --out "$ref" > "$work/ref.out"
-    grep -q "3000 samples, [0-9]* failed; failure probability" "$work/ref.out" || fail "no summary line"
-    [[ $(wc -l < "$ref/samples.csv") == 3001 ]] || fail "samples.csv must have 3001 lines"
+    grep -q "$n_samples samples, [0-9]* failed; failure probability" "$work/ref.out" || fail "no summary line"
+    [[ $(wc -l < "$ref/samples.csv") == $((n_samples + 1)) ]] || fail "samples.csv must have $((n_samples + 1)) lines"
     ;;
   threads2)
     "$ft" campaign "$problem" "${common[@]}" --threads 2 --out "$d" > /dev/null
@@ -160,13 +168,13 @@ case $case_name in
     ;;
   checks)
     # summary.json against samples.csv, and the Clopper–Pearson bounds by bisection on the binomial tails
-    python3 - "$ref" << 'EOF'
+    python3 - "$ref" "$n_samples" << 'EOF'
 import csv, json, math, sys
-d = sys.argv[1]
+d, n_samples = sys.argv[1], int(sys.argv[2])
 rows = list(csv.DictReader(open(d + "/samples.csv")))
 s = json.load(open(d + "/summary.json"))
 n, k = len(rows), sum(r["pass"] == "0" for r in rows)
-assert s["samples"] == n == 3000, s["samples"]
+assert s["samples"] == n == n_samples, (s["samples"], n, n_samples)
 assert s["failures"]["overall"] == k, (s["failures"]["overall"], k)
 assert 0 < k < n, "the reference campaign should have some failures and some passes"
 for c in ["completed", "tracked", "attitude_to_identity"]:

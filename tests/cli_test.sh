@@ -106,7 +106,10 @@ for a, b in zip(fig, tr):
     assert abs(float(a["pos_err"]) - e) <= 1e-12 * max(1.0, e), (a["pos_err"], e)
     assert float(a["att_err"]) == float(b["att_err"]) and float(a["f"]) == float(b["f"])
 PY
-check report-no-gnuplot 0 "install the Debian package gnuplot-nox" -- env PATH=/nonexistent "$FT" report "$P" --set scenario.study="[[0.01,0.5]]" --out "$T/rep2" --quiet
+# the report cases below test files and gnuplot, not numbers: a small tuning budget and one
+# random disturbance (the same code; under CI's sanitizers ~20 s less each)
+SMALL_REPORT=(--set report.tune_max_evals=20 --set report.tolerance_random_runs=1)
+check report-no-gnuplot 0 "install the Debian package gnuplot-nox" -- env PATH=/nonexistent "$FT" report "$P" --set scenario.study="[[0.01,0.5]]" "${SMALL_REPORT[@]}" --out "$T/rep2" --quiet
 [ -s "$T/rep2/report.md" ] && [ -s "$T/rep2/figures/trajectory3d.gp" ] && [ ! -e "$T/rep2/figures/trajectory3d.png" ] \
   && grep -q "gnuplot is not installed" "$T/rep2/report.md" && pass=$((pass + 1)) || { echo "FAIL report without gnuplot"; fail=$((fail + 1)); }
 # ---- hostile input and faults (issue 10): one case per defect -----------------------------
@@ -115,12 +118,12 @@ check falsify-nan-centre 2 "rotation-center: must be a finite number" -- "$FT" f
 [ -e "$T/x.toml" ] && { echo "FAIL falsify-nan-centre wrote x.toml"; fail=$((fail + 1)); }
 check falsify-zero-width 0 "worst case found" -- "$FT" falsify "$P" --budget 6 --tf 0.2 --omega-max 0 --velocity-max 0
 # 2. no shell: a quote in the output directory neither runs a command nor breaks the figures
-check report-quote 0 "wrote the report" -- "$FT" report "$P" --set "scenario.study=[[0.01,0.2]]" --out "$T/x'; touch $T/INJECTED; echo '" --quiet
+check report-quote 0 "wrote the report" -- "$FT" report "$P" --set "scenario.study=[[0.01,0.2]]" "${SMALL_REPORT[@]}" --out "$T/x'; touch $T/INJECTED; echo '" --quiet
 [ -e "$T/INJECTED" ] && { echo "FAIL shell injection ran"; fail=$((fail + 1)); }
 ls "$T/x'; touch $T/INJECTED; echo '/figures/"*.png >/dev/null 2>&1 && pass=$((pass + 1)) || { echo "FAIL no figures in a quoted directory"; fail=$((fail + 1)); }
 # a figure gnuplot fails on is an error: a fake gnuplot that fails
 mkdir -p "$T/fakebin" && printf '#!/bin/sh\nexit 3\n' > "$T/fakebin/gnuplot" && chmod +x "$T/fakebin/gnuplot"
-check report-gnuplot-fails 1 "gnuplot failed on" -- env PATH="$T/fakebin:/usr/bin:/bin" "$FT" report "$P" --set "scenario.study=[[0.01,0.2]]" --out "$T/repfail" --quiet
+check report-gnuplot-fails 1 "gnuplot failed on" -- env PATH="$T/fakebin:/usr/bin:/bin" "$FT" report "$P" --set "scenario.study=[[0.01,0.2]]" "${SMALL_REPORT[@]}" --out "$T/repfail" --quiet
 # 3. threads: capped, said in the message
 check threads-cap 2 "threads: must be an integer in \[0, [0-9]+\]" -- "$FT" tolerance "$P" --s-max 0.1 --psi-max 0.5 --threads 100000
 # 4. unbounded work: step counts and file sizes refused before allocation, naming the key
