@@ -9,7 +9,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "batch/lane_end.hpp"
 
 extern "C" {
 #ifdef FTSTUNE_HAVE_KERNEL_SSE2
@@ -109,10 +108,16 @@ void lane_angle(Isa isa, const double* s, const double* c, double* out, long n) 
   tested_kernel(isa, "lane_angle").angle(s, c, out, n);
 }
 
-std::string batch_unsupported(const Problem& pb, Scheme scheme) {
-  if (scheme != Scheme::discrete) return "the batch rollout runs the discrete scheme only";
-  if (pb.sensor.enabled()) return "the batch rollout has no sensor noise ([sensor])";
-  if (pb.vehicle.actuators.any()) return "the batch rollout has no actuator model ([vehicle] saturation, lag, delay)";
+std::string lane_family_mismatch(const Problem& runner, const Problem& p) {
+  if (!(p.scenario.dt == runner.scenario.dt) || !(p.scenario.tf == runner.scenario.tf) || p.steps() != runner.steps())
+    return "another time grid (scenario.dt, scenario.tf) than the runner's";
+  if (!(p.scenario.reference == runner.scenario.reference)) return "another reference ([trajectory]) than the runner's";
+  if (p.options != runner.options) return "other [options] than the runner's";
+  if (p.sensor.enabled() != runner.sensor.enabled())
+    return std::string("sensor noise ([sensor]) ") + (p.sensor.enabled() ? "on" : "off") + " where the runner's is " +
+           (runner.sensor.enabled() ? "on" : "off");
+  if (p.vehicle.actuators.delay_steps != runner.vehicle.actuators.delay_steps)
+    return "another actuator delay (vehicle.delay_steps) than the runner's";
   return {};
 }
 
@@ -122,11 +127,9 @@ BatchRunner::BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, cons
       isa_(isa),
       lanes_(lanes),
       steps_(pb.steps()),
-      dt_(pb.scenario.dt),
-      tf_(pb.scenario.tf),
-      reference_(pb.scenario.reference),
       scheme_(scheme),
       math_(math),
+      pb_(pb),
       ends_(static_cast<size_t>(lanes)) {}
 BatchRunner::~BatchRunner() = default;
 
@@ -138,17 +141,9 @@ void BatchRunner::run(const RigidBodyState<double>* x0, const DiscreteGains* gai
 
 void BatchRunner::run_problems(const Problem* const* problems, int count, RolloutResult* results) {
   if (count < 1 || count > lanes_) throw std::invalid_argument("BatchRunner::run_problems: count must be in 1..lanes()");
-  for (int i = 0; i < count; ++i) {
-    const Problem& p = *problems[i];
-    if (!(p.scenario.dt == dt_) || !(p.scenario.tf == tf_) || p.steps() != steps_)
-      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) +
-                                  " has another time grid (scenario.dt, scenario.tf) than the runner's");
-    if (!(p.scenario.reference == reference_))
-      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) +
-                                  " has another reference ([trajectory]) than the runner's");
-    if (std::string why = batch_unsupported(p, scheme_); !why.empty())
-      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) + ": " + why);
-  }
+  for (int i = 0; i < count; ++i)
+    if (std::string why = lane_family_mismatch(pb_, *problems[i]); !why.empty())
+      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) + " has " + why);
   k_->run_problems(problems, count, ends_.data());
   results_from_ends(count, results);
 }
@@ -172,25 +167,7 @@ void BatchRunner::copy_valid_rows(int count, const RolloutResult* results, StepR
 }
 
 void BatchRunner::results_from_ends(int count, RolloutResult* results) const {
-  for (int i = 0; i < count; ++i) {
-    const LaneEnd& e = ends_[static_cast<size_t>(i)];
-    RolloutResult r;
-    if (e.reference_step >= 0) {
-      r = RolloutResult::failed(StatusCode::non_finite,
-                                "the reference b_d(t) or its derivatives overflow at step " +
-                                    std::to_string(e.reference_step) + " (trajectory parameters too large)",
-                                0, 0, false);
-    } else if (e.stopped) {
-      r.status = Status::failure(e.code, std::string(e.prefix) + e.msg + e.suffix);
-      r.step = e.step;
-      r.rows = e.rows;
-      r.state_rows = e.state_rows;
-    } else {
-      r.rows = e.rows;
-      r.state_rows = e.state_rows;
-    }
-    results[i] = std::move(r);
-  }
+  for (int i = 0; i < count; ++i) results[i] = ends_[static_cast<size_t>(i)].result();
 }
 
 void BatchRunner::copy_rows(int lane, long first, long n, StepRecord<double>* out) const {
@@ -210,7 +187,6 @@ void BatchRunner::copy_all_rows(long first, long n, StepRecord<double>* const* o
 }
 
 std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt) {
-  if (std::string why = batch_unsupported(pb, scheme); !why.empty()) throw std::invalid_argument(why);
   const KernelEntry& k = kernel_for(opt.isa);
   return std::make_unique<BatchRunner>(k.make(pb, scheme, opt.math, opt.reuse_predictions, opt.record_V_ct), k.isa, k.lanes, pb,
                                        scheme, opt.math);

@@ -1,14 +1,17 @@
 #pragma once
-// rollout_batch (issue 15): W closed-loop rollouts of the discrete scheme in lock-step, one per
-// SIMD lane, each bitwise equal to rollout() of the same sample (BatchMath::exact). ISA-neutral:
+// The batch rollout: W closed-loop rollouts in lock-step, one per SIMD lane, each bitwise equal
+// to rollout() of the same sample (BatchMath::exact): the closed loop's own step
+// (src/step_kernel.hpp) on a lane type, so every feature of the scalar rollout runs in lanes
+// (both schemes, sensor noise, actuator saturation, lag and delay, disturbances). ISA-neutral:
 // this is what baseline code includes. The lanes run in a kernel library compiled for one ISA
 // (libftstune_batch_<isa>.so, batch/kernel.cpp); make_batch_runner() picks at run time the best
 // one this CPU supports, so the same executable runs (with fewer lanes) on a CPU without
 // AVX-512 or AVX2 instead of dying with SIGILL. No -march=native anywhere.
 //
-// All samples of a runner share the problem: scheme, Δt, horizon, plant, vehicle, reference,
-// disturbance, options (a batch mixing Δt or horizon cannot be expressed: one runner per
-// problem). They differ by their initial state and, optionally, their discrete gains.
+// The samples of a runner share its problem's scheme, Δt, horizon, reference, options, whether
+// the sensors are noisy and the actuators' delay (a batch mixing them cannot be expressed: one
+// runner per family, batch/engine.hpp). They differ by their initial state and, optionally,
+// their gains, plant, vehicle, disturbances, sensor noise and actuator limits (run_problems).
 
 #include <memory>
 #include <string>
@@ -35,18 +38,16 @@ struct BatchOptions {
   std::string isa;
 };
 
-/// Why the batch path cannot run (pb, scheme) (empty: it can): the continuous scheme, sensor
-/// noise and the actuator model run only in the scalar rollout.
-std::string batch_unsupported(const Problem& pb, Scheme scheme);
-
-struct LaneEnd;  // a lane's end in static texts (batch/lane_rollout.hpp)
+/// Why `p` cannot fly in a lane of a runner made for `runner` (empty: it can): another time
+/// grid, reference, [options], sensing or actuator delay than the runner's problem.
+std::string lane_family_mismatch(const Problem& runner, const Problem& p);
 
 /// The kernel side of a runner (one ISA, one math mode).
 class LaneKernel {
  public:
   virtual ~LaneKernel() = default;
-  virtual void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, LaneEnd* ends) = 0;
-  virtual void run_problems(const Problem* const* problems, int count, LaneEnd* ends) = 0;
+  virtual void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutEnd* ends) = 0;
+  virtual void run_problems(const Problem* const* problems, int count, RolloutEnd* ends) = 0;
   virtual void copy_rows(int lane, long first, long n, StepRecord<double>* out) const = 0;
   virtual void copy_all_rows(long first, long n, StepRecord<double>* const* out) const = 0;
 };
@@ -72,12 +73,11 @@ class BatchRunner {
                 StepRecord<double>* const* rows);
 
   /// Runs `count` (1..lanes()) problems of the runner's family, one per lane: lane i flies
-  /// problems[i]'s initial state, plant, vehicle ([vehicle] m, J), discrete and continuous gains
-  /// and disturbances, each bitwise as rollout(*problems[i], scheme) would. What the lanes
-  /// share is the runner's: Δt, horizon, reference, options; a problem whose Δt, horizon or
-  /// reference differs, or that batch_unsupported() refuses, is refused (std::invalid_argument).
-  /// The caller keeps [options] those of the runner's problem (not compared; a campaign's
-  /// draws and falsify's points change only the per-lane quantities).
+  /// problems[i]'s initial state, plant, vehicle ([vehicle] m, J, actuator limits and lag),
+  /// discrete and continuous gains, disturbances and sensor noise, each bitwise as
+  /// rollout(*problems[i], scheme) would. What the lanes share is the runner's: Δt, horizon,
+  /// reference, options, sensing on or off, the actuators' delay; a problem that differs there
+  /// (lane_family_mismatch) is refused (std::invalid_argument).
   void run_problems(const Problem* const* problems, int count, RolloutResult* results);
   /// run_problems, then every lane's valid rows into rows[i] (lanes() pointers: lanes past
   /// `count` too, each rows[i] with room for steps() + 1 rows) by copy_all_rows.
@@ -98,11 +98,10 @@ class BatchRunner {
   Isa isa_;
   int lanes_;
   long steps_;
-  double dt_, tf_;
-  Reference reference_;
   Scheme scheme_;
   BatchMath math_;
-  std::vector<LaneEnd> ends_;
+  Problem pb_;  // the family: lane_family_mismatch against it
+  std::vector<RolloutEnd> ends_;
   void results_from_ends(int count, RolloutResult* results) const;
 };
 
@@ -122,8 +121,8 @@ inline bool lanes_pay(long steps, int lanes) {
 int lane_width(const BatchOptions& opt = {});
 
 /// The runner for this CPU (or the kernel `opt.isa` or $FTSTUNE_SIMD_ISA names). Throws
-/// std::invalid_argument when batch_unsupported(pb, scheme) is not empty or the named ISA is
-/// unknown, not built or not supported by this CPU; std::runtime_error when no kernel runs here.
+/// std::invalid_argument when the named ISA is unknown, not built or not supported by this CPU;
+/// std::runtime_error when no kernel runs here.
 std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt = {});
 
 /// The ISAs this build has kernels for and this CPU can run, best last.

@@ -10,7 +10,7 @@
 
 #include "batch/batch_rollout.hpp"
 #include "batch/lane.hpp"
-#include "batch/lane_rollout.hpp"
+#include "src/rollout.hpp"
 
 #if !defined(FTSTUNE_KERNEL_ISA_SSE2) && !defined(FTSTUNE_KERNEL_ISA_AVX2) && !defined(FTSTUNE_KERNEL_ISA_AVX512)
 #error "define FTSTUNE_KERNEL_ISA_SSE2, _AVX2 or _AVX512"
@@ -110,25 +110,25 @@ class Kernel final : public LaneKernel {
     m_.steps = d.steps;
     m_.J_inv = d.J_inv.cast<B>();
     m_.record_V_ct = record_V_ct;
+    m_.lane_problem.fill(&pb_);
     base_ = m_;
     ws_.prepare(pb_);
   }
 
-  void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, LaneEnd* ends) override {
-    m_ = base_;  // the problem's plant, vehicle and gains in every lane (run_problems changes them)
+  void run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutEnd* ends) override {
+    m_ = base_;  // the problem's plant, vehicle, gains and disturbances in every lane (run_problems changes them)
     RigidBodyState<B> x;
     for (int l = 0; l < W; ++l) {
       const int s = l < count ? l : 0;
       set_lane(x, l, x0[s]);
       if (gains) set_lane(m_.discrete, l, gains[s]);
     }
-    lane_rollout<B>(m_, x, ws_, reuse_, out_);
+    rollout_lanes<B>(m_, x, ws_, reuse_, out_);
     for (int l = 0; l < count; ++l) ends[l] = out_.end[static_cast<size_t>(l)];
   }
 
-  void run_problems(const Problem* const* pbs, int count, LaneEnd* ends) override {
+  void run_problems(const Problem* const* pbs, int count, RolloutEnd* ends) override {
     RigidBodyState<B> x;
-    LaneDisturbances<B> dist{};
     for (int l = 0; l < W; ++l) {
       const Problem& p = *pbs[l < count ? l : 0];
       const ClosedLoopModel<double> d = closed_loop_model(p, m_.scheme);  // J⁻¹: the scalar's bits
@@ -138,14 +138,10 @@ class Kernel final : public LaneKernel {
       set_lane(m_.J_inv, l, d.J_inv);
       set_lane(m_.discrete, l, d.discrete);
       set_lane(m_.continuous, l, d.continuous);
-      dist.lane[static_cast<size_t>(l)] = &p.disturbance;
+      m_.lane_problem[static_cast<size_t>(l)] = &p;  // disturbances, sensor noise, actuator limits
     }
-    dist.force_any = dist.torque_any = false;
-    for (const Disturbances* d : dist.lane) {
-      dist.force_any = dist.force_any || d->force.kind != DisturbanceKind::none;
-      dist.torque_any = dist.torque_any || d->torque.kind != DisturbanceKind::none;
-    }
-    lane_rollout<B>(m_, x, ws_, reuse_, out_, &dist);
+    m_.lanes_differ = true;
+    rollout_lanes<B>(m_, x, ws_, reuse_, out_);
     for (int l = 0; l < count; ++l) ends[l] = out_.end[static_cast<size_t>(l)];
   }
 
@@ -161,9 +157,11 @@ class Kernel final : public LaneKernel {
       const StepRecord<B>& r = ws_.rows[static_cast<size_t>(first + j)];
       int f = 0;
       for_each_lane_field(r, unused, [&](const B& a, double&) { a.v.store_aligned(buf + W * f++); });
+      const std::uint32_t clipped = r.clipped.bits();
       for (int lane = 0; lane < W; ++lane) {
         StepRecord<double>& o = out[lane][j];
         copy_shared(r, o);
+        o.clipped = (clipped >> lane) & 1u;
         f = 0;
         for_each_lane_field(r, o, [&](const B&, double& x) { x = buf[W * f++ + lane]; });
       }
@@ -200,16 +198,16 @@ class Kernel final : public LaneKernel {
     fn(r.f_applied, o.f_applied);
     v3(r.tau_applied, o.tau_applied);
   }
-  /// The fields every lane shares.
+  /// The fields every lane shares (clipped is a mask: copied beside them).
   static void copy_shared(const StepRecord<B>& r, StepRecord<double>& o) {
     o.k = r.k;
     o.t = r.t;
     o.bd = r.bd;
     o.vd = r.vd;
-    o.clipped = r.clipped;
   }
   static void copy_row(const StepRecord<B>& r, int lane, StepRecord<double>& o) {
     copy_shared(r, o);
+    o.clipped = r.clipped.lane(lane);
     for_each_lane_field(r, o, [lane](const B& a, double& x) { x = a.lane(lane); });
   }
 
@@ -217,7 +215,7 @@ class Kernel final : public LaneKernel {
   bool reuse_;
   ClosedLoopModel<B> m_, base_;
   RolloutWorkspace<B> ws_;
-  LaneOutcome<B> out_;
+  RolloutEnds<B> out_;
 };
 
 /// out[i] = f(x[i], y[i]) for n values, W lanes at a time (a ragged tail padded with 1).

@@ -194,7 +194,7 @@ class Batch {
     else return per_lane(x, [](double t) { return std::log(t); });
   }
 
-  // ---- branch helpers (core/lanes.hpp) ----------------------------------------------------
+  // ---- branch helpers (src/lanes.hpp) ----------------------------------------------------
   friend Batch where(const mask& c, const Batch& a, const Batch& b) {
     return Batch(xsimd::select(c.m, a.v, b.v));
   }
@@ -232,6 +232,31 @@ void fail_where(LaneStatus<A>& s, const Mask<A>& m, StatusCode code, const char*
 template <class A>
 Mask<A> ok_mask(const LaneStatus<A>& s) {
   return !s.failed;
+}
+/// The slow part of merge_failure: lanes `fresh` take s's code and message.
+template <class A>
+void merge_failure_lanes(LaneStatus<A>& into, const LaneStatus<A>& s, const Mask<A>& fresh) {
+  const std::uint32_t b = fresh.bits();
+  for (int i = 0; i < LaneStatus<A>::lanes; ++i)
+    if ((b >> i) & 1u) {
+      into.code[i] = s.code[i];
+      into.msg[i] = s.msg[i];
+    }
+  into.failed = into.failed || s.failed;
+}
+template <class A>
+__attribute__((always_inline)) inline Mask<A> merge_failure(LaneStatus<A>& into, const LaneStatus<A>& s) {
+  const Mask<A> fresh = s.failed && !into.failed;
+  if (!none(fresh)) merge_failure_lanes(into, s, fresh);  // rare: a lane fails
+  return fresh;
+}
+template <class A>
+StatusCode failure_code(const LaneStatus<A>& s, int l) {
+  return s.code[static_cast<size_t>(l)];
+}
+template <class A>
+const char* failure_text(const LaneStatus<A>& s, int l) {
+  return s.msg[static_cast<size_t>(l)];
 }
 
 /// where() for fixed-size Eigen matrices of Batch: lane-wise select of every entry.

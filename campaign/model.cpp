@@ -117,7 +117,7 @@ CampaignModel::CampaignModel(const Problem& base, const CampaignSettings& settin
   serial_ = ++model_serial;
   // the draws change the initial state, the vehicle, the disturbances and the grid: what a
   // lane carries of its own (batch::BatchRunner::run_problems)
-  if (s.plant == CampaignPlant::lgvi && batch::batch_unsupported(base_, s.scheme).empty()) {
+  if (s.plant == CampaignPlant::lgvi) {
     try {
       lane_width_ = batch::lane_width();  // the kernel the runners will use
     } catch (const std::invalid_argument& e) {

@@ -141,8 +141,6 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
 /// state with b0 moved by up to ±1 mm (fixed seed), all in the same run, interleaved in blocks
 /// so that the machine's drift hits every configuration alike; medians of the block rates.
 int bench_batch(const Problem& pb, int repeats) {
-  if (std::string why = batch::batch_unsupported(pb, Scheme::discrete); !why.empty())
-    throw UsageError(pb.source + ": bench --batch: " + why);
   const std::vector<batch::Isa> isas = batch::available_isas();
   struct Config {
     std::string name;

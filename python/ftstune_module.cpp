@@ -604,7 +604,7 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
     const int nthreads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
     ThreadPool pool(nthreads);
     int used = nthreads;  // the threads that get work (the engine's text)
-    if (simd && batch::batch_unsupported(pb, scheme).empty()) {
+    if (simd) {
       // the batched rollout (batch/batch_rollout.hpp, exact math: each lane bitwise equal to
       // rollout()), one runner per thread, each on chunks of `lanes` runs; the rows of each
       // lane copied into its own scalar workspace (copy_all_rows) for the summary and the arrays

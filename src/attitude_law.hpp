@@ -169,14 +169,15 @@ struct ContinuousAttitudeOut {
   T V_psi = T(0);     // ½ ΨᵀJΨ
   T V_morse = T(0);   // k_p <I − Q, K>
   T Vdot = T(0);      // analytic −(ΨᵀLΨ)^{1/p} − k_p κ_r (s_Kᵀs_K)^{1/p}
-  Status status;      // singular where ż_K is unbounded or the torque is not finite
+  law_status_t<T> status;  // singular where ż_K is unbounded or the torque is not finite
 };
 
 /// derived: τ_c = Ω × JΩ − J(ω × QᵀΩ_d) + J QᵀΩ̇_d − κ_r J ż_K − k_p s_K − LΨ/(ΨᵀLΨ)^q,
-///   which gives exactly V̇ = −(ΨᵀLΨ)^{1/p} − k_p κ_r (s_Kᵀ s_K)^{1/p} (spec §7).
+///   which gives exactly V̇ = −(ΨᵀLΨ)^{1/p} − k_p κ_r (s_Kᵀ s_K)^{1/p} (docs/readings.md).
 /// literal: eq (90) as printed, reading "κ_r J(ω + QᵀΩ_d) × z_K" as κ_r (JΩ) × z_K:
 ///   τ_c = J(QᵀΩ̇_d − κ_r ż_K) + (QᵀΩ_d)^ J(QᵀΩ_d − κ_r z_K) + κ_r J(z_K × QᵀΩ_d)
 ///         + κ_r (JΩ) × z_K − k_p s_K − LΨ/(ΨᵀLΨ)^q.
+/// Per lane for a lane type: a singular lane goes on with ż_K = 0 and gets τ = 0.
 template <class T>
 ContinuousAttitudeOut<T> continuous_attitude_law(const ContinuousGainsT<T>& gains, const Mat3<T>& J,
                                                  const Mat3<T>& Q, const Vec3<T>& Omega,
@@ -191,18 +192,26 @@ ContinuousAttitudeOut<T> continuous_attitude_law(const ContinuousGainsT<T>& gain
   const Vec3<T> z = z_K(s, q);
   const Vec3<T> w = s_K_rate(Q, out.omega, gains.K);
   Vec3<T> zdot = Vec3<T>::Zero();
-  if (s2 > T(0)) {
-    const Mat3<T> H = Mat3<T>::Identity() - T(2) * q * s * s.transpose() / s2;  // (93)
-    zdot = H * w / pow_q(s2, q);
-  } else if (!(w.squaredNorm() == T(0))) {
-    out.status = Status::failure(StatusCode::singular, "continuous attitude law (90) singular: s_K = 0 with ds_K/dt != 0");
+  const mask_t<T> s_pos = s2 > T(0);
+  const mask_t<T> singular = !s_pos && !(w.squaredNorm() == T(0));
+  fail_where(out.status, singular, StatusCode::singular,
+             "continuous attitude law (90) singular: s_K = 0 with ds_K/dt != 0");
+  if (all(singular)) {
     out.tau.setZero();
     return out;
+  }
+  if (any(s_pos)) {
+    const T s2s = where(s_pos, s2, T(1));  // lanes with s_K = 0 evaluate at 1 and keep ż_K = 0
+    const Mat3<T> H = Mat3<T>::Identity() - T(2) * q * s * s.transpose() / s2s;  // (93)
+    zdot = H * w / pow_q(s2s, q);
+    if (!all(s_pos)) zdot = where(s_pos, zdot, Vec3<T>(Vec3<T>::Zero()));
   }
   out.Psi = out.omega + gains.kr * z;  // (92)
   const T y = out.Psi.dot(gains.L * out.Psi);
   Vec3<T> damp = Vec3<T>::Zero();
-  if (y > T(0)) damp = gains.L * out.Psi / pow_q(y, q);
+  const mask_t<T> y_pos = y > T(0);
+  if (all(y_pos)) damp = gains.L * out.Psi / pow_q(y, q);
+  else if (any(y_pos)) damp = where(y_pos, Vec3<T>(gains.L * out.Psi / pow_q(where(y_pos, y, T(1)), q)), damp);
   const Vec3<T> Od_dot = Q.transpose() * Omegad_dot;
   if (form == ContinuousTorque::derived) {
     out.tau = Omega.cross(J * Omega) - J * out.omega.cross(Od) + J * Od_dot -
@@ -215,10 +224,9 @@ ContinuousAttitudeOut<T> continuous_attitude_law(const ContinuousGainsT<T>& gain
   out.V_psi = out.Psi.dot(J * out.Psi) / T(2);
   out.V_morse = gains.kp * morse(Q, gains.K);
   out.Vdot = -pow_q(y, T(1) - q) - gains.kp * gains.kr * pow_q(s2, T(1) - q);
-  if (!all_finite(out.tau)) {
-    out.status = Status::failure(StatusCode::singular, "continuous attitude law (90): the torque is not finite");
-    out.tau.setZero();
-  }
+  const mask_t<T> bad = !finite_mask(out.tau);
+  fail_where(out.status, bad, StatusCode::singular, "continuous attitude law (90): the torque is not finite");
+  if (any(bad || singular)) out.tau = where(bad || singular, Vec3<T>(Vec3<T>::Zero()), out.tau);
   return out;
 }
 

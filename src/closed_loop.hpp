@@ -2,8 +2,12 @@
 // The closed loop at one step: a model built once (problem, scheme, plant and gains in the
 // scalar type, Δt) and the controller that evaluates the chosen scheme at step k, writes
 // the law's quantities into the step's row and returns the force vector the plant receives.
+// Written once for every scalar type: double, ceres::Jet, and the SIMD lane types of batch/
+// (W rollouts in lock-step, one per lane, each bitwise its double rollout): every branch on
+// a value is a mask (src/lanes.hpp), and a lane that fails records its failure and stops
+// mattering to the others (ControllerMemory::running).
 //
-// Step k, discrete scheme (spec §5, "predictive" desired attitude):
+// Step k, discrete scheme ("predictive" desired attitude, docs/readings.md):
 //   φ_k  = position law (47) at (b_k, v_k)           → R_d,k, f_k
 //   R_{k+1} = R_k exp(Δt Ω_k^), (b_{k+1}, v_{k+1}) from (15) with f_k (no disturbance)
 //   φ_{k+1} → R_d,k+1, f_{k+1};  (b_{k+2}, v_{k+2}) → φ_{k+2} → R_d,k+2
@@ -16,6 +20,7 @@
 // step; Ω_d,k and Ω̇_d,k = (Ω_d,k+1 − Ω_d,k)/Δt from the same one- and two-step
 // prediction of its own desired attitude, or by backward differences (Ω_d,0 = Ω̇_d,0 = 0).
 
+#include <array>
 #include <type_traits>
 #include <vector>
 
@@ -48,8 +53,14 @@ struct ClosedLoopModel {
   /// run reads; simulate's trajectory shows it). The continuous scheme always records it.
   bool record_V_ct = true;
   bool records_V_ct() const { return record_V_ct || scheme == Scheme::continuous; }
+  /// Each lane's problem (a plain scalar: `problem`), for what a lane may have of its own
+  /// besides the plant, vehicle and gains above: disturbances, sensor noise, actuator limits.
+  /// Everything else (options, reference, time grid, the delay) is `problem`'s for all lanes.
+  std::array<const Problem*, lane_traits<T>::lanes> lane_problem{};
+  bool lanes_differ = false;  // some lane's problem is not `problem`
 
   const Problem& pb() const { return *problem; }
+  const Problem& lane_pb(int l) const { return *lane_problem[static_cast<size_t>(l)]; }
 };
 
 /// The model of `pb` with its scheme and the given plant and gains (`pb` must outlive it).
@@ -67,6 +78,7 @@ ClosedLoopModel<T> closed_loop_model(const Problem& pb, Scheme scheme, const Pla
   m.dt = T(pb.scenario.dt);
   m.steps = pb.steps();
   m.J_inv = m.vehicle.J.inverse();
+  m.lane_problem.fill(&pb);
   return m;
 }
 
@@ -80,7 +92,7 @@ template <class T>
 struct ForceAt {
   long step = -1;
   Vec3<T> b, v;
-  Status status;                   // the law and the desired attitude are defined
+  law_status_t<T> status;          // the law and the desired attitude are defined
   Vec3<T> phi;                     // force vector (N)
   Mat3<T> Rd;                      // desired attitude from phi
   DiscretePositionOut<T> pos;      // the discrete law's quantities (discrete scheme)
@@ -102,7 +114,7 @@ mask_t<typename DA::Scalar> same_values(const Eigen::MatrixBase<DA>& a, const Ei
   return m;
 }
 
-/// What step k's discrete attitude law leaves for step k+1 (spec §5, predictive): when the plant
+/// What step k's discrete attitude law leaves for step k+1 (predictive): when the plant
 /// reached the predicted state, step k+1's Q_k is step k's Q_{k+1} (= R_d,k+1ᵀ R_k F_k, and
 /// R_{k+1} = R_k F_k is the same product) and its Ω_d,k is step k's Ω_d,k+1 (the same R_d,k+1,
 /// R_d,k+2). Step k+1 reuses z_K(Q_{k+1}) (60) and Ω_d,k+1 only where its own inputs equal these
@@ -151,6 +163,7 @@ struct AttitudeCarry {
 /// A step uses at most three entries (steps k, k+1, k+2), pinned while it runs.
 template <class T>
 struct ControllerMemory {
+  mask_t<T> running = mask_t<T>(true);  // lanes still running: memo entries must match on these
   bool has_prev = false;
   Mat3<T> Rd_prev = Mat3<T>::Identity();
   Vec3<T> Omegad_prev = Vec3<T>::Zero();
@@ -160,6 +173,23 @@ struct ControllerMemory {
   int next = 0;
   unsigned pinned = 0;
   AttitudeCarry<T> carry;
+};
+
+/// Each lane's first failure within one step of the controller, and where it happened (the
+/// prefix of its message: "" for the law at k itself).
+template <class T>
+struct StepFailure {
+  law_status_t<T> status;
+  std::array<const char*, lane_traits<T>::lanes> at{};
+
+  /// Lanes failing in `s` and not before take its failure, at `where_`.
+  void add(const law_status_t<T>& s, const char* where_) {
+    const mask_t<T> fresh = merge_failure(status, s);
+    if (none(fresh)) return;
+    for (int l = 0; l < lane_traits<T>::lanes; ++l)
+      if (lane_of(fresh, l)) at[static_cast<size_t>(l)] = where_;
+  }
+  mask_t<T> failed() const { return !ok_mask(status); }
 };
 
 namespace detail {
@@ -177,22 +207,24 @@ T continuous_translational_V(const ContinuousGainsT<T>& cg, const Vec3<T>& b_err
 }
 }  // namespace detail
 
-/// The discrete position scores of a row (spec §8: both schemes are scored with them):
+/// The discrete position scores of a row (both schemes are scored with them, docs/readings.md):
 /// V_pos (35) with the discrete P, l_k (37) and 𝒱_l (46) (zero where the law is singular).
 template <class T>
 void record_position_scores(StepRecord<T>& row, const PositionErrors<T>& e, const DiscretePositionOut<T>& pd,
                             const Mat3<T>& P) {
   row.V_pos = e.b_err.dot(P * e.b_err) / T(2);
-  row.l = pd.status.ok() ? pd.l : Vec3<T>::Zero();
-  row.V_l = pd.status.ok() ? pd.V_l : T(0);
+  const mask_t<T> ok = ok_mask(pd.status);
+  row.l = where(ok, pd.l, Vec3<T>(Vec3<T>::Zero()));
+  row.V_l = where(ok, pd.V_l, T(0));
 }
 
 /// The same from the law's output alone, whose V_pos is (35) at the row's state.
 template <class T>
 void record_position_scores(StepRecord<T>& row, const DiscretePositionOut<T>& pd) {
   row.V_pos = pd.V_pos;
-  row.l = pd.status.ok() ? pd.l : Vec3<T>::Zero();
-  row.V_l = pd.status.ok() ? pd.V_l : T(0);
+  const mask_t<T> ok = ok_mask(pd.status);
+  row.l = where(ok, pd.l, Vec3<T>(Vec3<T>::Zero()));
+  row.V_l = where(ok, pd.V_l, T(0));
 }
 
 /// The attitude part of a row from the discrete law's output.
@@ -252,19 +284,21 @@ class ClosedLoop {
     row.att_err = attitude_error_angle(Q);
   }
 
-  /// Sets the force vector the plant receives, F = exp(Δt Ω_k^) and R1 = R_k F (the attitude
-  /// the plant reaches, which the prediction needs too); a failed status when the law is
-  /// singular at this step.
-  Status control(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
-                 Vec3<T>& applied_force, Mat3<T>& F, Mat3<T>& R1) const {
+  /// The law at step k on the state it reads, x: the row's law columns, the force vector the
+  /// law believes the plant receives (f R e3, or φ), F = exp(Δt Ω_k^) and R1 = R_k F (the
+  /// attitude the plant reaches, which the prediction needs too). Each lane's first failure
+  /// goes into `fail`; the step ends early once every running lane has failed.
+  void control(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
+               Vec3<T>& applied_force, Mat3<T>& F, Mat3<T>& R1, StepFailure<T>& fail) const {
     mem.pinned = 0;
     F = so3_exp(m_.dt * x.Omega);
     R1 = x.R * F;
-    // Scores common to both schemes (spec §8): discrete V_pos, V_l and continuous V_ct.
+    // Scores common to both schemes: discrete V_pos, V_l and continuous V_ct.
     const ForceAt<T>* s0 = nullptr;
     if (m_.scheme == Scheme::discrete) {
       s0 = &law_at(k, x.b, x.v, mem);
-      if (!s0->pos.status.ok()) return s0->pos.status;
+      fail.add(s0->pos.status, "");
+      if (done(fail, mem)) return;
       record_position_scores(row, s0->pos);  // the law's own V_pos (35): the same expression
     } else {
       const PositionErrors<T> e = errors(x.b, x.v, k);
@@ -278,15 +312,21 @@ class ClosedLoop {
       row.V_ct = T(0);
     }
     if (m_.scheme == Scheme::continuous) s0 = &law_at(k, x.b, x.v, mem);
-    if (!s0->status.ok()) return s0->status;
+    fail.add(s0->status, "");
+    if (done(fail, mem)) return;
     row.phi = s0->phi;
     row.f = thrust_magnitude(s0->phi, x.R, pb_.options.thrust);
     applied_force = applied(s0->phi, row.f, x.R);
-    return m_.scheme == Scheme::discrete ? control_discrete(k, x, mem, row, applied_force, F, R1, *s0)
-                                         : control_continuous(k, x, mem, row, applied_force, R1, *s0);
+    if (m_.scheme == Scheme::discrete) control_discrete(k, x, mem, row, applied_force, F, R1, *s0, fail);
+    else control_continuous(k, x, mem, row, applied_force, R1, *s0, fail);
   }
 
  private:
+  /// Every lane still running has failed this step (a plain scalar: the step failed).
+  static bool done(const StepFailure<T>& fail, const ControllerMemory<T>& mem) {
+    return all(fail.failed() || !mem.running);
+  }
+
   PositionErrors<T> errors(const Vec3<T>& b, const Vec3<T>& v, long j) const {
     return discrete_position_errors(b, v, ref_[j].b, ref_[j + 1].b, ref_[j + 2].b, m_.dt);
   }
@@ -296,13 +336,14 @@ class ClosedLoop {
   }
 
   /// The scheme's own position law (and the desired attitude it implies) at (b, v), step j:
-  /// an entry of mem.memo, valid until the next control() call.
+  /// an entry of mem.memo, valid until the next control() call. An entry serves when its
+  /// inputs match on every running lane (the same inputs give the same bits).
   const ForceAt<T>& law_at(long j, const Vec3<T>& b, const Vec3<T>& v, ControllerMemory<T>& mem) const {
-    if constexpr (std::is_same_v<T, double>) {
+    if constexpr (reuse_by_bits_v<T>) {
       if (mem.reuse)
         for (int i = 0; i < ControllerMemory<T>::kSlots; ++i) {
           const ForceAt<T>& m = mem.memo[i];
-          if (m.step == j && (m.b.array() == b.array()).all() && (m.v.array() == v.array()).all()) {
+          if (m.step == j && all(!mem.running || (same_values(m.b, b) && same_values(m.v, v)))) {
             mem.pinned |= 1u << i;
             return m;
           }
@@ -329,53 +370,54 @@ class ClosedLoop {
       out.phi = o.phi;
       out.status = o.status;
     }
-    if (out.status.ok()) {
-      DesiredAttitude<T> d = desired_attitude(out.phi, pb_.options.heading);
-      out.status = std::move(d.status);
+    if (any(ok_mask(out.status))) {
+      const DesiredAttitude<T> d = desired_attitude(out.phi, pb_.options.heading);
+      merge_failure(out.status, d.status);
       out.Rd = d.Rd;
     }
     return out;
   }
 
-  /// One- and two-step prediction of the desired attitude (spec §5): R_d,k+1, R_d,k+2.
-  Status predict(long k, const RigidBodyState<T>& x, const Mat3<T>& R1, const Vec3<T>& applied0,
-                 ControllerMemory<T>& mem, Mat3<T>& Rd1, Mat3<T>& Rd2) const {
+  /// One- and two-step prediction of the desired attitude: the memo entries of steps k+1 and
+  /// k+2 (R_d,k+1, R_d,k+2), or nullptr once every running lane has failed.
+  std::pair<const ForceAt<T>*, const ForceAt<T>*> predict(long k, const RigidBodyState<T>& x, const Mat3<T>& R1,
+                                                          const Vec3<T>& applied0, ControllerMemory<T>& mem,
+                                                          StepFailure<T>& fail) const {
     Vec3<T> b1, v1, b2, v2;
     const Vec3<T> zero = Vec3<T>::Zero();
     translational_step(m_.plant, m_.dt, x.b, x.v, applied0, zero, b1, v1);
     const ForceAt<T>& s1 = law_at(k + 1, b1, v1, mem);
-    if (!s1.status.ok()) return Status::failure(s1.status.code, "at the predicted step k+1: " + s1.status.message());
+    fail.add(s1.status, "at the predicted step k+1: ");
+    if (done(fail, mem)) return {nullptr, nullptr};
     const T f1 = thrust_magnitude(s1.phi, R1, pb_.options.thrust);
     translational_step(m_.plant, m_.dt, b1, v1, applied(s1.phi, f1, R1), zero, b2, v2);
     const ForceAt<T>& s2 = law_at(k + 2, b2, v2, mem);
-    if (!s2.status.ok()) return Status::failure(s2.status.code, "at the predicted step k+2: " + s2.status.message());
-    Rd1 = s1.Rd;
-    Rd2 = s2.Rd;
-    return {};
+    fail.add(s2.status, "at the predicted step k+2: ");
+    if (done(fail, mem)) return {nullptr, nullptr};
+    return {&s1, &s2};
   }
 
-  Status control_discrete(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
-                          const Vec3<T>& applied_force, const Mat3<T>& F, const Mat3<T>& R1,
-                          const ForceAt<T>& s0) const {
+  void control_discrete(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
+                        const Vec3<T>& applied_force, const Mat3<T>& F, const Mat3<T>& R1, const ForceAt<T>& s0,
+                        StepFailure<T>& fail) const {
     const T dt = m_.dt;
     AttitudeLawInput<T> in;
     in.Q = s0.Rd.transpose() * x.R;
     in.F = F;
     in.Omega = x.Omega;
-    if (pb_.options.desired_attitude == DesiredAttitudeMode::predictive) {
-      Mat3<T> Rd1, Rd2;
-      if (Status st = predict(k, x, R1, applied_force, mem, Rd1, Rd2); !st.ok()) return st;
-      in.Omegad = mem.carry.desired_rate(s0.Rd, Rd1, dt, true);
+    const bool predictive = pb_.options.desired_attitude == DesiredAttitudeMode::predictive;
+    std::pair<const ForceAt<T>*, const ForceAt<T>*> s12{nullptr, nullptr};
+    if (predictive) {
+      s12 = predict(k, x, R1, applied_force, mem, fail);
+      if (!s12.first) return;
+      const Mat3<T>& Rd1 = s12.first->Rd;
+      const Mat3<T>& Rd2 = s12.second->Rd;
+      in.Omegad = mem.carry.desired_rate(s0.Rd, Rd1, dt, mem.running);
       in.Omegad_next = so3_log(Rd1.transpose() * Rd2) / dt;
       in.Q_next = Rd1.transpose() * R1;
-      mem.carry.offer_z(in, true);
-      const DiscreteAttitudeOut<T> att = discrete_attitude_law(m_.discrete, m_.plant.J, in, dt);
-      if (!att.status.ok()) return att.status;
-      mem.carry.keep(in, att, Rd1, Rd2);
-      record_attitude(row, att, s0.Rd, in.Omegad, in.Q);
-      return {};
+      mem.carry.offer_z(in, mem.running);
     } else {
-      in.Omegad = mem.has_prev ? Vec3<T>(so3_log(mem.Rd_prev.transpose() * s0.Rd) / dt) : Vec3<T>::Zero();
+      in.Omegad = mem.has_prev ? Vec3<T>(so3_log(mem.Rd_prev.transpose() * s0.Rd) / dt) : Vec3<T>(Vec3<T>::Zero());
       const Mat3<T> Fd = so3_exp(dt * in.Omegad);
       in.Omegad_next = in.Omegad;
       in.Q_next = Fd.transpose() * in.Q * F;  // eq (17)
@@ -383,20 +425,22 @@ class ClosedLoop {
       mem.Rd_prev = s0.Rd;
     }
     const DiscreteAttitudeOut<T> att = discrete_attitude_law(m_.discrete, m_.plant.J, in, dt);
-    if (!att.status.ok()) return att.status;
+    fail.add(att.status, "");
+    if (done(fail, mem)) return;
+    if (predictive) mem.carry.keep(in, att, s12.first->Rd, s12.second->Rd);
     record_attitude(row, att, s0.Rd, in.Omegad, in.Q);
-    return {};
   }
 
-  Status control_continuous(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
-                            const Vec3<T>& applied_force, const Mat3<T>& R1, const ForceAt<T>& s0) const {
+  void control_continuous(long k, const RigidBodyState<T>& x, ControllerMemory<T>& mem, StepRecord<T>& row,
+                          const Vec3<T>& applied_force, const Mat3<T>& R1, const ForceAt<T>& s0,
+                          StepFailure<T>& fail) const {
     const T dt = m_.dt;
     Vec3<T> Omegad, Omegad_dot;
     if (pb_.options.desired_rates == DesiredRates::predictive) {
-      Mat3<T> Rd1, Rd2;
-      if (Status st = predict(k, x, R1, applied_force, mem, Rd1, Rd2); !st.ok()) return st;
-      Omegad = so3_log(s0.Rd.transpose() * Rd1) / dt;
-      const Vec3<T> Omegad1 = so3_log(Rd1.transpose() * Rd2) / dt;
+      const auto [s1, s2] = predict(k, x, R1, applied_force, mem, fail);
+      if (!s1) return;
+      Omegad = so3_log(s0.Rd.transpose() * s1->Rd) / dt;
+      const Vec3<T> Omegad1 = so3_log(s1->Rd.transpose() * s2->Rd) / dt;
       Omegad_dot = (Omegad1 - Omegad) / dt;
     } else {
       if (mem.has_prev) {
@@ -413,9 +457,9 @@ class ClosedLoop {
     const Mat3<T> Q = s0.Rd.transpose() * x.R;
     const ContinuousAttitudeOut<T> att = continuous_attitude_law(
         m_.continuous, m_.plant.J, Q, x.Omega, Omegad, Omegad_dot, pb_.options.continuous_torque);
-    if (!att.status.ok()) return att.status;
+    fail.add(att.status, "");
+    if (done(fail, mem)) return;
     record_attitude(row, att, s0.Rd, Omegad, Q);
-    return {};
   }
 
   const ClosedLoopModel<T>& m_;

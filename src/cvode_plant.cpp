@@ -390,44 +390,61 @@ ContinuousLyapunov continuous_lyapunov(const Problem& pb, double t, const RigidB
   return {e.status, e.V, e.Vdot};
 }
 
-RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, RolloutWorkspace<double>& ws,
-                            CvodeStats& stats) {
-  stats = CvodeStats{};
-  if (mode == CvodeMode::continuous && scheme != Scheme::continuous)
-    throw std::invalid_argument(
-        "continuous mode runs the continuous scheme only (the discrete law has no continuous-time form)");
-  ws.require_fits(pb);
-  const bool sensing = pb.sensor.enabled(), actuating = pb.vehicle.actuators.any();
-  if (mode == CvodeMode::continuous && (sensing || actuating))
-    throw std::invalid_argument(
-        "continuous mode puts the law inside the ODE: it has no samples for [sensor] noise or the actuators' delay, "
-        "saturation and lag; use --mode sampled");
-  const Plant vehicle = pb.vehicle_plant();
-  LoopData data;
-  data.pb = &pb;
-  data.vehicle = &vehicle;
-  data.mode = mode;
-  Cvode cv(pb.cvode, &loop_rhs, &data);
-  if (cv.ok() && mode == CvodeMode::continuous && pb.cvode.v_stop > 0) cv.set_root(&stop_root);
-  if (!cv.ok()) {
-    stats.message = cv.message();
-    return RolloutResult::failed(StatusCode::solver_failed, "CVODE could not be set up: " + cv.message(), 0, 0, false);
+namespace {
+
+/// The CVODE plant as the closed loop's plant step (fly, src/step_kernel.hpp): the input the
+/// kernel holds over [t_k, t_k+1), integrated from a restart at t_k (the input is
+/// discontinuous there); the state at t_{k+1} renormalised.
+struct CvodeStep {
+  Cvode& cv;
+  LoopData& data;
+  CvodeStats& stats;
+  double dt;
+  double y[kN];
+
+  void at_state(long, const RigidBodyState<double>& x) {
+    const double orth = orthogonality_error(x.R);
+    stats.max_orthogonality_error = std::max(stats.max_orthogonality_error, orth);
+    stats.final_orthogonality_error = orth;
   }
+  bool step(long k, const RigidBodyState<double>& x, StepKernel<double>& kernel, RigidBodyState<double>& next) {
+    const double t = k * dt;
+    data.held = kernel.held_input(k);
+    data.t_k = t;
+    data.R_k = x.R;
+    data.k = k;
+    data.error.clear();
+    if (!cv.restart(t, y)) {
+      stats.message = cv.message();
+      kernel.stop_solver(Status::failure(StatusCode::solver_failed, "CVODE restart failed: " + cv.message()), k, k + 1);
+      return false;
+    }
+    ++stats.restarts;
+    double t_reached = t;
+    const int flag = cv.advance((k + 1) * dt, y, t_reached);
+    cv.accumulate(stats);
+    if (flag < 0) {
+      stats.message = cv.message();
+      if (!data.error.empty()) stats.message += " [" + data.error + "]";
+      kernel.stop_solver(Status::failure(StatusCode::solver_failed, stats.message), k + 1, k + 1);
+      return false;
+    }
+    stats.max_quaternion_drift = std::max(stats.max_quaternion_drift, unpack(y, next));
+    pack(next, y);
+    return true;
+  }
+};
+
+/// The continuous mode: the continuous FTS law inside the right-hand side, sampled into ws.
+RolloutResult rollout_continuous_mode(const Problem& pb, Cvode& cv, LoopData& data, RolloutWorkspace<double>& ws,
+                                      CvodeStats& stats) {
   const long N = ws.steps;
   const double dt = pb.scenario.dt;
-  const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
-  const ClosedLoop<double> loop(model, ws.ref);
-  ControllerMemory<double> mem;
   RigidBodyState<double> x = initial_state<double>(pb);
-  const bool fully_actuated = pb.options.coupling == Coupling::fully_actuated;
-  Command<double> trim;
-  trim.f = vehicle.m * vehicle.g;
-  trim.phi = Vec3d(0, 0, trim.f);
-  ActuatorChain<double> actuators(pb.vehicle.actuators, trim, dt, ws.delay_line);
   if (ws.reference_non_finite >= 0)
-    return RolloutResult::failed(StatusCode::non_finite, "the reference b_d(t) or its derivatives overflow", 0, 0,
+    return RolloutResult::failed(StatusCode::non_finite, reference_overflow_message(ws.reference_non_finite), 0, 0,
                                  false);
-  if (!state_within_bounds(pb, x, ws.ref[0].b)) {
+  if (!all(within_bounds(pb, x, ws.ref[0].b))) {
     begin_row(ws.rows[0], 0, 0.0, x, ws.ref[0]);
     return RolloutResult::failed(StatusCode::diverged, std::string("initial state: ") + kLeftBounds, 0, 0);
   }
@@ -439,35 +456,18 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     const double orth = orthogonality_error(x.R);
     stats.max_orthogonality_error = std::max(stats.max_orthogonality_error, orth);
     stats.final_orthogonality_error = orth;
-    if (mode == CvodeMode::sampled) {
-      Mat3d F, R1;
-      Vec3d applied;
-      const RigidBodyState<double> xm = sensing ? pb.sensor.measure<double>(x, k) : x;
-      if (Status st = loop.control(k, xm, mem, row, applied, F, R1); !st.ok()) return {std::move(st), k, k, k + 1};
-      if (sensing) loop.rescore(k, x, row);
-      if (const char* what = row.first_non_finite())
-        return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
-      const Command<double> cmd{row.f, row.tau, row.phi};
-      data.held = actuating ? actuators.apply(k, cmd, fully_actuated) : AppliedInput<double>{cmd, cmd, cmd, false};
-      data.t_k = row.t;
-      data.R_k = x.R;
-      row.f_applied = data.held.mean.f;
-      row.tau_applied = data.held.mean.tau;
-      row.clipped = data.held.clipped;
-    } else {
-      const ContinuousEval e = continuous_law(pb, row.t, x, k);
-      if (!e.status.ok()) return {e.status, k, k, k + 1};
-      score_row(pb, ws, k, row);
-      row.phi = e.phi;
-      row.f = thrust_magnitude(e.phi, x.R, pb.options.thrust);
-      record_attitude(row, e.att, e.Rd, e.Omegad, Mat3d(e.Rd.transpose() * x.R));
-      row.V_ct = e.pos.V_ct;
-      row.f_applied = row.f;
-      row.tau_applied = row.tau;
-      row.clipped = false;
-      if (const char* what = row.first_non_finite())
-        return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
-    }
+    const ContinuousEval e = continuous_law(pb, row.t, x, k);
+    if (!e.status.ok()) return {e.status, k, k, k + 1};
+    score_row(pb, ws, k, row);
+    row.phi = e.phi;
+    row.f = thrust_magnitude(e.phi, x.R, pb.options.thrust);
+    record_attitude(row, e.att, e.Rd, e.Omegad, Mat3d(e.Rd.transpose() * x.R));
+    row.V_ct = e.pos.V_ct;
+    row.f_applied = row.f;
+    row.tau_applied = row.tau;
+    row.clipped = false;
+    if (const char* what = row.first_non_finite())
+      return RolloutResult::failed(StatusCode::non_finite, std::string(what) + " is not finite (overflow)", k, k);
     RolloutResult res;
     if (k == N || stats.converged_early) {
       res.rows = res.state_rows = k + 1;
@@ -498,12 +498,48 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
     }
     stats.max_quaternion_drift = std::max(stats.max_quaternion_drift, unpack(y, x));
     pack(x, y);
-    if (!state_within_bounds(pb, x, ws.ref[k + 1].b)) {
+    if (!all(within_bounds(pb, x, ws.ref[k + 1].b))) {
       begin_row(ws.rows[k + 1], k + 1, (k + 1) * dt, x, ws.ref[k + 1]);
       return RolloutResult::failed(StatusCode::diverged, kLeftBounds, k + 1, k + 1);
     }
   }
   return RolloutResult{};  // not reached: the loop returns at k == N
+}
+
+}  // namespace
+
+RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, RolloutWorkspace<double>& ws,
+                            CvodeStats& stats) {
+  stats = CvodeStats{};
+  if (mode == CvodeMode::continuous && scheme != Scheme::continuous)
+    throw std::invalid_argument(
+        "continuous mode runs the continuous scheme only (the discrete law has no continuous-time form)");
+  ws.require_fits(pb);
+  if (mode == CvodeMode::continuous && (pb.sensor.enabled() || pb.vehicle.actuators.any()))
+    throw std::invalid_argument(
+        "continuous mode puts the law inside the ODE: it has no samples for [sensor] noise or the actuators' delay, "
+        "saturation and lag; use --mode sampled");
+  const Plant vehicle = pb.vehicle_plant();
+  LoopData data;
+  data.pb = &pb;
+  data.vehicle = &vehicle;
+  data.mode = mode;
+  Cvode cv(pb.cvode, &loop_rhs, &data);
+  if (cv.ok() && mode == CvodeMode::continuous && pb.cvode.v_stop > 0) cv.set_root(&stop_root);
+  if (!cv.ok()) {
+    stats.message = cv.message();
+    return RolloutResult::failed(StatusCode::solver_failed, "CVODE could not be set up: " + cv.message(), 0, 0, false);
+  }
+  if (mode == CvodeMode::continuous) return rollout_continuous_mode(pb, cv, data, ws, stats);
+  // sampled: the closed loop's own step (src/step_kernel.hpp) with CVODE as its plant
+  const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
+  const RigidBodyState<double> x0 = initial_state<double>(pb);
+  RolloutEnds<double> ends;
+  StepKernel<double> kernel(model, ws, true, ends);
+  CvodeStep plant{cv, data, stats, pb.scenario.dt, {}};
+  pack(x0, plant.y);
+  fly(kernel, x0, plant);
+  return ends.end[0].result();
 }
 
 Status integrate_open_loop(const Plant& plant, const CvodeSettings& settings, const RigidBodyState<double>& x0,

@@ -67,6 +67,18 @@ inline void fail_where(Status& s, bool m, StatusCode code, const char* why) {
 /// The lanes whose status is ok (a plain scalar: status.ok()).
 inline bool ok_mask(const Status& s) { return s.ok(); }
 
+/// Lanes failing in `s` and not in `into` take s's failure (the first failure of a lane is
+/// kept); returns those lanes.
+inline bool merge_failure(Status& into, const Status& s) {
+  if (!into.ok() || s.ok()) return false;
+  into = s;
+  return true;
+}
+
+/// Lane l's failure code, and its static message (nullptr: the status owns its message).
+inline StatusCode failure_code(const Status& s, int) { return s.code; }
+inline const char* failure_text(const Status&, int) { return nullptr; }
+
 /// Every coefficient finite, per lane (a plain scalar: all_finite).
 template <class D>
 mask_t<typename D::Scalar> finite_mask(const Eigen::MatrixBase<D>& X) {
@@ -74,6 +86,51 @@ mask_t<typename D::Scalar> finite_mask(const Eigen::MatrixBase<D>& X) {
   mask_t<typename D::Scalar> m = isfinite(X(0));
   for (Eigen::Index i = 1; i < X.size(); ++i) m = m && isfinite(X(i));
   return m;
+}
+
+/// A T whose lane l is f(l), a double (a plain scalar: T(f(0))): per-lane data of a lane type
+/// (each lane's problem) from the doubles of each lane.
+template <class T, class F>
+T from_lanes(F&& f) {
+  if constexpr (is_lane_type_v<T>) {
+    T r(0.0);
+    for (int l = 0; l < lane_traits<T>::lanes; ++l) r.set_lane(l, f(l));
+    return r;
+  } else {
+    return T(f(0));
+  }
+}
+
+/// A mask whose lane l is f(l), a bool (a plain scalar: f(0)).
+template <class T, class F>
+mask_t<T> mask_from_lanes(F&& f) {
+  if constexpr (is_lane_type_v<T>) {
+    return from_lanes<T>([&](int l) { return f(l) ? 1.0 : 0.0; }) > T(0);
+  } else {
+    return f(0);
+  }
+}
+
+/// A fixed-size matrix of T whose lane l is f(l), a matrix of double (a plain scalar: f(0)).
+template <class T, int R, int C, class F>
+Eigen::Matrix<T, R, C> matrix_from_lanes(F&& f) {
+  if constexpr (is_lane_type_v<T>) {
+    Eigen::Matrix<T, R, C> out = Eigen::Matrix<T, R, C>::Constant(T(0.0));
+    for (int l = 0; l < lane_traits<T>::lanes; ++l) {
+      const Eigen::Matrix<double, R, C> v = f(l);
+      for (Eigen::Index i = 0; i < v.size(); ++i) out(i).set_lane(l, v(i));
+    }
+    return out;
+  } else {
+    return Eigen::Matrix<double, R, C>(f(0)).template cast<T>();
+  }
+}
+
+/// Lane l of a mask (a plain scalar: the bool itself).
+inline bool lane_of(bool m, int) { return m; }
+template <class M>
+auto lane_of(const M& m, int l) -> decltype(m.lane(l)) {
+  return m.lane(l);
 }
 
 /// s = sin(x), c = cos(x); a lane type overloads it (sincos per lane).

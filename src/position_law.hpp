@@ -129,10 +129,11 @@ struct ContinuousPositionOut {
   Vec3<T> sigma;   // σ
   T V_ct = T(0);   // ½b̃ᵀb̃ + σᵀσ/(2κ_t)
   T Vdot = T(0);   // analytic −κ_t (b̃ᵀb̃)^{1/p} − (σᵀP_rσ)^{1/p}
-  Status status;      // singular where the law is undefined or its output is not finite
+  law_status_t<T> status;  // singular where the law is undefined or its output is not finite
 };
 
-/// b_err, v_err against the analytic reference at t; ad = v̇_d(t).
+/// b_err, v_err against the analytic reference at t; ad = v̇_d(t). Per lane for a lane type
+/// (src/lanes.hpp): a singular lane goes on with z = ż = 0 and gets φ = 0.
 template <class T>
 ContinuousPositionOut<T> continuous_position_law(const ContinuousGainsT<T>& gains,
                                                  const PlantT<T>& plant, const Vec3<T>& b_err,
@@ -141,28 +142,37 @@ ContinuousPositionOut<T> continuous_position_law(const ContinuousGainsT<T>& gain
   const T q = gains.q();
   const T x = b_err.squaredNorm();
   Vec3<T> z = Vec3<T>::Zero(), zdot = Vec3<T>::Zero();
-  if (x > T(0)) {
-    const T xq = pow_q(x, q);
-    z = b_err / xq;                                                        // (94)
-    zdot = v_err / xq - T(2) * q * b_err.dot(v_err) * b_err / (xq * x);    // (95)
-  } else if (!(v_err.squaredNorm() == T(0))) {
-    out.status = Status::failure(StatusCode::singular, "continuous position law (91) singular: b_err = 0 with v_err != 0");
+  const mask_t<T> x_pos = x > T(0);
+  const mask_t<T> singular = !x_pos && !(v_err.squaredNorm() == T(0));
+  fail_where(out.status, singular, StatusCode::singular, "continuous position law (91) singular: b_err = 0 with v_err != 0");
+  if (all(singular)) {
     out.phi.setZero();
     return out;
+  }
+  if (any(x_pos)) {
+    const T xs = where(x_pos, x, T(1));  // lanes with b̃ = 0 evaluate at 1 and keep z = ż = 0
+    const T xq = pow_q(xs, q);
+    z = b_err / xq;                                                         // (94)
+    zdot = v_err / xq - T(2) * q * b_err.dot(v_err) * b_err / (xq * xs);    // (95)
+    if (!all(x_pos)) {
+      z = where(x_pos, z, Vec3<T>(Vec3<T>::Zero()));
+      zdot = where(x_pos, zdot, Vec3<T>(Vec3<T>::Zero()));
+    }
   }
   out.sigma = v_err + gains.kt * z;
   const T y = out.sigma.dot(gains.Pr * out.sigma);
   Vec3<T> damp = Vec3<T>::Zero();
-  if (y > T(0)) damp = gains.Pr * out.sigma / pow_q(y, q);
+  const mask_t<T> y_pos = y > T(0);
+  if (all(y_pos)) damp = gains.Pr * out.sigma / pow_q(y, q);
+  else if (any(y_pos)) damp = where(y_pos, Vec3<T>(gains.Pr * out.sigma / pow_q(where(y_pos, y, T(1)), q)), damp);
   const Vec3<T> e3(T(0), T(0), T(1));
   const Vec3<T> phic = plant.g * e3 - ad + gains.kt * (zdot + b_err) + gains.kt * damp;  // (91)
   out.phi = plant.m * phic;
   out.V_ct = x / T(2) + out.sigma.squaredNorm() / (T(2) * gains.kt);
   out.Vdot = -gains.kt * pow_q(x, T(1) - q) - pow_q(y, T(1) - q);
-  if (!all_finite(out.phi)) {
-    out.status = Status::failure(StatusCode::singular, "continuous position law (91): the force is not finite");
-    out.phi.setZero();
-  }
+  const mask_t<T> bad = !finite_mask(out.phi);
+  fail_where(out.status, bad, StatusCode::singular, "continuous position law (91): the force is not finite");
+  if (any(bad || singular)) out.phi = where(bad || singular, Vec3<T>(Vec3<T>::Zero()), out.phi);
   return out;
 }
 

@@ -89,6 +89,13 @@ struct Options {
   Vec3d heading = Vec3d(1, 0, 0);        // b1c
   double max_position_error = 1e4;       // m: a rollout beyond this has diverged
   double max_angular_velocity = 1e4;     // rad/s: likewise
+
+  friend bool operator==(const Options& a, const Options& b) {
+    return a.thrust == b.thrust && a.desired_attitude == b.desired_attitude && a.coupling == b.coupling &&
+           a.continuous_torque == b.continuous_torque && a.desired_rates == b.desired_rates && a.heading == b.heading &&
+           a.max_position_error == b.max_position_error && a.max_angular_velocity == b.max_angular_velocity;
+  }
+  friend bool operator!=(const Options& a, const Options& b) { return !(a == b); }
 };
 
 /// SUNDIALS CVODE settings of the continuous-time plant ([cvode] in a problem file).

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "src/lanes.hpp"
 #include "src/problem.hpp"
 #include "src/status.hpp"
 #include "src/vehicle.hpp"
@@ -39,7 +40,7 @@ struct StepRecord {
   T att_err = T(0);   // eq (96)
   T f_applied = T(0);       // the thrust the vehicle applies over [t_k, t_k+1) (its mean): f unless
   Vec3<T> tau_applied;      // actuators delay, clip or lag it; likewise the torque
-  bool clipped = false;     // saturation changed the command applied at this step
+  mask_t<T> clipped = mask_t<T>(false);  // saturation changed the command applied at this step
 
   T V_att() const { return V_psi + V_morse; }  // eq (66), J-weighted
   T V() const { return V_pos + V_att(); }       // the V of eq (97)
@@ -48,18 +49,33 @@ struct StepRecord {
 
   /// The first of the law's scalar outputs that is not finite (an overflow somewhere in the
   /// law or its Lyapunov values), or nullptr.
-  const char* first_non_finite() const {
-    using std::isfinite;
-    if (!isfinite(f)) return "the thrust f";
-    if (!isfinite(V_pos)) return "V_pos (35)";
-    if (!isfinite(V_l)) return "V_l (46)";
-    if (!isfinite(V_psi)) return "the psi part of V_att (66)";
-    if (!isfinite(V_morse)) return "the Morse part of V_att (66)";
-    if (!isfinite(V_ct)) return "V_ct, the continuous scheme's translational V";
-    if (!isfinite(att_err)) return "the attitude error angle (96)";
-    return nullptr;
-  }
+  const char* first_non_finite() const;
 };
+
+/// The law's scalar outputs a rollout requires finite, in the order they are checked, and the
+/// name a failure's message gives each ("... is not finite (overflow)").
+template <class T>
+struct FiniteField {
+  T StepRecord<T>::*field;
+  const char* name;
+};
+template <class T>
+inline constexpr FiniteField<T> kFiniteFields[] = {
+    {&StepRecord<T>::f, "the thrust f"},
+    {&StepRecord<T>::V_pos, "V_pos (35)"},
+    {&StepRecord<T>::V_l, "V_l (46)"},
+    {&StepRecord<T>::V_psi, "the psi part of V_att (66)"},
+    {&StepRecord<T>::V_morse, "the Morse part of V_att (66)"},
+    {&StepRecord<T>::V_ct, "V_ct, the continuous scheme's translational V"},
+    {&StepRecord<T>::att_err, "the attitude error angle (96)"}};
+
+template <class T>
+const char* StepRecord<T>::first_non_finite() const {
+  using std::isfinite;
+  for (const FiniteField<T>& c : kFiniteFields<T>)
+    if (!isfinite(this->*c.field)) return c.name;
+  return nullptr;
+}
 
 /// How a rollout ended: rows 0..rows−1 of the workspace are complete; `step` is the step of
 /// the failure (−1 when ok). When the state at the failing step is known (the law failed

@@ -16,6 +16,7 @@
 //               and the LGVI plant (15), whose inputs are impulses over the step, receives
 //               their mean  c + (a_k − c)(τ_m/Δt)(1 − e^{−Δt/τ_m})
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -81,82 +82,122 @@ struct Command {
   Vec3<T> phi = Vec3<T>::Zero();
 };
 
+/// Lane-wise choice of a command (a plain scalar: m ? a : b).
+template <class T>
+Command<T> where_command(const mask_t<T>& m, const Command<T>& a, const Command<T>& b) {
+  if (all(m)) return a;
+  if (none(m)) return b;
+  return {where(m, a.f, b.f), where(m, a.tau, b.tau), where(m, a.phi, b.phi)};
+}
+
 /// The input the plant receives over [t_k, t_k+1): its mean (for the impulses of (15)),
 /// and for a continuous-time plant the held command c and the lag's state a_k at t_k, so
 /// that a(t_k + s) = c + (a_k − c) e^{−s/τ_m} exactly.
 template <class T>
 struct AppliedInput {
   Command<T> mean, hold, start;
-  bool clipped = false;  // saturation changed the command
+  mask_t<T> clipped = mask_t<T>(false);  // saturation changed the command (per lane)
 };
 
-/// Delay line, saturation and lag between the law and the plant.
+/// Delay line, saturation and lag between the law and the plant. For a lane type each lane has
+/// its own limits and lag (absent limits clip nothing: ±∞ bounds change no bit); the delay is
+/// one for all lanes.
 template <class T>
 class ActuatorChain {
  public:
+  static constexpr int W = lane_traits<T>::lanes;
+
   /// `line` holds delay_steps + 1 commands (the workspace's, allocated once).
   ActuatorChain(const ActuatorLimits& lim, const Command<T>& trim, double dt, std::vector<Command<T>>& line)
-      : lim_(lim), trim_(trim), state_(trim), line_(line) {
-    line_.assign(static_cast<size_t>(lim.delay_steps) + 1, trim);
-    if (lim.motor_tau > 0) {
-      decay_ = std::exp(-dt / lim.motor_tau);
-      mean_gain_ = lim.motor_tau / dt * (1 - decay_);
+      : ActuatorChain(same_for_all(lim), trim, dt, line) {}
+  /// lanes[l]: lane l's limits; every lane's delay_steps must be lanes[0]'s.
+  ActuatorChain(const std::array<const ActuatorLimits*, W>& lanes, const Command<T>& trim, double dt,
+                std::vector<Command<T>>& line)
+      : delay_(lanes[0]->delay_steps), trim_(trim), state_(trim), line_(line) {
+    line_.assign(static_cast<size_t>(delay_) + 1, trim);
+    for (const ActuatorLimits* l : lanes) {
+      thrust_limited_ = thrust_limited_ || l->thrust_min || l->thrust_max;
+      torque_limited_ = torque_limited_ || l->torque_max;
+      lagged_any_ = lagged_any_ || l->motor_tau > 0;
     }
+    auto lim = [&](int l) -> const ActuatorLimits& { return *lanes[static_cast<size_t>(l)]; };
+    thrust_lane_ = mask_from_lanes<T>([&](int l) { return lim(l).thrust_min || lim(l).thrust_max; });
+    lo_ = from_lanes<T>([&](int l) { return lim(l).thrust_min.value_or(-HUGE_VAL); });
+    hi_ = from_lanes<T>([&](int l) { return lim(l).thrust_max.value_or(HUGE_VAL); });
+    torque_lane_ = mask_from_lanes<T>([&](int l) { return bool(lim(l).torque_max); });
+    for (int i = 0; i < 3; ++i)
+      torque_max_(i) = from_lanes<T>([&](int l) { return lim(l).torque_max ? (*lim(l).torque_max)(i) : HUGE_VAL; });
+    lagged_ = mask_from_lanes<T>([&](int l) { return lim(l).motor_tau > 0; });
+    // the lag over one step, exactly: a_{k+1} = c + (a_k − c) e^{−Δt/τ_m}, and its mean
+    decay_ = from_lanes<T>([&](int l) { return lim(l).motor_tau > 0 ? std::exp(-dt / lim(l).motor_tau) : 0.0; });
+    mean_gain_ = from_lanes<T>([&](int l) {
+      const double tau = lim(l).motor_tau;
+      return tau > 0 ? tau / dt * (1 - std::exp(-dt / tau)) : 1.0;
+    });
   }
 
   /// The command computed at step k goes in; the input applied over [t_k, t_k+1) comes out
   /// (the one computed at k − d, saturated, through the lag); `fully_actuated` saturates |φ|.
   AppliedInput<T> apply(long k, const Command<T>& cmd, bool fully_actuated) {
-    using std::abs;
     using std::sqrt;
     const size_t n = line_.size();
     line_[static_cast<size_t>(k) % n] = cmd;
     AppliedInput<T> out;
-    Command<T> c = k >= lim_.delay_steps ? line_[static_cast<size_t>(k - lim_.delay_steps) % n] : trim_;
+    Command<T> c = k >= delay_ ? line_[static_cast<size_t>(k - delay_) % n] : trim_;
     // saturation
-    if (lim_.thrust_min || lim_.thrust_max) {
-      const T lo = T(lim_.thrust_min.value_or(-HUGE_VAL)), hi = T(lim_.thrust_max.value_or(HUGE_VAL));
+    if (thrust_limited_) {
       if (fully_actuated) {
         const T norm = sqrt(c.phi.squaredNorm());
-        const T clipped = norm < lo ? lo : norm > hi ? hi : norm;
-        if (clipped != norm && norm > T(0)) {
-          c.phi *= clipped / norm;
-          out.clipped = true;
+        const T clipped = where(norm < lo_, lo_, where(norm > hi_, hi_, norm));
+        const mask_t<T> scale = clipped != norm && norm > T(0);
+        if (any(scale)) {
+          c.phi = where(scale, Vec3<T>(c.phi * (clipped / norm)), c.phi);
+          out.clipped = out.clipped || scale;
         }
       }
-      const T f = c.f < lo ? lo : c.f > hi ? hi : c.f;
-      if (f != c.f) out.clipped = true;
+      const T f = where(c.f < lo_, lo_, where(c.f > hi_, hi_, c.f));
+      out.clipped = out.clipped || (thrust_lane_ && f != c.f);
       c.f = f;
     }
-    if (lim_.torque_max)
+    if (torque_limited_)
       for (int i = 0; i < 3; ++i) {
-        const T m = T((*lim_.torque_max)(i));
-        const T t = c.tau(i) < -m ? T(-m) : c.tau(i) > m ? m : c.tau(i);
-        if (t != c.tau(i)) out.clipped = true;
+        const T m = torque_max_(i);
+        const T t = where(c.tau(i) < -m, T(-m), where(c.tau(i) > m, m, c.tau(i)));
+        out.clipped = out.clipped || (torque_lane_ && t != c.tau(i));
         c.tau(i) = t;
       }
     out.hold = c;
-    out.start = lim_.motor_tau > 0 ? state_ : c;
+    out.start = c;
+    out.mean = c;
     // lag: the mean over the step, then the state at its end
-    if (lim_.motor_tau > 0) {
-      out.mean.f = c.f + (state_.f - c.f) * T(mean_gain_);
-      out.mean.tau = c.tau + (state_.tau - c.tau) * T(mean_gain_);
-      out.mean.phi = c.phi + (state_.phi - c.phi) * T(mean_gain_);
-      state_.f = c.f + (state_.f - c.f) * T(decay_);
-      state_.tau = c.tau + (state_.tau - c.tau) * T(decay_);
-      state_.phi = c.phi + (state_.phi - c.phi) * T(decay_);
-    } else {
-      out.mean = c;
+    if (lagged_any_) {
+      out.start = where_command(lagged_, state_, c);
+      Command<T> mean;
+      mean.f = c.f + (state_.f - c.f) * mean_gain_;
+      mean.tau = c.tau + (state_.tau - c.tau) * mean_gain_;
+      mean.phi = c.phi + (state_.phi - c.phi) * mean_gain_;
+      out.mean = where_command(lagged_, mean, c);
+      state_.f = c.f + (state_.f - c.f) * decay_;
+      state_.tau = c.tau + (state_.tau - c.tau) * decay_;
+      state_.phi = c.phi + (state_.phi - c.phi) * decay_;
     }
     return out;
   }
 
-
  private:
-  ActuatorLimits lim_;
+  static std::array<const ActuatorLimits*, W> same_for_all(const ActuatorLimits& lim) {
+    std::array<const ActuatorLimits*, W> a;
+    a.fill(&lim);
+    return a;
+  }
+
+  long delay_;
+  bool thrust_limited_ = false, torque_limited_ = false, lagged_any_ = false;  // in some lane
+  mask_t<T> thrust_lane_, torque_lane_, lagged_;                               // per lane
+  T lo_, hi_, decay_, mean_gain_;
+  Vec3<T> torque_max_;
   Command<T> trim_, state_;
   std::vector<Command<T>>& line_;
-  double decay_ = 0, mean_gain_ = 1;
 };
 
 }  // namespace ftstune

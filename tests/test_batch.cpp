@@ -1,6 +1,7 @@
 // The batch rollout (batch/): every lane equals the scalar rollout of the same sample, bit for
 // bit (BatchMath::exact), on every kernel this CPU runs, including lanes that fail at different
-// steps and for different reasons; what the batch path cannot run is refused.
+// steps and for different reasons, with every feature of the scalar rollout (both schemes,
+// sensor noise, actuator saturation, lag and delay); what a runner cannot fly is refused.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -55,8 +56,9 @@ struct Tally {
 
 /// Runs the samples through the batch (lanes at a time) and one by one through rollout();
 /// requires identical results and rows.
-Tally check_against_scalar(const Problem& pb, const std::vector<Sample>& samples, const BatchOptions& opt) {
-  auto runner = make_batch_runner(pb, Scheme::discrete, opt);
+Tally check_against_scalar(const Problem& pb, const std::vector<Sample>& samples, const BatchOptions& opt,
+                           Scheme scheme = Scheme::discrete) {
+  auto runner = make_batch_runner(pb, scheme, opt);
   const int W = runner->lanes();
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
@@ -74,7 +76,7 @@ Tally check_against_scalar(const Problem& pb, const std::vector<Sample>& samples
     runner->run(x0.data(), gains.data(), count, res.data());
     for (int i = 0; i < count; ++i) {
       const Sample& s = samples[first + static_cast<size_t>(i)];
-      const RolloutResult r = rollout<double>(closed_loop_model<double>(pb, Scheme::discrete, pb.plant, s.g, pb.continuous),
+      const RolloutResult r = rollout<double>(closed_loop_model<double>(pb, scheme, pb.plant, s.g, pb.continuous),
                                               s.x0, ws, opt.reuse_predictions);
       const RolloutResult& b = res[static_cast<size_t>(i)];
       INFO("isa " << to_string(runner->isa()) << " sample " << first + static_cast<size_t>(i) << ": scalar "
@@ -223,15 +225,80 @@ TEST_CASE("batch: fast math stays within 1e-6 m of the scalar trajectory on the 
   CHECK(worst > 0);  // not the exact path by accident
 }
 
-TEST_CASE("batch: what it cannot run is refused", "[batch]") {
+TEST_CASE("batch: sensor noise, actuator saturation, lag and delay, each lane bitwise its scalar rollout", "[batch]") {
   Problem pb;
-  CHECK_THROWS_AS(make_batch_runner(pb, Scheme::continuous), std::invalid_argument);
-  Problem noisy;
-  noisy.sensor.position = 1e-3;
-  CHECK_THROWS_WITH(make_batch_runner(noisy, Scheme::discrete), Catch::Contains("sensor"));
-  Problem lag;
-  lag.vehicle.actuators.motor_tau = 0.02;
-  CHECK_THROWS_WITH(make_batch_runner(lag, Scheme::discrete), Catch::Contains("actuator"));
+  pb.scenario.tf = 2.0;
+  pb.discrete.kl = 0.5;
+  pb.sensor.position = 2e-3;
+  pb.sensor.velocity = 1e-3;
+  pb.sensor.attitude = 3e-3;
+  pb.sensor.angular_velocity = 2e-3;
+  pb.sensor.seed = 17;
+  pb.vehicle.actuators.motor_tau = 0.03;
+  pb.vehicle.actuators.delay_steps = 2;
+  pb.vehicle.actuators.thrust_min = 2.0;
+  pb.vehicle.actuators.thrust_max = 12.0;
+  pb.vehicle.actuators.torque_max = Vec3d(0.4, 0.4, 0.2);
+  Problem fa = pb;  // the fully actuated diagnostic saturates |phi|; lagged desired attitude
+  fa.options.coupling = Coupling::fully_actuated;
+  fa.options.desired_attitude = DesiredAttitudeMode::lagged;
+  fa.vehicle.actuators.delay_steps = 0;
+  Problem lag_only = pb;  // lag and delay, no saturation, no sensors
+  lag_only.sensor = SensorNoise{};
+  lag_only.vehicle.actuators.thrust_min.reset();
+  lag_only.vehicle.actuators.thrust_max.reset();
+  lag_only.vehicle.actuators.torque_max.reset();
+  for (const std::string& isa : isas()) {
+    BatchOptions opt;
+    opt.isa = isa;
+    const Tally t = check_against_scalar(pb, varied_samples(pb, 11, 31, 0.3), opt);
+    CHECK(t.ok >= 1);
+    check_against_scalar(fa, varied_samples(fa, 9, 32, 0.3), opt);
+    opt.reuse_predictions = false;
+    check_against_scalar(lag_only, varied_samples(lag_only, 9, 33, 0.3), opt);
+  }
+  // the features are on: the rows differ from those of the same problem without them
+  RolloutWorkspace<double> with, without;
+  with.prepare(pb);
+  Problem plain = pb;
+  plain.sensor = SensorNoise{};
+  plain.vehicle.actuators = ActuatorLimits{};
+  without.prepare(plain);
+  REQUIRE(rollout(pb, Scheme::discrete, with).rows > 10);
+  REQUIRE(rollout(plain, Scheme::discrete, without).rows > 10);
+  long clipped = 0;
+  for (long k = 0; k < 10; ++k) clipped += with.rows[static_cast<size_t>(k)].clipped;
+  CHECK(clipped > 0);
+  CHECK(with.rows[5].b != without.rows[5].b);
+}
+
+TEST_CASE("batch: the continuous scheme in lanes, each lane bitwise its scalar rollout", "[batch]") {
+  Problem pb;
+  pb.scenario.tf = 2.0;
+  Problem backward = pb;  // backward differences for the rates, the literal (90), sensors and a lag
+  backward.options.desired_rates = DesiredRates::backward;
+  backward.options.continuous_torque = ContinuousTorque::literal;
+  backward.sensor.attitude = 2e-3;
+  backward.sensor.seed = 3;
+  backward.vehicle.actuators.motor_tau = 0.02;
+  backward.vehicle.actuators.delay_steps = 1;
+  Problem singular = pb;  // b̃_0 = 0 with ṽ_0 ≠ 0: the continuous position law (91) is singular at t = 0
+  for (const std::string& isa : isas()) {
+    BatchOptions opt;
+    opt.isa = isa;
+    const Tally t = check_against_scalar(pb, varied_samples(pb, 9, 41, 0.4), opt, Scheme::continuous);
+    CHECK(t.ok >= 1);
+    check_against_scalar(backward, varied_samples(backward, 9, 42, 0.4), opt, Scheme::continuous);
+    std::vector<Sample> mixed = varied_samples(singular, 5, 43, 0.3);
+    mixed[1].x0.b = singular.scenario.reference.at(0).b;
+    mixed[1].x0.v = Vec3d(0.3, 0, 0);
+    const Tally m = check_against_scalar(singular, mixed, opt, Scheme::continuous);
+    CHECK(m.failed >= 1);
+  }
+}
+
+TEST_CASE("batch: what a runner cannot fly is refused", "[batch]") {
+  Problem pb;
   BatchOptions opt;
   opt.isa = "neon";
   CHECK_THROWS_WITH(make_batch_runner(pb, Scheme::discrete, opt), Catch::Contains("expected sse2, avx2 or avx512"));
@@ -239,9 +306,22 @@ TEST_CASE("batch: what it cannot run is refused", "[batch]") {
   std::vector<RolloutResult> res(1);
   RigidBodyState<double> x0 = initial_state<double>(pb);
   CHECK_THROWS_AS(r->run(&x0, nullptr, r->lanes() + 1, res.data()), std::invalid_argument);
+  // a problem of another family: sensing, the actuators' delay, the options
+  Problem other = pb;
+  const Problem* po = &other;
+  other.sensor.position = 1e-3;
+  CHECK_THROWS_WITH(r->run_problems(&po, 1, res.data()), Catch::Contains("sensor"));
+  other = pb;
+  other.vehicle.actuators.delay_steps = 2;
+  CHECK_THROWS_WITH(r->run_problems(&po, 1, res.data()), Catch::Contains("delay"));
+  other = pb;
+  other.options.thrust = ThrustMode::projection;
+  CHECK_THROWS_WITH(r->run_problems(&po, 1, res.data()), Catch::Contains("[options]"));
+  CHECK(lane_family_mismatch(pb, pb).empty());
 }
 
-TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains and disturbances, bitwise its scalar rollout",
+TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains, disturbances and actuators, bitwise its scalar "
+          "rollout",
           "[batch]") {
   Problem base;
   base.scenario.tf = 1.5;
@@ -257,6 +337,9 @@ TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains and dist
     if (i % 5 == 4) p.plant.m = base.plant.m * 1.05;                                    // the model the laws use
     p.discrete.kl = rng.uniform(0.2, 1.0);
     p.continuous.kt = rng.uniform(0.5, 1.0);                                            // V_ct's gain
+    if (i % 3 == 1) p.vehicle.actuators.motor_tau = rng.uniform(0.01, 0.05);          // a lag in some lanes
+    if (i % 4 == 2) p.vehicle.actuators.thrust_max = rng.uniform(9.0, 14.0);          // saturation in others
+    if (i % 5 == 3) p.vehicle.actuators.torque_max = Vec3d(0.5, 0.3, rng.uniform(0.05, 0.2));
     switch (i % 4) {
       case 0: break;  // none
       case 1:
@@ -328,9 +411,6 @@ TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains and dist
     const Problem* po = &other;
     CHECK_THROWS_WITH(runner->run_problems(&po, 1, res.data()), Catch::Contains("time grid"));
     other = base;
-    other.sensor.position = 1e-3;
-    CHECK_THROWS_WITH(runner->run_problems(&po, 1, res.data()), Catch::Contains("sensor"));
-    other = base;
     other.scenario.reference.omega = 2.0;
     CHECK_THROWS_WITH(runner->run_problems(&po, 1, res.data()), Catch::Contains("reference"));
     // every lane at once (copy_all_rows) is each lane's copy_rows
@@ -394,4 +474,65 @@ TEST_CASE("batch: the lanes' atan2 (the attitude error angle) is bitwise the sca
     INFO(to_string(isa));
     CHECK(differ == 0);
   }
+}
+
+TEST_CASE("batch: run_problems with each lane's own sensor noise and lag, both schemes, bitwise its scalar rollout",
+          "[batch]") {
+  Problem base;
+  base.scenario.tf = 1.0;
+  base.sensor.position = 1e-3;
+  base.sensor.seed = 1;
+  base.vehicle.actuators.delay_steps = 1;
+  test::Rng rng{77};
+  std::vector<Problem> pbs;
+  for (int i = 0; i < 13; ++i) {
+    Problem p = base;
+    p.scenario.b0 += rng.vec(0.2);
+    p.scenario.R0 = so3_exp(rng.vec(0.4));
+    p.sensor.seed = static_cast<std::uint64_t>(100 + i);
+    p.sensor.position = i % 3 == 0 ? 0.0 : rng.uniform(5e-4, 3e-3);  // a channel off in some lanes
+    p.sensor.velocity = i % 2 ? rng.uniform(5e-4, 2e-3) : 0.0;
+    p.sensor.attitude = i % 4 == 1 ? 0.0 : rng.uniform(1e-3, 4e-3);
+    p.sensor.angular_velocity = i % 5 == 2 ? rng.uniform(1e-3, 3e-3) : 0.0;
+    if (!p.sensor.enabled()) p.sensor.angular_velocity = 1e-3;  // every lane senses (the runner's family)
+    p.vehicle.actuators.motor_tau = i % 2 ? 0.0 : rng.uniform(0.01, 0.04);
+    p.continuous.kr = rng.uniform(1.0, 2.0);
+    pbs.push_back(p);
+  }
+  for (Scheme scheme : {Scheme::discrete, Scheme::continuous})
+    for (const std::string& isa : isas()) {
+      BatchOptions opt;
+      opt.isa = isa;
+      auto runner = make_batch_runner(base, scheme, opt);
+      const int W = runner->lanes();
+      RolloutWorkspace<double> ws;
+      ws.prepare(base);
+      std::vector<StepRecord<double>> rows(static_cast<size_t>(base.steps() + 1));
+      std::vector<RolloutResult> res(static_cast<size_t>(W));
+      long ok = 0;
+      for (size_t first = 0; first < pbs.size(); first += static_cast<size_t>(W)) {
+        const int count = static_cast<int>(std::min<size_t>(static_cast<size_t>(W), pbs.size() - first));
+        std::vector<const Problem*> ptr;
+        for (int i = 0; i < count; ++i) ptr.push_back(&pbs[first + static_cast<size_t>(i)]);
+        runner->run_problems(ptr.data(), count, res.data());
+        for (int i = 0; i < count; ++i) {
+          const RolloutResult r = rollout(*ptr[static_cast<size_t>(i)], scheme, ws);
+          const RolloutResult& b = res[static_cast<size_t>(i)];
+          INFO("isa " << isa << " scheme " << to_string(scheme) << " problem " << first + static_cast<size_t>(i)
+                      << ": scalar '" << r.status.message() << "' step " << r.step << ", batch '" << b.status.message()
+                      << "' step " << b.step);
+          REQUIRE(b.status.code == r.status.code);
+          REQUIRE(b.status.message() == r.status.message());
+          REQUIRE(b.step == r.step);
+          REQUIRE(b.state_rows == r.state_rows);
+          runner->copy_rows(i, 0, r.state_rows, rows.data());
+          long diff = 0;
+          for (long k = 0; k < r.state_rows; ++k)
+            diff += compare_rows(rows[static_cast<size_t>(k)], ws.rows[static_cast<size_t>(k)], k >= r.rows);
+          CHECK(diff == 0);
+          ok += r.ok();
+        }
+      }
+      CHECK(ok >= 10);
+    }
 }

@@ -214,3 +214,71 @@ TEST_CASE("a CVODE failure comes back as a status with CVODE's message", "[cvode
   CHECK(r2.status == StatusCode::solver_failed);
   CHECK_FALSE(st.message.empty());
 }
+
+TEST_CASE("the sampled CVODE loop runs the rollout's own step: its failures, first row and actuators are the LGVI rollout's",
+          "[cvode]") {
+  // the same failure, step, rows and message from both plants (the step kernel is one)
+  auto both = [](const Problem& pb, Scheme scheme) {
+    RolloutWorkspace<double> wl, wc;
+    wl.prepare(pb);
+    wc.prepare(pb);
+    CvodeStats st;
+    const RolloutResult l = rollout(pb, scheme, wl);
+    const RolloutResult c = rollout_cvode(pb, scheme, CvodeMode::sampled, wc, st);
+    INFO("LGVI '" << l.status.message() << "' at " << l.step << ", CVODE '" << c.status.message() << "' at " << c.step);
+    CHECK(c.status.code == l.status.code);
+    CHECK(c.status.message() == l.status.message());
+    CHECK(c.step == l.step);
+    CHECK(c.rows == l.rows);
+    CHECK(c.state_rows == l.state_rows);
+    return l;
+  };
+  Problem overflow;
+  overflow.scenario.reference.omega = 1e160;  // the reference overflows: named with its step
+  const RolloutResult r = both(overflow, Scheme::discrete);
+  CHECK(r.status.message().find("overflow at step 0") != std::string::npos);
+  Problem vct;
+  vct.continuous.kt = 5e-324;  // V_ct overflows at step 0
+  CHECK(both(vct, Scheme::continuous).status == StatusCode::non_finite);
+  Problem singular;  // b̃_0 = 0 with ṽ_0 ≠ 0: the position law (37) is singular at step 0
+  singular.scenario.b0 = singular.scenario.reference.at(0).b;
+  singular.scenario.v0 = Vec3d(0.3, 0, 0);
+  CHECK(both(singular, Scheme::discrete).status == StatusCode::singular);
+  Problem outside;
+  outside.scenario.b0 += Vec3d(2 * outside.options.max_position_error, 0, 0);
+  CHECK(both(outside, Scheme::discrete).status.message().find("initial state") != std::string::npos);
+
+  // with sensors and actuators: row 0 (the same state, law, sensors and actuators) is the same
+  // in every column, and rows 1.. apply the delayed, clipped, lagged command on both plants
+  Problem pb;
+  pb.scenario.tf = 0.3;
+  pb.sensor.position = 1e-3;
+  pb.sensor.angular_velocity = 2e-3;
+  pb.sensor.seed = 5;
+  pb.vehicle.actuators.delay_steps = 2;
+  pb.vehicle.actuators.motor_tau = 0.02;
+  pb.vehicle.actuators.torque_max = Vec3d(0.3, 0.3, 0.3);
+  RolloutWorkspace<double> wl, wc;
+  wl.prepare(pb);
+  wc.prepare(pb);
+  CvodeStats st;
+  REQUIRE(rollout(pb, Scheme::discrete, wl).ok());
+  REQUIRE(rollout_cvode(pb, Scheme::discrete, CvodeMode::sampled, wc, st).ok());
+  const StepRecord<double>& a = wl.rows[0];
+  const StepRecord<double>& b = wc.rows[0];
+  CHECK(a.f == b.f);
+  CHECK(a.tau == b.tau);
+  CHECK(a.f_applied == b.f_applied);
+  CHECK(a.tau_applied == b.tau_applied);
+  CHECK(a.V_pos == b.V_pos);
+  CHECK(a.V_psi == b.V_psi);
+  // the delay: rows 0 and 1 apply the trim (m g, no torque), on both plants
+  for (const RolloutWorkspace<double>* w : {&wl, &wc})
+    for (long k = 0; k < 2; ++k) {
+      CHECK(w->rows[static_cast<size_t>(k)].tau_applied.norm() < 1e-12);  // the lag from zero towards zero
+      CHECK(w->rows[static_cast<size_t>(k)].f_applied == Approx(pb.plant.m * pb.plant.g));
+    }
+  // the last row applies nothing (no interval follows it): the command, on both plants
+  CHECK(wc.rows.back().f_applied == wc.rows.back().f);
+  CHECK(wl.rows.back().f_applied == wl.rows.back().f);
+}

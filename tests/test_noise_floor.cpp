@@ -56,11 +56,14 @@ std::pair<double, double> translational_error_ratio(const Run& r) {
     Vec3<LD> force;
     Mat3<LD> F, R1;
     row0.v = x.v;
-    REQUIRE(loop.control(k, x, mem0, row0, force, F, R1).ok());
+    StepFailure<LD> fail0, fail1;
+    loop.control(k, x, mem0, row0, force, F, R1, fail0);
+    REQUIRE(fail0.status.ok());
     const Vec3<LD> zero = Vec3<LD>::Zero();
     const RigidBodyState<LD> xn = lgvi_step(m.plant, m.J_inv, m.dt, x, F, force, row0.tau, zero, zero);
     row1.v = xn.v;
-    REQUIRE(loop.control(k + 1, xn, mem1, row1, force, F, R1).ok());
+    loop.control(k + 1, xn, mem1, row1, force, F, R1, fail1);
+    REQUIRE(fail1.status.ok());
     const double e_pos = std::fabs((b.V_pos - a.V_pos) - static_cast<double>(row1.V_pos - row0.V_pos));
     const double e_l = std::fabs((b.V_l - a.V_l) - static_cast<double>(row1.V_l - row0.V_l));
     worst_pos = std::max(worst_pos, e_pos / (r.floors[k].pos + r.floors[k + 1].pos));

@@ -105,14 +105,12 @@ CostEvaluator::CostEvaluator(const Problem& pb, const TuneSpec& spec, int thread
   const int W = lanes ? batch::lane_width() : 0;  // throws for a bad $FTSTUNE_SIMD_ISA
   std::vector<bool> grouped(scenarios_.size(), false);
   for (size_t i = 0; i < scenarios_.size() && W > 1; ++i) {
-    if (grouped[i] || !batch::batch_unsupported(scenarios_[i], spec_.scheme).empty()) continue;
+    if (grouped[i]) continue;
     const Problem& a = scenarios_[i];
     if (!batch::lanes_pay(a.steps(), W)) continue;
     std::vector<std::size_t> same{i};
     for (size_t j = i + 1; j < scenarios_.size(); ++j)
-      if (!grouped[j] && scenarios_[j].scenario.dt == a.scenario.dt && scenarios_[j].scenario.tf == a.scenario.tf &&
-          scenarios_[j].scenario.reference == a.scenario.reference &&
-          batch::batch_unsupported(scenarios_[j], spec_.scheme).empty())
+      if (!grouped[j] && batch::lane_family_mismatch(a, scenarios_[j]).empty())
         same.push_back(j);
     if (same.size() < 2) continue;
     for (size_t at = 0; at < same.size(); at += static_cast<size_t>(W)) {

@@ -96,7 +96,6 @@ class LaneObjective {
   /// The batch can fly pb's points and its lane workspace stays small (W rows per step);
   /// throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here.
   static bool lanes_possible(const Problem& pb, const FalsifySettings& s) {
-    if (!batch::batch_unsupported(pb, s.scheme).empty()) return false;
     return batch::lanes_pay(pb.steps(), batch::lane_width());
   }
   /// Lanes per call (1: no lanes, falsify_objective one by one).

@@ -111,5 +111,9 @@ def test_batched_rollout_equals_scalar_path_with_failures():
     assert json.dumps(fast.summaries) == json.dumps(slow.summaries)  # NaN (no attitude error) == NaN
     # runs for one chunk of lanes keep one thread busy, and the engine says so
     assert ftstune.simulate_batch(p, b0=b0[:2], threads=2).engine.endswith("exact math on 1 thread")
-    # what the batched path cannot run goes to the scalar rollout
-    assert ftstune.simulate_batch(p, b0=b0[:2], scheme="continuous").engine.startswith("scalar rollout")
+    # the continuous scheme flies in lanes too, bitwise its scalar rollout
+    ct_fast = ftstune.simulate_batch(p, b0=b0[:3], scheme="continuous")
+    ct_slow = ftstune.simulate_batch(p, b0=b0[:3], scheme="continuous", simd=False)
+    assert ct_fast.engine.startswith("batched rollout") and ct_slow.engine.startswith("scalar rollout")
+    assert np.array_equal(ct_fast.arrays["b"].view(np.int64), ct_slow.arrays["b"].view(np.int64))
+    assert np.array_equal(ct_fast.arrays["tau"].view(np.int64), ct_slow.arrays["tau"].view(np.int64))
