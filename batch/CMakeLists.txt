@@ -40,7 +40,7 @@ foreach(isa IN LISTS FTSTUNE_SIMD_KERNELS)
   list(APPEND kernel_defs FTSTUNE_HAVE_KERNEL_${ISA})
 endforeach()
 
-add_library(ftstune_batch STATIC batch_rollout.cpp)
+add_library(ftstune_batch STATIC batch_rollout.cpp engine.cpp)
 add_library(ftstune::batch ALIAS ftstune_batch)
 target_compile_definitions(ftstune_batch PRIVATE ${kernel_defs})
 target_link_libraries(ftstune_batch PUBLIC ftstune::core)

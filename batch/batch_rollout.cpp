@@ -108,7 +108,14 @@ void lane_angle(Isa isa, const double* s, const double* c, double* out, long n) 
   tested_kernel(isa, "lane_angle").angle(s, c, out, n);
 }
 
+bool same_lane_family(const Problem& a, const Problem& b) {
+  return a.scenario.dt == b.scenario.dt && a.scenario.tf == b.scenario.tf && a.steps() == b.steps() &&
+         a.scenario.reference == b.scenario.reference && a.options == b.options &&
+         a.sensor.enabled() == b.sensor.enabled() && a.vehicle.actuators.delay_steps == b.vehicle.actuators.delay_steps;
+}
+
 std::string lane_family_mismatch(const Problem& runner, const Problem& p) {
+  if (same_lane_family(runner, p)) return {};
   if (!(p.scenario.dt == runner.scenario.dt) || !(p.scenario.tf == runner.scenario.tf) || p.steps() != runner.steps())
     return "another time grid (scenario.dt, scenario.tf) than the runner's";
   if (!(p.scenario.reference == runner.scenario.reference)) return "another reference ([trajectory]) than the runner's";
@@ -142,8 +149,9 @@ void BatchRunner::run(const RigidBodyState<double>* x0, const DiscreteGains* gai
 void BatchRunner::run_problems(const Problem* const* problems, int count, RolloutResult* results) {
   if (count < 1 || count > lanes_) throw std::invalid_argument("BatchRunner::run_problems: count must be in 1..lanes()");
   for (int i = 0; i < count; ++i)
-    if (std::string why = lane_family_mismatch(pb_, *problems[i]); !why.empty())
-      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) + " has " + why);
+    if (!same_lane_family(pb_, *problems[i]))
+      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) + " has " +
+                                  lane_family_mismatch(pb_, *problems[i]));
   k_->run_problems(problems, count, ends_.data());
   results_from_ends(count, results);
 }
@@ -176,10 +184,13 @@ void BatchRunner::copy_rows(int lane, long first, long n, StepRecord<double>* ou
   k_->copy_rows(lane, first, n, out);
 }
 
-int lane_width(const BatchOptions& opt) {
-  if (opt.isa.empty() && available_isas().empty() && !std::getenv("FTSTUNE_SIMD_ISA")) return 0;
-  return kernel_for(opt.isa).lanes;
+KernelChoice lane_kernel(const BatchOptions& opt) {
+  if (opt.isa.empty() && available_isas().empty() && !std::getenv("FTSTUNE_SIMD_ISA")) return {};
+  const KernelEntry& k = kernel_for(opt.isa);
+  return {k.isa, k.lanes};
 }
+
+int lane_width(const BatchOptions& opt) { return lane_kernel(opt).lanes; }
 
 void BatchRunner::copy_all_rows(long first, long n, StepRecord<double>* const* out) const {
   if (first < 0 || n < 0 || first + n > steps_ + 1) throw std::out_of_range("BatchRunner::copy_all_rows: row range out of range");

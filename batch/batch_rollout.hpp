@@ -41,6 +41,8 @@ struct BatchOptions {
 /// Why `p` cannot fly in a lane of a runner made for `runner` (empty: it can): another time
 /// grid, reference, [options], sensing or actuator delay than the runner's problem.
 std::string lane_family_mismatch(const Problem& runner, const Problem& p);
+/// lane_family_mismatch(a, b).empty(), without building a text.
+bool same_lane_family(const Problem& a, const Problem& b);
 
 /// The kernel side of a runner (one ISA, one math mode).
 class LaneKernel {
@@ -114,10 +116,16 @@ inline bool lanes_pay(long steps, int lanes) {
                           kMaxLaneWorkspaceBytes;
 }
 
-/// The lanes of the kernel make_batch_runner(…, opt) would use: this CPU's widest, or the one
-/// opt.isa or $FTSTUNE_SIMD_ISA names (0: no kernel of this build runs on this CPU). Throws
+/// The kernel make_batch_runner(…, opt) would use: this CPU's widest, or the one opt.isa or
+/// $FTSTUNE_SIMD_ISA names (lanes 0: no kernel of this build runs on this CPU). Throws
 /// std::invalid_argument naming the option or the variable when it names no kernel this build
 /// has and this CPU runs.
+struct KernelChoice {
+  Isa isa = Isa::sse2;
+  int lanes = 0;
+};
+KernelChoice lane_kernel(const BatchOptions& opt = {});
+/// lane_kernel(opt).lanes.
 int lane_width(const BatchOptions& opt = {});
 
 /// The runner for this CPU (or the kernel `opt.isa` or $FTSTUNE_SIMD_ISA names). Throws

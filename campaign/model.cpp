@@ -8,7 +8,7 @@
 #include <atomic>
 #include <memory>
 
-#include "batch/batch_rollout.hpp"
+#include "batch/engine.hpp"
 #include "campaign/samplers.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/rollout.hpp"
@@ -116,17 +116,18 @@ CampaignModel::CampaignModel(const Problem& base, const CampaignSettings& settin
   if (s.grids.empty()) throw std::invalid_argument("campaign.grids must not be empty");
   serial_ = ++model_serial;
   // the draws change the initial state, the vehicle, the disturbances and the grid: what a
-  // lane carries of its own (batch::BatchRunner::run_problems)
+  // lane carries of its own; the rollout engine decides where lanes fly (evaluate_group)
   if (s.plant == CampaignPlant::lgvi) {
     try {
-      lane_width_ = batch::lane_width();  // the kernel the runners will use
+      const batch::RolloutEngine engine(s.scheme);  // the kernel evaluate_group's engines will use
+      // a long horizon's lane workspace (W rows per step) does not pay: scalar
+      const TimeGrid* longest = &s.grids[0];
+      for (const TimeGrid& g : s.grids)
+        if (base_.on_grid(g).steps() > base_.on_grid(*longest).steps()) longest = &g;
+      lane_width_ = engine.flies_in_lanes(base_.on_grid(*longest)) ? engine.lanes() : 0;
     } catch (const std::invalid_argument& e) {
       lane_error_ = e.what();
     }
-    // a long horizon's lane workspace (W rows per step) does not pay: scalar
-    long steps = 0;
-    for (const TimeGrid& g : s.grids) steps = std::max(steps, base_.on_grid(g).steps());
-    if (!batch::lanes_pay(steps, lane_width_)) lane_width_ = 0;
   }
   if (s.plant == CampaignPlant::cvode) base_.cvode.mode = CvodeMode::sampled;  // what a replay of worst/ uses by default
   double shortest = HUGE_VAL;
@@ -367,57 +368,24 @@ void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, Record*
     for (std::uint64_t j = 0; j < n; ++j) out[j] = evaluate(begin + j);
     return;
   }
-  // this thread's runners for this model, one per grid (a runner holds its problem's reference),
-  // and a workspace per lane and grid for the rows copied out of the lanes
-  thread_local std::uint64_t runners_of = 0;
-  thread_local std::vector<std::unique_ptr<batch::BatchRunner>> runners;
-  thread_local std::vector<std::vector<RolloutWorkspace<double>>> lane_ws;
-  if (runners_of != serial_) {
-    runners.clear();
-    lane_ws.clear();
-    runners_of = serial_;
+  // this thread's engine for this model (its lane runners hold the grids' references)
+  thread_local std::uint64_t engine_of = 0;
+  thread_local std::unique_ptr<batch::RolloutEngine> engine;
+  if (!engine || engine_of != serial_) {
+    batch::EngineOptions opt;
+    opt.batch.record_V_ct = false;  // as fly()
+    engine = std::make_unique<batch::RolloutEngine>(settings_.scheme, opt);
+    engine_of = serial_;
   }
   std::vector<SampleDraw> draws(static_cast<std::size_t>(n));
-  for (std::uint64_t j = 0; j < n; ++j) draws[j] = draw(begin + j);
-  std::vector<std::size_t> slots(draws.size());
-  for (std::size_t j = 0; j < draws.size(); ++j) slots[j] = grid_slot(draws[j].problem);
-  std::vector<const Problem*> lane_problems;
-  std::vector<std::size_t> lane_of;
-  std::vector<RolloutResult> results;
-  for (std::size_t slot = 0; slot < settings_.grids.size(); ++slot) {
-    lane_of.clear();
-    for (std::size_t j = 0; j < draws.size(); ++j)
-      if (slots[j] == slot) lane_of.push_back(j);
-    if (lane_of.empty()) continue;
-    const Problem& first = draws[lane_of[0]].problem;
-    if (runners.size() <= slot) runners.resize(slot + 1);
-    if (!runners[slot]) {
-      batch::BatchOptions opt;
-      opt.record_V_ct = false;  // as fly()
-      runners[slot] = batch::make_batch_runner(first, settings_.scheme, opt);
-    }
-    batch::BatchRunner& runner = *runners[slot];
-    const auto W = static_cast<std::size_t>(runner.lanes());
-    if (lane_ws.size() <= slot) lane_ws.resize(slot + 1);
-    std::vector<RolloutWorkspace<double>>& ws = lane_ws[slot];
-    ws.resize(W);
-    std::vector<StepRecord<double>*> rows(W);
-    for (std::size_t i = 0; i < W; ++i) {
-      if (!ws[i].fits(first)) ws[i].prepare(first);
-      rows[i] = ws[i].rows.data();
-    }
-    results.resize(W);
-    for (std::size_t a = 0; a < lane_of.size(); a += W) {
-      const std::size_t count = std::min(W, lane_of.size() - a);
-      lane_problems.clear();
-      for (std::size_t i = 0; i < count; ++i) lane_problems.push_back(&draws[lane_of[a + i]].problem);
-      runner.run_problems_into(lane_problems.data(), static_cast<int>(count), results.data(), rows.data());
-      for (std::size_t i = 0; i < count; ++i) {
-        const SampleDraw& d = draws[lane_of[a + i]];
-        out[lane_of[a + i]] = record(d, judge(d, results[i], ws[i]));
-      }
-    }
+  std::vector<const Problem*> runs(draws.size());
+  for (std::size_t j = 0; j < draws.size(); ++j) {
+    draws[j] = draw(begin + j);
+    runs[j] = &draws[j].problem;
   }
+  engine->fly(runs.data(), runs.size(), [&](std::size_t j, const RolloutResult& res, const RolloutWorkspace<double>& ws) {
+    out[j] = record(draws[j], judge(draws[j], res, ws));
+  });
 }
 
 }  // namespace ftstune::campaign

@@ -73,10 +73,10 @@ class CampaignModel {
   /// draw + fly (on this thread's workspaces) + record: the sample function. Thread-safe.
   Record evaluate(std::uint64_t index) const;
 
-  /// Fly samples in SIMD lanes (batch/, bitwise the scalar rollout) where they can: the
-  /// discrete scheme on the LGVI plant without [sensor] noise or an actuator model, and a lane
-  /// workspace that pays (batch::lanes_pay; longer horizons fly scalar). On by default;
-  /// off: every sample through rollout(). Either way the records are the same bytes. Turning
+  /// Fly samples in SIMD lanes (the rollout engine, batch/engine.hpp: bitwise the scalar
+  /// rollout) where they can: on the LGVI plant, with a lane workspace that pays
+  /// (RolloutEngine::flies_in_lanes; longer horizons fly scalar). On by default; off: every
+  /// sample through rollout(). Either way the records are the same bytes. Turning
   /// it on throws std::invalid_argument when the samples could fly in lanes but the kernel
   /// cannot be had ($FTSTUNE_SIMD_ISA naming no kernel of this build and CPU); by default
   /// such a model flies scalar.

@@ -10,7 +10,7 @@
 #include "cli/command.hpp"
 #include "cli/format.hpp"
 #include "cli/table.hpp"
-#include "batch/batch_rollout.hpp"
+#include "batch/engine.hpp"
 #include "src/thread_pool.hpp"
 #include "src/cvode_plant.hpp"
 #include "src/rollout.hpp"
@@ -140,27 +140,25 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
 /// and, on the widest, fast math), and of both on 2 threads; samples: the problem's initial
 /// state with b0 moved by up to ±1 mm (fixed seed), all in the same run, interleaved in blocks
 /// so that the machine's drift hits every configuration alike; medians of the block rates.
-int bench_batch(const Problem& pb, int repeats) {
+int bench_batch(const Problem& pb, Scheme scheme, int repeats) {
   const std::vector<batch::Isa> isas = batch::available_isas();
+  if (isas.empty()) throw UsageError("bench --batch: no SIMD kernel of this build runs on this CPU");
+  // every configuration is a rollout engine (batch/engine.hpp): what campaigns, tuning and
+  // Python fly through; the scalar ones with lanes off
   struct Config {
     std::string name;
-    std::vector<std::unique_ptr<batch::BatchRunner>> runners;  // one per thread; empty: scalar
-    int threads = 1;
+    std::unique_ptr<batch::RolloutEngine> engine;
     std::vector<double> rates;
     std::uint64_t allocs = 0;
   };
   std::vector<Config> configs;
   auto add = [&](const std::string& name, int threads, const char* isa, batch::BatchMath math) {
-    Config c;
-    c.name = name;
-    c.threads = threads;
-    if (isa) {
-      batch::BatchOptions o;
-      o.isa = isa;
-      o.math = math;
-      for (int t = 0; t < threads; ++t) c.runners.push_back(batch::make_batch_runner(pb, Scheme::discrete, o));
-    }
-    configs.push_back(std::move(c));
+    batch::EngineOptions o;
+    o.lanes = isa != nullptr;
+    if (isa) o.batch.isa = isa;
+    o.batch.math = math;
+    o.threads = threads;
+    configs.push_back({name, std::make_unique<batch::RolloutEngine>(scheme, o), {}, 0});
   };
   add("scalar", 1, nullptr, batch::BatchMath::exact);
   for (batch::Isa i : isas) add(std::string("batch ") + to_string(i) + " exact", 1, to_string(i), batch::BatchMath::exact);
@@ -168,45 +166,29 @@ int bench_batch(const Problem& pb, int repeats) {
   add(std::string("batch ") + best + " fast", 1, best, batch::BatchMath::fast);
   add("scalar, 2 threads", 2, nullptr, batch::BatchMath::exact);
   add(std::string("batch ") + best + " exact, 2 threads", 2, best, batch::BatchMath::exact);
-  const int W = configs[1 + isas.size() - 1].runners[0]->lanes();
+  const int W = configs[isas.size()].engine->lanes();
 
-  // samples: fixed seed, b0 ± 1 mm
+  // samples: fixed seed, b0 ± 1 mm, one problem each
   const int block = 8 * W;  // rollouts per timed block (a multiple of every lane count)
-  std::vector<RigidBodyState<double>> x0(static_cast<size_t>(block), initial_state<double>(pb));
+  std::vector<Problem> runs(static_cast<size_t>(block), pb);
   std::uint64_t s = 42;
-  for (auto& x : x0)
+  for (Problem& p : runs)
     for (int i = 0; i < 3; ++i) {
       s = Disturbance::splitmix64(s);
-      x.b(i) += 1e-3 * (2.0 * static_cast<double>(s >> 11) * 0x1.0p-53 - 1.0);
+      p.scenario.b0(i) += 1e-3 * (2.0 * static_cast<double>(s >> 11) * 0x1.0p-53 - 1.0);
     }
-  ThreadPool pool(2);
-  std::vector<RolloutWorkspace<double>> ws(2);
-  for (auto& w : ws) w.prepare(pb);
-  const ClosedLoopModel<double> model = closed_loop_model(pb, Scheme::discrete);
-  std::vector<std::vector<RolloutResult>> res(2, std::vector<RolloutResult>(static_cast<size_t>(block)));
+  std::vector<const Problem*> ptr;
+  for (const Problem& p : runs) ptr.push_back(&p);
+  std::vector<RolloutResult> res(static_cast<size_t>(block));
   long failed = 0;
   auto run_block = [&](Config& c) {
-    const int per_thread = block / c.threads;
-    auto part = [&](int t) {
-      const int first = t * per_thread;
-      if (c.runners.empty()) {
-        for (int i = first; i < first + per_thread; ++i)
-          res[t][static_cast<size_t>(i)] = rollout<double>(model, x0[static_cast<size_t>(i)], ws[t]);
-      } else {
-        batch::BatchRunner& r = *c.runners[static_cast<size_t>(t)];
-        for (int i = first; i < first + per_thread; i += r.lanes())
-          r.run(&x0[static_cast<size_t>(i)], nullptr, r.lanes(), &res[t][static_cast<size_t>(i)]);
-      }
-    };
     const std::uint64_t a0 = heap_allocations();
     const auto t0 = std::chrono::steady_clock::now();
-    if (c.threads == 1) part(0);
-    else pool.parallel_for(c.threads, part);  // (the pool's std::function may allocate: counted)
+    c.engine->fly(ptr.data(), ptr.size(), res.data());  // (2 threads: the pool's std::function may allocate: counted)
     const double dt = seconds_since(t0);
     c.allocs += heap_allocations() - a0;
     c.rates.push_back(block / dt);
-    for (int t = 0; t < c.threads; ++t)
-      for (int i = t * per_thread; i < (t + 1) * per_thread; ++i) failed += !res[t][static_cast<size_t>(i)].ok();
+    for (const RolloutResult& r : res) failed += !r.ok();
   };
   for (Config& c : configs) run_block(c);  // warm-up
   const int rounds = std::max(3, repeats / block);
@@ -217,7 +199,7 @@ int bench_batch(const Problem& pb, int repeats) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  std::cout << "problem " << pb.source << ", scheme discrete, " << to_string(pb.options.desired_attitude)
+  std::cout << "problem " << pb.source << ", scheme " << to_string(scheme) << ", " << to_string(pb.options.desired_attitude)
             << " desired attitude, " << pb.steps() << " steps; " << rounds << " rounds of " << block
             << " rollouts per configuration (b0 +- 1 mm, seed 42), medians; SIMD kernels on this CPU:";
   for (batch::Isa i : isas) std::cout << " " << to_string(i);
@@ -249,7 +231,7 @@ int run(const BenchArgs& a) {
     if (!pf.tune) throw UsageError(pf.problem.source + ": --cost needs a [tune] section");
     return bench_cost(pf.problem, *pf.tune, a.repeats);
   }
-  if (a.batch) return bench_batch(pf.problem, a.repeats);
+  if (a.batch) return bench_batch(pf.problem, scheme, a.repeats);
   if (a.plant == "cvode") return bench_cvode(pf.problem, scheme, a.repeats);
   return bench_rollout(pf.problem, scheme, a.repeats);
 }

@@ -21,7 +21,7 @@
 #include <sstream>
 #include <type_traits>
 
-#include "batch/batch_rollout.hpp"
+#include "batch/engine.hpp"
 #include "cli/campaign_run.hpp"
 #include "cli/command.hpp"
 #include "cli/outputs.hpp"
@@ -602,54 +602,32 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
   {
     py::gil_scoped_release nogil;
     const int nthreads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
-    ThreadPool pool(nthreads);
-    int used = nthreads;  // the threads that get work (the engine's text)
-    if (simd) {
-      // the batched rollout (batch/batch_rollout.hpp, exact math: each lane bitwise equal to
-      // rollout()), one runner per thread, each on chunks of `lanes` runs; the rows of each
-      // lane copied into its own scalar workspace (copy_all_rows) for the summary and the arrays
-      std::vector<std::unique_ptr<batch::BatchRunner>> runners;
-      runners.push_back(batch::make_batch_runner(pb, scheme));
-      const int W = runners.front()->lanes();
-      engine = std::string("batched rollout, ") + batch::to_string(runners.front()->isa()) + ", " + std::to_string(W) +
-               " lanes, exact math";
-      const long chunks = (M + W - 1) / W;
-      used = static_cast<int>(std::min<long>(nthreads, chunks));  // no runner without a chunk
-      while (static_cast<int>(runners.size()) < used) runners.push_back(batch::make_batch_runner(pb, scheme));
-      pool.parallel_for(used, [&](int c) {
-        batch::BatchRunner& runner = *runners[c];
-        std::vector<RolloutWorkspace<double>> ws(static_cast<size_t>(W));  // one per lane
-        std::vector<StepRecord<double>*> rows(static_cast<size_t>(W));
-        for (int l = 0; l < W; ++l) {
-          ws[l].prepare(pb);
-          rows[l] = ws[l].rows.data();
-        }
-        for (long j = c; j < chunks; j += used) {
-          const long first = j * W;
-          const int count = static_cast<int>(std::min<long>(W, M - first));
-          runner.run_into(&x0[first], nullptr, count, &results[first], rows.data());
-          for (int l = 0; l < count; ++l) {
-            const long i = first + l;
-            summaries[i] = summarize(pb, scheme, results[i], ws[l]);
-            set.fill(ws[l], results[i].rows, static_cast<py::ssize_t>(i * N1));
-          }
-        }
-      });
-    } else {
-      engine = "scalar rollout";
-      const ClosedLoopModel<double> model = closed_loop_model(pb, scheme);
-      // one chunk of runs per thread, each with its own workspace (prepared once)
-      pool.parallel_for(nthreads, [&](int c) {
-        RolloutWorkspace<double> ws;
-        ws.prepare(pb);
-        for (long i = c; i < M; i += nthreads) {
-          results[i] = rollout<double>(model, x0[i], ws);
-          summaries[i] = summarize(pb, scheme, results[i], ws);
-          set.fill(ws, results[i].rows, static_cast<py::ssize_t>(i * N1));
-        }
-      });
+    // each run a problem with its initial state, flown by the rollout engine (SIMD lanes, each
+    // bitwise rollout(), unless simd=False or the horizon is too long for them to pay)
+    std::vector<Problem> runs(static_cast<size_t>(M), pb);
+    std::vector<const Problem*> ptr(static_cast<size_t>(M));
+    for (long i = 0; i < M; ++i) {
+      Scenario& sc = runs[i].scenario;
+      sc.b0 = x0[i].b;
+      sc.v0 = x0[i].v;
+      sc.R0 = x0[i].R;
+      sc.Omega0 = x0[i].Omega;
+      ptr[i] = &runs[i];
     }
-    engine += " on " + std::to_string(used) + (used == 1 ? " thread" : " threads");
+    batch::EngineOptions opt;
+    opt.lanes = simd;
+    opt.threads = nthreads;
+    batch::RolloutEngine eng(scheme, opt);
+    eng.fly(ptr.data(), ptr.size(), [&](std::size_t i, const RolloutResult& res, const RolloutWorkspace<double>& ws) {
+      results[i] = res;
+      summaries[i] = summarize(pb, scheme, res, ws);
+      set.fill(ws, res.rows, static_cast<py::ssize_t>(i * N1));
+    });
+    const batch::RolloutEngine::Plan& plan = eng.last();
+    engine = plan.lane_groups > 0 ? std::string("batched rollout, ") + batch::to_string(eng.isa()) + ", " +
+                                        std::to_string(eng.lanes()) + " lanes, " + batch::to_string(opt.batch.math) + " math"
+                                  : std::string("scalar rollout");
+    engine += " on " + std::to_string(plan.threads) + (plan.threads == 1 ? " thread" : " threads");
   }
   Batch b;
   b.engine = engine;

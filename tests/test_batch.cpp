@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "batch/batch_rollout.hpp"
+#include "batch/engine.hpp"
 #include "src/angle_core.hpp"
 #include "src/pow_core.hpp"
 #include "src/rollout.hpp"
@@ -535,4 +536,86 @@ TEST_CASE("batch: run_problems with each lane's own sensor noise and lag, both s
       }
       CHECK(ok >= 10);
     }
+}
+
+TEST_CASE("engine: runs of several families, in lanes and alone, on 1 and 2 threads, each bitwise its rollout()",
+          "[batch]") {
+  Problem base;
+  base.scenario.tf = 1.0;
+  test::Rng rng{91};
+  std::vector<Problem> runs;
+  for (int i = 0; i < 9; ++i) {  // family A
+    Problem p = base;
+    p.scenario.b0 += rng.vec(0.3);
+    if (i % 2) p.vehicle.m = base.plant.m * rng.uniform(0.9, 1.1);
+    runs.push_back(p);
+  }
+  for (int i = 0; i < 3; ++i) {  // family B: another grid
+    Problem p = base.on_grid({0.02, 1.0});
+    p.scenario.R0 = so3_exp(rng.vec(0.5));
+    runs.push_back(p);
+  }
+  Problem alone = base;  // family C, one run: flies scalar
+  alone.sensor.velocity = 1e-3;
+  runs.push_back(alone);
+  std::swap(runs[2], runs[10]);  // the families interleaved
+  std::vector<const Problem*> ptr;
+  for (const Problem& p : runs) ptr.push_back(&p);
+  const int W = lane_width();
+  REQUIRE(W >= 2);
+  for (bool lanes : {true, false})
+    for (int threads : {1, 2}) {
+      EngineOptions opt;
+      opt.lanes = lanes;
+      opt.threads = threads;
+      RolloutEngine engine(Scheme::discrete, opt);
+      std::vector<RolloutResult> got(runs.size());
+      std::vector<std::vector<StepRecord<double>>> rows(runs.size());
+      std::vector<int> calls(runs.size(), 0);
+      engine.fly(ptr.data(), ptr.size(), [&](std::size_t i, const RolloutResult& r, const RolloutWorkspace<double>& ws) {
+        got[i] = r;
+        rows[i].assign(ws.rows.begin(), ws.rows.begin() + r.state_rows);
+        ++calls[i];  // each index once, from one worker: no race on distinct i
+      });
+      const RolloutEngine::Plan& plan = engine.last();
+      INFO("lanes " << lanes << ", threads " << threads);
+      if (lanes) {
+        CHECK(plan.lane_groups == (9 + W - 1) / W + (3 + W - 1) / W);
+        CHECK(plan.scalar_runs == 1);
+      } else {
+        CHECK(plan.lane_groups == 0);
+        CHECK(plan.scalar_runs == runs.size());
+      }
+      CHECK(plan.threads == threads);
+      std::vector<RolloutResult> only(runs.size());
+      engine.fly(ptr.data(), ptr.size(), only.data());
+      long diff = 0;
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        CHECK(calls[i] == 1);
+        RolloutWorkspace<double> ws;
+        ws.prepare(runs[i]);
+        const RolloutResult r = rollout(runs[i], Scheme::discrete, ws);
+        REQUIRE(got[i].status.code == r.status.code);
+        REQUIRE(got[i].rows == r.rows);
+        REQUIRE(got[i].state_rows == r.state_rows);
+        CHECK(only[i].rows == r.rows);
+        for (long k = 0; k < r.state_rows; ++k)
+          diff += compare_rows(rows[i][static_cast<size_t>(k)], ws.rows[static_cast<size_t>(k)], k >= r.rows);
+      }
+      CHECK(diff == 0);
+    }
+  // an exception from the callback reaches the caller
+  EngineOptions two;
+  two.threads = 2;
+  RolloutEngine engine(Scheme::discrete, two);
+  CHECK_THROWS_WITH(engine.fly(ptr.data(), ptr.size(),
+                               [](std::size_t i, const RolloutResult&, const RolloutWorkspace<double>&) {
+                                 if (i == 5) throw std::runtime_error("callback failed");
+                               }),
+                    Catch::Contains("callback failed"));
+  EngineOptions bad;
+  bad.batch.isa = "neon";
+  CHECK_THROWS_AS(RolloutEngine(Scheme::discrete, bad), std::invalid_argument);
+  bad.lanes = false;  // no lanes: the kernel is not looked up
+  CHECK_NOTHROW(RolloutEngine(Scheme::discrete, bad));
 }

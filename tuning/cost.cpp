@@ -4,7 +4,7 @@
 #include <cmath>
 #include <memory>
 
-#include "batch/batch_rollout.hpp"
+#include "batch/engine.hpp"
 #include "src/run_summary.hpp"
 #include "tuning/params.hpp"
 
@@ -89,94 +89,34 @@ CostBreakdown rollout_cost(const ClosedLoopModel<double>& model, const CostWeigh
 
 // ---- evaluator ------------------------------------------------------------------------
 
-/// Up to W scenarios of one grid, flown together: each lane's problem is its scenario with the
-/// evaluated gains.
-struct CostEvaluator::LaneGroup {
-  std::vector<std::size_t> scenario;  // ≤ W indices into scenarios_
-  std::vector<Problem> lane_pb;       // the scenarios, gains set per evaluation
-  std::unique_ptr<batch::BatchRunner> runner;
-  std::vector<StepRecord<double>> spare;  // rows of lanes without a scenario
-};
-
 CostEvaluator::CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads, bool lanes)
-    : pb_(pb), spec_(spec), scenarios_(tuning_scenarios(pb, spec)), workspaces_(scenarios_.size()) {
-  for (size_t i = 0; i < scenarios_.size(); ++i) workspaces_[i].prepare(scenarios_[i]);
-  // scenarios of one grid side by side in lanes (a group of one flies alone)
-  const int W = lanes ? batch::lane_width() : 0;  // throws for a bad $FTSTUNE_SIMD_ISA
-  std::vector<bool> grouped(scenarios_.size(), false);
-  for (size_t i = 0; i < scenarios_.size() && W > 1; ++i) {
-    if (grouped[i]) continue;
-    const Problem& a = scenarios_[i];
-    if (!batch::lanes_pay(a.steps(), W)) continue;
-    std::vector<std::size_t> same{i};
-    for (size_t j = i + 1; j < scenarios_.size(); ++j)
-      if (!grouped[j] && batch::lane_family_mismatch(a, scenarios_[j]).empty())
-        same.push_back(j);
-    if (same.size() < 2) continue;
-    for (size_t at = 0; at < same.size(); at += static_cast<size_t>(W)) {
-      LaneGroup g;
-      for (size_t k = at; k < std::min(same.size(), at + static_cast<size_t>(W)); ++k) {
-        g.scenario.push_back(same[k]);
-        g.lane_pb.push_back(scenarios_[same[k]]);
-        grouped[same[k]] = true;
-      }
-      batch::BatchOptions opt;
-      opt.record_V_ct = false;  // as the scalar path
-      g.runner = batch::make_batch_runner(a, spec_.scheme, opt);
-      g.spare.resize(static_cast<size_t>(a.steps() + 1));
-      groups_.push_back(std::move(g));
-    }
-  }
-  for (size_t i = 0; i < scenarios_.size(); ++i)
-    if (!grouped[i]) singles_.push_back(i);
-  pool_ = std::make_unique<ThreadPool>(std::min<int>(threads, static_cast<int>(groups_.size() + singles_.size())));
+    : pb_(pb), spec_(spec), scenarios_(tuning_scenarios(pb, spec)), flown_(scenarios_) {
+  batch::EngineOptions opt;
+  opt.lanes = lanes;                // throws for a bad $FTSTUNE_SIMD_ISA
+  opt.batch.record_V_ct = false;    // no cost term or summary of a discrete run reads it
+  opt.threads = std::max(1, std::min<int>(threads, static_cast<int>(scenarios_.size())));
+  engine_ = std::make_unique<batch::RolloutEngine>(spec_.scheme, opt);
+  for (const Problem& p : flown_) runs_.push_back(&p);
+  lane_groups_ = engine_->plan(runs_.data(), runs_.size()).lane_groups;
 }
 
 CostEvaluator::~CostEvaluator() = default;
 
-int CostEvaluator::lane_groups() const { return static_cast<int>(groups_.size()); }
+int CostEvaluator::lane_groups() const { return lane_groups_; }
 
 CostBreakdown CostEvaluator::evaluate(const std::vector<double>& u, std::vector<CostBreakdown>* per_scenario,
                                       std::vector<RunSummary>* summaries) {
   std::vector<CostBreakdown> costs(scenarios_.size());
   if (summaries) summaries->assign(scenarios_.size(), RunSummary{});
-  auto model_of = [&](const Problem& s) {
-    DiscreteGains dg;
-    ContinuousGains cg;
-    apply_parameters<double>(spec_.parameters, u.data(), s, dg, cg);
-    ClosedLoopModel<double> model = closed_loop_model<double>(s, spec_.scheme, s.plant, dg, cg);
-    model.record_V_ct = false;  // no cost term or summary of a discrete run reads it
-    return model;
-  };
-  auto score = [&](std::size_t i, const ClosedLoopModel<double>& model, const RolloutResult& res) {
-    costs[i] = rollout_cost(model, spec_.weights, res, workspaces_[i]);
-    if (summaries)
-      (*summaries)[i] = summarize(scenarios_[i], spec_.scheme, res, workspaces_[i], spec_.weights.settle_tol);
-  };
-  const std::function<void(int)> job = [&](int j) {
-    if (static_cast<std::size_t>(j) < groups_.size()) {
-      LaneGroup& g = groups_[static_cast<std::size_t>(j)];
-      const int W = g.runner->lanes();
-      std::vector<ClosedLoopModel<double>> models;
-      std::vector<const Problem*> ptr;
-      for (std::size_t l = 0; l < g.scenario.size(); ++l) {
-        models.push_back(model_of(scenarios_[g.scenario[l]]));
-        g.lane_pb[l].discrete = models.back().discrete;
-        g.lane_pb[l].continuous = models.back().continuous;
-        ptr.push_back(&g.lane_pb[l]);
-      }
-      std::vector<RolloutResult> res(static_cast<std::size_t>(W));
-      std::vector<StepRecord<double>*> rows(static_cast<std::size_t>(W), g.spare.data());
-      for (std::size_t l = 0; l < g.scenario.size(); ++l) rows[l] = workspaces_[g.scenario[l]].rows.data();
-      g.runner->run_problems_into(ptr.data(), static_cast<int>(ptr.size()), res.data(), rows.data());
-      for (std::size_t l = 0; l < g.scenario.size(); ++l) score(g.scenario[l], models[l], res[l]);
-      return;
-    }
-    const std::size_t i = singles_[static_cast<std::size_t>(j) - groups_.size()];
-    const ClosedLoopModel<double> model = model_of(scenarios_[i]);
-    score(i, model, rollout<double>(model, initial_state<double>(scenarios_[i]), workspaces_[i]));
-  };
-  pool_->parallel_for(static_cast<int>(groups_.size() + singles_.size()), job);
+  // each scenario with the evaluated gains (the engine flies each bitwise as its rollout())
+  for (std::size_t i = 0; i < scenarios_.size(); ++i)
+    apply_parameters<double>(spec_.parameters, u.data(), scenarios_[i], flown_[i].discrete, flown_[i].continuous);
+  engine_->fly(runs_.data(), runs_.size(), [&](std::size_t i, const RolloutResult& res, const RolloutWorkspace<double>& ws) {
+    ClosedLoopModel<double> model = closed_loop_model(flown_[i], spec_.scheme);
+    model.record_V_ct = false;
+    costs[i] = rollout_cost(model, spec_.weights, res, ws);
+    if (summaries) (*summaries)[i] = summarize(scenarios_[i], spec_.scheme, res, ws, spec_.weights.settle_tol);
+  });
   CostBreakdown agg;
   if (spec_.worst_case) {
     agg = costs[0];

@@ -12,10 +12,12 @@
 #include "src/problem.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
-#include "src/thread_pool.hpp"
 #include "tuning/tune_spec.hpp"
 
 namespace ftstune {
+namespace batch {
+class RolloutEngine;
+}
 
 enum CostTerm { kPosition, kAttitude, kEffort, kSettling, kTerminal, kActuator, kLyapunov, kPenalty, kNumTerms };
 inline const char* cost_term_name(int i) {
@@ -39,10 +41,10 @@ std::vector<Problem> tuning_scenarios(const Problem& pb, const TuneSpec& spec);
 CostBreakdown rollout_cost(const ClosedLoopModel<double>& model, const CostWeights& w, const RolloutResult& res,
                            const RolloutWorkspace<double>& ws);
 
-/// Evaluates the cost of optimiser variables u over every scenario (double rollouts).
-/// Scenarios of one time grid that the batch rollout can fly (the discrete scheme, no sensor
-/// noise, no actuator model) fly side by side in SIMD lanes (batch/: bitwise the scalar
-/// rollout, so the costs are the same bits); `lanes` false: each through rollout().
+/// Evaluates the cost of optimiser variables u over every scenario (double rollouts, through
+/// the rollout engine, batch/engine.hpp): scenarios of one family (time grid, reference,
+/// options, sensing, delay) fly side by side in SIMD lanes (bitwise the scalar rollout, so the
+/// costs are the same bits); `lanes` false: each through rollout().
 class CostEvaluator {
  public:
   /// Throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here (when lanes
@@ -61,11 +63,10 @@ class CostEvaluator {
   Problem pb_;
   TuneSpec spec_;
   std::vector<Problem> scenarios_;
-  std::vector<RolloutWorkspace<double>> workspaces_;
-  struct LaneGroup;                    // scenarios of one grid flown in lanes (cost.cpp)
-  std::vector<LaneGroup> groups_;      // jobs 0..groups_.size()−1
-  std::vector<std::size_t> singles_;   // then one job per scenario flown alone
-  std::unique_ptr<ThreadPool> pool_;
+  std::vector<Problem> flown_;              // the scenarios with the evaluated gains
+  std::vector<const Problem*> runs_;        // &flown_[i]
+  std::unique_ptr<batch::RolloutEngine> engine_;
+  int lane_groups_ = 0;
 };
 
 }  // namespace ftstune

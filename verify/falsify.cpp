@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "batch/batch_rollout.hpp"
+#include "batch/engine.hpp"
 #include "campaign/executor.hpp"
 #include "src/disturbance.hpp"
 #include "src/interrupt.hpp"
@@ -74,49 +74,33 @@ double falsify_objective(const Problem& p, const FalsifySettings& s, std::string
 }
 
 namespace {
-/// falsify_objective of each problem, W at a time in SIMD lanes (batch/: bitwise the scalar
-/// rollout, so the values are falsify_objective's).
+/// falsify_objective of each problem, through the rollout engine (W at a time in SIMD lanes,
+/// bitwise the scalar rollout, so the values are falsify_objective's).
 class LaneObjective {
  public:
-  LaneObjective(const Problem& pb, const FalsifySettings& s) : s_(s) {
-    if (lanes_possible(pb, s)) {
-      batch::BatchOptions opt;
-      opt.record_V_ct = false;  // as falsify_objective
-      runner_ = batch::make_batch_runner(pb, s.scheme, opt);
-      const auto W = static_cast<std::size_t>(runner_->lanes());
-      ws_.resize(W);
-      rows_.resize(W);
-      for (std::size_t i = 0; i < W; ++i) {
-        ws_[i].prepare(pb);
-        rows_[i] = ws_[i].rows.data();
-      }
-      results_.resize(W);
-    }
+  /// Throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here.
+  LaneObjective(const Problem& pb, const FalsifySettings& s) : s_(s), engine_(s.scheme, options()) {
+    width_ = engine_.flies_in_lanes(pb) ? static_cast<std::size_t>(engine_.lanes()) : 1;
   }
-  /// The batch can fly pb's points and its lane workspace stays small (W rows per step);
-  /// throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here.
-  static bool lanes_possible(const Problem& pb, const FalsifySettings& s) {
-    return batch::lanes_pay(pb.steps(), batch::lane_width());
-  }
-  /// Lanes per call (1: no lanes, falsify_objective one by one).
-  std::size_t width() const { return runner_ ? static_cast<std::size_t>(runner_->lanes()) : 1; }
+  /// Points per call (1: the horizon is too long for the lanes, one by one).
+  std::size_t width() const { return width_; }
   void evaluate(const std::vector<Problem>& pbs, std::size_t count, double* out) {
-    if (!runner_) {
-      for (std::size_t i = 0; i < count; ++i) out[i] = falsify_objective(pbs[i], s_);
-      return;
-    }
     ptr_.clear();
     for (std::size_t i = 0; i < count; ++i) ptr_.push_back(&pbs[i]);
-    runner_->run_problems_into(ptr_.data(), static_cast<int>(count), results_.data(), rows_.data());
-    for (std::size_t i = 0; i < count; ++i) out[i] = objective_of(pbs[i], s_, results_[i], ws_[i], nullptr);
+    engine_.fly(ptr_.data(), count, [&](std::size_t i, const RolloutResult& res, const RolloutWorkspace<double>& ws) {
+      out[i] = objective_of(pbs[i], s_, res, ws, nullptr);
+    });
   }
 
  private:
+  static batch::EngineOptions options() {
+    batch::EngineOptions opt;
+    opt.batch.record_V_ct = false;  // as falsify_objective
+    return opt;
+  }
   const FalsifySettings& s_;
-  std::unique_ptr<batch::BatchRunner> runner_;
-  std::vector<RolloutWorkspace<double>> ws_;
-  std::vector<StepRecord<double>*> rows_;
-  std::vector<RolloutResult> results_;
+  batch::RolloutEngine engine_;
+  std::size_t width_ = 1;
   std::vector<const Problem*> ptr_;
 };
 }  // namespace
@@ -153,7 +137,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
 
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Executor& executor) {
   check_box(s);
-  LaneObjective::lanes_possible(pb, s);  // a bad $FTSTUNE_SIMD_ISA: std::invalid_argument before any work
+  { const LaneObjective check(pb, s); }  // a bad $FTSTUNE_SIMD_ISA: std::invalid_argument before any work
   FalsifyResult out;
   std::vector<double> lo, hi;
   bounds(s, lo, hi);
