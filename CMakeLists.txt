@@ -44,6 +44,7 @@ include(cmake/Python.cmake)
 
 add_subdirectory(src)
 add_subdirectory(batch)
+add_subdirectory(exec)
 add_subdirectory(campaign)
 add_subdirectory(verify)
 add_subdirectory(tuning)

@@ -6,7 +6,7 @@
 //   bare        for i: draw(i), fly (the rollout and its summary) on one workspace
 //   evaluate    for i: draw + fly + the CSV record (the sample function)
 //   evaluate_group  the same in groups of 64 through CampaignModel::evaluate_group (SIMD lanes)
-//   campaign T  run_campaign on ThreadExecutor(T) into a fresh directory (fsync off and on;
+//   campaign T  run_campaign on exec::ThreadExecutor(T) into a fresh directory (fsync off and on;
 //               and with the SIMD lane groups, fsync off)
 #include <sys/resource.h>
 #include <unistd.h>
@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   configs.push_back({"evaluate (+ record)", [&] {
                        for (long i = 0; i < n; ++i) sink += model.evaluate(static_cast<std::uint64_t>(i)).figures[0];
                      }, {}});
-  std::vector<Record> group(64);
+  std::vector<exec::Record> group(64);
   configs.push_back({"evaluate_group (SIMD lanes)", [&] {
                        for (long i = 0; i < n; i += 64) {
                          const long m = std::min(64L, n - i);
@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
     for (int threads : {1, 2})
       configs.push_back({"campaign, " + std::to_string(threads) + " thread(s)" + (durable ? ", fsync" : ""), [&, durable, threads] {
                            std::filesystem::remove_all(dir);
-                           ThreadExecutor ex(threads);
+                           exec::ThreadExecutor ex(threads);
                            CampaignOptions o;
                            o.durable = durable;
                            const CampaignResult r =
@@ -108,11 +108,11 @@ int main(int argc, char** argv) {
   for (int threads : {1, 2})
     configs.push_back({"campaign, " + std::to_string(threads) + " thread(s), SIMD lanes", [&, threads] {
                          std::filesystem::remove_all(dir);
-                         ThreadExecutor ex(threads);
+                         exec::ThreadExecutor ex(threads);
                          CampaignOptions o;
                          o.durable = false;
                          o.exec.group.width = static_cast<std::uint64_t>(model.group_width());
-                         o.exec.group.run = [&](std::uint64_t b, std::uint64_t m, Record* out) { model.evaluate_group(b, m, out); };
+                         o.exec.group.run = [&](std::uint64_t b, std::uint64_t m, exec::Record* out) { model.evaluate_group(b, m, out); };
                          const CampaignResult r =
                              run_campaign(spec, [&](std::uint64_t i) { return model.evaluate(i); }, dir, ex, o);
                          if (!r.ok()) std::fprintf(stderr, "campaign_bench: %s\n", r.message.c_str());

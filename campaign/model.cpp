@@ -305,9 +305,9 @@ SampleOutcome CampaignModel::judge(const SampleDraw& d, const RolloutResult& res
   return o;
 }
 
-Record CampaignModel::record(const SampleDraw& d, const SampleOutcome& o) const {
+exec::Record CampaignModel::record(const SampleDraw& d, const SampleOutcome& o) const {
   const RunSummary& s = o.summary;
-  Record r;
+  exec::Record r;
   r.fail_bits = o.fail_bits;
   const double settling = s.settling_time ? *s.settling_time : NAN;
   r.figures = {s.final_position_error, s.final_attitude_error, settling, s.total.dV_max, s.max_thrust, s.max_torque};
@@ -349,7 +349,7 @@ std::size_t CampaignModel::grid_slot(const Problem& p) const {
   return slot;
 }
 
-Record CampaignModel::evaluate(std::uint64_t index) const {
+exec::Record CampaignModel::evaluate(std::uint64_t index) const {
   const SampleDraw d = draw(index);
   const std::size_t slot = grid_slot(d.problem);
   if (workspaces.size() <= slot) workspaces.resize(slot + 1);
@@ -363,7 +363,7 @@ void CampaignModel::set_lanes(bool on) {
   if (on && !lane_error_.empty()) throw std::invalid_argument(lane_error_);
 }
 
-void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, Record* out) const {
+void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, exec::Record* out) const {
   if (group_width() == 0) {
     for (std::uint64_t j = 0; j < n; ++j) out[j] = evaluate(begin + j);
     return;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "campaign/record.hpp"
+#include "exec/record.hpp"
 #include "campaign/settings.hpp"
 #include "campaign/store.hpp"
 #include "src/run_summary.hpp"
@@ -69,9 +69,9 @@ class CampaignModel {
   /// fit) and judges it.
   SampleOutcome fly(const SampleDraw& draw, RolloutWorkspace<double>& ws) const;
   /// The record (CSV row, fail bits, figures) of a flown draw.
-  Record record(const SampleDraw& draw, const SampleOutcome& outcome) const;
+  exec::Record record(const SampleDraw& draw, const SampleOutcome& outcome) const;
   /// draw + fly (on this thread's workspaces) + record: the sample function. Thread-safe.
-  Record evaluate(std::uint64_t index) const;
+  exec::Record evaluate(std::uint64_t index) const;
 
   /// Fly samples in SIMD lanes (the rollout engine, batch/engine.hpp: bitwise the scalar
   /// rollout) where they can: on the LGVI plant, with a lane workspace that pays
@@ -86,7 +86,7 @@ class CampaignModel {
   int group_width() const;
   /// out[j] = evaluate(begin + j) for j < n: the samples of each time grid flown W at a time
   /// in lanes, then judged as fly() judges. Thread-safe.
-  void evaluate_group(std::uint64_t begin, std::uint64_t n, Record* out) const;
+  void evaluate_group(std::uint64_t begin, std::uint64_t n, exec::Record* out) const;
 
  private:
   Problem base_;

@@ -96,7 +96,7 @@ CampaignReport::CampaignReport(const CampaignModel& model, std::vector<std::stri
   failures_ = samples_;
 }
 
-void CampaignReport::add(std::uint64_t index, const Record& record) {
+void CampaignReport::add(std::uint64_t index, const exec::Record& record) {
   if (model_.settings().worst > 0) {
     const double key = record.figures[worst_figure(model_.settings().worst_by)];
     worst_.push_back({index, record.fail_bits, key});
@@ -197,7 +197,7 @@ std::string CampaignReport::write(const std::string& dir, const CampaignSummary&
 
 Finisher CampaignReport::finisher(bool durable) {
   Finisher f;
-  f.record = [this](std::uint64_t index, const Record& r) { add(index, r); };
+  f.record = [this](std::uint64_t index, const exec::Record& r) { add(index, r); };
   f.write = [this, durable](const std::string& dir, const CampaignSummary& summary) { return write(dir, summary, durable); };
   return f;
 }

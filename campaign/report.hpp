@@ -32,7 +32,7 @@ class CampaignReport {
   explicit CampaignReport(const CampaignModel& model, std::vector<std::string> header = {});
 
   /// Takes the records in index order (a Finisher's `record`).
-  void add(std::uint64_t index, const Record& record);
+  void add(std::uint64_t index, const exec::Record& record);
   /// Writes worst/ and figures/data/ into `dir` (removing what an earlier finalisation
   /// wrote there); "" or the error. A Finisher's `write`.
   std::string write(const std::string& dir, const CampaignSummary& summary, bool durable) const;

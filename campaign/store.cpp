@@ -173,29 +173,29 @@ bool parse_double(const std::string& s, double& v) {
 
 std::string block_header(std::uint64_t id, std::uint64_t first, std::uint64_t count) {
   std::string h(kBlockMagic, 8);
-  put_u64(h, id);
-  put_u64(h, first);
-  put_u64(h, count);
+  exec::put_u64(h, id);
+  exec::put_u64(h, first);
+  exec::put_u64(h, count);
   return h;
 }
 
 /// Checks a block file's bytes against the manifest entry and the spec; empty or the reason.
 std::string check_block(const CampaignSpec& spec, const Manifest::Block& b, const std::string& bytes) {
   if (bytes.size() != b.bytes) return "size " + std::to_string(bytes.size()) + " != " + std::to_string(b.bytes);
-  if (fnv1a64(bytes) != b.hash) return "checksum mismatch";
+  if (exec::fnv1a64(bytes) != b.hash) return "checksum mismatch";
   if (bytes.compare(0, 8, kBlockMagic) != 0) return "bad magic";
   std::size_t pos = 8;
   std::uint64_t id, first, count;
-  get_u64(bytes, pos, id);
-  get_u64(bytes, pos, first);
-  get_u64(bytes, pos, count);
+  exec::get_u64(bytes, pos, id);
+  exec::get_u64(bytes, pos, first);
+  exec::get_u64(bytes, pos, count);
   if (id != b.id || first != block_first(spec, b.id) || count != block_samples(spec, b.id) || count != b.samples)
     return "header does not match block " + std::to_string(b.id);
   return {};
 }
 
 /// Cheap structural validation of a sample function's record (on the compute thread).
-std::string check_record(const CampaignSpec& spec, const Record& r) {
+std::string check_record(const CampaignSpec& spec, const exec::Record& r) {
   if (r.row.find_first_of("\r\n") != std::string::npos) return "its CSV row contains a line break";
   if (r.figures.size() != spec.summary.figures.size())
     return "it has " + std::to_string(r.figures.size()) + " figures, the summary spec names " +
@@ -220,7 +220,7 @@ std::string finalize(const std::string& dir, const Manifest& m, bool durable, co
   csv.write(spec.csv_header);
   csv.write("\n", 1);
   std::string bytes;
-  Record rec;
+  exec::Record rec;
   std::uint64_t expect = 0;
   for (const Manifest::Block& b : m.blocks) {
     if (!read_file(block_path(dir, b.id), bytes)) return "cannot read " + block_path(dir, b.id);
@@ -228,7 +228,7 @@ std::string finalize(const std::string& dir, const Manifest& m, bool durable, co
     std::size_t pos = 8 + 24;
     for (std::uint64_t j = 0; j < b.samples; ++j) {
       std::uint64_t index = 0;
-      if (!parse_record(bytes, pos, index, rec) || index != expect)
+      if (!exec::parse_record(bytes, pos, index, rec) || index != expect)
         return block_path(dir, b.id) + ": record " + std::to_string(j) + " is malformed";
       csv.write(rec.row);
       csv.write("\n", 1);
@@ -334,7 +334,7 @@ std::vector<std::uint64_t> shard_blocks(std::uint64_t blocks, const Shard& shard
   return out;
 }
 
-Attachment attachment(const std::string& name, const std::string& text) { return {name, text, fnv1a64(text)}; }
+Attachment attachment(const std::string& name, const std::string& text) { return {name, text, exec::fnv1a64(text)}; }
 
 std::string check_spec(const CampaignSpec& s) {
   if (s.samples == 0) return "samples must be > 0";
@@ -575,45 +575,45 @@ std::string summary_json(const CampaignSpec& spec, const CampaignSummary& sum) {
 
 namespace {
 
-CampaignStatus from_exec(ExecStatus s) {
+CampaignStatus from_exec(exec::ExecStatus s) {
   switch (s) {
-    case ExecStatus::kCompleted: return CampaignStatus::kComplete;
-    case ExecStatus::kInterrupted: return CampaignStatus::kInterrupted;
-    case ExecStatus::kSampleFailed: return CampaignStatus::kSampleFailed;
-    case ExecStatus::kRankLost: return CampaignStatus::kRankLost;
-    case ExecStatus::kBadInput: return CampaignStatus::kBadInput;
+    case exec::ExecStatus::kCompleted: return CampaignStatus::kComplete;
+    case exec::ExecStatus::kInterrupted: return CampaignStatus::kInterrupted;
+    case exec::ExecStatus::kSampleFailed: return CampaignStatus::kSampleFailed;
+    case exec::ExecStatus::kRankLost: return CampaignStatus::kRankLost;
+    case exec::ExecStatus::kBadInput: return CampaignStatus::kBadInput;
   }
   return CampaignStatus::kBadInput;
 }
 
 }  // namespace
 
-CampaignResult run_campaign(const CampaignSpec& spec, const SampleFn& f, const std::string& dir, Executor& executor,
+CampaignResult run_campaign(const CampaignSpec& spec, const exec::SampleFn& f, const std::string& dir, exec::Executor& executor,
                             const CampaignOptions& options) {
   CampaignResult res;
-  const SampleFn checked = [&spec, &f](std::uint64_t i) {
-    Record r = f(i);
+  const exec::SampleFn checked = [&spec, &f](std::uint64_t i) {
+    exec::Record r = f(i);
     if (std::string why = check_record(spec, r); !why.empty())
       throw std::invalid_argument("invalid record for sample " + std::to_string(i) + ": " + why);
     return r;
   };
-  const SinkFn no_sink = [](std::uint64_t, Record&&) {};
-  ExecOptions exec = options.exec;
-  if (exec.group.on())  // the same check on grouped records (a throw: the executor asks `checked`)
-    exec.group.run = [&spec, g = exec.group.run](std::uint64_t begin, std::uint64_t n, Record* out) {
+  const exec::SinkFn no_sink = [](std::uint64_t, exec::Record&&) {};
+  exec::ExecOptions eo = options.exec;
+  if (eo.group.on())  // the same check on grouped records (a throw: the executor asks `checked`)
+    eo.group.run = [&spec, g = eo.group.run](std::uint64_t begin, std::uint64_t n, exec::Record* out) {
       g(begin, n, out);
       for (std::uint64_t j = 0; j < n; ++j)
         if (!check_record(spec, out[j]).empty()) throw std::invalid_argument("invalid record");
     };
 
   if (!executor.is_writer()) {  // an MPI worker: serve rank 0 until it says the run is over
-    res.exec = executor.run({}, checked, no_sink, exec);
+    res.exec = executor.run({}, checked, no_sink, eo);
     res.status = from_exec(res.exec.status);
     res.message = res.exec.message;
     return res;
   }
   auto refuse = [&](CampaignStatus st, std::string msg) {
-    res.exec = executor.run({}, checked, no_sink, exec);  // releases MPI workers
+    res.exec = executor.run({}, checked, no_sink, eo);  // releases MPI workers
     res.status = st;
     res.message = std::move(msg);
     return res;
@@ -675,14 +675,14 @@ CampaignResult run_campaign(const CampaignSpec& spec, const SampleFn& f, const s
     return refuse(CampaignStatus::kIoError, e);
 
   // ---- the work list: the owned blocks not yet done, as index ranges ----
-  std::vector<IndexRange> work;
+  std::vector<exec::IndexRange> work;
   std::uint64_t before = 0;
   for (std::uint64_t b : owned) {
     if (done.count(b)) {
       before += block_samples(spec, b);
       continue;
     }
-    const IndexRange r{block_first(spec, b), block_first(spec, b) + block_samples(spec, b)};
+    const exec::IndexRange r{block_first(spec, b), block_first(spec, b) + block_samples(spec, b)};
     if (!work.empty() && work.back().end == r.begin)
       work.back().end = r.end;
     else
@@ -694,7 +694,7 @@ CampaignResult run_campaign(const CampaignSpec& spec, const SampleFn& f, const s
   std::string buf;
   std::uint64_t cur_block = UINT64_MAX, cur_have = 0, cur_count = 0;
   auto last_manifest = std::chrono::steady_clock::now();
-  const SinkFn sink = [&](std::uint64_t index, Record&& rec) {
+  const exec::SinkFn sink = [&](std::uint64_t index, exec::Record&& rec) {
     if (!io_error.empty()) return;
     const std::uint64_t b = index / spec.block_size;
     if (b != cur_block) {
@@ -707,13 +707,13 @@ CampaignResult run_campaign(const CampaignSpec& spec, const SampleFn& f, const s
       io_error = "internal error: sample " + std::to_string(index) + " delivered out of order";
       return;
     }
-    append_record(buf, index, rec);
+    exec::append_record(buf, index, rec);
     if (++cur_have < cur_count) return;
     if (std::string e = write_file_atomic(block_path(dir, b), buf, options.durable); !e.empty()) {
       io_error = e;
       return;
     }
-    done.emplace(b, Manifest::Block{b, cur_count, buf.size(), fnv1a64(buf)});
+    done.emplace(b, Manifest::Block{b, cur_count, buf.size(), exec::fnv1a64(buf)});
     res.samples_computed += cur_count;
     cur_block = UINT64_MAX;
     const auto now = std::chrono::steady_clock::now();
@@ -722,17 +722,17 @@ CampaignResult run_campaign(const CampaignSpec& spec, const SampleFn& f, const s
       if (std::string e = write_manifest(false); !e.empty()) io_error = e;
     }
   };
-  const auto user_should_stop = exec.should_stop;
-  exec.should_stop = [&]() { return !io_error.empty() || (user_should_stop && user_should_stop()); };
-  exec.on_stop = [&]() {  // save what is complete before waiting for anything
+  const auto user_should_stop = eo.should_stop;
+  eo.should_stop = [&]() { return !io_error.empty() || (user_should_stop && user_should_stop()); };
+  eo.on_stop = [&]() {  // save what is complete before waiting for anything
     if (io_error.empty())
       if (std::string e = write_manifest(false); !e.empty()) io_error = e;
   };
-  exec.on_progress = [&](std::uint64_t delivered) {
+  eo.on_progress = [&](std::uint64_t delivered) {
     if (options.on_progress) options.on_progress(delivered, before, res.samples_owned);
   };
 
-  res.exec = executor.run(work, checked, sink, exec);
+  res.exec = executor.run(work, checked, sink, eo);
 
   const bool all_done = done.size() == owned.size();
   res.blocks_done = done.size();
@@ -835,7 +835,7 @@ CampaignResult merge_campaigns(const std::vector<std::string>& dirs, const std::
     for (const std::string& d : dirs) {
       const std::string path = (fs::path(d) / a.name).string();
       if (!read_file(path, bytes)) return bad("cannot read " + path);
-      if (fnv1a64(bytes) != a.hash) return bad(path + " does not match its manifest (checksum)");
+      if (exec::fnv1a64(bytes) != a.hash) return bad(path + " does not match its manifest (checksum)");
     }
     if (std::string e = write_file_atomic((fs::path(out_dir) / a.name).string(), bytes, durable); !e.empty()) {
       res.status = CampaignStatus::kIoError;

@@ -1,5 +1,5 @@
 #pragma once
-// A campaign on disk: samples 0..N−1 of a sample function, evaluated by any Executor, kept
+// A campaign on disk: samples 0..N−1 of a sample function, evaluated by any exec::Executor, kept
 // in durable blocks with a manifest, resumable after SIGINT, SIGKILL or a lost rank,
 // splittable into shards that merge into the same bytes, and summarised at the end.
 //
@@ -21,15 +21,15 @@
 #include <string>
 #include <vector>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "campaign/stats.hpp"
 
 namespace ftstune::campaign {
 
 /// What the summary computes from the records.
 struct SummarySpec {
-  std::vector<std::string> criteria;  ///< names of Record::fail_bits 0, 1, ... (at most 64)
-  std::vector<std::string> figures;   ///< names of Record::figures, in order
+  std::vector<std::string> criteria;  ///< names of exec::Record::fail_bits 0, 1, ... (at most 64)
+  std::vector<std::string> figures;   ///< names of exec::Record::figures, in order
   std::vector<double> quantile_levels{0.0, 0.5, 0.9, 0.99, 0.999, 1.0};  ///< each in [0, 1]
   double confidence = 0.95;  ///< of the Clopper–Pearson intervals, in (0, 1)
 };
@@ -40,7 +40,7 @@ struct SummarySpec {
 struct Attachment {
   std::string name;        ///< a plain file name (no '/'), not one of the engine's
   std::string text;        ///< its bytes (empty when read from a manifest)
-  std::uint64_t hash = 0;  ///< fnv1a64(text): set by attachment(), read from a manifest
+  std::uint64_t hash = 0;  ///< exec::fnv1a64(text): set by attachment(), read from a manifest
 };
 Attachment attachment(const std::string& name, const std::string& text);
 
@@ -72,7 +72,7 @@ inline constexpr int kCdfPoints = 200;
 /// complete (a run or a merge) and before the manifest says so.
 struct Finisher {
   /// Called for every record of the campaign, in index order, while samples.csv is written.
-  std::function<void(std::uint64_t index, const Record& record)> record;
+  std::function<void(std::uint64_t index, const exec::Record& record)> record;
   /// Called after samples.csv and summary.json are in place: writes further files into
   /// DIR (and must first remove what an earlier finalisation wrote); "" or the error.
   std::function<std::string(const std::string& dir, const CampaignSummary& summary)> write;
@@ -101,8 +101,8 @@ struct CampaignOptions {
   /// DIR is locked (flock on DIR/.lock) while a run writes it; a second run waits this long
   /// for the lock, then fails with kBadInput.
   double lock_wait_s = 30.0;
-  /// chunk, stop, should_stop as for Executor::run (on_progress is set by the campaign).
-  ExecOptions exec;
+  /// chunk, stop, should_stop as for exec::Executor::run (on_progress is set by the campaign).
+  exec::ExecOptions exec;
   /// Called on the writer: samples done in this run, done before it, owned by this shard.
   std::function<void(std::uint64_t done, std::uint64_t before, std::uint64_t owned)> on_progress;
   /// Writes the further outputs of a complete (unsharded) campaign.
@@ -130,14 +130,14 @@ struct CampaignResult {
   std::uint64_t samples_done = 0;     ///< of those, in complete blocks now
   std::uint64_t samples_computed = 0; ///< evaluated and kept by this run
   std::uint64_t blocks_rejected = 0;  ///< listed in the manifest but corrupt: recomputed
-  ExecResult exec;
+  exec::ExecResult exec;
   CampaignSummary summary;            ///< with kComplete (on the writer)
   bool ok() const { return status == CampaignStatus::kComplete || status == CampaignStatus::kShardComplete; }
 };
 
 /// Runs (or resumes) the campaign in `dir` on `executor`; called by every process of the
 /// executor (collective under MPI; only the writer touches files). Throws nothing.
-CampaignResult run_campaign(const CampaignSpec& spec, const SampleFn& f, const std::string& dir, Executor& executor,
+CampaignResult run_campaign(const CampaignSpec& spec, const exec::SampleFn& f, const std::string& dir, exec::Executor& executor,
                             const CampaignOptions& options);
 
 /// Combines shard directories (complete, same identity, together holding every block exactly

@@ -1,8 +1,8 @@
 # ftstune::certify: certified regions (issue 14). An interval scalar with outward rounding
 # (elementary functions through MPFI/MPFR), interval-safe overloads of the core's branchy
 # functions, centred (mean-value) forms on ceres::Jet<Interval> (header only), the branch and
-# bound on campaign's ordered executor (threads or MPI ranks), the [certify] section, and an
-# independent MPFI re-check. Builds on the core and on ftstune::campaign (core only).
+# bound on the ordered executors of exec/ (threads or MPI ranks), the [certify] section, and an
+# independent MPFI re-check. Builds on the core and on the executors of ftstune::exec.
 add_library(ftstune_certify STATIC
   interval.cpp interval_core.cpp mp_interval.cpp branch_and_bound.cpp attitude_step.cpp position_step.cpp
   certify_schema.cpp certify.cpp)
@@ -17,5 +17,5 @@ add_library(ftstune::certify ALIAS ftstune_certify)
 target_compile_options(ftstune_certify PUBLIC -ffp-contract=off -fno-fast-math -frounding-math)
 get_target_property(FTSTUNE_CERES_INCLUDES Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(ftstune_certify PUBLIC ${FTSTUNE_CERES_INCLUDES})  # ceres/jet.h only
-target_link_libraries(ftstune_certify PUBLIC ftstune::core ftstune::campaign ${FTSTUNE_MPFI_LIB} ${FTSTUNE_MPFR_LIB} ${FTSTUNE_GMP_LIB}
+target_link_libraries(ftstune_certify PUBLIC ftstune::core ftstune::exec ${FTSTUNE_MPFI_LIB} ${FTSTUNE_MPFR_LIB} ${FTSTUNE_GMP_LIB}
                       Threads::Threads PRIVATE nlohmann_json::nlohmann_json)

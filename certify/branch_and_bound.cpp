@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "src/interrupt.hpp"
 
 namespace ftstune {
@@ -232,7 +232,7 @@ class Runner {
 
 bool key_less(const Key& a, const Key& b) { return a[0] != b[0] ? a[0] < b[0] : a[1] < b[1]; }
 
-// A box's outcome as a campaign::Record (the figures: doubles travel as their IEEE bits
+// A box's outcome as a exec::Record (the figures: doubles travel as their IEEE bits
 // through every executor): [code, g, V, then with a counterexample: ce.g, ce.V, g_double,
 // V_double, point], each interval as its two bounds (copied as the object, so any bounds
 // come back exactly). code = flags | verdict << 8 | (split_dim + 1) << 16 (split_dim >= -1,
@@ -253,8 +253,8 @@ Interval get_interval(const double* p) {
   return x;
 }
 
-campaign::Record encode(const Outcome& o, int skipped) {
-  campaign::Record r;
+exec::Record encode(const Outcome& o, int skipped) {
+  exec::Record r;
   const std::uint64_t flags = std::uint64_t(o.evaluated) | std::uint64_t(o.valid) << 1 |
                               std::uint64_t(o.inconsistent) << 2 | std::uint64_t(o.split) << 3 |
                               std::uint64_t(o.has_ce) << 4 | std::uint64_t(o.violated_everywhere) << 5 |
@@ -275,7 +275,7 @@ campaign::Record encode(const Outcome& o, int skipped) {
 }
 
 /// The inverse of encode for a box of `n` coordinates; false if the record is malformed.
-bool decode(const campaign::Record& r, int n, Outcome& o, char& skipped) {
+bool decode(const exec::Record& r, int n, Outcome& o, char& skipped) {
   const std::vector<double>& f = r.figures;
   if (f.size() < 5) return false;
   const std::uint64_t code = static_cast<std::uint64_t>(f[0]);
@@ -331,10 +331,10 @@ CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt)
     }
   }
   Runner runner(ev, opt);
-  std::unique_ptr<campaign::Executor> own;
-  campaign::Executor* executor = opt.executor;
+  std::unique_ptr<exec::Executor> own;
+  exec::Executor* executor = opt.executor;
   if (!executor) {
-    own = std::make_unique<campaign::ThreadExecutor>(std::max(1, opt.threads));
+    own = std::make_unique<exec::ThreadExecutor>(std::max(1, opt.threads));
     executor = own.get();
   }
 
@@ -374,7 +374,7 @@ CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt)
     }
     // One task per box (the executor groups consecutive boxes into chunks); every process
     // gets every outcome, in frontier order.
-    const campaign::SampleFn task = [&](std::uint64_t k) {
+    const exec::SampleFn task = [&](std::uint64_t k) {
       const long i = static_cast<long>(k);
       throw_if_interrupted("certify (branch and bound)");
       const Node& nd = frontier[i];
@@ -399,8 +399,8 @@ CertifySummary certify_region(const BoxEvaluator& ev, const CertifyOptions& opt)
       return encode(o, skip);
     };
     {
-      const campaign::TaskResults tr = campaign::map_tasks(*executor, static_cast<std::uint64_t>(nf), task);
-      campaign::raise_if_failed(tr.exec, "certify (branch and bound)");
+      const exec::TaskResults tr = exec::map_tasks(*executor, static_cast<std::uint64_t>(nf), task);
+      exec::raise_if_failed(tr.exec, "certify (branch and bound)");
       if (tr.records.size() != frontier.size()) throw std::logic_error("certify: the executor lost outcomes");
       for (long i = 0; i < nf; ++i)
         if (!decode(tr.records[i], n, out[i], skipped[i]))

@@ -8,7 +8,7 @@
 //   undecided   none of the above when a limit stopped the bisection (depth, boxes, time).
 //
 // Algorithm: rounds over the frontier of the bisection tree (breadth first). Every box of a
-// round is evaluated independently, one task of campaign::map_tasks on the shared executor
+// round is evaluated independently, one task of exec::map_tasks on the shared executor
 // (threads, or MPI ranks: the outcome is a function of the box alone and travels bit for
 // bit, so every process holds the same outcomes), then, on every process, in frontier order,
 // it becomes a leaf or is bisected into (left, right). The leaves are returned in pre-order
@@ -33,7 +33,7 @@
 
 #include "certify/box_evaluator.hpp"
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 class Executor;
 }
 
@@ -63,7 +63,7 @@ struct CertifyOptions {
   int threads = 1;  // without `executor`: a ThreadExecutor of this many threads
   /// Where the boxes are evaluated (threads or MPI ranks; collective under MPI: every rank
   /// calls certify_region with the same options and gets the same summary). May be null.
-  campaign::Executor* executor = nullptr;
+  exec::Executor* executor = nullptr;
   /// Called on the calling thread (the writer's, under MPI) after every round (boxes evaluated so far, frontier size,
   /// seconds); for progress output by the caller. May be empty.
   std::function<void(long, long, double)> progress;

@@ -13,7 +13,7 @@
 #include "certify/attitude_step.hpp"
 #include "certify/mp_interval.hpp"
 #include "certify/position_step.hpp"
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "src/thread_pool.hpp"
 
 namespace ftstune {
@@ -122,11 +122,11 @@ SampleCheck sample_certified(const BoxEvaluator& ev, const CertifySummary& s, lo
 
 CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int threads,
                               std::function<void(long, long, double)> progress) {
-  campaign::ThreadExecutor ex(std::max(1, threads));
+  exec::ThreadExecutor ex(std::max(1, threads));
   return certify_problem(pb, spec, ex, std::move(progress));
 }
 
-CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, campaign::Executor& executor,
+CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, exec::Executor& executor,
                               std::function<void(long, long, double)> progress) {
   CertifyResult R;
   R.spec = spec;

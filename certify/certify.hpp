@@ -53,8 +53,8 @@ bool is_tracking(const CertifySpec& spec);
 CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int threads,
                               std::function<void(long, long, double)> progress = {});
 /// The same on `executor`'s threads or MPI ranks (collective under MPI: every rank gets the
-/// same result; the sampling runs on each). Also throws campaign::RankLost.
-CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, campaign::Executor& executor,
+/// same result; the sampling runs on each). Also throws exec::RankLost.
+CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, exec::Executor& executor,
                               std::function<void(long, long, double)> progress = {});
 
 SampleCheck sample_certified(const BoxEvaluator& ev, const CertifySummary& s, long n, std::uint64_t seed);

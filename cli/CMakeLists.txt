@@ -7,11 +7,11 @@ add_library(ftstune_app STATIC
   cmd_falsify.cpp cmd_gap.cpp cmd_margins.cpp cmd_schema.cpp cmd_campaign.cpp cmd_certify.cpp parallel.cpp results.cpp campaign_run.cpp)
 add_library(ftstune::app ALIAS ftstune_app)
 target_include_directories(ftstune_app PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(ftstune_app PUBLIC ftstune::certify ftstune::tuning ftstune::verify ftstune::campaign ftstune::batch ftstune::core CLI11::CLI11
+target_link_libraries(ftstune_app PUBLIC ftstune::certify ftstune::tuning ftstune::verify ftstune::campaign ftstune::exec ftstune::batch ftstune::core CLI11::CLI11
                                          nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 # MPI only when the build has it (FTSTUNE_WITH_MPI): cli/parallel.cpp then offers the MPI executor.
 if(FTSTUNE_WITH_MPI)
-  target_link_libraries(ftstune_app PUBLIC ftstune::campaign_mpi)
+  target_link_libraries(ftstune_app PUBLIC ftstune::exec_mpi)
 endif()
 add_executable(ftstune main.cpp)
 target_link_libraries(ftstune PRIVATE ftstune::app)

@@ -9,7 +9,7 @@ namespace ftstune {
 
 using namespace ftstune::campaign;
 
-SampleFn CampaignSetup::sample_function() const {
+exec::SampleFn CampaignSetup::sample_function() const {
   const CampaignModel* m = model.get();
   return [m](std::uint64_t i) { return m->evaluate(i); };
 }
@@ -47,7 +47,7 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
   if (const int w = s.model->group_width()) {
     const CampaignModel* m = s.model.get();
     co.exec.group.width = static_cast<std::uint64_t>(w);
-    co.exec.group.run = [m](std::uint64_t begin, std::uint64_t n, Record* out) { m->evaluate_group(begin, n, out); };
+    co.exec.group.run = [m](std::uint64_t begin, std::uint64_t n, exec::Record* out) { m->evaluate_group(begin, n, out); };
   }
   return s;
 }

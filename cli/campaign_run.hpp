@@ -43,7 +43,7 @@ struct CampaignSetup {
   campaign::CampaignOptions options;  // shard, resume, durability, manifest interval, finisher, lane groups
   const campaign::CampaignSettings& settings() const { return *pf.campaign; }
   /// The sample function (model->evaluate).
-  campaign::SampleFn sample_function() const;
+  exec::SampleFn sample_function() const;
   /// "SIMD lanes: 8" or "scalar rollouts": how the samples fly.
   std::string engine() const;
 };

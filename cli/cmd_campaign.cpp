@@ -100,7 +100,7 @@ int run(CampaignArgs a) {
   const CampaignSettings& cs = setup.settings();
   const std::unique_ptr<CampaignModel>& model = setup.model;
   CampaignOptions& co = setup.options;
-  std::unique_ptr<Executor> ex = make_executor(a.parallel);
+  std::unique_ptr<exec::Executor> ex = make_executor(a.parallel);
   collective_check(*ex, [&] { check_output_directory(a.out); });
   const bool writer = ex->is_writer();
 
@@ -131,7 +131,7 @@ int run(CampaignArgs a) {
   }
   if (!r.ok()) {
     const std::string who = mpi_active() ? "rank " + std::to_string(mpi_rank()) + ": " : "";
-    if (writer || r.status == CampaignStatus::kRankLost || r.exec.status == ExecStatus::kRankLost)
+    if (writer || r.status == CampaignStatus::kRankLost || r.exec.status == exec::ExecStatus::kRankLost)
       std::cerr << "ftstune: " << who << (code == 2 ? "error: " : "") << r.message
                 << (r.status == CampaignStatus::kInterrupted || r.status == CampaignStatus::kRankLost
                         ? " (continue with --resume)"

@@ -165,7 +165,7 @@ int run(const CertifyArgs& a) {
   // threads, or MPI ranks under mpirun: every process computes, the writer (rank 0) prints and writes
   ParallelOptions po = a.parallel;
   po.threads = a.threads;
-  const std::unique_ptr<campaign::Executor> ex = make_executor(po);
+  const std::unique_ptr<exec::Executor> ex = make_executor(po);
   collective_check(*ex, [&] {
     out.file(a.json);
     out.directory(a.out);

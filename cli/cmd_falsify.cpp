@@ -40,7 +40,7 @@ int run(const FalsifyArgs& a) {
   const Problem& pb = pf.problem;
   const FalsifySettings s = falsify_settings(a);
   // threads, or MPI ranks under mpirun: every process computes, the writer (rank 0) prints and writes
-  const std::unique_ptr<campaign::Executor> ex = make_executor(a.parallel);
+  const std::unique_ptr<exec::Executor> ex = make_executor(a.parallel);
   collective_check(*ex, [&] { out.file(a.out); });
   if (mpi_active() && ex->is_writer()) std::cerr << "ftstune falsify: " << ex->describe() << "\n";
   FalsifyResult r;

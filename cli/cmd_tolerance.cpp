@@ -30,7 +30,7 @@ int run(const ToleranceArgs& a) {
   // threads, or MPI ranks under mpirun: every process computes, the writer (rank 0) prints and writes
   ParallelOptions po = a.parallel;
   po.threads = a.threads;
-  const std::unique_ptr<campaign::Executor> ex = make_executor(po);
+  const std::unique_ptr<exec::Executor> ex = make_executor(po);
   collective_check(*ex, [&] { out.file(a.json); });
   if (mpi_active() && ex->is_writer()) std::cerr << "ftstune tolerance: " << ex->describe() << "\n";
   ToleranceResult r;

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     } catch (const UsageError& e) {
       std::cerr << "ftstune: error: " << e.what() << "\n";
       return 2;
-    } catch (const campaign::RankLost& e) {
+    } catch (const exec::RankLost& e) {
       // a rank of the MPI job went silent: MPI_Finalize would wait for it forever
       std::cerr << "ftstune: error: " << e.what() << "\n";
       abort_mpi(3);

@@ -7,7 +7,7 @@
 #ifdef FTSTUNE_HAVE_MPI
 #include <mpi.h>
 
-#include "campaign/mpi_executor.hpp"
+#include "exec/mpi_executor.hpp"
 #endif
 
 namespace ftstune {
@@ -39,9 +39,9 @@ void add_parallel_options(CLI::App* cmd, ParallelOptions& o, int* threads) {
   cmd->add_option("--rank-timeout", o.rank_timeout_s, "MPI: a rank silent this long (s) is lost")->check(finite_above(0));
 }
 
-std::unique_ptr<campaign::Executor> make_executor(const ParallelOptions& o) {
+std::unique_ptr<exec::Executor> make_executor(const ParallelOptions& o) {
   const bool mpi = o.mpi || launched_by_mpi();
-  if (!mpi) return std::make_unique<campaign::ThreadExecutor>(thread_count(o.threads));
+  if (!mpi) return std::make_unique<exec::ThreadExecutor>(thread_count(o.threads));
 #ifdef FTSTUNE_HAVE_MPI
   if (!(o.rank_timeout_s > 0)) throw UsageError("--rank-timeout must be > 0");
   if (!g_mpi_started) {
@@ -49,10 +49,10 @@ std::unique_ptr<campaign::Executor> make_executor(const ParallelOptions& o) {
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
     g_mpi_started = true;
   }
-  campaign::MpiExecutor::Options mo;
+  exec::MpiExecutor::Options mo;
   mo.threads_per_rank = o.threads == 0 ? 1 : thread_count(o.threads);
   mo.rank_timeout_s = o.rank_timeout_s;
-  return std::make_unique<campaign::MpiExecutor>(MPI_COMM_WORLD, mo);
+  return std::make_unique<exec::MpiExecutor>(MPI_COMM_WORLD, mo);
 #else
   throw UsageError(o.mpi ? "--mpi: this ftstune was built without MPI (install libopenmpi-dev and rebuild)"
                          : "started by an MPI launcher, but this ftstune was built without MPI (install "
@@ -88,7 +88,7 @@ void abort_mpi(int code) {
 #endif
 }
 
-void collective_check(campaign::Executor& executor, const std::function<void()>& check) {
+void collective_check(exec::Executor& executor, const std::function<void()>& check) {
   std::string error;
   if (executor.is_writer()) try {
       check();

@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 
 namespace ftstune {
 
@@ -33,7 +33,7 @@ void add_parallel_options(CLI::App* cmd, ParallelOptions& options, int* threads 
 /// The executor the options ask for: MPI ranks (MPI initialised here, once, with
 /// MPI_THREAD_FUNNELED) or threads. Throws UsageError when MPI is asked for and the build has
 /// none, or when threads are out of range.
-std::unique_ptr<campaign::Executor> make_executor(const ParallelOptions& options);
+std::unique_ptr<exec::Executor> make_executor(const ParallelOptions& options);
 
 /// This process's rank in the MPI job (0 without MPI).
 int mpi_rank();
@@ -48,6 +48,6 @@ bool mpi_active();
 /// Runs `check` (which may throw UsageError) on the writer only and raises the same
 /// UsageError on every process: checks that only the writer can make (an output path) stay
 /// collective, so no rank waits for one that gave up.
-void collective_check(campaign::Executor& executor, const std::function<void()>& check);
+void collective_check(exec::Executor& executor, const std::function<void()>& check);
 
 }  // namespace ftstune

@@ -406,7 +406,7 @@ certify::CertifyResult run_certify(const ProblemFile& pf, int threads) {
   }
 }
 
-certify::CertifyResult run_certify(const ProblemFile& pf, campaign::Executor& executor) {
+certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor) {
   try {
     return certify::certify_problem(pf.problem, *pf.certify, executor);
   } catch (const std::invalid_argument& e) {

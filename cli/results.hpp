@@ -158,7 +158,7 @@ std::string worst_case_toml(const Problem& pb, const FalsifyResult& r, const Fal
 /// The branch and bound of ftstune certify over pf's [certify] (present); UsageError on bad input.
 certify::CertifyResult run_certify(const ProblemFile& pf, int threads);
 /// The same on `executor`'s threads or MPI ranks (collective; every process gets the result).
-certify::CertifyResult run_certify(const ProblemFile& pf, campaign::Executor& executor);
+certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor);
 /// certify --json without the record: every leaf, counterexamples, fractions, limits, samples.
 nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads);
 

@@ -1002,7 +1002,7 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   // the records in index order, as samples.csv gets them
   std::vector<std::string> rows;
   campaign::Finisher& fin = setup.options.finisher;
-  fin.record = [inner = fin.record, &rows](std::uint64_t i, const campaign::Record& r) {
+  fin.record = [inner = fin.record, &rows](std::uint64_t i, const exec::Record& r) {
     rows.push_back(r.row);
     if (inner) inner(i, r);
   };
@@ -1025,7 +1025,7 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   campaign::CampaignResult r;
   {
     py::gil_scoped_release nogil;
-    campaign::ThreadExecutor ex(thread_count(threads));
+    exec::ThreadExecutor ex(thread_count(threads));
     r = run_campaign(setup.spec, setup.sample_function(), dir, ex, setup.options);
   }
   if (guard.error) throw *guard.error;

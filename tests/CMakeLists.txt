@@ -91,3 +91,13 @@ target_link_libraries(dump_trajectories PRIVATE ftstune::core)
 add_test(NAME core_trajectories_unchanged
   COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:dump_trajectories> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/trajectories_now.txt
           -DREF=${CMAKE_CURRENT_SOURCE_DIR}/baseline/trajectories.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/baseline/compare.cmake)
+
+# The layers' include rules (docs/extending.md's table, read by scripts/check_layers.py), and
+# the checker itself against a tree that breaks them (an upward include from src/ to tests/).
+find_program(FTSTUNE_PYTHON3 NAMES python3 REQUIRED)
+add_test(NAME include_layers COMMAND ${FTSTUNE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME include_layers_catches_a_breach
+  COMMAND ${FTSTUNE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --rules ${PROJECT_SOURCE_DIR}/docs/extending.md
+          ${CMAKE_CURRENT_SOURCE_DIR}/layers_breach)
+set_tests_properties(include_layers_catches_a_breach PROPERTIES
+  PASS_REGULAR_EXPRESSION "src/breach.hpp:2: includes tests/, but src/ may include only src/")

@@ -15,7 +15,7 @@
 #include <map>
 #include <sstream>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "campaign/model.hpp"
 #include "campaign/samplers.hpp"
 #include "campaign/stats.hpp"
@@ -93,7 +93,7 @@ const CampaignModel& model() {
   return m;
 }
 CampaignSpec spec() { return model().spec("test", {attachment("problem.toml", "x = 1\n")}); }
-SampleFn sample_fn() {
+exec::SampleFn sample_fn() {
   return [](std::uint64_t i) { return model().evaluate(i); };
 }
 CampaignOptions quick() {
@@ -206,7 +206,7 @@ TEST_CASE("Samplers follow their laws (KS against the analytic CDFs)", "[campaig
 TEST_CASE("A campaign's files are the same for 1, 2, 3 threads", "[campaign]") {
   const std::string d1 = tmpdir("t1"), d2 = tmpdir("t2"), d3 = tmpdir("t3");
   for (auto [dir, threads] : {std::pair{d1, 1}, std::pair{d2, 2}, std::pair{d3, 3}}) {
-    ThreadExecutor ex(threads);
+    exec::ThreadExecutor ex(threads);
     const CampaignResult r = run_campaign(spec(), sample_fn(), dir, ex, quick());
     INFO(r.message);
     REQUIRE(r.status == CampaignStatus::kComplete);
@@ -222,7 +222,7 @@ TEST_CASE("A campaign's files are the same for 1, 2, 3 threads", "[campaign]") {
 TEST_CASE("A stopped campaign resumed equals an uninterrupted one; shards merged too", "[campaign]") {
   const std::string ref = tmpdir("ref");
   {
-    ThreadExecutor ex(2);
+    exec::ThreadExecutor ex(2);
     REQUIRE(run_campaign(spec(), sample_fn(), ref, ex, quick()).ok());
   }
   const auto want = tree(ref);
@@ -230,7 +230,7 @@ TEST_CASE("A stopped campaign resumed equals an uninterrupted one; shards merged
   const std::string dir = tmpdir("resumed");
   std::uint64_t stops = 0;
   for (std::uint64_t k : {50ull, 120ull}) {
-    ThreadExecutor ex(static_cast<int>(1 + k % 2));
+    exec::ThreadExecutor ex(static_cast<int>(1 + k % 2));
     CampaignOptions o = quick();
     o.resume = true;
     std::uint64_t seen = 0;
@@ -245,7 +245,7 @@ TEST_CASE("A stopped campaign resumed equals an uninterrupted one; shards merged
   CHECK(stops == 2);
   CHECK_FALSE(fs::exists(fs::path(dir) / "samples.csv"));
   {
-    ThreadExecutor ex(3);
+    exec::ThreadExecutor ex(3);
     CampaignOptions o = quick();
     o.resume = true;
     const CampaignResult r = run_campaign(spec(), sample_fn(), dir, ex, o);
@@ -256,7 +256,7 @@ TEST_CASE("A stopped campaign resumed equals an uninterrupted one; shards merged
   // three shards, merged in another order
   std::vector<std::string> dirs;
   for (std::uint64_t i = 0; i < 3; ++i) {
-    ThreadExecutor ex(1);
+    exec::ThreadExecutor ex(1);
     CampaignOptions o = quick();
     o.shard = {i, 3};
     dirs.push_back(tmpdir("shard" + std::to_string(i)));
@@ -276,7 +276,7 @@ TEST_CASE("A sample's problem replays to its record; draws depend on (seed, inde
   const CampaignModel& m = model();
   for (std::uint64_t i : {0ull, 17ull, 199ull}) {
     const SampleDraw d = m.draw(i);
-    const Record r = m.evaluate(i);
+    const exec::Record r = m.evaluate(i);
     RolloutWorkspace<double> ws;
     ws.prepare(d.problem);
     const RolloutResult res = rollout(d.problem, m.settings().scheme, ws);
@@ -304,11 +304,11 @@ TEST_CASE("SIMD lane groups give evaluate()'s records byte for byte, and the sam
   const CampaignModel two(pf.problem, *pf.campaign);
   for (const CampaignModel* model : {&m, &two}) {
     const std::uint64_t n = 61;
-    std::vector<Record> grouped(n);
+    std::vector<exec::Record> grouped(n);
     model->evaluate_group(0, n, grouped.data());
     long differing = 0, failed = 0;
     for (std::uint64_t i = 0; i < n; ++i) {
-      const Record one = model->evaluate(i);
+      const exec::Record one = model->evaluate(i);
       differing += one.row != grouped[i].row || one.fail_bits != grouped[i].fail_bits ||
                    std::memcmp(one.figures.data(), grouped[i].figures.data(), sizeof(double) * one.figures.size()) != 0;
       failed += one.fail_bits != 0;
@@ -326,14 +326,14 @@ TEST_CASE("SIMD lane groups give evaluate()'s records byte for byte, and the sam
   // a campaign run with groups on 2 threads writes the files of the plain 1-thread run
   const std::string plain = tmpdir("lanes-plain"), lanes = tmpdir("lanes-groups");
   {
-    ThreadExecutor ex(1);
+    exec::ThreadExecutor ex(1);
     REQUIRE(run_campaign(spec(), sample_fn(), plain, ex, quick()).status == CampaignStatus::kComplete);
   }
   {
-    ThreadExecutor ex(2);
+    exec::ThreadExecutor ex(2);
     CampaignOptions o = quick();
     o.exec.group.width = static_cast<std::uint64_t>(m.group_width());
-    o.exec.group.run = [&m](std::uint64_t b, std::uint64_t k, Record* out) { m.evaluate_group(b, k, out); };
+    o.exec.group.run = [&m](std::uint64_t b, std::uint64_t k, exec::Record* out) { m.evaluate_group(b, k, out); };
     REQUIRE(run_campaign(spec(), sample_fn(), lanes, ex, o).status == CampaignStatus::kComplete);
   }
   CHECK(tree(lanes) == tree(plain));
@@ -341,35 +341,35 @@ TEST_CASE("SIMD lane groups give evaluate()'s records byte for byte, and the sam
 
 TEST_CASE("The executor's groups: a group that throws is evaluated index by index", "[campaign]") {
   auto rec = [](std::uint64_t i) {
-    Record r;
+    exec::Record r;
     r.row = std::to_string(i * i);
     return r;
   };
-  const SampleFn f = [&](std::uint64_t i) {
+  const exec::SampleFn f = [&](std::uint64_t i) {
     if (i == 53) throw std::runtime_error("f fails at 53");
     return rec(i);
   };
   std::atomic<int> groups{0};
-  ExecOptions o;
+  exec::ExecOptions o;
   o.stop = nullptr;
   o.chunk = 16;
   o.group.width = 4;
-  o.group.run = [&](std::uint64_t b, std::uint64_t n, Record* out) {
+  o.group.run = [&](std::uint64_t b, std::uint64_t n, exec::Record* out) {
     ++groups;
     if (b <= 41 && 41 < b + n) throw std::runtime_error("the group fails where f does not");
     if (b <= 53 && 53 < b + n) throw std::runtime_error("the group fails where f does");
     for (std::uint64_t j = 0; j < n; ++j) out[j] = rec(b + j);
   };
   for (int threads : {1, 3}) {
-    ThreadExecutor ex(threads);
+    exec::ThreadExecutor ex(threads);
     std::vector<std::string> got;
-    const ExecResult r = ex.run({{0, 50}}, f, [&](std::uint64_t, Record&& x) { got.push_back(x.row); }, o);
+    const exec::ExecResult r = ex.run({{0, 50}}, f, [&](std::uint64_t, exec::Record&& x) { got.push_back(x.row); }, o);
     REQUIRE(r.ok());
     REQUIRE(got.size() == 50);
     for (std::uint64_t i = 0; i < 50; ++i) CHECK(got[i] == rec(i).row);  // 40..43 from f, the rest from groups
     got.clear();
-    const ExecResult bad = ex.run({{0, 70}}, f, [&](std::uint64_t, Record&& x) { got.push_back(x.row); }, o);
-    CHECK(bad.status == ExecStatus::kSampleFailed);
+    const exec::ExecResult bad = ex.run({{0, 70}}, f, [&](std::uint64_t, exec::Record&& x) { got.push_back(x.row); }, o);
+    CHECK(bad.status == exec::ExecStatus::kSampleFailed);
     CHECK(bad.failed_index == 53);
     CHECK(got.size() == 53);
   }

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <random>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "certify/branch_and_bound.hpp"
 #include "certify/known_answer.hpp"
 
@@ -147,12 +147,12 @@ bool same_bits(const Interval& a, const Interval& b) {
 }  // namespace
 
 TEST_CASE("on the shared executor: outcomes travel bit for bit", "[certify][bnb]") {
-  // Every box outcome goes through campaign::map_tasks as a Record; the leaves' enclosures and
+  // Every box outcome goes through exec::map_tasks as a Record; the leaves' enclosures and
   // the counterexamples must be exactly what the evaluator gives for that box or point.
   ScalarFtsMap map;
   const MeanValueEvaluator<ScalarFtsMap> ev(map);
   CertifyOptions o = one_d(-1.0, 1.0, 14);
-  ftstune::campaign::ThreadExecutor three(3);
+  ftstune::exec::ThreadExecutor three(3);
   o.executor = &three;
   const CertifySummary s = certify_region(ev, o);
   o.executor = nullptr;

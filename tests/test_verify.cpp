@@ -13,7 +13,7 @@
 #include "src/rollout.hpp"
 #include "src/disturbance.hpp"
 #include "verify/tolerance.hpp"
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "src/problem_io.hpp"
 #include "src/run_summary.hpp"
 #include "tests/test_util.hpp"
@@ -253,7 +253,7 @@ TEST_CASE("falsify on 3 threads equals 1 thread, and its baseline is the sequent
   s.budget = 37;  // 15 baseline tasks of 2 or 3 points
   s.seed = 5;
   const FalsifyResult a = falsify(pb, s);
-  campaign::ThreadExecutor three(3);
+  exec::ThreadExecutor three(3);
   const FalsifyResult b = falsify(pb, s, three);
   CHECK(a.search.x == b.search.x);
   CHECK(a.search_best_so_far == b.search_best_so_far);

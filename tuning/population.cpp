@@ -23,9 +23,9 @@ double failure_probability_upper(const Problem& candidate, const campaign::Campa
   pool.parallel_for(static_cast<int>((samples + W - 1) / W), [&](int g) {
     const auto begin = static_cast<std::uint64_t>(g) * static_cast<std::uint64_t>(W);
     const auto n = static_cast<std::uint64_t>(std::min<long>(W, samples - static_cast<long>(begin)));
-    std::vector<campaign::Record> records(static_cast<std::size_t>(n));
+    std::vector<exec::Record> records(static_cast<std::size_t>(n));
     model.evaluate_group(begin, n, records.data());
-    for (const campaign::Record& r : records) failed += r.fail_bits != 0;
+    for (const exec::Record& r : records) failed += r.fail_bits != 0;
   });
   return campaign::clopper_pearson(static_cast<std::uint64_t>(failed.load()), static_cast<std::uint64_t>(samples),
                                    s.confidence)

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "batch/engine.hpp"
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "src/disturbance.hpp"
 #include "src/interrupt.hpp"
 #include "src/optimize.hpp"
@@ -131,11 +131,11 @@ constexpr std::uint64_t kBaselineTasks = 15;  // with the search: 16 tasks, with
 }  // namespace
 
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
-  campaign::ThreadExecutor one(1);
+  exec::ThreadExecutor one(1);
   return falsify(pb, s, one);
 }
 
-FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Executor& executor) {
+FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executor& executor) {
   check_box(s);
   { const LaneObjective check(pb, s); }  // a bad $FTSTUNE_SIMD_ISA: std::invalid_argument before any work
   FalsifyResult out;
@@ -162,8 +162,8 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Exe
   // `row` for a bad optimiser (std::invalid_argument on every process).
   // Tasks 1..: the baseline over [first[t], first[t + 1]): the running maxima (index, value)
   // — each point that beat every earlier one of its task.
-  const campaign::SampleFn task = [&](std::uint64_t k) {
-    campaign::Record rec;
+  const exec::SampleFn task = [&](std::uint64_t k) {
+    exec::Record rec;
     if (k == 0) {
       double best = -HUGE_VAL;
       std::vector<double> best_x((size_t)n, 0.0), so_far;
@@ -217,11 +217,11 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Exe
     }
     return rec;
   };
-  campaign::ExecOptions eo;
+  exec::ExecOptions eo;
   eo.chunk = 1;  // the search is one long task: nothing may wait behind it
-  const campaign::TaskResults tr = campaign::map_tasks(executor, 1 + tasks, task, eo);
-  campaign::raise_if_failed(tr.exec, "falsify");
-  const campaign::Record& search = tr.records[0];
+  const exec::TaskResults tr = exec::map_tasks(executor, 1 + tasks, task, eo);
+  exec::raise_if_failed(tr.exec, "falsify");
+  const exec::Record& search = tr.records[0];
   if (search.fail_bits) throw std::invalid_argument(search.row);
   out.optimizer_status = search.row;
   const std::vector<double> best_x(search.figures.begin(), search.figures.begin() + n);

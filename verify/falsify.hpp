@@ -12,7 +12,7 @@
 
 #include "src/problem.hpp"
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 class Executor;
 }
 
@@ -70,8 +70,8 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s);
 /// gets the result): the search (one sequential task) beside the baseline, which is cut into
 /// up to 15 tasks. The baseline draws `budget` points and keeps the first search_evaluations
 /// of them, so the result does not depend on how the work was spread. Throws Interrupted,
-/// campaign::RankLost, std::invalid_argument (a bad box or optimiser, on every process).
-FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, campaign::Executor& executor);
+/// exec::RankLost, std::invalid_argument (a bad box or optimiser, on every process).
+FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executor& executor);
 
 
 }  // namespace ftstune

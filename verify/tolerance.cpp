@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 #include "src/attitude_law.hpp"
 #include "src/interrupt.hpp"
 #include "src/rollout.hpp"
@@ -205,7 +205,7 @@ GridCases cases_of(const Problem& pb, const ToleranceSettings& s) {
 }
 
 /// One (Δt, T) made ready: its cases, initial conditions and the undisturbed check; its
-/// bisections (one per case) run as tasks of campaign::map_tasks.
+/// bisections (one per case) run as tasks of exec::map_tasks.
 struct GridPlan {
   Problem pb;
   ToleranceGrid out;
@@ -261,18 +261,18 @@ BisectionResult bisect_case(const GridPlan& plan, std::size_t job, const Toleran
 /// Every bisection of every plan whose undisturbed loop enters N, as one map over the
 /// executor (collective under MPI): results in plan order on every process.
 void run_plans(std::vector<GridPlan>& plans, const ToleranceSettings& s, const NeighbourhoodN& n,
-               campaign::Executor& executor) {
+               exec::Executor& executor) {
   std::vector<std::pair<std::size_t, std::size_t>> tasks;  // (plan, job)
   for (std::size_t p = 0; p < plans.size(); ++p)
     if (plans[p].out.undisturbed_enters)
       for (std::size_t j = 0; j < plans[p].jobs.size(); ++j) tasks.push_back({p, j});
-  const campaign::TaskResults tr = campaign::map_tasks(executor, tasks.size(), [&](std::uint64_t i) {
+  const exec::TaskResults tr = exec::map_tasks(executor, tasks.size(), [&](std::uint64_t i) {
     const BisectionResult b = bisect_case(plans[tasks[i].first], tasks[i].second, s, n);
-    campaign::Record rec;
+    exec::Record rec;
     rec.figures = {b.value, b.monotone ? 1.0 : 0.0, b.unbounded ? 1.0 : 0.0};
     return rec;
   });
-  campaign::raise_if_failed(tr.exec, "the tolerance measurement");
+  exec::raise_if_failed(tr.exec, "the tolerance measurement");
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     const std::vector<double>& f = tr.records[i].figures;
     BisectionResult& b = plans[tasks[i].first].res[tasks[i].second];
@@ -330,11 +330,11 @@ bool enters_neighbourhood(const Problem& pb, const NeighbourhoodN& n, double ent
 }
 
 ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s) {
-  campaign::ThreadExecutor ex(std::max(1, s.threads));
+  exec::ThreadExecutor ex(std::max(1, s.threads));
   return measure_tolerance(pb, s, ex);
 }
 
-ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor) {
+ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s, exec::Executor& executor) {
   tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);  // validates the arguments
   NeighbourhoodN n = neighbourhood_of_identity(pb.discrete.K, s.s_max, s.psi_max);
   n.strict_S = s.strict_S;
@@ -348,11 +348,11 @@ ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s,
 }
 
 ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s) {
-  campaign::ThreadExecutor ex(std::max(1, s.threads));
+  exec::ThreadExecutor ex(std::max(1, s.threads));
   return measure_tolerance_study(pb, s, ex);
 }
 
-ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor) {
+ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s, exec::Executor& executor) {
   tolerance_bound(pb.discrete.kl, pb.scenario.dt, pb.discrete.p, s.s_max, s.psi_max);
   NeighbourhoodN n = neighbourhood_of_identity(pb.discrete.K, s.s_max, s.psi_max);
   n.strict_S = s.strict_S;

@@ -24,7 +24,7 @@
 
 #include "src/problem.hpp"
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 class Executor;
 }
 
@@ -159,10 +159,10 @@ ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s)
 /// The same, and per_dt on every (Δt, T) of pb.scenario.study.
 ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s);
 /// The same on `executor`'s threads or MPI ranks (s.threads unused): every bisection of every
-/// (Δt, T) is one task of campaign::map_tasks (collective under MPI; every process gets the
-/// result, identical for any thread or rank count). Throws Interrupted, campaign::RankLost.
-ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor);
-ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s, campaign::Executor& executor);
+/// (Δt, T) is one task of exec::map_tasks (collective under MPI; every process gets the
+/// result, identical for any thread or rank count). Throws Interrupted, exec::RankLost.
+ToleranceResult measure_tolerance(const Problem& pb, const ToleranceSettings& s, exec::Executor& executor);
+ToleranceResult measure_tolerance_study(const Problem& pb, const ToleranceSettings& s, exec::Executor& executor);
 
 // ---------------------------------------------------------------------------
 

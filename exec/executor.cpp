@@ -1,10 +1,10 @@
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 
 #include <stdexcept>
 
-#include "campaign/local_pool.hpp"
+#include "exec/local_pool.hpp"
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 
 const char* to_string(ExecStatus s) {
   switch (s) {
@@ -131,4 +131,4 @@ TaskResults map_tasks(Executor& executor, std::uint64_t k, const SampleFn& task,
   return out;
 }
 
-}  // namespace ftstune::campaign
+}  // namespace ftstune::exec

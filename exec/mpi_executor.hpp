@@ -37,9 +37,9 @@
 #include <string>
 #include <vector>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 
 class MpiExecutor final : public Executor {
  public:
@@ -76,4 +76,4 @@ class MpiExecutor final : public Executor {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace ftstune::campaign
+}  // namespace ftstune::exec

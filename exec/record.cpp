@@ -1,8 +1,8 @@
-#include "campaign/record.hpp"
+#include "exec/record.hpp"
 
 #include <cstring>
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 
 void put_u64(std::string& out, std::uint64_t v) {
   char b[8];
@@ -70,4 +70,4 @@ std::uint64_t fnv1a64(const std::string& bytes) {
   return h;
 }
 
-}  // namespace ftstune::campaign
+}  // namespace ftstune::exec

@@ -1,4 +1,4 @@
-#include "campaign/mpi_executor.hpp"
+#include "exec/mpi_executor.hpp"
 
 #include <unistd.h>
 
@@ -12,9 +12,9 @@
 #include <map>
 #include <stdexcept>
 
-#include "campaign/local_pool.hpp"
+#include "exec/local_pool.hpp"
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 
 namespace {
 
@@ -469,4 +469,4 @@ ExecResult MpiExecutor::Impl::run_worker(const SampleFn& f, const ExecOptions& o
   return res;
 }
 
-}  // namespace ftstune::campaign
+}  // namespace ftstune::exec

@@ -1,10 +1,10 @@
-#include "campaign/local_pool.hpp"
+#include "exec/local_pool.hpp"
 
 #include <algorithm>
 #include <exception>
 #include <stdexcept>
 
-namespace ftstune::campaign::detail {
+namespace ftstune::exec::detail {
 
 void encode_chunk_result(std::string& out, const ChunkResult& r) {
   put_u64(out, r.seq);
@@ -260,4 +260,4 @@ std::uint64_t total_size(const std::vector<IndexRange>& work) {
   return n;
 }
 
-}  // namespace ftstune::campaign::detail
+}  // namespace ftstune::exec::detail

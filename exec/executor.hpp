@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "campaign/record.hpp"
+#include "exec/record.hpp"
 #include "src/interrupt.hpp"
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 
 /// Half-open index range [begin, end).
 struct IndexRange {
@@ -151,4 +151,4 @@ inline bool stop_requested(const ExecOptions& options) {
 /// the reason.
 std::string check_work_list(const std::vector<IndexRange>& work);
 
-}  // namespace ftstune::campaign
+}  // namespace ftstune::exec

@@ -13,9 +13,9 @@
 #include <thread>
 #include <vector>
 
-#include "campaign/executor.hpp"
+#include "exec/executor.hpp"
 
-namespace ftstune::campaign::detail {
+namespace ftstune::exec::detail {
 
 /// Consecutive indices [begin, end) of one range of the work list; `seq` numbers chunks in
 /// index order, so delivering chunks in seq order delivers indices in order.
@@ -125,4 +125,4 @@ class Scheduler {
 std::uint64_t auto_chunk(std::uint64_t n, int w, std::uint64_t group = 1);
 std::uint64_t total_size(const std::vector<IndexRange>& work);
 
-}  // namespace ftstune::campaign::detail
+}  // namespace ftstune::exec::detail

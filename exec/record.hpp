@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace ftstune::campaign {
+namespace ftstune::exec {
 
 /// What a sample function returns for one index.
 ///
@@ -37,4 +37,4 @@ bool get_u32(const std::string& in, std::size_t& pos, std::uint32_t& v);
 /// 64-bit FNV-1a of a byte string (the checksum of block files in the manifest).
 std::uint64_t fnv1a64(const std::string& bytes);
 
-}  // namespace ftstune::campaign
+}  // namespace ftstune::exec

@@ -1,0 +1,1 @@
+// the helper the breach includes
