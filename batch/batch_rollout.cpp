@@ -3,6 +3,7 @@
 // register state) supports its instructions: __builtin_cpu_supports checks both.
 
 #include "batch/batch_rollout.hpp"
+#include "src/errors.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -66,10 +67,10 @@ const KernelEntry& kernel_for(const std::string& requested) {
   if (name == "sse2") isa = Isa::sse2;
   else if (name == "avx2") isa = Isa::avx2;
   else if (name == "avx512") isa = Isa::avx512;
-  else throw std::invalid_argument(where + ": SIMD ISA '" + name + "': expected sse2, avx2 or avx512");
+  else throw UsageError(where + ": SIMD ISA '" + name + "': expected sse2, avx2 or avx512");
   if (!built(isa))
-    throw std::invalid_argument(where + ": SIMD kernel '" + name + "' is not part of this build (FTSTUNE_SIMD_KERNELS)");
-  if (!cpu_has(isa)) throw std::invalid_argument(where + ": this CPU does not support the '" + name + "' SIMD kernel");
+    throw UsageError(where + ": SIMD kernel '" + name + "' is not part of this build (FTSTUNE_SIMD_KERNELS)");
+  if (!cpu_has(isa)) throw UsageError(where + ": this CPU does not support the '" + name + "' SIMD kernel");
   return *built(isa);
 }
 
@@ -95,7 +96,7 @@ std::vector<Isa> available_isas() {
 namespace {
 /// The kernel of `isa` for a test hook; refused when this build or CPU lacks it.
 const KernelEntry& tested_kernel(Isa isa, const char* what) {
-  if (!built(isa) || !cpu_has(isa)) throw std::invalid_argument(std::string(what) + ": kernel " + to_string(isa) + " not available");
+  if (!built(isa) || !cpu_has(isa)) throw std::logic_error(std::string(what) + ": kernel " + to_string(isa) + " not available");
   return *built(isa);
 }
 }  // namespace
@@ -141,16 +142,16 @@ BatchRunner::BatchRunner(std::unique_ptr<LaneKernel> k, Isa isa, int lanes, cons
 BatchRunner::~BatchRunner() = default;
 
 void BatchRunner::run(const RigidBodyState<double>* x0, const DiscreteGains* gains, int count, RolloutResult* results) {
-  if (count < 1 || count > lanes_) throw std::invalid_argument("BatchRunner::run: count must be in 1..lanes()");
+  if (count < 1 || count > lanes_) throw std::logic_error("BatchRunner::run: count must be in 1..lanes()");
   k_->run(x0, gains, count, ends_.data());
   results_from_ends(count, results);
 }
 
 void BatchRunner::run_problems(const Problem* const* problems, int count, RolloutResult* results) {
-  if (count < 1 || count > lanes_) throw std::invalid_argument("BatchRunner::run_problems: count must be in 1..lanes()");
+  if (count < 1 || count > lanes_) throw std::logic_error("BatchRunner::run_problems: count must be in 1..lanes()");
   for (int i = 0; i < count; ++i)
     if (!same_lane_family(pb_, *problems[i]))
-      throw std::invalid_argument("BatchRunner::run_problems: problem " + std::to_string(i) + " has " +
+      throw std::logic_error("BatchRunner::run_problems: problem " + std::to_string(i) + " has " +
                                   lane_family_mismatch(pb_, *problems[i]));
   k_->run_problems(problems, count, ends_.data());
   results_from_ends(count, results);

@@ -35,7 +35,7 @@ constexpr std::size_t kMaxFamilies = 32;
 }  // namespace
 
 RolloutEngine::RolloutEngine(Scheme scheme, const EngineOptions& opt) : scheme_(scheme), opt_(opt) {
-  if (opt_.threads < 1) throw std::invalid_argument("RolloutEngine: threads must be at least 1");
+  if (opt_.threads < 1) throw std::logic_error("RolloutEngine: threads must be at least 1");
   if (opt_.lanes) {
     const KernelChoice k = lane_kernel(opt_.batch);  // throws for a bad isa / $FTSTUNE_SIMD_ISA
     lanes_ = k.lanes;

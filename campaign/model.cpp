@@ -1,4 +1,5 @@
 #include "campaign/model.hpp"
+#include "src/errors.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -113,7 +114,7 @@ const std::vector<std::string>& CampaignModel::figure_names() {
 
 CampaignModel::CampaignModel(const Problem& base, const CampaignSettings& settings) : base_(base), settings_(settings) {
   const CampaignSettings& s = settings_;
-  if (s.grids.empty()) throw std::invalid_argument("campaign.grids must not be empty");
+  if (s.grids.empty()) throw ProblemError("campaign.grids must not be empty");
   serial_ = ++model_serial;
   // the draws change the initial state, the vehicle, the disturbances and the grid: what a
   // lane carries of its own; the rollout engine decides where lanes fly (evaluate_group)
@@ -125,7 +126,7 @@ CampaignModel::CampaignModel(const Problem& base, const CampaignSettings& settin
       for (const TimeGrid& g : s.grids)
         if (base_.on_grid(g).steps() > base_.on_grid(*longest).steps()) longest = &g;
       lane_width_ = engine.flies_in_lanes(base_.on_grid(*longest)) ? engine.lanes() : 0;
-    } catch (const std::invalid_argument& e) {
+    } catch (const UsageError& e) {  // a bad FTSTUNE_SIMD_ISA: flies scalar unless set_lanes(true)
       lane_error_ = e.what();
     }
   }
@@ -360,7 +361,8 @@ int CampaignModel::group_width() const { return lanes_on_ && lane_error_.empty()
 
 void CampaignModel::set_lanes(bool on) {
   lanes_on_ = on;
-  if (on && !lane_error_.empty()) throw std::invalid_argument(lane_error_);
+  if (on && !lane_error_.empty())
+    throw UsageError(lane_error_ + " (or fly without the SIMD lanes: --no-simd, Python simd=False)");
 }
 
 void CampaignModel::evaluate_group(std::uint64_t begin, std::uint64_t n, exec::Record* out) const {

@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include "campaign/stats.hpp"
+#include "src/atomic_file.hpp"
+#include "src/errors.hpp"
 #include "src/problem_io.hpp"
 
 namespace ftstune::campaign {
@@ -125,7 +127,7 @@ std::vector<CampaignReport::Worst> CampaignReport::worst() const {
   return w;
 }
 
-std::string CampaignReport::write(const std::string& dir, const CampaignSummary& summary, bool durable) const {
+void CampaignReport::write(const std::string& dir, const CampaignSummary& summary, bool durable) const {
   const CampaignSettings& s = model_.settings();
   std::error_code ec;
   const fs::path worst_dir = fs::path(dir) / "worst", data_dir = fs::path(dir) / "figures" / "data";
@@ -133,7 +135,7 @@ std::string CampaignReport::write(const std::string& dir, const CampaignSummary&
   fs::remove_all(data_dir, ec);
   fs::create_directories(worst_dir, ec);
   if (!ec) fs::create_directories(data_dir, ec);
-  if (ec) return "cannot create " + worst_dir.string() + " and " + data_dir.string() + ": " + ec.message();
+  if (ec) throw FileError("cannot create " + worst_dir.string() + " and " + data_dir.string() + ": " + ec.message());
   auto failed_names = [this](std::uint64_t bits) {
     std::string out;
     for (std::size_t c = 0; c < model_.criteria().size(); ++c)
@@ -155,13 +157,11 @@ std::string CampaignReport::write(const std::string& dir, const CampaignSummary&
     header.push_back("failed: " + failed_names(worst[r].fail_bits));
     header.push_back("replay: ftstune simulate THIS_FILE --scheme " + std::string(ftstune::to_string(s.scheme)) +
                      (s.plant == CampaignPlant::cvode ? " --plant cvode" : "") + " --out DIR");
-    if (std::string e = write_campaign_file((worst_dir / name).string(), problem_to_toml(d.problem, header), durable);
-        !e.empty())
-      return e;
+    write_file_atomic((worst_dir / name).string(), problem_to_toml(d.problem, header), durable);
     index_csv += std::to_string(r + 1) + "," + std::to_string(d.index) + "," + std::to_string(d.seed) + "," +
                  failed_names(worst[r].fail_bits) + "," + csv_number(worst[r].key) + "\n";
   }
-  if (std::string e = write_campaign_file((worst_dir / "index.csv").string(), index_csv, durable); !e.empty()) return e;
+  write_file_atomic((worst_dir / "index.csv").string(), index_csv, durable);
   // the quantile functions (the CDFs turned sideways)
   std::string cdf = "level";
   for (const auto& f : CampaignModel::figure_names()) cdf += "," + f;
@@ -171,7 +171,7 @@ std::string CampaignReport::write(const std::string& dir, const CampaignSummary&
     for (std::size_t f = 0; f < summary.cdf.size(); ++f) cdf += "," + csv_number(summary.cdf[f][i]);
     cdf += "\n";
   }
-  if (std::string e = write_campaign_file((data_dir / "cdf.csv").string(), cdf, durable); !e.empty()) return e;
+  write_file_atomic((data_dir / "cdf.csv").string(), cdf, durable);
   // failures over each sampled parameter
   for (std::size_t a = 0; a < axes_.size(); ++a) {
     const FailureAxis& ax = axes_[a];
@@ -188,17 +188,14 @@ std::string CampaignReport::write(const std::string& dir, const CampaignSummary&
         t += ",NaN,NaN,NaN\n";
       }
     }
-    if (std::string e = write_campaign_file((data_dir / ("failures_" + ax.name + ".csv")).string(), t, durable);
-        !e.empty())
-      return e;
+    write_file_atomic((data_dir / ("failures_" + ax.name + ".csv")).string(), t, durable);
   }
-  return {};
 }
 
 Finisher CampaignReport::finisher(bool durable) {
   Finisher f;
   f.record = [this](std::uint64_t index, const exec::Record& r) { add(index, r); };
-  f.write = [this, durable](const std::string& dir, const CampaignSummary& summary) { return write(dir, summary, durable); };
+  f.write = [this, durable](const std::string& dir, const CampaignSummary& summary) { write(dir, summary, durable); };
   return f;
 }
 

@@ -34,8 +34,8 @@ class CampaignReport {
   /// Takes the records in index order (a Finisher's `record`).
   void add(std::uint64_t index, const exec::Record& record);
   /// Writes worst/ and figures/data/ into `dir` (removing what an earlier finalisation
-  /// wrote there); "" or the error. A Finisher's `write`.
-  std::string write(const std::string& dir, const CampaignSummary& summary, bool durable) const;
+  /// wrote there); throws FileError. A Finisher's `write`.
+  void write(const std::string& dir, const CampaignSummary& summary, bool durable) const;
   /// Both, as a Finisher for run_campaign and merge_campaigns.
   Finisher finisher(bool durable);
 

@@ -14,7 +14,7 @@ Vec3d uniform_in_box(CounterRng& rng, const Vec3d& h) {
 
 Vec3d uniform_in_ball(CounterRng& rng, double radius) {
   if (!(radius >= 0.0) || !std::isfinite(radius))
-    throw std::invalid_argument("uniform_in_ball: radius must be finite and >= 0, got " + std::to_string(radius));
+    throw std::logic_error("uniform_in_ball: radius must be finite and >= 0, got " + std::to_string(radius));
   return radius * uniform_in_unit_ball(rng);
 }
 
@@ -34,7 +34,7 @@ Vec3d uniform_direction(CounterRng& rng) {
 
 Vec3d rotation_vector_in_ball(CounterRng& rng, double max_angle) {
   if (!(max_angle >= 0.0 && max_angle <= M_PI))
-    throw std::invalid_argument("rotation_vector_in_ball: max_angle must be in [0, pi], got " + std::to_string(max_angle));
+    throw std::logic_error("rotation_vector_in_ball: max_angle must be in [0, pi], got " + std::to_string(max_angle));
   return uniform_in_ball(rng, max_angle);
 }
 
@@ -69,7 +69,7 @@ double theta_minus_sin(double t) {
 
 Vec3d haar_rotation_within(CounterRng& rng, double max_angle) {
   if (!(max_angle > 0.0 && max_angle <= M_PI))
-    throw std::invalid_argument("haar_rotation_within: max_angle must be in (0, pi], got " + std::to_string(max_angle));
+    throw std::logic_error("haar_rotation_within: max_angle must be in (0, pi], got " + std::to_string(max_angle));
   // The Haar angle density on SO(3) is (1 − cos θ)/π, whose integral is (θ − sin θ)/π.
   const double target = rng.uniform() * theta_minus_sin(max_angle);
   double lo = 0.0, hi = max_angle;

@@ -11,10 +11,10 @@
 namespace ftstune::campaign {
 
 ProportionInterval clopper_pearson(std::uint64_t k, std::uint64_t n, double confidence) {
-  if (n == 0) throw std::invalid_argument("clopper_pearson: n must be > 0");
-  if (k > n) throw std::invalid_argument("clopper_pearson: k = " + std::to_string(k) + " exceeds n = " + std::to_string(n));
+  if (n == 0) throw std::logic_error("clopper_pearson: n must be > 0");
+  if (k > n) throw std::logic_error("clopper_pearson: k = " + std::to_string(k) + " exceeds n = " + std::to_string(n));
   if (!(confidence > 0.0 && confidence < 1.0))
-    throw std::invalid_argument("clopper_pearson: confidence must be in (0, 1), got " + std::to_string(confidence));
+    throw std::logic_error("clopper_pearson: confidence must be in (0, 1), got " + std::to_string(confidence));
   const double alpha = 1.0 - confidence;
   const double kd = static_cast<double>(k), nd = static_cast<double>(n);
   ProportionInterval r;
@@ -26,8 +26,8 @@ ProportionInterval clopper_pearson(std::uint64_t k, std::uint64_t n, double conf
 }
 
 double quantile_type7_sorted(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) throw std::invalid_argument("quantile_type7: no values");
-  if (!(p >= 0.0 && p <= 1.0)) throw std::invalid_argument("quantile_type7: p must be in [0, 1], got " + std::to_string(p));
+  if (sorted.empty()) throw std::logic_error("quantile_type7: no values");
+  if (!(p >= 0.0 && p <= 1.0)) throw std::logic_error("quantile_type7: p must be in [0, 1], got " + std::to_string(p));
   const double h = static_cast<double>(sorted.size() - 1) * p;
   const double fl = std::floor(h);
   const std::size_t j = static_cast<std::size_t>(fl);

@@ -1,5 +1,6 @@
 // The attitude loop over one step: see attitude_step.hpp.
 #include "certify/attitude_step.hpp"
+#include "src/errors.hpp"
 
 #include <cmath>
 
@@ -8,15 +9,15 @@ namespace certify {
 
 template <bool Tracking>
 AttitudeStep<Tracking>::AttitudeStep(const AttitudeStepConfig& cfg) : cfg_(cfg), J_(cfg.J) {
-  if (!(cfg.dt > 0) || !std::isfinite(cfg.dt)) throw std::invalid_argument("certify: dt must be > 0");
+  if (!(cfg.dt > 0) || !std::isfinite(cfg.dt)) throw ProblemError("certify: dt must be > 0");
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      if (J_(i, j) != J_(j, i)) throw std::invalid_argument("certify: plant.J must be symmetric");
+      if (J_(i, j) != J_(j, i)) throw ProblemError("certify: plant.J must be symmetric");
       if (i != j && J_(i, j) != 0) diagonal_ = false;
     }
   const double q = cfg.gains.q();
-  if (!(q > 0 && q < 0.5)) throw std::invalid_argument("certify: discrete.p must be in (1, 2)");
-  if (!(cfg.gains.Gamma > 0)) throw std::invalid_argument("certify: discrete.Gamma must be > 0");
+  if (!(q > 0 && q < 0.5)) throw ProblemError("certify: discrete.p must be in (1, 2)");
+  if (!(cfg.gains.Gamma > 0)) throw ProblemError("certify: discrete.Gamma must be > 0");
 }
 
 template <bool Tracking>

@@ -1,5 +1,6 @@
 // A problem's [certify] section through the branch and bound: see certify.hpp.
 #include "certify/certify.hpp"
+#include "src/errors.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -80,7 +81,7 @@ bool is_tracking(const CertifySpec& spec) {
 std::unique_ptr<BoxEvaluator> make_evaluator(const Problem& pb, const CertifySpec& spec) {
   if (spec.function == Function::position) {
     if (pb.options.coupling != Coupling::fully_actuated)
-      throw std::invalid_argument("certify.function = \"position\" needs options.coupling = \"fully_actuated\" "
+      throw ProblemError("certify.function = \"position\" needs options.coupling = \"fully_actuated\" "
                                   "(the translational loop alone; the underactuated loop couples to the attitude)");
     return evaluator_of(PositionStep(position_config(pb, spec)), spec.enclosure);
   }
@@ -171,7 +172,7 @@ CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, exec::
   o.threads = executor.workers();
   o.progress = std::move(progress);
   R.summary = certify_region(*ev, o);
-  if (R.summary.status == CertifyStatus::bad_input) throw std::invalid_argument("certify: " + R.summary.message);
+  if (R.summary.status == CertifyStatus::bad_input) throw ProblemError("certify: " + R.summary.message);
   R.samples = sample_certified(*ev, R.summary, spec.samples, spec.seed);
   return R;
 }

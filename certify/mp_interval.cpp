@@ -1,5 +1,6 @@
 // MPFI intervals at a chosen precision: see mp_interval.hpp.
 #include "certify/mp_interval.hpp"
+#include "src/errors.hpp"
 
 #include <mpfr.h>
 
@@ -24,7 +25,7 @@ void set_entire(mpfi_ptr v) {
 }  // namespace
 
 long MpInterval::set_precision(long bits) {
-  if (bits < 64 || bits > 100000) throw std::invalid_argument("MpInterval: precision must be in [64, 100000] bits");
+  if (bits < 64 || bits > 100000) throw InputError("MpInterval: precision must be in [64, 100000] bits");
   const long old = g_precision;
   g_precision = bits;
   return old;

@@ -1,5 +1,6 @@
 // The fully actuated translational loop over one step: see position_step.hpp.
 #include "certify/position_step.hpp"
+#include "src/errors.hpp"
 
 #include <cmath>
 #include <limits>
@@ -8,15 +9,15 @@ namespace ftstune {
 namespace certify {
 
 PositionStep::PositionStep(const PositionStepConfig& cfg) : cfg_(cfg), P_(cfg.gains.P) {
-  if (!(cfg.dt > 0) || !std::isfinite(cfg.dt)) throw std::invalid_argument("certify: dt must be > 0");
+  if (!(cfg.dt > 0) || !std::isfinite(cfg.dt)) throw ProblemError("certify: dt must be > 0");
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      if (P_(i, j) != P_(j, i)) throw std::invalid_argument("certify: discrete.P must be symmetric");
+      if (P_(i, j) != P_(j, i)) throw ProblemError("certify: discrete.P must be symmetric");
       if (i != j && P_(i, j) != 0) diagonal_ = false;
     }
   const double q = cfg.gains.q();
-  if (!(q > 0 && q < 0.5)) throw std::invalid_argument("certify: discrete.p must be in (1, 2)");
-  if (!(cfg.gains.beta > 0 && cfg.gains.kappa > 0)) throw std::invalid_argument("certify: beta and kappa must be > 0");
+  if (!(q > 0 && q < 0.5)) throw ProblemError("certify: discrete.p must be in (1, 2)");
+  if (!(cfg.gains.beta > 0 && cfg.gains.kappa > 0)) throw ProblemError("certify: beta and kappa must be > 0");
 }
 
 PieceLayout PositionStep::layout() const {

@@ -22,16 +22,8 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
   if (a.samples) cs.samples = *a.samples;
   if (a.seed) cs.seed = static_cast<std::uint64_t>(*a.seed);
   CampaignOptions& co = s.options;
-  try {
-    co.shard = Shard::parse(a.shard);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--shard: ") + e.what());
-  }
-  try {
-    s.model = std::make_unique<CampaignModel>(s.pf.problem, cs);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  co.shard = Shard::parse(a.shard, "--shard");
+  s.model = std::make_unique<CampaignModel>(s.pf.problem, cs);
   const std::string problem_text = problem_file_toml(s.pf, {"The problem of a campaign (ftstune campaign)"});
   s.spec = s.model->spec(kCampaignFingerprint, {attachment(kCampaignProblemAttachment, problem_text)});
   s.report = std::make_unique<CampaignReport>(*s.model, std::vector<std::string>{kCampaignWorstHeader});
@@ -39,11 +31,7 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
   co.durable = a.durable;
   co.manifest_interval_s = a.manifest_interval_s;
   co.finisher = s.report->finisher(co.durable);
-  try {
-    s.model->set_lanes(a.lanes);  // a bad FTSTUNE_SIMD_ISA: exit 2 naming it (--no-simd flies without)
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string(e.what()) + " (or pass --no-simd)");
-  }
+  s.model->set_lanes(a.lanes);  // a bad FTSTUNE_SIMD_ISA: UsageError naming it (--no-simd flies without)
   if (const int w = s.model->group_width()) {
     const CampaignModel* m = s.model.get();
     co.exec.group.width = static_cast<std::uint64_t>(w);

@@ -144,19 +144,13 @@ int run(CampaignArgs a) {
 }
 
 int run_merge(const MergeArgs& a) {
-  Manifest m;
-  std::string error;
-  if (!read_manifest(a.inputs.front(), m, error)) throw UsageError(a.inputs.front() + ": " + error);
+  read_manifest(a.inputs.front());  // a campaign directory (throws ProblemError naming what is wrong)
   const std::string problem = (fs::path(a.inputs.front()) / kProblemAttachment).string();
   const ProblemFile pf = load_problem_file(problem);
   if (!pf.campaign) throw UsageError(problem + ": no [campaign] section");
   check_output_directory(a.out);
   std::unique_ptr<CampaignModel> model;
-  try {
-    model = std::make_unique<CampaignModel>(pf.problem, *pf.campaign);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  model = std::make_unique<CampaignModel>(pf.problem, *pf.campaign);
   CampaignReport report(*model, {kWorstHeader});
   const CampaignResult r = merge_campaigns(a.inputs, a.out, !a.no_fsync, report.finisher(!a.no_fsync));
   std::cout << kFingerprint << " merge: " << a.inputs.size() << " shard(s) into " << a.out << "\n";

@@ -141,11 +141,7 @@ int run_check(const CertifyArgs& a) {
   o.threads = thread_count(a.threads);
   o.max_sub_boxes = a.max_sub_boxes;
   certify::CheckResult r;
-  try {
-    r = certify::check_certificate(pf.problem, *pf.certify, c, o);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  r = certify::check_certificate(pf.problem, *pf.certify, c, o);
   std::cout << "ftstune " FTSTUNE_VERSION " certify --check " << a.check << " (MPFI at " << o.bits << " bits, natural "
             << "extension, at most " << o.max_sub_boxes << " sub-boxes per box, " << o.threads << " threads)\n"
             << "  tiling and fractions checked; " << r.certified << " certified boxes re-proved (" << r.certified_split

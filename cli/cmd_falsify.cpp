@@ -44,11 +44,7 @@ int run(const FalsifyArgs& a) {
   collective_check(*ex, [&] { out.file(a.out); });
   if (mpi_active() && ex->is_writer()) std::cerr << "ftstune falsify: " << ex->describe() << "\n";
   FalsifyResult r;
-  try {
-    r = falsify(pb, s, *ex);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  r = falsify(pb, s, *ex);
   if (!ex->is_writer()) return 0;
   std::cout << "ftstune " FTSTUNE_VERSION " falsify " << pb.source << ": maximise " << a.objective << " ("
             << to_string(s.scheme) << " scheme), " << a.optimizer << " + " << s.local << " polish ("

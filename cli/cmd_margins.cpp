@@ -35,11 +35,7 @@ int run(const MarginsArgs& a) {
   s.tail = a.tail;
   s.threads = thread_count(a.threads);
   std::vector<Margin> margins;
-  try {
-    margins = vehicle_margins(pf.problem, s);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  margins = vehicle_margins(pf.problem, s);
   std::cout << "ftstune " FTSTUNE_VERSION " margins " << pf.problem.source << " (" << a.scheme << " scheme, " << a.plant
             << ", dt = " << pf.problem.scenario.dt << " s, T = " << pf.problem.scenario.tf << " s): tracks = ok and "
             << "|b - b_d| < " << s.tol << " m over the last " << 100 * s.tail << "% of T\n\n";

@@ -34,11 +34,7 @@ int run(const ToleranceArgs& a) {
   collective_check(*ex, [&] { out.file(a.json); });
   if (mpi_active() && ex->is_writer()) std::cerr << "ftstune tolerance: " << ex->describe() << "\n";
   ToleranceResult r;
-  try {
-    r = measure_tolerance_study(pb, s, *ex);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  r = measure_tolerance_study(pb, s, *ex);
   if (!ex->is_writer()) return 0;
   const NeighbourhoodCheck& n = r.neighbourhood;
   std::cout << "ftstune " FTSTUNE_VERSION " tolerance " << pb.source << " (discrete scheme, kl = " << pb.discrete.kl

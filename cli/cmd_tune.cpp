@@ -109,11 +109,7 @@ int run_pareto(const TuneArgs& a, const ProblemFile& pf, Outputs& out) {
   const Problem& pb = pf.problem;
   const TuneSpec& spec = *pf.tune;
   ParetoResult r;
-  try {
-    r = pareto_front(pb, spec, settings_of(a, pf), ga, gb, a.points);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  r = pareto_front(pb, spec, settings_of(a, pf), ga, gb, a.points);
   const std::string A = cost_term_name(ga), B = cost_term_name(gb);
   std::cout << "ftstune " FTSTUNE_VERSION " tune --pareto " << A << "," << B << " " << pb.source << " ("
             << to_string(spec.scheme) << " scheme, " << spec.requirements.size() << " requirement"
@@ -200,11 +196,7 @@ int run(const TuneArgs& args) {
   if (!a.pareto.empty()) return run_pareto(a, pf, out);
   const TuneSettings ts = settings_of(a, pf);
   TuneResult r;
-  try {
-    r = run_tune(pb, spec, ts);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  r = run_tune(pb, spec, ts);
   std::cout << "ftstune " FTSTUNE_VERSION " tune " << pb.source << " (" << to_string(spec.scheme) << " scheme, "
             << r.before_scenarios.size() << " scenario" << (r.before_scenarios.size() > 1 ? "s" : "") << ", "
             << (spec.worst_case ? "worst case" : "mean") << ")\n"

@@ -1,7 +1,8 @@
 #pragma once
 // What every command shares: the problem options (PROBLEM, --set, --dt, --tf), the
 // registry main() dispatches through, and the exit-code convention: 0 ok, 1 numerical
-// failure (with the status printed), 2 bad input (thrown as ProblemError/UsageError).
+// failure (with the status printed), 2 bad input (an InputError: ProblemError, UsageError;
+// src/errors.hpp), mapped in one place, cli/main.cpp.
 
 #include <CLI/CLI.hpp>
 #include <functional>
@@ -12,13 +13,9 @@
 #include <vector>
 
 #include "cli/problem_file.hpp"
+#include "src/errors.hpp"
 
 namespace ftstune {
-
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct ProblemArgs {
   std::string problem;                 // path; empty = the built-in default problem file

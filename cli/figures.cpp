@@ -10,6 +10,8 @@
 #include "campaign/report.hpp"
 #include "cli/format.hpp"
 #include "cli/process.hpp"
+#include "src/atomic_file.hpp"
+#include "src/errors.hpp"
 #include "src/interrupt.hpp"
 #include "ftstune_version.hpp"
 
@@ -153,10 +155,10 @@ void draw_campaign_figures(const std::string& dir, const std::vector<campaign::F
   std::error_code ec;
   fs::create_directories(figs, ec);
   for (const auto& [name, text] : scripts) {
-    std::ofstream f(figs / (name + ".gp"), std::ios::binary | std::ios::trunc);
-    f << text;
-    if (!f) {
-      std::cerr << "ftstune: cannot write " << (figs / (name + ".gp")).string() << ": no campaign images\n";
+    try {
+      write_file_atomic((figs / (name + ".gp")).string(), text);
+    } catch (const FileError& e) {  // the images are extra: the campaign's outputs are complete without them
+      std::cerr << "ftstune: " << e.what() << ": no campaign images\n";
       return;
     }
   }

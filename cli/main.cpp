@@ -48,10 +48,7 @@ int main(int argc, char** argv) {
   const int code = [&]() -> int {
     try {
       return commands.run();
-    } catch (const ProblemError& e) {
-      std::cerr << "ftstune: error: " << e.what() << "\n";
-      return 2;
-    } catch (const UsageError& e) {
+    } catch (const InputError& e) {  // ProblemError, UsageError (src/errors.hpp): bad input
       std::cerr << "ftstune: error: " << e.what() << "\n";
       return 2;
     } catch (const exec::RankLost& e) {

@@ -9,6 +9,7 @@
 
 #include "cli/problem_file.hpp"
 #include "ftstune_version.hpp"
+#include "src/atomic_file.hpp"
 #include "src/problem_io.hpp"
 
 namespace ftstune {

@@ -10,6 +10,7 @@
 #include "cli/command.hpp"
 #include "cli/output.hpp"
 #include "ftstune_version.hpp"
+#include "src/atomic_file.hpp"
 #include "src/schema.hpp"
 
 namespace ftstune {
@@ -71,10 +72,7 @@ void check_output_directory(const std::string& path) {
   check_writable_dir(fs::path(path), path);
 }
 
-Outputs::~Outputs() {
-  std::error_code ec;
-  for (const Staged& s : staged_) fs::remove(s.tmp, ec);
-}
+Outputs::~Outputs() = default;  // staged files not committed: their temporaries go with them
 
 void Outputs::file(const std::string& path) {
   if (path.empty()) return;
@@ -94,17 +92,10 @@ void Outputs::directory(const std::string& path) {
 }
 
 void Outputs::stage(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(shorten(path) + ": cannot write (could not create " + shorten(tmp) + ")");
-  out << text;
-  out.flush();
-  if (!out) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw std::runtime_error(shorten(path) + ": write failed");
-  }
-  staged_.push_back({path, tmp});
+  AtomicFile f(path, durable_);
+  f.write(text);
+  f.close();  // on disk beside its target; renamed into place by commit()
+  staged_.push_back(std::move(f));
 }
 
 void Outputs::wrote(const std::string& path) { written_.push_back(path); }
@@ -115,10 +106,9 @@ void Outputs::put(const std::string& path, const std::string& text) {
 }
 
 void Outputs::commit(const std::string& note) {
-  for (const Staged& s : staged_) {
-    if (std::rename(s.tmp.c_str(), s.path.c_str()) != 0)
-      throw std::runtime_error(shorten(s.path) + ": cannot rename " + shorten(s.tmp) + " into place");
-    output_ledger().committed.push_back(s.path);
+  for (AtomicFile& f : staged_) {
+    f.publish();
+    output_ledger().committed.push_back(f.path());
   }
   staged_.clear();
   for (const std::string& dir : directories_) {

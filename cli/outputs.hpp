@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "src/atomic_file.hpp"
+
 namespace ftstune {
 
 class Outputs {
@@ -41,12 +43,10 @@ class Outputs {
 
 
  private:
-  struct Staged {
-    std::string path, tmp;
-  };
   std::string command_;
+  bool durable_ = false;  // fsync the files and their folders (off: the commands' outputs are not a store)
   std::vector<std::string> declared_files_, directories_;
-  std::vector<Staged> staged_;
+  std::vector<AtomicFile> staged_;
   std::vector<std::string> written_;
 };
 

@@ -325,7 +325,7 @@ std::vector<std::string> write_report(const Problem& base, const std::vector<Stu
   std::error_code ec;
   fs::create_directories(w.figs, ec);
   fs::create_directories(w.data, ec);
-  if (ec) throw std::runtime_error(dir + ": cannot create the report directory (" + ec.message() + ")");
+  if (ec) throw FileError(dir + ": cannot create the report directory (" + ec.message() + ")");
   const Coupling coupling = base.options.coupling;
   const StudyPicks picks = write_study_figures(base, study, w);
   write_tuned_figure(d, coupling, w);

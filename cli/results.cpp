@@ -38,11 +38,7 @@ void run_rollout(const Problem& pb, const std::string& scheme, const std::string
   if (r.cvode && r.mode == CvodeMode::continuous && r.scheme != Scheme::continuous)
     throw UsageError("--mode continuous runs the continuous scheme only: add --scheme continuous");
   if (!r.ws.fits(pb)) r.ws.prepare(pb);
-  try {
-    r.res = r.cvode ? rollout_cvode(pb, r.scheme, r.mode, r.ws, r.stats) : rollout(pb, r.scheme, r.ws);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  r.res = r.cvode ? rollout_cvode(pb, r.scheme, r.mode, r.ws, r.stats) : rollout(pb, r.scheme, r.ws);
 }
 
 void summarize_simulation(const Problem& pb, SimulationRun& r, bool with_record) {
@@ -399,19 +395,11 @@ nlohmann::json verdict_fractions(const certify::VolumeFractions& f) {
 }  // namespace
 
 certify::CertifyResult run_certify(const ProblemFile& pf, int threads) {
-  try {
-    return certify::certify_problem(pf.problem, *pf.certify, threads);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  return certify::certify_problem(pf.problem, *pf.certify, threads);
 }
 
 certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor) {
-  try {
-    return certify::certify_problem(pf.problem, *pf.certify, executor);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  return certify::certify_problem(pf.problem, *pf.certify, executor);
 }
 
 nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads) {

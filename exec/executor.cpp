@@ -34,7 +34,7 @@ struct ThreadExecutor::Impl {
 };
 
 ThreadExecutor::ThreadExecutor(int threads) {
-  if (threads < 1) throw std::invalid_argument("ThreadExecutor: threads must be >= 1, got " + std::to_string(threads));
+  if (threads < 1) throw std::logic_error("ThreadExecutor: threads must be >= 1, got " + std::to_string(threads));
   impl_ = std::make_unique<Impl>(threads);
 }
 

@@ -63,7 +63,7 @@ Chunk ChunkCursor::next() {
 }
 
 LocalPool::LocalPool(int threads) {
-  if (threads < 1) throw std::invalid_argument("LocalPool: threads must be >= 1");
+  if (threads < 1) throw std::logic_error("LocalPool: threads must be >= 1");
   for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { work(); });
 }
 

@@ -146,9 +146,9 @@ MpiExecutor::MpiExecutor(MPI_Comm comm, const Options& options) : impl_(std::mak
     throw std::logic_error("MpiExecutor: initialise MPI with MPI_Init_thread(..., MPI_THREAD_FUNNELED, ...) or better");
   MPI_Is_thread_main(&is_main);
   if (!is_main) throw std::logic_error("MpiExecutor: must be used from the thread that initialised MPI");
-  if (options.threads_per_rank < 1) throw std::invalid_argument("MpiExecutor: threads_per_rank must be >= 1");
-  if (!(options.heartbeat_s > 0)) throw std::invalid_argument("MpiExecutor: heartbeat_s must be > 0");
-  if (options.poll_us < 1) throw std::invalid_argument("MpiExecutor: poll_us must be >= 1");
+  if (options.threads_per_rank < 1) throw std::logic_error("MpiExecutor: threads_per_rank must be >= 1");
+  if (!(options.heartbeat_s > 0)) throw std::logic_error("MpiExecutor: heartbeat_s must be > 0");
+  if (options.poll_us < 1) throw std::logic_error("MpiExecutor: poll_us must be >= 1");
   Impl& m = *impl_;
   m.opt = options;
   MPI_Comm_dup(comm, &m.comm);

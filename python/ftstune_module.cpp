@@ -733,8 +733,6 @@ py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer,
   try {
     py::gil_scoped_release nogil;
     r = run_tune(pf.problem, *pf.tune, ts);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
   } catch (const Interrupted&) {
     if (guard.error) throw *guard.error;
     throw;
@@ -794,11 +792,7 @@ py::object tolerance(const PyProblem& p, double s_max, double psi_max, int rando
   nlohmann::json j;
   {
     py::gil_scoped_release nogil;
-    try {
-      j = tolerance_json(measure_tolerance_study(snap->problem, ts), ts);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    j = tolerance_json(measure_tolerance_study(snap->problem, ts), ts);
   }
   return with_record(std::move(j), snap->problem);
 }
@@ -877,11 +871,7 @@ py::object falsify_py(const PyProblem& p, const std::string& scheme, const std::
   FalsifyResult r;
   {
     py::gil_scoped_release nogil;
-    try {
-      r = falsify(pb, fs);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    r = falsify(pb, fs);
   }
   const std::string toml = worst_case_toml(pb, r, req);
   if (out) write_text(*out, toml);
@@ -1092,9 +1082,7 @@ PYBIND11_MODULE(ftstune, m) {
   py::register_exception_translator([](std::exception_ptr ep) {
     try {
       if (ep) std::rethrow_exception(ep);
-    } catch (const ProblemError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const UsageError& e) {
+    } catch (const InputError& e) {  // ProblemError, UsageError: bad input (src/errors.hpp)
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const Interrupted& e) {
       PyErr_SetString(PyExc_KeyboardInterrupt, e.what());

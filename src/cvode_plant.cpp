@@ -3,6 +3,7 @@
 // exception crosses the C right-hand side (it returns −1 and records the message).
 
 #include "src/cvode_plant.hpp"
+#include "src/errors.hpp"
 #include "src/taylor2.hpp"
 
 #include <cvode/cvode.h>
@@ -512,11 +513,11 @@ RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode, Ro
                             CvodeStats& stats) {
   stats = CvodeStats{};
   if (mode == CvodeMode::continuous && scheme != Scheme::continuous)
-    throw std::invalid_argument(
+    throw UsageError(
         "continuous mode runs the continuous scheme only (the discrete law has no continuous-time form)");
   ws.require_fits(pb);
   if (mode == CvodeMode::continuous && (pb.sensor.enabled() || pb.vehicle.actuators.any()))
-    throw std::invalid_argument(
+    throw UsageError(
         "continuous mode puts the law inside the ODE: it has no samples for [sensor] noise or the actuators' delay, "
         "saturation and lag; use --mode sampled");
   const Plant vehicle = pb.vehicle_plant();

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "src/interrupt.hpp"
+#include "src/errors.hpp"
 #include "src/optimize.hpp"
 
 namespace ftstune {
@@ -66,11 +67,11 @@ void constraint_callback(unsigned m, double* g, unsigned n, const double* x, dou
 nlopt_algorithm algorithm_named(const std::string& name) {
   const nlopt_algorithm a = nlopt_algorithm_from_string(name.c_str());
   if (static_cast<int>(a) < 0)
-    throw std::invalid_argument("unknown NLopt algorithm \"" + name +
+    throw UsageError("unknown NLopt algorithm \"" + name +
                                 "\" (e.g. LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, GN_DIRECT_L, GN_CRS2_LM, "
                                 "GN_ISRES, GN_ESCH, G_MLSL_LDS)");
   if (name.rfind("LD_", 0) == 0 || name.rfind("GD_", 0) == 0)
-    throw std::invalid_argument("NLopt algorithm " + name +
+    throw UsageError("NLopt algorithm " + name +
                                 " needs gradients: use a derivative-free one, or --optimizer ceres");
   return a;
 }
@@ -84,7 +85,7 @@ Opt create(const std::string& name, unsigned n) {
 }
 
 void check(nlopt_result r, const char* what) {
-  if (r < 0) throw std::invalid_argument(std::string("NLopt rejected ") + what + " (" + nlopt_result_to_string(r) + ")");
+  if (r < 0) throw UsageError(std::string("NLopt rejected ") + what + " (" + nlopt_result_to_string(r) + ")");
 }
 
 }  // namespace
@@ -111,7 +112,7 @@ OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<
     const std::vector<double> tol(static_cast<size_t>(constraints->m), constraints->tol);
     if (nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(constraints->m), &constraint_callback,
                                          const_cast<InequalityConstraints*>(constraints), tol.data()) < 0)
-      throw std::invalid_argument("NLopt algorithm " + algorithm +
+      throw UsageError("NLopt algorithm " + algorithm +
                                   " cannot take inequality constraints ([[tune.requirement]]): use LN_COBYLA, "
                                   "GN_ISRES, or AUGLAG (with a local algorithm, e.g. --local LN_SBPLX)");
   }

@@ -11,6 +11,7 @@
 #include "src/attitude_law.hpp"
 #include "src/desired_attitude.hpp"
 #include "src/disturbance.hpp"
+#include "src/errors.hpp"
 #include "src/gains.hpp"
 #include "src/names.hpp"
 #include "src/reference.hpp"
@@ -140,12 +141,6 @@ struct Problem {
     p.scenario.tf = g.tf;
     return p;
   }
-};
-
-/// Bad user input: names the file, the key and the rule it broke.
-class ProblemError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 }  // namespace ftstune

@@ -1,8 +1,6 @@
 // Problem files: the core's sections read from and written to a ProblemDocument.
 #include "src/problem_io.hpp"
 
-#include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -41,24 +39,6 @@ std::string problem_to_toml(const Problem& pb, const std::vector<std::string>& h
   Problem copy = pb;
   for (const Section& s : problem_sections(copy)) os << section_toml(s);
   return os.str();
-}
-
-void write_file_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write (could not create " + tmp + ")");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename " + tmp + " into place");
-  }
 }
 
 }  // namespace ftstune

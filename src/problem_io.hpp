@@ -34,7 +34,5 @@ Problem parse_problem(const std::string& text, const std::string& name,
 /// significant digits). `header` lines are written first as comments.
 std::string problem_to_toml(const Problem& pb, const std::vector<std::string>& header = {});
 
-/// Writes text to `path` atomically: a temporary file beside it, then a rename.
-void write_file_atomic(const std::string& path, const std::string& text);
 
 }  // namespace ftstune

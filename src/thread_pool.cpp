@@ -1,4 +1,5 @@
 #include "src/thread_pool.hpp"
+#include "src/errors.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -12,7 +13,7 @@ int max_threads() { return 4 * static_cast<int>(std::max(1u, std::thread::hardwa
 int thread_count(long requested) {
   if (requested == 0) return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (requested < 0 || requested > max_threads())
-    throw std::invalid_argument("threads must be between 0 (all cores) and " + std::to_string(max_threads()) +
+    throw UsageError("threads must be between 0 (all cores) and " + std::to_string(max_threads()) +
                                 " (4 x the hardware concurrency); got " + std::to_string(requested));
   return static_cast<int>(requested);
 }

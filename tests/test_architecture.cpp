@@ -2,12 +2,19 @@
 // each section), a rollout refuses a workspace prepared for another problem, Taylor2's
 // derivatives are exact, and the text table pads like the printf formats it replaced.
 #include <catch2/catch.hpp>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
 #include "cli/problem_file.hpp"
 #include "cli/table.hpp"
+#include "src/atomic_file.hpp"
+#include "src/errors.hpp"
 #include "src/problem_io.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
@@ -112,8 +119,8 @@ TEST_CASE("the thread pool carries a job's exception to its caller and refuses a
   CHECK(again[9] == 9);
   CHECK(thread_count(0) >= 1);
   CHECK(thread_count(1) == 1);
-  CHECK_THROWS_AS(thread_count(-1), std::invalid_argument);
-  CHECK_THROWS_AS(thread_count(max_threads() + 1), std::invalid_argument);
+  CHECK_THROWS_AS(thread_count(-1), UsageError);
+  CHECK_THROWS_AS(thread_count(max_threads() + 1), UsageError);
 }
 
 TEST_CASE("a failure at step 0 keeps the initial state, so the summary reports the real initial error", "[architecture]") {
@@ -154,4 +161,56 @@ TEST_CASE("an overflowing Lyapunov value or reference is a non_finite status, no
   RolloutWorkspace<double> wr;
   wr.prepare(fast);
   CHECK(rollout(fast, Scheme::discrete, wr).status == StatusCode::non_finite);
+}
+
+TEST_CASE("one error convention: bad input is an InputError (not a bug's logic_error), files a FileError", "[architecture]") {
+  static_assert(std::is_base_of_v<InputError, ProblemError> && std::is_base_of_v<InputError, UsageError>);
+  static_assert(!std::is_base_of_v<std::logic_error, InputError>, "catch (std::logic_error) must not swallow bad input");
+  static_assert(!std::is_base_of_v<InputError, FileError>);
+  // a problem key out of range, an unknown SIMD kernel, a bad thread count: InputErrors naming the field
+  CHECK_THROWS_AS(parse_problem("[discrete]\nkl = 2.0\n", "t.toml"), ProblemError);
+  CHECK_THROWS_WITH(parse_problem("[discrete]\nkl = 2.0\n", "t.toml"), Catch::Contains("discrete.kl"));
+  CHECK_THROWS_AS(thread_count(-3), UsageError);
+}
+
+TEST_CASE("the atomic file writer: all or nothing, never replaces what is not a regular file", "[architecture]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("ftstune-atomic-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string file = (dir / "out.txt").string();
+  write_file_atomic(file, "first\n", true);
+  CHECK(read_file(file) == "first\n");
+  {  // a staged file not published leaves the old one and no temporary
+    AtomicFile f(file, false);
+    f.write("second\n");
+    f.close();
+  }
+  CHECK(read_file(file) == "first\n");
+  long entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += e.is_regular_file();
+  CHECK(entries == 1);
+  {  // published: replaced
+    AtomicFile f(file, true);
+    f.write("second\n");
+    f.commit();
+  }
+  CHECK(read_file(file) == "second\n");
+  // a folder, a FIFO, a symbolic link (to a regular file, even): refused, untouched
+  const std::string fifo = (dir / "fifo").string(), link = (dir / "link").string(), sub = (dir / "sub").string();
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  fs::create_symlink(file, link);
+  fs::create_directory(sub);
+  for (const std::string& target : {fifo, link, sub}) {
+    INFO(target);
+    CHECK_THROWS_AS(write_file_atomic(target, "x"), FileError);
+    CHECK_THROWS_WITH(write_file_atomic(target, "x"), Catch::Contains("not a regular file"));
+  }
+  CHECK(fs::is_fifo(fifo));
+  CHECK(fs::is_symlink(link));
+  CHECK(read_file(file) == "second\n");
+  // a folder that does not exist: FileError naming the path
+  CHECK_THROWS_WITH(write_file_atomic((dir / "no" / "such" / "x.txt").string(), "x"), Catch::Contains("no/such/x.txt"));
+  CHECK_THROWS_AS(read_file((dir / "absent").string()), FileError);
+  fs::remove_all(dir);
 }

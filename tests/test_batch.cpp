@@ -306,7 +306,7 @@ TEST_CASE("batch: what a runner cannot fly is refused", "[batch]") {
   auto r = make_batch_runner(pb, Scheme::discrete);
   std::vector<RolloutResult> res(1);
   RigidBodyState<double> x0 = initial_state<double>(pb);
-  CHECK_THROWS_AS(r->run(&x0, nullptr, r->lanes() + 1, res.data()), std::invalid_argument);
+  CHECK_THROWS_AS(r->run(&x0, nullptr, r->lanes() + 1, res.data()), std::logic_error);
   // a problem of another family: sensing, the actuators' delay, the options
   Problem other = pb;
   const Problem* po = &other;
@@ -615,7 +615,7 @@ TEST_CASE("engine: runs of several families, in lanes and alone, on 1 and 2 thre
                     Catch::Contains("callback failed"));
   EngineOptions bad;
   bad.batch.isa = "neon";
-  CHECK_THROWS_AS(RolloutEngine(Scheme::discrete, bad), std::invalid_argument);
+  CHECK_THROWS_AS(RolloutEngine(Scheme::discrete, bad), UsageError);
   bad.lanes = false;  // no lanes: the kernel is not looked up
   CHECK_NOTHROW(RolloutEngine(Scheme::discrete, bad));
 }

@@ -152,9 +152,9 @@ TEST_CASE("Clopper-Pearson bounds solve their binomial tail equations", "[campai
     CHECK(ci.lower < ci.estimate);
     CHECK(ci.estimate < ci.upper);
   }
-  CHECK_THROWS_AS(clopper_pearson(0, 0), std::invalid_argument);
-  CHECK_THROWS_AS(clopper_pearson(11, 10), std::invalid_argument);
-  CHECK_THROWS_AS(clopper_pearson(1, 10, 1.0), std::invalid_argument);
+  CHECK_THROWS_AS(clopper_pearson(0, 0), std::logic_error);
+  CHECK_THROWS_AS(clopper_pearson(11, 10), std::logic_error);
+  CHECK_THROWS_AS(clopper_pearson(1, 10, 1.0), std::logic_error);
 }
 
 TEST_CASE("Type-7 quantiles match R's quantile()", "[campaign]") {

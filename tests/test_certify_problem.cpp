@@ -166,7 +166,7 @@ TEST_CASE("fully actuated position loop: V_l's decrease is certified on the whol
   // Underactuated: not a translational loop alone.
   ProblemFile under = pf;
   under.problem.options.coupling = Coupling::underactuated;
-  CHECK_THROWS_AS(certify_problem(under.problem, spec, 1), std::invalid_argument);
+  CHECK_THROWS_AS(certify_problem(under.problem, spec, 1), ProblemError);
 }
 
 TEST_CASE("a violating box is refuted, never certified, and the re-check catches a tampered certificate",

@@ -1,4 +1,5 @@
 #include "tuning/tuner.hpp"
+#include "src/errors.hpp"
 
 #include <ceres/ceres.h>
 
@@ -231,19 +232,19 @@ void check_optimizer(const TuneSettings& settings, bool constrained) {
   const bool nlopt = o.rfind("nlopt:", 0) == 0;
   const bool ceres = o == "ceres" || o == "ceres:autodiff" || o == "ceres:numeric";
   if (!nlopt && !ceres)
-    throw std::invalid_argument("the optimizer must be nlopt:NAME, ceres or ceres:numeric (got " + o + ")");
+    throw UsageError("the optimizer must be nlopt:NAME, ceres or ceres:numeric (got " + o + ")");
   if (constrained && ceres)
-    throw std::invalid_argument(
+    throw UsageError(
         "Ceres minimises a sum of squares and takes no constraints ([[tune.requirement]], --pareto): use "
         "nlopt:LN_COBYLA, nlopt:GN_ISRES or nlopt:AUGLAG (with --local, e.g. LN_SBPLX)");
-  if (settings.multistart < 1) throw std::invalid_argument("multistart must be >= 1");
+  if (settings.multistart < 1) throw UsageError("multistart must be >= 1");
 }
 
 void check_population(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings) {
   for (const Requirement& r : spec.requirements) {
     if (r.figure != RequirementFigure::failure_probability_upper) continue;
     if (!settings.population)
-      throw std::invalid_argument(
+      throw UsageError(
           "a failure_probability_upper requirement needs the population it is over: a [campaign] section");
     check_population_lanes(pb, *settings.population);  // e.g. a bad FTSTUNE_SIMD_ISA: before any evaluation
   }
@@ -315,8 +316,8 @@ ParetoResult pareto_front(const Problem& pb, const TuneSpec& spec, const TuneSet
   check_optimizer(settings, true);
   check_population(pb, spec, settings);
   if (goal_a == goal_b || goal_a < 0 || goal_b < 0 || goal_a >= kPenalty || goal_b >= kPenalty)
-    throw std::invalid_argument("--pareto needs two different cost terms");
-  if (points < 2) throw std::invalid_argument("--points must be >= 2");
+    throw UsageError("--pareto needs two different cost terms");
+  if (points < 2) throw UsageError("--points must be >= 2");
   // one evaluator gives both raw terms: every weight 0 but the two goals' (1)
   TuneSpec two = spec;
   two.worst_case = false;

@@ -1,4 +1,5 @@
 #include "verify/falsify.hpp"
+#include "src/errors.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -108,14 +109,14 @@ class LaneObjective {
 namespace {
 void check_box(const FalsifySettings& s) {
   const FalsifyBox& b = s.box;
-  if (!b.rotation_center.allFinite()) throw std::invalid_argument("the rotation centre must be 3 finite numbers");
+  if (!b.rotation_center.allFinite()) throw InputError("the rotation centre must be 3 finite numbers");
   const std::pair<const char*, double> widths[] = {{"rotation_max", b.rotation_max}, {"omega_max", b.omega_max},
                                                    {"position_max", b.position_max}, {"velocity_max", b.velocity_max},
                                                    {"torque_max", b.torque_max}};
   for (const auto& [name, w] : widths)
     if (!(w >= 0 && std::isfinite(w)))
-      throw std::invalid_argument(std::string(name) + " must be finite and >= 0 (got " + std::to_string(w) + ")");
-  if (s.budget < 1 || s.budget > 1000000000L) throw std::invalid_argument("the budget must be between 1 and 1e9 rollouts");
+      throw InputError(std::string(name) + " must be finite and >= 0 (got " + std::to_string(w) + ")");
+  if (s.budget < 1 || s.budget > 1000000000L) throw InputError("the budget must be between 1 and 1e9 rollouts");
 }
 }  // namespace
 
@@ -188,7 +189,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executo
         os.max_evals = std::max<long>(1, s.budget - static_cast<long>(so_far.size()));
         const OptimizeResult l = nlopt_minimize(s.local, f, best_x, lo, hi, os);
         rec.row = g.termination + " then " + l.termination;
-      } catch (const std::invalid_argument& e) {
+      } catch (const UsageError& e) {  // a bad optimiser name: raised on every process after the run
         rec.fail_bits = 1;
         rec.row = e.what();
         return rec;
@@ -222,7 +223,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executo
   const exec::TaskResults tr = exec::map_tasks(executor, 1 + tasks, task, eo);
   exec::raise_if_failed(tr.exec, "falsify");
   const exec::Record& search = tr.records[0];
-  if (search.fail_bits) throw std::invalid_argument(search.row);
+  if (search.fail_bits) throw UsageError(search.row);
   out.optimizer_status = search.row;
   const std::vector<double> best_x(search.figures.begin(), search.figures.begin() + n);
   out.search_best_so_far.assign(search.figures.begin() + n, search.figures.end());

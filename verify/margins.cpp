@@ -1,4 +1,5 @@
 #include "verify/margins.hpp"
+#include "src/errors.hpp"
 
 #include <cmath>
 #include <functional>
@@ -72,7 +73,7 @@ Margin run_search(const Search& q, const MarginSettings& s) {
 
 std::vector<Margin> vehicle_margins(const Problem& pb, const MarginSettings& s) {
   if (!tracks(pb, s))
-    throw std::invalid_argument("the problem's closed loop does not track to " + std::to_string(s.tol) +
+    throw InputError("the problem's closed loop does not track to " + std::to_string(s.tol) +
                                 " m (status, or |b - b_d| over the last part of T): there is no margin to measure");
   const Plant v = pb.vehicle_plant();
   auto with = [&pb](auto change) {

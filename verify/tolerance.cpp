@@ -1,4 +1,5 @@
 #include "verify/tolerance.hpp"
+#include "src/errors.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,9 +14,9 @@
 namespace ftstune {
 
 ToleranceBound tolerance_bound(double kl, double dt, double p, double s_max, double psi_max) {
-  if (!(psi_max > 0 && psi_max < 1)) throw std::invalid_argument("psi_max must satisfy 0 < psi_max < 1 (eq 81)");
-  if (!(s_max > 0 && std::isfinite(s_max))) throw std::invalid_argument("s_max must be finite and > 0 (eq 81)");
-  if (!(kl > 0 && dt > 0 && p > 1 && p < 2)) throw std::invalid_argument("kl, dt must be > 0 and 1 < p < 2");
+  if (!(psi_max > 0 && psi_max < 1)) throw InputError("psi_max must satisfy 0 < psi_max < 1 (eq 81)");
+  if (!(s_max > 0 && std::isfinite(s_max))) throw InputError("s_max must be finite and > 0 (eq 81)");
+  if (!(kl > 0 && dt > 0 && p > 1 && p < 2)) throw InputError("kl, dt must be > 0 and 1 < p < 2");
   ToleranceBound b;
   b.bound_impulse = kl * dt * (std::pow(psi_max, 2 / p) + std::pow(s_max, 2 / p)) / psi_max;  // (82)
   b.bound_torque = b.bound_impulse / dt;
