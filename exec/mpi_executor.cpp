@@ -10,6 +10,7 @@
 #include <cstring>
 #include <deque>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include "exec/local_pool.hpp"
@@ -131,6 +132,8 @@ struct MpiExecutor::Impl {
   std::vector<std::string> hosts;
   std::unique_ptr<detail::LocalPool> pool;
 
+  class Master;
+  class Worker;
   ExecResult run_master(const std::vector<IndexRange>& work, const SampleFn& f, const SinkFn& sink,
                         const ExecOptions& options);
   ExecResult run_worker(const SampleFn& f, const ExecOptions& options);
@@ -206,267 +209,358 @@ ExecResult MpiExecutor::run(const std::vector<IndexRange>& work, const SampleFn&
   return impl_->rank == 0 ? impl_->run_master(work, f, sink, options) : impl_->run_worker(f, options);
 }
 
-ExecResult MpiExecutor::Impl::run_master(const std::vector<IndexRange>& work_in, const SampleFn& f, const SinkFn& sink,
-                                         const ExecOptions& options) {
-  std::string bad = check_work_list(work_in);
-  const std::vector<IndexRange> none;
-  const std::vector<IndexRange>& work = bad.empty() ? work_in : none;
-  int total_threads = 0;
-  for (int t : threads) total_threads += t;
-  const std::uint64_t chunk = options.chunk ? options.chunk
-                                            : detail::auto_chunk(detail::total_size(work), total_threads,
-                                                                 options.group.on() ? options.group.width : 1);
-  std::vector<std::size_t> cap(static_cast<std::size_t>(size));
-  std::size_t cap_sum = 0;
-  for (int r = 0; r < size; ++r) cap_sum += cap[r] = static_cast<std::size_t>(threads[r]) + 1;  // one computing, one queued
-  detail::Scheduler sched(work, chunk, 8 * cap_sum);
-  Outbox out(comm);
-  std::vector<std::map<std::uint64_t, detail::Chunk>> held(static_cast<std::size_t>(size));
-  std::vector<Clock::time_point> heard(static_cast<std::size_t>(size), Clock::now()), sent = heard;
-  std::vector<bool> bye(static_cast<std::size_t>(size), false);
-  bye[0] = true;
-  bool stopping = false, finish_sent = false, stop_announced = false;
-  std::string stop_reason;
-  std::vector<detail::ChunkResult> results;
-  Backoff poll(opt.poll_us);
-  pool->start(&f, &options.group);
+/// Rank 0 during one run: schedules chunks over its own pool and the workers, delivers the
+/// records in order, and watches every worker (heartbeats, the rank timeout). One pass of
+/// step() per polling period.
+class MpiExecutor::Impl::Master {
+ public:
+  Master(Impl& m, const std::vector<IndexRange>& work, const SampleFn& f, const SinkFn& sink, const ExecOptions& options)
+      : m_(m),
+        sink_(sink),
+        options_(options),
+        bad_(check_work_list(work)),
+        work_(bad_.empty() ? work : std::vector<IndexRange>{}),
+        cap_(static_cast<std::size_t>(m.size)),
+        sched_(work_, chunk_size(m, work_, options), capacity(m, cap_)),
+        out_(m.comm),
+        held_(static_cast<std::size_t>(m.size)),
+        heard_(static_cast<std::size_t>(m.size), Clock::now()),
+        sent_(heard_),
+        bye_(static_cast<std::size_t>(m.size), false),
+        poll_(m.opt.poll_us) {
+    bye_[0] = true;
+    m.pool->start(&f, &options.group);
+  }
 
-  auto begin_stop = [&](std::string why) {
-    if (stopping) return;
-    stopping = true;
-    stop_reason = std::move(why);
-    pool->cancel();
-  };
-  auto remote_held = [&] {
+  ExecResult run() {
+    for (;;) {
+      const auto now = Clock::now();
+      if (stop_requested(options_)) begin_stop("stop requested on rank 0");
+      receive_messages();
+      collect_local();
+      if (!stopping_) assign_chunks();
+      deliver();
+      if (finish()) break;
+      if (std::optional<ExecResult> lost = heartbeats_and_watchdog(now)) return *lost;
+    }
+    m_.pool->finish();
+    if (!bad_.empty()) return {ExecStatus::kBadInput, bad_};
+    return sched_.result(stopping_, stop_reason_.empty() ? "stopped" : stop_reason_);
+  }
+
+ private:
+  static std::uint64_t chunk_size(const Impl& m, const std::vector<IndexRange>& work, const ExecOptions& options) {
+    if (options.chunk) return options.chunk;
+    int total_threads = 0;
+    for (int t : m.threads) total_threads += t;
+    return detail::auto_chunk(detail::total_size(work), total_threads, options.group.on() ? options.group.width : 1);
+  }
+  /// Each rank's room (one chunk computing, one queued per thread); the scheduler's window.
+  static std::size_t capacity(const Impl& m, std::vector<std::size_t>& cap) {
+    std::size_t sum = 0;
+    for (int r = 0; r < m.size; ++r) sum += cap[r] = static_cast<std::size_t>(m.threads[r]) + 1;
+    return 8 * sum;
+  }
+
+  void begin_stop(std::string why) {
+    if (stopping_) return;
+    stopping_ = true;
+    stop_reason_ = std::move(why);
+    m_.pool->cancel();
+  }
+  std::size_t remote_held() const {
     std::size_t n = 0;
-    for (int r = 1; r < size; ++r) n += held[r].size();
+    for (int r = 1; r < m_.size; ++r) n += held_[r].size();
     return n;
-  };
+  }
 
-  for (;;) {
-    const auto now = Clock::now();
-    if (stop_requested(options)) begin_stop("stop requested on rank 0");
-
-    // Messages from the workers.
+  /// The workers' messages: results, interrupts, BYEs.
+  void receive_messages() {
     for (;;) {
       int flag = 0;
       MPI_Status st;
-      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm, &flag, &st);
-      if (!flag) break;
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, m_.comm, &flag, &st);
+      if (!flag) return;
       const int w = st.MPI_SOURCE;
-      std::string msg = receive(comm, st);
-      heard[w] = Clock::now();
-      poll.reset();
+      std::string msg = receive(m_.comm, st);
+      heard_[w] = Clock::now();
+      poll_.reset();
       if (st.MPI_TAG == kTagResult) {
         detail::ChunkResult r;
-        if (!detail::decode_chunk_result(msg, r) || !held[w].erase(r.seq)) {
-          begin_stop("protocol error: a malformed or unexpected result from " + name(w));
+        if (!detail::decode_chunk_result(msg, r) || !held_[w].erase(r.seq)) {
+          begin_stop("protocol error: a malformed or unexpected result from " + m_.name(w));
           continue;
         }
-        sched.add(std::move(r));
+        sched_.add(std::move(r));
       } else if (st.MPI_TAG == kTagInterrupt) {
-        begin_stop(name(w) + " was interrupted");
+        begin_stop(m_.name(w) + " was interrupted");
       } else if (st.MPI_TAG == kTagBye) {
-        bye[w] = true;
+        bye_[w] = true;
       }
     }
-    // Local results (this also sleeps up to one polling period).
-    results.clear();
-    pool->collect(results, poll.next());
-    if (!results.empty()) poll.reset();
-    for (auto& r : results) sched.add(std::move(r));
+  }
 
-    // Hand out chunks: to rank 0's pool or to the remote rank with the most room.
-    if (!stopping) {
-      while (sched.can_assign()) {
-        int target = -1;
-        std::size_t room = 0;
-        if (pool->in_flight() < cap[0]) {
-          target = 0;
-          room = cap[0] - pool->in_flight();
+  /// Rank 0's own results (this also sleeps up to one polling period).
+  void collect_local() {
+    results_.clear();
+    m_.pool->collect(results_, poll_.next());
+    if (!results_.empty()) poll_.reset();
+    for (auto& r : results_) sched_.add(std::move(r));
+  }
+
+  /// Hands out chunks: to rank 0's pool or to the remote rank with the most room.
+  void assign_chunks() {
+    while (sched_.can_assign()) {
+      int target = -1;
+      std::size_t room = 0;
+      if (m_.pool->in_flight() < cap_[0]) {
+        target = 0;
+        room = cap_[0] - m_.pool->in_flight();
+      }
+      for (int r = 1; r < m_.size; ++r)
+        if (held_[r].size() < cap_[r] && cap_[r] - held_[r].size() > room) {
+          target = r;
+          room = cap_[r] - held_[r].size();
         }
-        for (int r = 1; r < size; ++r)
-          if (held[r].size() < cap[r] && cap[r] - held[r].size() > room) {
-            target = r;
-            room = cap[r] - held[r].size();
-          }
-        if (target < 0) break;
-        const detail::Chunk c = sched.assign();
-        if (target == 0) {
-          pool->push(c);
-        } else {
-          std::string b;
-          put_u64(b, c.seq);
-          put_u64(b, c.begin);
-          put_u64(b, c.end);
-          out.send(target, kTagWork, std::move(b));
-          held[target].emplace(c.seq, c);
-          sent[target] = Clock::now();
-        }
+      if (target < 0) return;
+      const detail::Chunk c = sched_.assign();
+      if (target == 0) {
+        m_.pool->push(c);
+      } else {
+        std::string b;
+        put_u64(b, c.seq);
+        put_u64(b, c.begin);
+        put_u64(b, c.end);
+        out_.send(target, kTagWork, std::move(b));
+        held_[target].emplace(c.seq, c);
+        sent_[target] = Clock::now();
       }
     }
+  }
 
-    // Deliver in order.
-    if (sched.drain(sink) && options.on_progress) options.on_progress(sched.delivered());
-    if (sched.halted()) begin_stop("");
-    if (stopping && !stop_announced) {
-      stop_announced = true;
-      if (options.on_stop) options.on_stop();
+  /// Delivers what is complete, in order; a halted schedule stops the run.
+  void deliver() {
+    if (sched_.drain(sink_) && options_.on_progress) options_.on_progress(sched_.delivered());
+    if (sched_.halted()) begin_stop("");
+    if (stopping_ && !stop_announced_) {
+      stop_announced_ = true;
+      if (options_.on_stop) options_.on_stop();
     }
+  }
 
-    // Finished (or stopping): tell the workers, then wait for their BYE.
-    const bool idle = pool->in_flight() == 0 && remote_held() == 0;
-    if (!finish_sent && (stopping || (sched.assignment_over() && idle))) {
-      finish_sent = true;
+  /// Finished (or stopping): tells the workers, then waits for their BYE. True once every
+  /// message is out and every worker said BYE.
+  bool finish() {
+    const bool idle = m_.pool->in_flight() == 0 && remote_held() == 0;
+    if (!finish_sent_ && (stopping_ || (sched_.assignment_over() && idle))) {
+      finish_sent_ = true;
       std::string b;
-      const ExecStatus st = !stopping ? ExecStatus::kCompleted
-                            : sched.halted() && sched.halt_state() == detail::ChunkState::kThrew ? ExecStatus::kSampleFailed
-                                                                                                  : ExecStatus::kInterrupted;
+      const ExecStatus st = !stopping_ ? ExecStatus::kCompleted
+                            : sched_.halted() && sched_.halt_state() == detail::ChunkState::kThrew ? ExecStatus::kSampleFailed
+                                                                                                    : ExecStatus::kInterrupted;
       put_u32(b, static_cast<std::uint32_t>(st));
-      for (int r = 1; r < size; ++r) {
-        out.send(r, kTagFinish, b);
-        sent[r] = Clock::now();
+      for (int r = 1; r < m_.size; ++r) {
+        out_.send(r, kTagFinish, b);
+        sent_[r] = Clock::now();
       }
     }
-    if (finish_sent && pool->in_flight() == 0 && std::all_of(bye.begin(), bye.end(), [](bool b) { return b; })) {
-      out.progress();
-      if (out.empty()) break;
+    if (finish_sent_ && m_.pool->in_flight() == 0 && std::all_of(bye_.begin(), bye_.end(), [](bool b) { return b; })) {
+      out_.progress();
+      if (out_.empty()) return true;
     }
+    return false;
+  }
 
-    // Heartbeats, and the watchdog.
-    out.progress();
-    for (int r = 1; r < size; ++r) {
-      if (bye[r]) continue;
-      if (seconds(now - sent[r]) >= opt.heartbeat_s) {
-        out.send(r, kTagHeartbeat, {});
-        sent[r] = now;
+  /// Heartbeats to the workers, and the watchdog: a worker silent past the rank timeout ends
+  /// the run (kRankLost, naming it and what it held).
+  std::optional<ExecResult> heartbeats_and_watchdog(Clock::time_point now) {
+    out_.progress();
+    for (int r = 1; r < m_.size; ++r) {
+      if (bye_[r]) continue;
+      if (seconds(now - sent_[r]) >= m_.opt.heartbeat_s) {
+        out_.send(r, kTagHeartbeat, {});
+        sent_[r] = now;
       }
-      const double silent = seconds(Clock::now() - heard[r]);
-      if (opt.rank_timeout_s > 0 && silent > opt.rank_timeout_s) {
-        pool->finish();
-        ExecResult res = sched.result(true, "");
+      const double silent = seconds(Clock::now() - heard_[r]);
+      if (m_.opt.rank_timeout_s > 0 && silent > m_.opt.rank_timeout_s) {
+        m_.pool->finish();
+        ExecResult res = sched_.result(true, "");
         res.status = ExecStatus::kRankLost;
         res.lost_rank = r;
         std::string holds;
-        if (!held[r].empty())
-          holds = " while holding " + std::to_string(held[r].size()) + " chunk(s), samples " +
-                  std::to_string(held[r].begin()->second.begin) + ".." + std::to_string(held[r].rbegin()->second.end - 1);
+        if (!held_[r].empty())
+          holds = " while holding " + std::to_string(held_[r].size()) + " chunk(s), samples " +
+                  std::to_string(held_[r].begin()->second.begin) + ".." + std::to_string(held_[r].rbegin()->second.end - 1);
         char s[32];
         std::snprintf(s, sizeof s, "%.1f", silent);
-        res.message = name(r) + " has sent nothing for " + s + " s (rank timeout " + fmt_s(opt.rank_timeout_s) +
+        res.message = m_.name(r) + " has sent nothing for " + s + " s (rank timeout " + fmt_s(m_.opt.rank_timeout_s) +
                       " s)" + holds + ": it died or hangs; " + std::to_string(res.delivered) +
                       " samples were delivered in order; end the job with MPI_Abort";
         return res;
       }
     }
+    return std::nullopt;
   }
-  pool->finish();
-  if (!bad.empty()) return {ExecStatus::kBadInput, bad};
-  return sched.result(stopping, stop_reason.empty() ? "stopped" : stop_reason);
+
+  Impl& m_;
+  const SinkFn& sink_;
+  const ExecOptions& options_;
+  const std::string bad_;
+  const std::vector<IndexRange> work_;
+  std::vector<std::size_t> cap_;
+  detail::Scheduler sched_;
+  Outbox out_;
+  std::vector<std::map<std::uint64_t, detail::Chunk>> held_;
+  std::vector<Clock::time_point> heard_, sent_;
+  std::vector<bool> bye_;
+  bool stopping_ = false, finish_sent_ = false, stop_announced_ = false;
+  std::string stop_reason_;
+  std::vector<detail::ChunkResult> results_;
+  Backoff poll_;
+};
+
+ExecResult MpiExecutor::Impl::run_master(const std::vector<IndexRange>& work, const SampleFn& f, const SinkFn& sink,
+                                         const ExecOptions& options) {
+  return Master(*this, work, f, sink, options).run();
 }
 
-ExecResult MpiExecutor::Impl::run_worker(const SampleFn& f, const ExecOptions& options) {
-  Outbox out(comm);
-  auto heard = Clock::now(), sent = heard;
-  // The watchdog starts with rank 0's first message of the run: before it, rank 0 may
-  // still be preparing (verifying a large resumed campaign), and it sends nothing then.
-  bool started = false, finished = false, interrupt_sent = false;
-  ExecStatus final_status = ExecStatus::kCompleted;
-  std::vector<detail::ChunkResult> results;
-  Backoff poll(opt.poll_us);
-  const Fault fault = test_fault();
-  long results_sent = 0;
-  pool->start(&f, &options.group);
-  for (;;) {
-    const auto now = Clock::now();
-    if (fault.rank == rank && results_sent >= fault.after) {  // the K-th result went out last time round
-      out.progress();
-      ::usleep(100000);  // let it reach rank 0
-      if (fault.what == "exit") std::_Exit(1);
-      if (fault.what == "kill") ::raise(SIGKILL);
-      for (;;) ::sleep(1000);
+/// A worker rank during one run: takes chunks from rank 0, sends their results back, and
+/// watches rank 0 (the rank timeout starts with its first message of the run: before it,
+/// rank 0 may still be preparing, e.g. verifying a large resumed campaign).
+class MpiExecutor::Impl::Worker {
+ public:
+  Worker(Impl& m, const SampleFn& f, const ExecOptions& options)
+      : m_(m), options_(options), out_(m.comm), heard_(Clock::now()), sent_(heard_), poll_(m.opt.poll_us),
+        fault_(test_fault()) {
+    m.pool->start(&f, &options.group);
+  }
+
+  ExecResult run() {
+    for (;;) {
+      const auto now = Clock::now();
+      inject_fault();
+      receive_messages();
+      if (!interrupt_sent_ && !finished_ && stop_requested(options_)) {
+        interrupt_sent_ = true;
+        out_.send(0, kTagInterrupt, {});
+        sent_ = Clock::now();
+        m_.pool->cancel();
+      }
+      send_results();
+      if (finished_ && m_.pool->in_flight() == 0) break;
+      out_.progress();
+      if (seconds(now - sent_) >= m_.opt.heartbeat_s) {
+        out_.send(0, kTagHeartbeat, {});
+        sent_ = now;
+      }
+      const double silent = seconds(Clock::now() - heard_);
+      if (started_ && m_.opt.rank_timeout_s > 0 && silent > m_.opt.rank_timeout_s) {
+        m_.pool->finish();
+        char s[32];
+        std::snprintf(s, sizeof s, "%.1f", silent);
+        return lost(m_.name(0) + " has sent nothing for " + std::string(s) + " s (rank timeout " +
+                    fmt_s(m_.opt.rank_timeout_s) + " s), seen from " + m_.name(m_.rank) + "; end the job with MPI_Abort");
+      }
     }
+    m_.pool->finish();
+    return say_bye();
+  }
+
+ private:
+  static ExecResult lost(std::string message) {
+    ExecResult res;
+    res.status = ExecStatus::kRankLost;
+    res.lost_rank = 0;
+    res.message = std::move(message);
+    return res;
+  }
+
+  /// The test-only faults (FTSTUNE_TEST_RANK_FAULT), once the K-th result went out.
+  void inject_fault() {
+    if (fault_.rank != m_.rank || results_sent_ < fault_.after) return;
+    out_.progress();
+    ::usleep(100000);  // let it reach rank 0
+    if (fault_.what == "exit") std::_Exit(1);
+    if (fault_.what == "kill") ::raise(SIGKILL);
+    for (;;) ::sleep(1000);
+  }
+
+  /// Rank 0's messages: work, the end of the run.
+  void receive_messages() {
     for (;;) {
       int flag = 0;
       MPI_Status st;
-      MPI_Iprobe(0, MPI_ANY_TAG, comm, &flag, &st);
-      if (!flag) break;
-      std::string msg = receive(comm, st);
-      heard = Clock::now();
-      started = true;
-      poll.reset();
+      MPI_Iprobe(0, MPI_ANY_TAG, m_.comm, &flag, &st);
+      if (!flag) return;
+      std::string msg = receive(m_.comm, st);
+      heard_ = Clock::now();
+      started_ = true;
+      poll_.reset();
       if (st.MPI_TAG == kTagWork) {
         std::size_t pos = 0;
         detail::Chunk c;
         get_u64(msg, pos, c.seq);
         get_u64(msg, pos, c.begin);
         get_u64(msg, pos, c.end);
-        pool->push(c);  // after cancel() it comes back at once as kStopped with no records
+        m_.pool->push(c);  // after cancel() it comes back at once as kStopped with no records
       } else if (st.MPI_TAG == kTagFinish) {
         std::size_t pos = 0;
         std::uint32_t s = 0;
         get_u32(msg, pos, s);
-        final_status = static_cast<ExecStatus>(s);
-        finished = true;
-        pool->cancel();
+        final_status_ = static_cast<ExecStatus>(s);
+        finished_ = true;
+        m_.pool->cancel();
       }
     }
-    if (!interrupt_sent && !finished && stop_requested(options)) {
-      interrupt_sent = true;
-      out.send(0, kTagInterrupt, {});
-      sent = Clock::now();
-      pool->cancel();
-    }
-    results.clear();
-    pool->collect(results, poll.next());
-    if (!results.empty()) poll.reset();
-    if (!finished)
-      for (const auto& r : results) {
-        std::string b;
-        detail::encode_chunk_result(b, r);
-        out.send(0, kTagResult, std::move(b));
-        sent = Clock::now();
-        ++results_sent;
-      }
-    if (finished && pool->in_flight() == 0) break;
-    out.progress();
-    if (seconds(now - sent) >= opt.heartbeat_s) {
-      out.send(0, kTagHeartbeat, {});
-      sent = now;
-    }
-    const double silent = seconds(Clock::now() - heard);
-    if (started && opt.rank_timeout_s > 0 && silent > opt.rank_timeout_s) {
-      pool->finish();
-      ExecResult res;
-      res.status = ExecStatus::kRankLost;
-      res.lost_rank = 0;
-      char s[32];
-      std::snprintf(s, sizeof s, "%.1f", silent);
-      res.message = name(0) + " has sent nothing for " + std::string(s) + " s (rank timeout " +
-                    fmt_s(opt.rank_timeout_s) + " s), seen from " + name(rank) + "; end the job with MPI_Abort";
-      return res;
+  }
+
+  /// The pool's results to rank 0 (none once the run is finished).
+  void send_results() {
+    results_.clear();
+    m_.pool->collect(results_, poll_.next());
+    if (!results_.empty()) poll_.reset();
+    if (finished_) return;
+    for (const auto& r : results_) {
+      std::string b;
+      detail::encode_chunk_result(b, r);
+      out_.send(0, kTagResult, std::move(b));
+      sent_ = Clock::now();
+      ++results_sent_;
     }
   }
-  pool->finish();
-  out.send(0, kTagBye, {});
-  const auto t0 = Clock::now();
-  while (out.progress(), !out.empty()) {
-    if (opt.rank_timeout_s > 0 && seconds(Clock::now() - t0) > opt.rank_timeout_s) {
-      ExecResult res;
-      res.status = ExecStatus::kRankLost;
-      res.lost_rank = 0;
-      res.message = name(0) + " did not take " + name(rank) + "'s last messages; end the job with MPI_Abort";
-      return res;
+
+  /// BYE, then the last messages out. A worker reports its own trouble only (its stop flag);
+  /// how the run ended is rank 0's to say, so that mpirun's exit code is rank 0's.
+  ExecResult say_bye() {
+    out_.send(0, kTagBye, {});
+    const auto t0 = Clock::now();
+    while (out_.progress(), !out_.empty()) {
+      if (m_.opt.rank_timeout_s > 0 && seconds(Clock::now() - t0) > m_.opt.rank_timeout_s)
+        return lost(m_.name(0) + " did not take " + m_.name(m_.rank) + "'s last messages; end the job with MPI_Abort");
+      ::usleep(static_cast<useconds_t>(m_.opt.poll_us));
     }
-    ::usleep(static_cast<useconds_t>(opt.poll_us));
+    ExecResult res;
+    res.status = interrupt_sent_ ? ExecStatus::kInterrupted : ExecStatus::kCompleted;
+    if (interrupt_sent_) res.message = "stopped by a signal on " + m_.name(m_.rank);
+    else if (final_status_ != ExecStatus::kCompleted)
+      res.message = std::string("rank 0 ended the run: ") + to_string(final_status_);
+    return res;
   }
-  // A worker reports its own trouble only (its stop flag); how the run ended is rank 0's
-  // to say, so that mpirun's exit code is rank 0's.
-  ExecResult res;
-  res.status = interrupt_sent ? ExecStatus::kInterrupted : ExecStatus::kCompleted;
-  if (interrupt_sent) res.message = "stopped by a signal on " + name(rank);
-  else if (final_status != ExecStatus::kCompleted) res.message = std::string("rank 0 ended the run: ") + to_string(final_status);
-  return res;
+
+  Impl& m_;
+  const ExecOptions& options_;
+  Outbox out_;
+  Clock::time_point heard_, sent_;
+  bool started_ = false, finished_ = false, interrupt_sent_ = false;
+  ExecStatus final_status_ = ExecStatus::kCompleted;
+  std::vector<detail::ChunkResult> results_;
+  Backoff poll_;
+  const Fault fault_;
+  long results_sent_ = 0;
+};
+
+ExecResult MpiExecutor::Impl::run_worker(const SampleFn& f, const ExecOptions& options) {
+  return Worker(*this, f, options).run();
 }
 
 }  // namespace ftstune::exec

@@ -1,6 +1,8 @@
 # The Python module ftstune (build/python/ftstune*.so + ftstune.pyi): a thin pybind11 layer
 # over ftstune::app (the commands' results), ftstune::tuning, ftstune::verify, ftstune::core.
-pybind11_add_module(ftstune_python MODULE ftstune_module.cpp)
+pybind11_add_module(ftstune_python MODULE ftstune_module.cpp expose_problem.cpp expose_simulate.cpp expose_study.cpp
+  expose_tune.cpp expose_campaign.cpp arrays.cpp)
+target_include_directories(ftstune_python PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(ftstune_python PROPERTIES OUTPUT_NAME ftstune LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(ftstune_python PRIVATE ftstune::app)
 configure_file(ftstune.pyi ${CMAKE_BINARY_DIR}/python/ftstune.pyi COPYONLY)
