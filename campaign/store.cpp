@@ -171,6 +171,54 @@ class BlockWriter {
 
 }  // namespace
 
+namespace {
+
+/// After the executor's run: the manifest saved, and the run's status: an I/O error, an
+/// interruption or failure (resumable), a complete shard, or the campaign complete with its
+/// outputs (finalize) and a complete manifest.
+CampaignResult conclude(const CampaignSpec& spec, const std::string& dir, const CampaignOptions& options,
+                        Manifest& man, const std::map<std::uint64_t, Manifest::Block>& done, std::size_t owned,
+                        BlockWriter& writer, CampaignResult res) {
+  res.samples_computed = writer.samples_computed;
+  const bool all_done = done.size() == owned;
+  res.blocks_done = done.size();
+  res.samples_done = 0;
+  for (const auto& [id, b] : done) res.samples_done += b.samples;
+  writer.save_manifest(all_done && options.shard.count > 1);
+  const std::string progress = std::to_string(res.blocks_done) + " of " + std::to_string(res.blocks_owned) +
+                               " blocks (" + std::to_string(res.samples_done) + " of " +
+                               std::to_string(res.samples_owned) + " samples) are complete in " + dir;
+  if (!writer.error.empty()) {
+    res.status = CampaignStatus::kIoError;
+    res.message = writer.error + "; " + progress;
+    return res;
+  }
+  if (!all_done || !res.exec.ok()) {
+    res.status = res.exec.ok() ? CampaignStatus::kInterrupted : from_exec(res.exec.status);
+    res.message = res.exec.message + "; " + progress +
+                  (res.status == CampaignStatus::kSampleFailed ? "" : "; rerun with --resume to continue");
+    return res;
+  }
+  if (options.shard.count > 1) {
+    res.status = CampaignStatus::kShardComplete;
+    res.message = "shard " + options.shard.str() + " complete: " + progress + "; merge the shards for the outputs";
+    return res;
+  }
+  try {
+    finalize(dir, man, options.durable, options.finisher, res.summary);
+    writer.write_manifest(true);
+  } catch (const std::exception& e) {  // a damaged block (ProblemError) or a file (FileError)
+    res.status = CampaignStatus::kIoError;
+    res.message = e.what();
+    return res;
+  }
+  res.status = CampaignStatus::kComplete;
+  res.message = "complete: " + std::to_string(spec.samples) + " samples in " + dir;
+  return res;
+}
+
+}  // namespace
+
 CampaignResult run_campaign(const CampaignSpec& spec, const exec::SampleFn& f, const std::string& dir,
                             exec::Executor& executor, const CampaignOptions& options) {
   CampaignResult res;
@@ -245,42 +293,7 @@ CampaignResult run_campaign(const CampaignSpec& spec, const exec::SampleFn& f, c
 
   res.exec = executor.run(work, checked, sink, eo);
 
-  res.samples_computed = writer.samples_computed;
-  const bool all_done = done.size() == owned.size();
-  res.blocks_done = done.size();
-  res.samples_done = 0;
-  for (const auto& [id, b] : done) res.samples_done += b.samples;
-  writer.save_manifest(all_done && options.shard.count > 1);
-  const std::string progress = std::to_string(res.blocks_done) + " of " + std::to_string(res.blocks_owned) +
-                               " blocks (" + std::to_string(res.samples_done) + " of " +
-                               std::to_string(res.samples_owned) + " samples) are complete in " + dir;
-  if (!writer.error.empty()) {
-    res.status = CampaignStatus::kIoError;
-    res.message = writer.error + "; " + progress;
-    return res;
-  }
-  if (!all_done || !res.exec.ok()) {
-    res.status = res.exec.ok() ? CampaignStatus::kInterrupted : from_exec(res.exec.status);
-    res.message = res.exec.message + "; " + progress +
-                  (res.status == CampaignStatus::kSampleFailed ? "" : "; rerun with --resume to continue");
-    return res;
-  }
-  if (options.shard.count > 1) {
-    res.status = CampaignStatus::kShardComplete;
-    res.message = "shard " + options.shard.str() + " complete: " + progress + "; merge the shards for the outputs";
-    return res;
-  }
-  try {
-    finalize(dir, man, options.durable, options.finisher, res.summary);
-    writer.write_manifest(true);
-  } catch (const std::exception& e) {  // a damaged block (ProblemError) or a file (FileError)
-    res.status = CampaignStatus::kIoError;
-    res.message = e.what();
-    return res;
-  }
-  res.status = CampaignStatus::kComplete;
-  res.message = "complete: " + std::to_string(spec.samples) + " samples in " + dir;
-  return res;
+  return conclude(spec, dir, options, man, done, owned.size(), writer, std::move(res));
 }
 
 // ---------- merge ----------

@@ -80,22 +80,7 @@ class MeanValueEvaluator : public BoxEvaluator {
     const int P = layout_.g_pieces, Q = layout_.v_pieces;
     // The natural interval extension first (cheap): when it already certifies (sup g < 0)
     // the derivatives are not needed (the box is a leaf; no split score).
-    {
-      Interval xi[N], gi[kMaxPieces], Vi[kMaxPieces];
-      for (int j = 0; j < N; ++j) xi[j] = Interval(lo[j], hi[j]);
-      FlagScope scope;
-      f_(xi, gi, Vi);
-      out.undecided = scope.flags().undecided;
-      out.domain = scope.flags().domain;
-      if (!scope.clean()) return out;  // invalid: a branch or domain was undecided
-      out.g = sum_terms(gi, layout_.g_term, P, out);
-      out.V = Q > 0 ? sum_terms(Vi, layout_.v_term, Q, out) : Interval::entire();
-      if (out.inconsistent) return out;
-      if ((natural_first_ && out.g.hi() < 0) || !centred_) {
-        out.valid = true;
-        return out;
-      }
-    }
+    if (natural(lo, hi, out)) return out;
     const Interval natural_g = out.g, natural_V = out.V;
     Jet g[kMaxPieces], V[kMaxPieces];
     {
@@ -107,15 +92,52 @@ class MeanValueEvaluator : public BoxEvaluator {
       out.domain = scope.flags().domain;
       if (!scope.clean()) return out;  // invalid: a branch or domain was undecided
     }
+    Interval X[N];
+    for (int j = 0; j < N; ++j) X[j] = Interval(lo[j], hi[j]);
+    Interval enc_g[kMaxPieces], enc_V[kMaxPieces];
+    centred_pieces(X, g, V, enc_g, enc_V, out);
+    // Terms: intersection over alternatives; g, V: sums of terms (and ∩ the natural sums,
+    // which were computed from the same pieces' Interval evaluation).
+    out.g = meet(sum_terms(enc_g, layout_.g_term, P, out), natural_g, out);
+    out.V = Q > 0 ? meet(sum_terms(enc_V, layout_.v_term, Q, out), natural_V, out) : Interval::entire();
+    if (out.inconsistent) return out;
+    split_scores(X, g, out);
+    out.valid = true;
+    return out;
+  }
+
+ private:
+  /// The natural extension over the box into out.g, out.V; true when that settles the box
+  /// (invalid, inconsistent, certified with natural_first, or no centred form wanted).
+  bool natural(const double* lo, const double* hi, BoxEnclosure& out) const {
+    Interval xi[N], gi[kMaxPieces], Vi[kMaxPieces];
+    for (int j = 0; j < N; ++j) xi[j] = Interval(lo[j], hi[j]);
+    FlagScope scope;
+    f_(xi, gi, Vi);
+    out.undecided = scope.flags().undecided;
+    out.domain = scope.flags().domain;
+    if (!scope.clean()) return true;  // invalid: a branch or domain was undecided
+    out.g = sum_terms(gi, layout_.g_term, layout_.g_pieces, out);
+    out.V = layout_.v_pieces > 0 ? sum_terms(Vi, layout_.v_term, layout_.v_pieces, out) : Interval::entire();
+    if (out.inconsistent) return true;
+    if ((natural_first_ && out.g.hi() < 0) || !centred_) {
+      out.valid = true;
+      return true;
+    }
+    return false;
+  }
+
+  /// Each piece's enclosure: its natural value (the Jet's) ∩ its centred form, one Interval
+  /// evaluation per distinct set S of centred coordinates.
+  void centred_pieces(const Interval* X, const Jet* g, const Jet* V, Interval* enc_g, Interval* enc_V,
+                      BoxEnclosure& out) const {
+    const int P = layout_.g_pieces, Q = layout_.v_pieces;
     double m[N];
-    Interval X[N], dX[N];
+    Interval dX[N];
     for (int j = 0; j < N; ++j) {
-      X[j] = Interval(lo[j], hi[j]);
       m[j] = X[j].mid();
       dX[j] = X[j] - Interval(m[j]);
     }
-    // Centred forms, one Interval evaluation per distinct set S of centred coordinates.
-    Interval enc_g[kMaxPieces], enc_V[kMaxPieces];
     unsigned mask_g[kMaxPieces], mask_V[kMaxPieces];
     for (int p = 0; p < P; ++p) mask_g[p] = centred_ ? bounded_mask(g[p]) : 0u;
     for (int p = 0; p < Q; ++p) mask_V[p] = centred_ ? bounded_mask(V[p]) : 0u;
@@ -139,15 +161,14 @@ class MeanValueEvaluator : public BoxEvaluator {
       for (int p = 0; p < Q; ++p)
         if (mask_V[p] == mask) enc_V[p] = centred_value(Vc[p], V[p], dX, mask);
     }
-    // Piece enclosures: natural ∩ centred (when the centred form was computed).
+    // natural ∩ centred (when the centred form was computed)
     for (int p = 0; p < P; ++p) enc_g[p] = meet(g[p].a, mask_g[p] ? enc_g[p] : Interval::entire(), out);
     for (int p = 0; p < Q; ++p) enc_V[p] = meet(V[p].a, mask_V[p] ? enc_V[p] : Interval::entire(), out);
-    // Terms: intersection over alternatives; g, V: sums of terms (and ∩ the natural sums,
-    // which were computed from the same pieces' Interval evaluation).
-    out.g = meet(sum_terms(enc_g, layout_.g_term, P, out), natural_g, out);
-    out.V = Q > 0 ? meet(sum_terms(enc_V, layout_.v_term, Q, out), natural_V, out) : Interval::entire();
-    if (out.inconsistent) return out;
-    // Split score and gradient: per term the alternative with the smallest bound.
+  }
+
+  /// Split score and gradient: per term the alternative with the smallest bound.
+  void split_scores(const Interval* X, const Jet* g, BoxEnclosure& out) const {
+    const int P = layout_.g_pieces;
     out.split_score.assign(N, 0.0);
     out.gradient.assign(N, 0.0);
     for (int t = 0; t < P; ++t) {
@@ -170,10 +191,9 @@ class MeanValueEvaluator : public BoxEvaluator {
         out.gradient[j] += grad;
       }
     }
-    out.valid = true;
-    return out;
   }
 
+ public:
   /// The natural interval extension at a point (no derivatives needed).
   BoxEnclosure enclose_point(const double* x) const override {
     BoxEnclosure out;

@@ -136,6 +136,45 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
   return 0;
 }
 
+/// One configuration of bench --batch: a rollout engine (batch/engine.hpp: what campaigns,
+/// tuning and Python fly through; the scalar ones with lanes off) and its block rates.
+struct BatchConfig {
+  std::string name;
+  std::unique_ptr<batch::RolloutEngine> engine;
+  std::vector<double> rates;
+  std::uint64_t allocs = 0;
+};
+
+/// bench --batch's table and its last line (medians of the block rates).
+void print_batch_table(const Problem& pb, Scheme scheme, const std::vector<batch::Isa>& isas,
+                       const std::vector<BatchConfig>& configs, int rounds, int block, int W, long failed) {
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::cout << "problem " << pb.source << ", scheme " << to_string(scheme) << ", " << to_string(pb.options.desired_attitude)
+            << " desired attitude, " << pb.steps() << " steps; " << rounds << " rounds of " << block
+            << " rollouts per configuration (b0 +- 1 mm, seed 42), medians; SIMD kernels on this CPU:";
+  for (batch::Isa i : isas) std::cout << " " << to_string(i);
+  std::cout << " (widest: " << W << " lanes of double)\n";
+  const double scalar = median(configs[0].rates);
+  const TextTable t({Column::left_aligned("configuration", 30), Column::right_aligned("rollouts/s", 11),
+                     Column::right_aligned("ns/rollout-step", 15), Column::right_aligned("vs scalar", 9),
+                     Column::right_aligned("allocations", 11)});
+  std::cout << t.header();
+  for (const BatchConfig& c : configs) {
+    const double m = median(c.rates);
+    std::cout << t.row({c.name, fixed(m, 1), fixed(1e9 / (m * (pb.steps() + 1)), 1), fixed(m / scalar, 2),
+                        std::to_string(c.allocs)});
+  }
+  if (failed) std::cout << "note: " << failed << " rollouts did not end ok\n";
+  const double batch_rate = median(configs[isas.size()].rates);
+  char line[200];
+  std::snprintf(line, sizeof line, "scalar_rollouts_per_s=%.1f batch_rollouts_per_s=%.1f speedup=%.2f lanes=%d", scalar,
+                batch_rate, batch_rate / scalar, W);
+  std::cout << line << "\n";
+}
+
 /// Rollouts/s of the scalar rollout, of the batch rollout on every kernel this CPU runs (exact
 /// and, on the widest, fast math), and of both on 2 threads; samples: the problem's initial
 /// state with b0 moved by up to ±1 mm (fixed seed), all in the same run, interleaved in blocks
@@ -143,15 +182,7 @@ int bench_rollout(const Problem& pb, Scheme scheme, int repeats) {
 int bench_batch(const Problem& pb, Scheme scheme, int repeats) {
   const std::vector<batch::Isa> isas = batch::available_isas();
   if (isas.empty()) throw UsageError("bench --batch: no SIMD kernel of this build runs on this CPU");
-  // every configuration is a rollout engine (batch/engine.hpp): what campaigns, tuning and
-  // Python fly through; the scalar ones with lanes off
-  struct Config {
-    std::string name;
-    std::unique_ptr<batch::RolloutEngine> engine;
-    std::vector<double> rates;
-    std::uint64_t allocs = 0;
-  };
-  std::vector<Config> configs;
+  std::vector<BatchConfig> configs;
   auto add = [&](const std::string& name, int threads, const char* isa, batch::BatchMath math) {
     batch::EngineOptions o;
     o.lanes = isa != nullptr;
@@ -181,7 +212,7 @@ int bench_batch(const Problem& pb, Scheme scheme, int repeats) {
   for (const Problem& p : runs) ptr.push_back(&p);
   std::vector<RolloutResult> res(static_cast<size_t>(block));
   long failed = 0;
-  auto run_block = [&](Config& c) {
+  auto run_block = [&](BatchConfig& c) {
     const std::uint64_t a0 = heap_allocations();
     const auto t0 = std::chrono::steady_clock::now();
     c.engine->fly(ptr.data(), ptr.size(), res.data());  // (2 threads: the pool's std::function may allocate: counted)
@@ -190,43 +221,19 @@ int bench_batch(const Problem& pb, Scheme scheme, int repeats) {
     c.rates.push_back(block / dt);
     for (const RolloutResult& r : res) failed += !r.ok();
   };
-  for (Config& c : configs) run_block(c);  // warm-up
+  for (BatchConfig& c : configs) run_block(c);  // warm-up
   const int rounds = std::max(3, repeats / block);
-  for (Config& c : configs) c.rates.clear(), c.rates.reserve(static_cast<size_t>(rounds)), c.allocs = 0;
+  for (BatchConfig& c : configs) c.rates.clear(), c.rates.reserve(static_cast<size_t>(rounds)), c.allocs = 0;
   for (int r = 0; r < rounds; ++r)
-    for (Config& c : configs) run_block(c);
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  std::cout << "problem " << pb.source << ", scheme " << to_string(scheme) << ", " << to_string(pb.options.desired_attitude)
-            << " desired attitude, " << pb.steps() << " steps; " << rounds << " rounds of " << block
-            << " rollouts per configuration (b0 +- 1 mm, seed 42), medians; SIMD kernels on this CPU:";
-  for (batch::Isa i : isas) std::cout << " " << to_string(i);
-  std::cout << " (widest: " << W << " lanes of double)\n";
-  const double scalar = median(configs[0].rates);
-  const TextTable t({Column::left_aligned("configuration", 30), Column::right_aligned("rollouts/s", 11),
-                     Column::right_aligned("ns/rollout-step", 15), Column::right_aligned("vs scalar", 9),
-                     Column::right_aligned("allocations", 11)});
-  std::cout << t.header();
-  for (const Config& c : configs) {
-    const double m = median(c.rates);
-    std::cout << t.row({c.name, fixed(m, 1), fixed(1e9 / (m * (pb.steps() + 1)), 1), fixed(m / scalar, 2),
-                        std::to_string(c.allocs)});
-  }
-  if (failed) std::cout << "note: " << failed << " rollouts did not end ok\n";
-  const double batch_rate = median(configs[isas.size()].rates);
-  char line[200];
-  std::snprintf(line, sizeof line, "scalar_rollouts_per_s=%.1f batch_rollouts_per_s=%.1f speedup=%.2f lanes=%d", scalar,
-                batch_rate, batch_rate / scalar, W);
-  std::cout << line << "\n";
+    for (BatchConfig& c : configs) run_block(c);
+  print_batch_table(pb, scheme, isas, configs, rounds, block, W, failed);
   return 0;
 }
 
 int run(const BenchArgs& a) {
   const ProblemFile pf = load_problem_file(a.problem);
-  Scheme scheme;
-  from_string(a.scheme, scheme);
+  Scheme scheme = Scheme::discrete;
+  from_string(a.scheme, scheme);  // checked by the option's validator
   if (a.cost) {
     if (!pf.tune) throw UsageError(pf.problem.source + ": --cost needs a [tune] section");
     return bench_cost(pf.problem, *pf.tune, a.repeats);

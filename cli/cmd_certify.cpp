@@ -152,6 +152,85 @@ int run_check(const CertifyArgs& a) {
   return r.ok ? 0 : 1;
 }
 
+/// The summary a certification prints.
+void print_certify(const ProblemFile& pf, const CertifyResult& R, const exec::Executor& ex, int threads) {
+  const certify::CertifySummary& S = R.summary;
+  std::cout << "ftstune " FTSTUNE_VERSION " certify " << pf.problem.source << "\n  function  " << R.function_text
+            << "\n  condition " << R.condition_text << "\n  region   ";
+  for (size_t i = 0; i < S.names.size(); ++i)
+    std::cout << " " << S.names[i] << " [" << gen(S.lower[i]) << ", " << gen(S.upper[i]) << "]";
+  std::cout << "\n  status " << to_string(S.status) << ": " << S.message << "\n"
+            << "  volume fractions: certified " << fixed(100 * S.fractions.certified, 4) << " %, refuted "
+            << fixed(100 * S.fractions.refuted, 4) << " %, excluded " << sci(S.fractions.excluded, 3) << ", undecided "
+            << sci(S.fractions.undecided, 3) << "\n  certified " << fixed(100 * S.certified_of_judged, 4)
+            << " % of the non-excluded volume; " << S.counterexamples.size() << " counterexamples\n"
+            << "  " << S.boxes_evaluated << " boxes in " << fixed(S.seconds, 1) << " s (" << fixed(S.boxes_per_second, 0)
+            << " boxes/s, " << (mpi_active() ? ex.describe() : std::to_string(threads) + " threads")
+            << "), max depth " << S.max_depth_reached << ", invalid evaluations "
+            << S.invalid_evaluations << ", inconsistent enclosures " << S.inconsistent_enclosures << "\n"
+            << "  " << R.samples.points << " seeded points in certified boxes (seed " << R.spec.seed << "): "
+            << R.samples.violations << " violate the condition in double beyond rounding; largest dV "
+            << (R.samples.points ? sci(R.samples.max_g, 3) : std::string("-")) << "\n";
+  if (!S.counterexamples.empty()) {
+    double worst = -1e300;
+    for (const auto& c : S.counterexamples) worst = std::max(worst, c.g_double);
+    std::cout << "  largest counterexample dV " << sci(worst, 3) << " (each replays in double and is proved by the "
+              << "interval evaluation at the point)\n";
+  }
+}
+
+/// The largest counterexamples as problems `simulate` starts from: DIR/counterexamples/.
+void write_counterexamples(const std::string& dir, const ProblemFile& pf, const CertifyResult& R, Outputs& out) {
+  const certify::CertifySummary& S = R.summary;
+  std::vector<size_t> order(S.counterexamples.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&S](size_t x, size_t y) {
+    return S.counterexamples[x].g_double > S.counterexamples[y].g_double;
+  });
+  const size_t nfiles = std::min<size_t>(order.size(), static_cast<size_t>(R.spec.counterexample_files));
+  for (size_t k = 0; k < nfiles; ++k) {
+    const certify::Counterexample& c = S.counterexamples[order[k]];
+    const auto pb = certify::counterexample_problem(pf.problem, R.spec, c.point);
+    if (!pb) break;
+    std::string pt;
+    for (size_t i = 0; i < c.point.size(); ++i) pt += (i ? ", " : "") + S.names[i] + " = " + g17(c.point[i]);
+    char name[64];
+    std::snprintf(name, sizeof name, "/counterexamples/ce-%03zu.toml", k);
+    out.put(dir + name,
+            problem_to_toml(*pb, {"Counterexample " + std::to_string(order[k]) + " of ftstune " FTSTUNE_VERSION
+                                  " certify " + pf.problem.source,
+                                  pt, "dV = " + g17(c.g_double) + " at V = " + g17(c.V_double) +
+                                          " (step 0 of this problem is the certified map at that point)",
+                                  "replay: ftstune simulate THIS_FILE --out DIR"}));
+  }
+}
+
+/// Two slices of the leaves through 0 of the other coordinates: DIR/data/*.csv and their
+/// figures, drawn when gnuplot is there.
+void write_slices(const std::string& dir, const CertifyResult& R, Outputs& out) {
+  const certify::CertifySummary& S = R.summary;
+  const bool att = R.spec.function == certify::Function::attitude;
+  const std::vector<std::pair<int, int>> pairs = {{0, 3}, {0, 1}};
+  std::vector<Figure> figs;
+  for (const auto& [x, y] : pairs) {
+    const std::string nm = "slice_" + S.names[x] + "_" + S.names[y];
+    out.put(dir + "/data/" + nm + ".csv", slice_csv(S, x, y));
+    out.put(dir + "/figures/" + nm + ".gp",
+            gnuplot_script(nm, slice_body(nm + ".csv", S.names[x], S.names[y],
+                                          "leaves meeting the slice through 0 of the other coordinates (" +
+                                              std::string(att ? "V_att" : "translational V") + ")"),
+                           900, 800));
+    figs.push_back({nm, "leaves in the (" + S.names[x] + ", " + S.names[y] + ") slice"});
+  }
+  const DrawResult d = draw_figures(dir + "/figures", figs);
+  for (const Figure& f : figs)
+    if (d.have_gnuplot && std::find(d.failed.begin(), d.failed.end(), f.name) == d.failed.end()) {
+      out.wrote(dir + "/figures/" + f.name + ".png");
+      out.wrote(dir + "/figures/" + f.name + ".svg");
+    }
+  if (!d.have_gnuplot) std::cout << "  gnuplot not found: figures/*.gp written, not drawn\n";
+}
+
 int run(const CertifyArgs& a) {
   if (!a.check.empty()) return run_check(a);
   if (a.problem.problem.empty()) throw UsageError("certify: PROBLEM is required (unless --check FILE)");
@@ -171,74 +250,13 @@ int run(const CertifyArgs& a) {
   const CertifyResult R = run_certify(pf, *ex);
   if (!ex->is_writer()) return 0;
   const certify::CertifySummary& S = R.summary;
-  std::cout << "ftstune " FTSTUNE_VERSION " certify " << pf.problem.source << "\n  function  " << R.function_text
-            << "\n  condition " << R.condition_text << "\n  region   ";
-  for (size_t i = 0; i < S.names.size(); ++i)
-    std::cout << " " << S.names[i] << " [" << gen(S.lower[i]) << ", " << gen(S.upper[i]) << "]";
-  std::cout << "\n  status " << to_string(S.status) << ": " << S.message << "\n"
-            << "  volume fractions: certified " << fixed(100 * S.fractions.certified, 4) << " %, refuted "
-            << fixed(100 * S.fractions.refuted, 4) << " %, excluded " << sci(S.fractions.excluded, 3) << ", undecided "
-            << sci(S.fractions.undecided, 3) << "\n  certified " << fixed(100 * S.certified_of_judged, 4)
-            << " % of the non-excluded volume; " << S.counterexamples.size() << " counterexamples\n"
-            << "  " << S.boxes_evaluated << " boxes in " << fixed(S.seconds, 1) << " s (" << fixed(S.boxes_per_second, 0)
-            << " boxes/s, " << (mpi_active() ? ex->describe() : std::to_string(threads) + " threads")
-            << "), max depth " << S.max_depth_reached << ", invalid evaluations "
-            << S.invalid_evaluations << ", inconsistent enclosures " << S.inconsistent_enclosures << "\n"
-            << "  " << R.samples.points << " seeded points in certified boxes (seed " << R.spec.seed << "): "
-            << R.samples.violations << " violate the condition in double beyond rounding; largest dV "
-            << (R.samples.points ? sci(R.samples.max_g, 3) : std::string("-")) << "\n";
-  if (!S.counterexamples.empty()) {
-    double worst = -1e300;
-    for (const auto& c : S.counterexamples) worst = std::max(worst, c.g_double);
-    std::cout << "  largest counterexample dV " << sci(worst, 3) << " (each replays in double and is proved by the "
-              << "interval evaluation at the point)\n";
-  }
+  print_certify(pf, R, *ex, threads);
   const nlohmann::json cert = certificate_json(pf, R, threads);
   if (!a.json.empty()) out.stage(a.json, json_text(cert, pf.problem, pf.tune ? &*pf.tune : nullptr));
   if (!a.out.empty()) {
     out.put(a.out + "/certificate.json", json_text(cert, pf.problem, pf.tune ? &*pf.tune : nullptr));
-    // The largest counterexamples as problems `simulate` starts from.
-    std::vector<size_t> order(S.counterexamples.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&S](size_t x, size_t y) {
-      return S.counterexamples[x].g_double > S.counterexamples[y].g_double;
-    });
-    const size_t nfiles = std::min<size_t>(order.size(), static_cast<size_t>(R.spec.counterexample_files));
-    for (size_t k = 0; k < nfiles; ++k) {
-      const certify::Counterexample& c = S.counterexamples[order[k]];
-      const auto pb = certify::counterexample_problem(pf.problem, R.spec, c.point);
-      if (!pb) break;
-      std::string pt;
-      for (size_t i = 0; i < c.point.size(); ++i) pt += (i ? ", " : "") + S.names[i] + " = " + g17(c.point[i]);
-      char name[64];
-      std::snprintf(name, sizeof name, "/counterexamples/ce-%03zu.toml", k);
-      out.put(a.out + name,
-              problem_to_toml(*pb, {"Counterexample " + std::to_string(order[k]) + " of ftstune " FTSTUNE_VERSION
-                                    " certify " + pf.problem.source,
-                                    pt, "dV = " + g17(c.g_double) + " at V = " + g17(c.V_double) +
-                                            " (step 0 of this problem is the certified map at that point)",
-                                    "replay: ftstune simulate THIS_FILE --out DIR"}));
-    }
-    const bool att = R.spec.function == certify::Function::attitude;
-    const std::vector<std::pair<int, int>> pairs = {{0, 3}, {0, 1}};
-    std::vector<Figure> figs;
-    for (const auto& [x, y] : pairs) {
-      const std::string nm = "slice_" + S.names[x] + "_" + S.names[y];
-      out.put(a.out + "/data/" + nm + ".csv", slice_csv(S, x, y));
-      out.put(a.out + "/figures/" + nm + ".gp",
-              gnuplot_script(nm, slice_body(nm + ".csv", S.names[x], S.names[y],
-                                            "leaves meeting the slice through 0 of the other coordinates (" +
-                                                std::string(att ? "V_att" : "translational V") + ")"),
-                             900, 800));
-      figs.push_back({nm, "leaves in the (" + S.names[x] + ", " + S.names[y] + ") slice"});
-    }
-    const DrawResult d = draw_figures(a.out + "/figures", figs);
-    for (const Figure& f : figs)
-      if (d.have_gnuplot && std::find(d.failed.begin(), d.failed.end(), f.name) == d.failed.end()) {
-        out.wrote(a.out + "/figures/" + f.name + ".png");
-        out.wrote(a.out + "/figures/" + f.name + ".svg");
-      }
-    if (!d.have_gnuplot) std::cout << "  gnuplot not found: figures/*.gp written, not drawn\n";
+    write_counterexamples(a.out, pf, R, out);
+    write_slices(a.out, R, out);
   }
   const bool trouble = S.inconsistent_enclosures > 0 || R.samples.violations > 0;
   out.commit(trouble ? "numerical trouble" : to_string(S.status));

@@ -101,6 +101,71 @@ std::vector<Vec3d> vec3_states(const py::object& a, const char* name, long& M) {
   return out;
 }
 
+/// R0 of simulate_batch: M rotations (M as the other arrays' when given).
+std::vector<Mat3d> rotation_states(const py::object& R0, long& M) {
+  std::vector<Mat3d> Rs;
+  if (R0.is_none()) return Rs;
+  const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(R0);
+  if (!arr || arr.ndim() != 3 || arr.shape(1) != 3 || arr.shape(2) != 3) throw UsageError("R0: an array of shape (M, 3, 3)");
+  const long m = static_cast<long>(arr.shape(0));
+  if (M >= 0 && m != M) throw UsageError("R0: " + std::to_string(m) + " states, others have " + std::to_string(M));
+  M = m;
+  for (long i = 0; i < m; ++i) {
+    Mat3d R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R(r, c) = arr.at(i, r, c);
+    if (!R.allFinite()) throw UsageError("R0[" + std::to_string(i) + "]: must be finite");
+    Rs.push_back(R);
+  }
+  return Rs;
+}
+
+/// The runs of simulate_batch: the problem with each initial state set through the scenario
+/// schema's own keys (finite; R0 a rotation, projected), exactly as the file's would be.
+std::vector<Problem> batch_runs(const Problem& pb, const py::object& b0, const py::object& R0, const py::object& Omega0,
+                                const py::object& v0) {
+  long M = -1;
+  const std::vector<Vec3d> B = vec3_states(b0, "b0", M);
+  const std::vector<Vec3d> W = vec3_states(Omega0, "Omega0", M);
+  const std::vector<Vec3d> Vv = vec3_states(v0, "v0", M);
+  const std::vector<Mat3d> Rs = rotation_states(R0, M);
+  if (M < 0) throw UsageError("simulate_batch: give at least one of b0, R0, Omega0, v0");
+  Problem tmp = pb;
+  std::vector<Section> sections = problem_sections(tmp);
+  Section* sc = nullptr;
+  for (Section& s : sections)
+    if (s.name == "scenario") sc = &s;
+  auto key = [&](const char* n) -> Key& {
+    for (Key& k : sc->keys)
+      if (k.name == n) return k;
+    throw std::logic_error(std::string("scenario has no key ") + n);
+  };
+  std::vector<Problem> runs;
+  runs.reserve(static_cast<size_t>(M));
+  for (long i = 0; i < M; ++i) {
+    auto check = [&](const char* n, const KeyValue& v) {
+      const std::string why = key(n).set(v);
+      if (!why.empty()) throw UsageError(std::string(n) + "[" + std::to_string(i) + "]: " + why);
+    };
+    if (!B.empty()) check("b0", B[i]);
+    if (!Vv.empty()) check("v0", Vv[i]);
+    if (!W.empty()) check("Omega0", W[i]);
+    if (!Rs.empty()) check("R0", Rs[i]);
+    runs.push_back(tmp);
+  }
+  return runs;
+}
+
+/// Which rollout ran a batch (Batch.engine).
+std::string engine_text(const batch::RolloutEngine& eng) {
+  const batch::RolloutEngine::Plan& plan = eng.last();
+  std::string t = plan.lane_groups > 0 ? std::string("batched rollout, ") + batch::to_string(eng.isa()) + ", " +
+                                             std::to_string(eng.lanes()) + " lanes, " +
+                                             batch::to_string(eng.options().batch.math) + " math"
+                                       : std::string("scalar rollout");
+  return t + " on " + std::to_string(plan.threads) + (plan.threads == 1 ? " thread" : " threads");
+}
+
 Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object& R0, const py::object& Omega0,
                      const py::object& v0, const std::string& scheme_name, long threads, bool simd) {
   const auto snap = p.pf;
@@ -108,89 +173,30 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
   Scheme scheme;
   if (!from_string(scheme_name, scheme))
     throw UsageError("--scheme: must be one of " + choices_text<Scheme>() + " (got " + scheme_name + ")");
-  long M = -1;
-  const std::vector<Vec3d> B = vec3_states(b0, "b0", M);
-  const std::vector<Vec3d> W = vec3_states(Omega0, "Omega0", M);
-  const std::vector<Vec3d> Vv = vec3_states(v0, "v0", M);
-  std::vector<Mat3d> Rs;
-  if (!R0.is_none()) {
-    const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(R0);
-    if (!arr || arr.ndim() != 3 || arr.shape(1) != 3 || arr.shape(2) != 3)
-      throw UsageError("R0: an array of shape (M, 3, 3)");
-    const long m = static_cast<long>(arr.shape(0));
-    if (M >= 0 && m != M) throw UsageError("R0: " + std::to_string(m) + " states, others have " + std::to_string(M));
-    M = m;
-    for (long i = 0; i < m; ++i) {
-      Mat3d R;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) R(r, c) = arr.at(i, r, c);
-      if (!R.allFinite()) throw UsageError("R0[" + std::to_string(i) + "]: must be finite");
-      Rs.push_back(R);
-    }
-  }
-  if (M < 0) throw UsageError("simulate_batch: give at least one of b0, R0, Omega0, v0");
-  // each state through the scenario schema's own keys (finite; R0 a rotation, projected)
-  std::vector<RigidBodyState<double>> x0(static_cast<size_t>(M));
-  {
-    Problem tmp = pb;
-    std::vector<Section> sections = problem_sections(tmp);
-    Section* sc = nullptr;
-    for (Section& s : sections)
-      if (s.name == "scenario") sc = &s;
-    auto key = [&](const char* n) -> Key& {
-      for (Key& k : sc->keys)
-        if (k.name == n) return k;
-      throw std::logic_error(std::string("scenario has no key ") + n);
-    };
-    for (long i = 0; i < M; ++i) {
-      auto check = [&](const char* n, const KeyValue& v) {
-        const std::string why = key(n).set(v);
-        if (!why.empty()) throw UsageError(std::string(n) + "[" + std::to_string(i) + "]: " + why);
-      };
-      if (!B.empty()) check("b0", B[i]);
-      if (!Vv.empty()) check("v0", Vv[i]);
-      if (!W.empty()) check("Omega0", W[i]);
-      if (!Rs.empty()) check("R0", Rs[i]);
-      x0[i] = initial_state<double>(tmp);
-    }
-  }
+  const std::vector<Problem> runs = batch_runs(pb, b0, R0, Omega0, v0);
+  const long M = static_cast<long>(runs.size());
   const long N1 = pb.steps() + 1;
   ArraySet set({static_cast<py::ssize_t>(M), static_cast<py::ssize_t>(N1)}, true);
   std::vector<RolloutResult> results(static_cast<size_t>(M));
   std::vector<RunSummary> summaries(static_cast<size_t>(M));
-  std::string engine;
+  Batch b;
   {
     py::gil_scoped_release nogil;
-    const int nthreads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
-    // each run a problem with its initial state, flown by the rollout engine (SIMD lanes, each
-    // bitwise rollout(), unless simd=False or the horizon is too long for them to pay)
-    std::vector<Problem> runs(static_cast<size_t>(M), pb);
-    std::vector<const Problem*> ptr(static_cast<size_t>(M));
-    for (long i = 0; i < M; ++i) {
-      Scenario& sc = runs[i].scenario;
-      sc.b0 = x0[i].b;
-      sc.v0 = x0[i].v;
-      sc.R0 = x0[i].R;
-      sc.Omega0 = x0[i].Omega;
-      ptr[i] = &runs[i];
-    }
+    // through the rollout engine: SIMD lanes, each bitwise rollout(), unless simd=False or the
+    // horizon is too long for them to pay
+    std::vector<const Problem*> ptr;
+    for (const Problem& r : runs) ptr.push_back(&r);
     batch::EngineOptions opt;
     opt.lanes = simd;
-    opt.threads = nthreads;
+    opt.threads = std::max(1, std::min<int>(thread_count(threads), static_cast<int>(M)));
     batch::RolloutEngine eng(scheme, opt);
     eng.fly(ptr.data(), ptr.size(), [&](std::size_t i, const RolloutResult& res, const RolloutWorkspace<double>& ws) {
       results[i] = res;
       summaries[i] = summarize(pb, scheme, res, ws);
       set.fill(ws, res.rows, static_cast<py::ssize_t>(i * N1));
     });
-    const batch::RolloutEngine::Plan& plan = eng.last();
-    engine = plan.lane_groups > 0 ? std::string("batched rollout, ") + batch::to_string(eng.isa()) + ", " +
-                                        std::to_string(eng.lanes()) + " lanes, " + batch::to_string(opt.batch.math) + " math"
-                                  : std::string("scalar rollout");
-    engine += " on " + std::to_string(plan.threads) + (plan.threads == 1 ? " thread" : " threads");
+    b.engine = engine_text(eng);
   }
-  Batch b;
-  b.engine = engine;
   b.arrays = set.to_dict();
   b.rows = py::array_t<std::int64_t>(static_cast<py::ssize_t>(M));
   for (long i = 0; i < M; ++i) {

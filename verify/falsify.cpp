@@ -136,21 +136,21 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s) {
   return falsify(pb, s, one);
 }
 
-FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executor& executor) {
-  check_box(s);
-  { const LaneObjective check(pb, s); }  // a bad $FTSTUNE_SIMD_ISA: std::invalid_argument before any work
-  FalsifyResult out;
-  std::vector<double> lo, hi;
-  bounds(s, lo, hi);
-  const int n = dimension(s);
-  // The baseline's tasks: consecutive runs of the uniform sample (same budget and seed),
-  // each starting at its point of the splitmix64 chain.
-  const std::uint64_t budget = static_cast<std::uint64_t>(s.budget);
-  const std::uint64_t tasks = std::min<std::uint64_t>(budget, kBaselineTasks);
-  std::vector<std::uint64_t> first(tasks + 1), state_at(tasks);
-  {
+namespace {
+
+/// The random baseline's tasks: consecutive runs of the uniform sample (the search's budget
+/// and seed), task t over points [first[t], first[t + 1]), starting at state_at[t] of the
+/// splitmix64 chain.
+struct BaselineTasks {
+  std::vector<std::uint64_t> first, state_at;
+  std::uint64_t count() const { return state_at.size(); }
+
+  BaselineTasks(const FalsifySettings& s, int n) {
+    const std::uint64_t budget = static_cast<std::uint64_t>(s.budget);
+    const std::uint64_t tasks = std::min<std::uint64_t>(budget, kBaselineTasks);
+    first.resize(tasks + 1);
+    state_at.resize(tasks);
     std::uint64_t state = Disturbance::splitmix64(s.seed ^ 0x5A5A5A5AULL);
-    std::vector<double> scratch((size_t)n);
     for (std::uint64_t t = 0; t <= tasks; ++t) first[t] = budget * t / tasks;
     for (std::uint64_t t = 0; t < tasks; ++t) {
       state_at[t] = state;
@@ -158,65 +158,114 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executo
         for (int i = 0; i < n; ++i) state = Disturbance::splitmix64(state);
     }
   }
-  // Task 0: the search, global then a local polish from its best point. Its record: the best
-  // point, then the best objective after each evaluation; fail_bits 1 and the message in
-  // `row` for a bad optimiser (std::invalid_argument on every process).
-  // Tasks 1..: the baseline over [first[t], first[t + 1]): the running maxima (index, value)
-  // — each point that beat every earlier one of its task.
-  const exec::SampleFn task = [&](std::uint64_t k) {
-    exec::Record rec;
-    if (k == 0) {
-      double best = -HUGE_VAL;
-      std::vector<double> best_x((size_t)n, 0.0), so_far;
-      const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& x) {
-        const double v = falsify_objective(falsify_problem(pb, s, x), s);
-        if (v > best) best = v, best_x = x;
-        so_far.push_back(best);
-        return -v;
-      };
-      OptimizeSettings os;
-      os.seed = s.seed;
-      os.max_evals = std::max<long>(1, s.budget * 4 / 5);
-      os.xtol_rel = 1e-10;
-      os.ftol_rel = 0;
-      // start from a seeded point of the box, not its centre: the centre is the nominal initial
-      // condition, which (with the analytic v_d(0)) sits exactly on the singularity of (37)
-      std::vector<double> x0((size_t)n);
-      std::uint64_t st0 = Disturbance::splitmix64(s.seed ^ 0xC3C3C3C3ULL);
-      draw(st0, lo, hi, x0);
-      try {
-        const OptimizeResult g = nlopt_minimize(s.optimizer, f, x0, lo, hi, os);
-        os.max_evals = std::max<long>(1, s.budget - static_cast<long>(so_far.size()));
-        const OptimizeResult l = nlopt_minimize(s.local, f, best_x, lo, hi, os);
-        rec.row = g.termination + " then " + l.termination;
-      } catch (const UsageError& e) {  // a bad optimiser name: raised on every process after the run
-        rec.fail_bits = 1;
-        rec.row = e.what();
-        return rec;
-      }
-      rec.figures = best_x;
-      rec.figures.insert(rec.figures.end(), so_far.begin(), so_far.end());
-      return rec;
-    }
-    std::uint64_t state = state_at[k - 1];
-    std::vector<double> x((size_t)n);
-    double best = -HUGE_VAL;
-    LaneObjective lanes(pb, s);  // W points at a time: the same values as one by one
-    const std::size_t W = lanes.width();
-    std::vector<Problem> points(W);
-    std::vector<double> values(W);
-    for (std::uint64_t e = first[k - 1]; e < first[k];) {
-      throw_if_interrupted("the random baseline of falsify");
-      const std::size_t count = static_cast<std::size_t>(std::min<std::uint64_t>(W, first[k] - e));
-      for (std::size_t i = 0; i < count; ++i) {
-        draw(state, lo, hi, x);
-        points[i] = falsify_problem(pb, s, x);
-      }
-      lanes.evaluate(points, count, values.data());
-      for (std::size_t i = 0; i < count; ++i, ++e)
-        if (values[i] > best) best = values[i], rec.figures.push_back(static_cast<double>(e)), rec.figures.push_back(values[i]);
-    }
+  /// Point e of the sample.
+  std::vector<double> point(std::uint64_t e, const std::vector<double>& lo, const std::vector<double>& hi) const {
+    std::uint64_t t = 0;
+    while (first[t + 1] <= e) ++t;
+    std::uint64_t state = state_at[t];
+    std::vector<double> x(lo.size());
+    for (std::uint64_t i = first[t]; i <= e; ++i) draw(state, lo, hi, x);
+    return x;
+  }
+};
+
+/// The search (a global NLopt run, then a local polish from its best point): its record holds
+/// the best point, then the best objective after each evaluation; fail_bits 1 and the message
+/// in `row` for a bad optimiser (raised on every process after the run).
+exec::Record search_task(const Problem& pb, const FalsifySettings& s, const std::vector<double>& lo,
+                         const std::vector<double>& hi) {
+  exec::Record rec;
+  const std::size_t n = lo.size();
+  double best = -HUGE_VAL;
+  std::vector<double> best_x(n, 0.0), so_far;
+  const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& x) {
+    const double v = falsify_objective(falsify_problem(pb, s, x), s);
+    if (v > best) best = v, best_x = x;
+    so_far.push_back(best);
+    return -v;
+  };
+  OptimizeSettings os;
+  os.seed = s.seed;
+  os.max_evals = std::max<long>(1, s.budget * 4 / 5);
+  os.xtol_rel = 1e-10;
+  os.ftol_rel = 0;
+  // start from a seeded point of the box, not its centre: the centre is the nominal initial
+  // condition, which (with the analytic v_d(0)) sits exactly on the singularity of (37)
+  std::vector<double> x0(n);
+  std::uint64_t st0 = Disturbance::splitmix64(s.seed ^ 0xC3C3C3C3ULL);
+  draw(st0, lo, hi, x0);
+  try {
+    const OptimizeResult g = nlopt_minimize(s.optimizer, f, x0, lo, hi, os);
+    os.max_evals = std::max<long>(1, s.budget - static_cast<long>(so_far.size()));
+    const OptimizeResult l = nlopt_minimize(s.local, f, best_x, lo, hi, os);
+    rec.row = g.termination + " then " + l.termination;
+  } catch (const UsageError& e) {
+    rec.fail_bits = 1;
+    rec.row = e.what();
     return rec;
+  }
+  rec.figures = best_x;
+  rec.figures.insert(rec.figures.end(), so_far.begin(), so_far.end());
+  return rec;
+}
+
+/// Baseline task t (1-based): its record holds the running maxima (index, value), each point
+/// that beat every earlier one of its task; W points at a time through the rollout engine.
+exec::Record baseline_task(const Problem& pb, const FalsifySettings& s, const BaselineTasks& bt, std::uint64_t t,
+                           const std::vector<double>& lo, const std::vector<double>& hi) {
+  exec::Record rec;
+  std::uint64_t state = bt.state_at[t - 1];
+  std::vector<double> x(lo.size());
+  double best = -HUGE_VAL;
+  LaneObjective lanes(pb, s);  // the same values as one by one
+  const std::size_t W = lanes.width();
+  std::vector<Problem> points(W);
+  std::vector<double> values(W);
+  for (std::uint64_t e = bt.first[t - 1]; e < bt.first[t];) {
+    throw_if_interrupted("the random baseline of falsify");
+    const std::size_t count = static_cast<std::size_t>(std::min<std::uint64_t>(W, bt.first[t] - e));
+    for (std::size_t i = 0; i < count; ++i) {
+      draw(state, lo, hi, x);
+      points[i] = falsify_problem(pb, s, x);
+    }
+    lanes.evaluate(points, count, values.data());
+    for (std::size_t i = 0; i < count; ++i, ++e)
+      if (values[i] > best) best = values[i], rec.figures.push_back(static_cast<double>(e)), rec.figures.push_back(values[i]);
+  }
+  return rec;
+}
+
+/// The baseline's best point among its first `used` points: the first point of their maximum
+/// (each task's running maxima hold its prefix maxima, first occurrences first).
+std::uint64_t baseline_best(const exec::TaskResults& tr, std::uint64_t tasks, std::uint64_t used) {
+  double rbest = -HUGE_VAL;
+  std::uint64_t rbest_e = 0;
+  for (std::uint64_t t = 1; t <= tasks; ++t) {
+    const std::vector<double>& m = tr.records[t].figures;
+    double cand = -HUGE_VAL;
+    std::uint64_t cand_e = 0;
+    bool have = false;
+    for (std::size_t j = 0; j + 1 < m.size(); j += 2)
+      if (static_cast<std::uint64_t>(m[j]) < used) cand_e = static_cast<std::uint64_t>(m[j]), cand = m[j + 1], have = true;
+    if (have && cand > rbest) rbest = cand, rbest_e = cand_e;
+  }
+  return rbest_e;
+}
+
+}  // namespace
+
+FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executor& executor) {
+  check_box(s);
+  { const LaneObjective check(pb, s); }  // a bad $FTSTUNE_SIMD_ISA: UsageError before any work
+  FalsifyResult out;
+  std::vector<double> lo, hi;
+  bounds(s, lo, hi);
+  const int n = dimension(s);
+  const BaselineTasks bt(s, n);
+  const std::uint64_t tasks = bt.count();
+  // task 0: the search; tasks 1..: the baseline
+  const exec::SampleFn task = [&](std::uint64_t k) {
+    return k == 0 ? search_task(pb, s, lo, hi) : baseline_task(pb, s, bt, k, lo, hi);
   };
   exec::ExecOptions eo;
   eo.chunk = 1;  // the search is one long task: nothing may wait behind it
@@ -231,31 +280,11 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executo
   out.search.x = best_x;
   out.search.problem = falsify_problem(pb, s, best_x);
   out.search.objective = falsify_objective(out.search.problem, s, &out.search.status);
-  // the baseline: the first point of the maximum over the first search_evaluations points
-  // (each task's running maxima hold its prefix maxima, first occurrences first)
-  // (the local polish gets at least one evaluation, so the search may use budget + 1; the
-  // baseline drew `budget` points and compares over at most those)
-  const std::uint64_t used = std::min<std::uint64_t>(static_cast<std::uint64_t>(out.search_evaluations), first[tasks]);
-  double rbest = -HUGE_VAL;
-  std::uint64_t rbest_e = 0;
-  for (std::uint64_t t = 1; t <= tasks; ++t) {
-    const std::vector<double>& m = tr.records[t].figures;
-    double cand = -HUGE_VAL;
-    std::uint64_t cand_e = 0;
-    bool have = false;
-    for (std::size_t j = 0; j + 1 < m.size(); j += 2)
-      if (static_cast<std::uint64_t>(m[j]) < used) cand_e = static_cast<std::uint64_t>(m[j]), cand = m[j + 1], have = true;
-    if (have && cand > rbest) rbest = cand, rbest_e = cand_e;
-  }
+  // the baseline over as many points as the search evaluated (the local polish gets at least
+  // one evaluation, so the search may use budget + 1; the baseline drew `budget` points)
+  const std::uint64_t used = std::min<std::uint64_t>(static_cast<std::uint64_t>(out.search_evaluations), bt.first[tasks]);
   out.random_evaluations = static_cast<long>(used);
-  {  // the point itself, from the chain (the first point if none had a value above -inf)
-    std::uint64_t t = 0;
-    while (first[t + 1] <= rbest_e) ++t;
-    std::uint64_t state = state_at[t];
-    std::vector<double> x((size_t)n);
-    for (std::uint64_t e = first[t]; e <= rbest_e; ++e) draw(state, lo, hi, x);
-    out.random.x = x;
-  }
+  out.random.x = bt.point(baseline_best(tr, tasks, used), lo, hi);  // the first point if none beat -inf
   out.random.problem = falsify_problem(pb, s, out.random.x);
   out.random.objective = falsify_objective(out.random.problem, s, &out.random.status);
   return out;
