@@ -75,7 +75,7 @@ if(FTSTUNE_FUZZ)
   target_link_libraries(fuzz_problem PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 endif()
 
-# The campaign benchmark (issue 13; not built by default, not a test):
+# The campaign benchmark (not built by default, not a test):
 #   cmake --build build --target campaign_bench && build/campaign_bench problems/paper-helix-campaign.toml 4000 5
 add_executable(campaign_bench EXCLUDE_FROM_ALL bench/campaign_bench.cpp)
 target_link_libraries(campaign_bench PRIVATE ftstune::app)

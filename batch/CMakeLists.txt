@@ -1,4 +1,4 @@
-# ftstune::batch (issue 15): W rollouts in lock-step, one per SIMD lane, on the core's laws
+# ftstune::batch: W rollouts in lock-step, one per SIMD lane, on the core's laws
 # instantiated with a lane type (batch/lane.hpp, xsimd). Depends only on src/.
 #
 # One kernel per ISA, each its own shared library compiled with that ISA's flags; the

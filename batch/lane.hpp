@@ -1,7 +1,7 @@
 #pragma once
 // Batch<A, M>: one double per SIMD lane (W = 2 with SSE2, 4 with AVX2, 8 with AVX-512), usable
 // as the scalar of fixed-size Eigen matrices, so the scalar-templated laws and plant of the
-// core evaluate W rollouts in lock-step (issue 15).
+// core evaluate W rollouts in lock-step.
 //
 //   - Arithmetic (+ − × ÷, sqrt) is IEEE and lane-wise: lane i of a Batch expression is bitwise
 //     the double expression, provided no FMA contraction (the build uses -ffp-contract=off) and

@@ -1,5 +1,5 @@
 // campaign_bench: the campaign's overhead over bare rollouts, and its speed-up on threads
-// (issue 13). Not a test: `cmake --build build --target campaign_bench`, then
+// Not a test: `cmake --build build --target campaign_bench`, then
 //   build/campaign_bench PROBLEM [samples] [reps]
 // prints, per configuration, the median and minimum wall time and the median CPU time over reps
 // (configurations in turn within each rep, so load from other processes hits all alike):

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The campaign command end to end on 1 and 2 threads and on mpirun -np 1 and 2 (issue 13):
+# The campaign command end to end on 1 and 2 threads and on mpirun -np 1 and 2:
 # median and minimum wall time and the CPU time of REPS runs each, in turn (so a burst of
 # load from other processes hits every configuration alike), and the speed-ups. Not a test.
 #   bench/campaign_scaling.sh [FTSTUNE] [PROBLEM] [SAMPLES] [REPS]

@@ -201,7 +201,7 @@ def rollout_scalar(M, b0, v0, R0, Om0):
         F = so3_exp(dt * Om)
         phi0, f0, Rd0 = s1 if s1 is not None else position_law(M, k, b, v)
         force = f0 * R[:, 2]
-        # predictive desired attitude (spec 5): the plant's own translational step twice
+        # predictive desired attitude (docs/readings.md): the plant's own translational step twice
         R1 = mm(R, F)
         b_1, v_1 = translational(M, b, v, force)  # also the plant's next (b, v): no disturbance
         phi1, f1, Rd1 = s2 if s2 is not None else position_law(M, k + 1, b_1, v_1)

@@ -104,6 +104,8 @@ std::string format_manifest(const Manifest& m) {
   return o.str();
 }
 
+// One branch per key of the format (a flat list, read top to bottom beside format_manifest),
+// then the checks of the whole: longer than ~80 lines on purpose.
 Manifest parse_manifest(const std::string& text) {
   Manifest m;
   m.spec.summary.quantile_levels.clear();

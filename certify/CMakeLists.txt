@@ -1,4 +1,4 @@
-# ftstune::certify: certified regions (issue 14). An interval scalar with outward rounding
+# ftstune::certify: certified regions. An interval scalar with outward rounding
 # (elementary functions through MPFI/MPFR), interval-safe overloads of the core's branchy
 # functions, centred (mean-value) forms on ceres::Jet<Interval> (header only), the branch and
 # bound on the ordered executors of exec/ (threads or MPI ranks), the [certify] section, and an

@@ -1,5 +1,5 @@
 #pragma once
-// The attitude loop over one step as a certify problem (issue 14's first target).
+// The attitude loop over one step as a certify problem.
 //
 // Coordinates x = (r_x, r_y, r_z, ω_x, ω_y, ω_z) at hover, and when tracking also
 // (Ω_d,k, Ω_d,k+1): Q_k = exp(r^) (R_d,k = I without loss of generality: the error dynamics

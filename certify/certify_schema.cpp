@@ -113,6 +113,8 @@ std::vector<ResolvedCoordinate> resolve_coordinates(const CertifySpec& spec) {
   return out;
 }
 
+// The [certify] section as data: one schema entry per key (the README's table and every
+// check come from it), longer than ~80 lines on purpose.
 Section certify_section(CertifySpec& s) {
   auto is = [&s](Function f) { return [&s, f] { return s.function == f; }; };
   auto rate = [&s] { return s.condition == Condition::rate; };

@@ -2,7 +2,7 @@
 // Interval-safe versions of the core's branchy functions, for Interval and for
 // ceres::Jet<Interval, N> (interval forward-mode derivatives). They are found by
 // argument-dependent lookup from the core's unqualified calls (pow_q, z_K,
-// rodrigues_coefficients; see the [certify] notes in core/), so including this header
+// rodrigues_coefficients; see the [certify] notes in src/), so including this header
 // before instantiating a core template on an interval scalar is all it takes.
 //
 // Derivative enclosures (Jet part): for each elementary operation with value enclosure
@@ -56,7 +56,7 @@ Interval rodrigues_dA(const Interval& t);
 Interval rodrigues_dB(const Interval& t);
 }  // namespace detail
 
-/// Interval overload of ftstune::rodrigues_coefficients (core/so3.hpp).
+/// Interval overload of ftstune::rodrigues_coefficients (src/so3.hpp).
 void rodrigues_coefficients(const Interval& theta2, Interval& A, Interval& B);
 
 template <int N>

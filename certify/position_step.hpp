@@ -2,7 +2,7 @@
 // The fully actuated translational loop over one step as a certify problem.
 //
 // Coordinates x = (b̃_k, ṽ_k) (6). With φ_k applied exactly (coupling = fully_actuated), the
-// error dynamics do not depend on the reference (spec §4: v_d,k = (b_d,k+1 − b_d,k)/Δt makes
+// error dynamics do not depend on the reference (docs/readings.md: v_d,k = (b_d,k+1 − b_d,k)/Δt makes
 // b̃_{k+1} = b̃_k + Δt ṽ_k exact, and the plant (15) gives ṽ_{k+1} = the law's target (55)
 // exactly), so b_d ≡ 0 loses nothing and no reference coordinate is needed.
 //
@@ -14,7 +14,7 @@
 //   V_pos (35): V_k = ½ b̃_kᵀPb̃_k.
 //     reduced: ΔV = Δt ṽᵀPb̃ + ½Δt² ṽᵀPṽ (b̃_{k+1} = b̃ + Δtṽ expanded: no O(1) cancellation);
 //     literal: ½ b̃_{k+1}ᵀPb̃_{k+1} − V_k with b̃_{k+1} from translational_step.
-// (b̃_kᵀPb̃_k)^q is singular at b̃_k = 0 with ṽ_k ≠ 0 (spec §4): boxes that contain b̃ = 0
+// (b̃_kᵀPb̃_k)^q is singular at b̃_k = 0 with ṽ_k ≠ 0 (docs/readings.md): boxes that contain b̃ = 0
 // have no enclosure of l (a domain event) and end undecided; they shrink with the depth.
 
 #include <stdexcept>

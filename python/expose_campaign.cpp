@@ -88,6 +88,28 @@ py::dict samples_table(const std::string& header, const std::vector<std::string>
   return d;
 }
 
+/// The directory of a campaign from Python: `out` (checked as the command line does), or a
+/// fresh temporary one, removed with this object.
+struct CampaignDir {
+  std::string path;
+  bool temporary = false;
+  explicit CampaignDir(const std::optional<std::string>& out) {
+    if (out) {
+      check_output_directory(*out);
+      path = *out;
+      return;
+    }
+    std::string tmpl = (std::filesystem::temp_directory_path() / "ftstune-campaign-XXXXXX").string();
+    if (!mkdtemp(tmpl.data())) throw FileError("campaign: cannot make a temporary directory in " + tmpl);
+    path = tmpl;
+    temporary = true;
+  }
+  ~CampaignDir() {
+    std::error_code ec;
+    if (temporary) std::filesystem::remove_all(path, ec);
+  }
+};
+
 /// ftstune campaign from Python: the same setup (cli/campaign_run.hpp) and store, into `out`
 /// or a temporary directory removed afterwards.
 py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, const std::optional<std::int64_t>& seed,
@@ -107,23 +129,7 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   req.manifest_interval_s = manifest_interval;
   req.lanes = simd;
   CampaignSetup setup = prepare_campaign(*snap, req);
-  // the directory: out (checked as the command line does) or a fresh temporary one
-  std::string dir;
-  struct TempDir {
-    std::string path;
-    ~TempDir() {
-      std::error_code ec;
-      if (!path.empty()) std::filesystem::remove_all(path, ec);
-    }
-  } temp;
-  if (out) {
-    check_output_directory(*out);
-    dir = *out;
-  } else {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "ftstune-campaign-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("campaign: cannot make a temporary directory in " + tmpl);
-    dir = temp.path = tmpl;
-  }
+  const CampaignDir dir(out);
   // the records in index order, as samples.csv gets them
   std::vector<std::string> rows;
   campaign::Finisher& fin = setup.options.finisher;
@@ -151,7 +157,7 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   {
     py::gil_scoped_release nogil;
     exec::ThreadExecutor ex(thread_count(threads));
-    r = run_campaign(setup.spec, setup.sample_function(), dir, ex, setup.options);
+    r = run_campaign(setup.spec, setup.sample_function(), dir.path, ex, setup.options);
   }
   if (guard.error) throw *guard.error;
   using campaign::CampaignStatus;

@@ -1,7 +1,7 @@
 #pragma once
 // atan2(s, c) for s >= 0 in plain double arithmetic, the same operations for one double and for
 // a SIMD lane (batch/lane.hpp): the attitude error angle (eq 96, src/so3.hpp) without calling
-// libm lane by lane (issue 15). Within 2 ulp of the exact angle (tests/test_pow.cpp; glibc's
+// libm lane by lane (batch/lane.hpp). Within 2 ulp of the exact angle (tests/test_pow.cpp; glibc's
 // atan2 is correctly rounded, so the two differ in the last bit or two).
 //
 //   t = min(s, |c|)/max(s, |c|) in [0, 1];  k = round(8t), t_k = k/8;

@@ -1,6 +1,6 @@
 #pragma once
 // Attitude laws: the discrete FTS law of section 5 (eqs 57-80) and the continuous
-// FTS torque of section 7 (eq 90, in the spec's derived form and as printed).
+// FTS torque of section 7 (eq 90, in the derived form of docs/readings.md and as printed).
 
 #include "src/gains.hpp"
 #include "src/names.hpp"
@@ -36,7 +36,7 @@ T morse_direct(const Mat3<T>& Q, const Vec3<T>& K) {
 }
 
 /// Morse function <I − Q, K> = tr K − Σ k_i Q_ii, eq (66), evaluated without cancellation.
-/// For Q = exp(θ n^): <I − Q, K> = (1 − cos θ)(tr K − nᵀKn) = 2 sin²(θ/2) nᵀ(tr K·I − K)n (spec §5).
+/// For Q = exp(θ n^): <I − Q, K> = (1 − cos θ)(tr K − nᵀKn) = 2 sin²(θ/2) nᵀ(tr K·I − K)n (docs/verification.md, section 2).
 /// With v = vee(Q) = sin θ n and c = (tr Q − 1)/2 = cos θ, 1 − cos θ = sin²θ/(1 + cos θ), so
 ///   <I − Q, K> = vᵀ(tr K·I − K)v / (1 + c) = Σ_i (tr K − k_i) v_i² / (1 + c)   (K diagonal),
 /// a sum of non-negative terms computed from the skew part of Q, whose entries are O(θ) and
@@ -108,7 +108,7 @@ DiscreteAttitudeOut<T> discrete_attitude_law(const DiscreteGainsT<T>& gains, con
   return out;
 }
 
-/// <I − exp(r^), K> without cancellation (spec §5): (1 − cos θ) nᵀ(tr K·I − K) n =
+/// <I − exp(r^), K> without cancellation (docs/verification.md, section 2): (1 − cos θ) nᵀ(tr K·I − K) n =
 /// B(θ²) rᵀ(tr K·I − K) r with B = (1 − cos θ)/θ² the Rodrigues coefficient. Each r_i enters
 /// once, through r_i², so an interval enclosure of it is tight (certify).
 template <class T>

@@ -6,7 +6,7 @@
 //   φ̄_k  = m (v_k + Δt g e3 − v_d,k+1) − m ṽ_{k+1}                   (47)
 //
 // with a = (l_kᵀl_k)^q, c = (b̃_{k+1}ᵀPb̃_{k+1})^q, d = (b̃_kᵀPb̃_k)^q, q = 1 − 1/p.
-// (47) prints ṽd_{k+1}; it is the desired velocity v_d,k+1 (spec §4).
+// (47) prints ṽd_{k+1}; it is the desired velocity v_d,k+1 (docs/readings.md).
 
 #include "src/gains.hpp"
 #include "src/lanes.hpp"
@@ -14,7 +14,7 @@
 
 namespace ftstune {
 
-/// Discrete position tracking errors at step k, in the discrete reading of the spec:
+/// Discrete position tracking errors at step k, in the discrete reading (docs/readings.md):
 /// v_d,k = (b_d,k+1 − b_d,k)/Δt makes b̃_{k+1} = b̃_k + Δt ṽ_k exact.
 template <class T>
 struct PositionErrors {

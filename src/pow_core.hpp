@@ -1,7 +1,7 @@
 #pragma once
 // x^y for x > 0 in plain double arithmetic, the same operations for one double and for a SIMD
 // lane of doubles (batch/lane.hpp), so the lanes are bitwise the scalar rollout without calling
-// libm lane by lane (issue 15). The laws' fractional powers (pow_q, src/numeric.hpp) use it.
+// libm lane by lane (batch/lane.hpp). The laws' fractional powers (pow_q, src/numeric.hpp) use it.
 //
 // The classic table-driven design of a correctly rounded-in-practice pow:
 //   x = 2^k z, z in [0x1.69555p-1, 0x1.69555p0) split into 128 subintervals by 7 bits of z;

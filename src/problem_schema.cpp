@@ -105,7 +105,7 @@ Section options_section(Options& o) {
           {choice_key("thrust", o.thrust, "f = |phi| (norm, the paper's words) or f = phi^T R e3 (projection)"),
            choice_key("desired_attitude", o.desired_attitude, "R_d,k+1, R_d,k+2 of the discrete scheme"),
            choice_key("coupling", o.coupling, "the plant applies f R e3 (underactuated) or phi itself (diagnostic)"),
-           choice_key("continuous_torque", o.continuous_torque, "the spec's derived (90) or the literal one"),
+           choice_key("continuous_torque", o.continuous_torque, "the derived (90) (docs/readings.md) or the literal one"),
            choice_key("desired_rates", o.desired_rates, "Omega_d, dOmega_d of the continuous scheme"),
            vec3_key("heading", o.heading, "", "non-zero", "b1c of the desired attitude",
                     [](const Vec3d& h) { return h.norm() > 0 ? std::string() : "must be a non-zero vector"; }),

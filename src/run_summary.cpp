@@ -16,7 +16,7 @@ std::vector<StateRounding> state_rounding(const ClosedLoopModel<double>& m, cons
     const StepRecord<double>& r1 = ws.rows[k];
     StateRounding& rho = out[k];
     // the plant's update from row k−1 to row k
-    // (the inputs the vehicle applied: issue 12's actuators may clip, lag or delay the command)
+    // (the inputs the vehicle applied: its actuators may clip, lag or delay the command, src/vehicle.hpp)
     const Vec3d force = (pb.options.coupling == Coupling::underactuated ? Vec3d(r0.f_applied * r0.R.col(2)) : r0.phi) +
                         pb.disturbance.force.at(r0.t, k - 1);
     const Vec3d torque = r0.tau_applied + pb.disturbance.torque.at(r0.t, k - 1);

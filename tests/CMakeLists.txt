@@ -32,7 +32,7 @@ add_executable(fuzz_regression fuzz/fuzz_regression.cpp fuzz/problem_fuzz.cpp)
 target_link_libraries(fuzz_regression PRIVATE ftstune::app)
 add_test(NAME fuzz_regression COMMAND fuzz_regression ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/problems)
 
-# ftstune campaign end to end (issue 13): a reference run, then byte identity for 2 threads,
+# ftstune campaign end to end: a reference run, then byte identity for 2 threads,
 # shards merged, kill/SIGINT + resume and (when the build has MPI) mpirun -np 2 and 3; the
 # MPI cases exit 77 (skipped) when mpirun is absent.
 set(CAMPAIGN_WORK ${CMAKE_CURRENT_BINARY_DIR}/campaign_work)
@@ -60,7 +60,7 @@ if(FTSTUNE_WITH_MPI)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" LABELS mpi)
 endif()
 
-# falsify, tolerance and certify on the shared executor (issue 13): 1 thread against 2 threads
+# falsify, tolerance and certify on the shared executor (exec/): 1 thread against 2 threads
 # and against mpirun -np 2, stdout and output files byte for byte (certify: but for timing).
 set(parallel_cases falsify_threads tolerance_threads certify_threads)
 if(FTSTUNE_WITH_MPI)
@@ -82,10 +82,11 @@ target_link_libraries(ftstune_batch_tests PRIVATE ftstune::batch Catch2::Catch2)
 target_compile_definitions(ftstune_batch_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(ftstune_batch_tests)
 
-# The core's double trajectories against those of 3d5a0de (before the lane-capable laws of
-# issue 15), every 50th row and the last of 24 cases, as hex floats: must be identical. The
-# V_morse column was regenerated after issue 11's cancellation-free Morse form (eq 66); every
-# state, input and other V column is still 3d5a0de's to the bit.
+# The core's double trajectories against the stored baseline (tests/baseline/trajectories.txt:
+# every 50th row and the last of 24 cases, as hex floats): must be identical. A change detector,
+# not an oracle (the oracles are the identity and law tests): it catches any change of the core's
+# arithmetic. The baseline was made by the code and is regenerated (dump_trajectories sampled)
+# only by a change meant to move bits, which its commit says.
 add_executable(dump_trajectories baseline/dump_trajectories.cpp)
 target_link_libraries(dump_trajectories PRIVATE ftstune::core)
 add_test(NAME core_trajectories_unchanged

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ftstune campaign end to end (issue 13): one reference run (1 thread), and each case compares
+# ftstune campaign end to end: one reference run (1 thread), and each case compares
 # the whole directory byte for byte with it (diff -r): 2 threads, the scalar rollout instead of
 # the SIMD lanes (--no-simd), 2 shards merged, a run killed
 # (SIGKILL) or interrupted (SIGINT) part-way and resumed, mpirun -np 2 and -np 3. Also: the

@@ -112,7 +112,7 @@ SMALL_REPORT=(--set report.tune_max_evals=20 --set report.tolerance_random_runs=
 check report-no-gnuplot 0 "install the Debian package gnuplot-nox" -- env PATH=/nonexistent "$FT" report "$P" --set scenario.study="[[0.01,0.5]]" "${SMALL_REPORT[@]}" --out "$T/rep2" --quiet
 [ -s "$T/rep2/report.md" ] && [ -s "$T/rep2/figures/trajectory3d.gp" ] && [ ! -e "$T/rep2/figures/trajectory3d.png" ] \
   && grep -q "gnuplot is not installed" "$T/rep2/report.md" && pass=$((pass + 1)) || { echo "FAIL report without gnuplot"; fail=$((fail + 1)); }
-# ---- hostile input and faults (issue 10): one case per defect -----------------------------
+# ---- hostile input and faults: one case per defect found -----------------------------------
 # 1. falsify: non-finite box values are refused; a zero half-width searches (no overflow, no crash)
 check falsify-nan-centre 2 "rotation-center: must be a finite number" -- "$FT" falsify "$P" --budget 4 --tf 0.2 --rotation-center nan 0 0 --out "$T/x.toml"
 [ -e "$T/x.toml" ] && { echo "FAIL falsify-nan-centre wrote x.toml"; fail=$((fail + 1)); }
@@ -173,7 +173,7 @@ check big-P-ok 0 "" -- "$FT" simulate "$P" --set discrete.P=1e308 --tf 0.1 --out
 long=$(head -c 100000 /dev/zero | tr '\0' 'x')
 out=$("$FT" simulate "$P" --set "plant.$long=1" --out "$T/m7" 2>&1); rc=$?
 [ "$rc" = 2 ] && [ "${#out}" -lt 400 ] && pass=$((pass + 1)) || { echo "FAIL long key echoed whole (${#out} characters, rc $rc)"; fail=$((fail + 1)); }
-# ---- the vehicle (issue 12) ---------------------------------------------------------------
+# ---- the vehicle ([vehicle], [sensor]) -------------------------------------------------------
 "$FT" simulate "$P" --set discrete.kl=1.0 --tf 1 --out "$T/veh0" >/dev/null 2>&1
 "$FT" simulate "$P" --set discrete.kl=1.0 --tf 1 --set vehicle.m=4.0 --set "vehicle.J=[0.0820,0.0845,0.1377]" --set sensor.position_std=0 --out "$T/veh1" >/dev/null 2>&1
 cmp -s "$T/veh0/trajectory.csv" "$T/veh1/trajectory.csv" && cmp -s "$T/veh0/summary.json" "$T/veh1/summary.json" \
@@ -186,7 +186,7 @@ grep -q '"first_failing"' "$T/margins.json" && pass=$((pass + 1)) || { echo "FAI
 check margins-no-track 2 "does not track" -- "$FT" margins "$P"
 check cvode-hold-force 0 "" -- "$FT" simulate "$P" --plant cvode --tf 0.2 --set cvode.hold=force --out "$T/cvf"
 check continuous-mode-actuators 2 "continuous mode puts the law inside the ODE" -- "$FT" simulate "$P" --plant cvode --mode continuous --scheme continuous --set vehicle.delay_steps=1 --tf 0.2 --out "$T/cvm"
-# ---- tuning against requirements (issue 17) ----------------------------------------------
+# ---- tuning against requirements ([[tune.requirement]]) ---------------------------------------
 RQ="$SRC/problems/paper-helix-requirements.toml"
 check req-tune 0 "max_torque <= 10 .* yes" -- "$FT" tune "$RQ" --out "$T/req.toml" --quiet
 grep -q '^requirements_met = true' "$T/req.toml" && grep -q '^\[\[meta.requirement\]\]' "$T/req.toml" \

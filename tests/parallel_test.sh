@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# falsify, tolerance and certify on the shared executor (issue 13): stdout and the output file
+# falsify, tolerance and certify on the shared executor (exec/): stdout and the output file
 # of a run on 1 thread, byte for byte against 2 threads and against mpirun --oversubscribe -np 2
 # (certify: apart from its timing line and the JSON's top-level seconds, boxes_per_second and
 # threads).

@@ -1,4 +1,4 @@
-// Campaigns (issue 13): Clopper–Pearson against closed forms, values computed independently
+// Campaigns: Clopper–Pearson against closed forms, values computed independently
 // and the binomial tail identities; per-sample seeds by random access; the samplers' laws
 // (Kolmogorov–Smirnov against the analytic CDFs); the executor and the store give the same
 // records and files for any thread count, after a stop and a resume, and for shards merged;

@@ -1,10 +1,10 @@
-// The exact discrete identities of the spec along closed-loop rollouts:
+// The exact discrete identities of the laws along closed-loop rollouts:
 //   fully actuated translational loop: l_{k+1} = L_k l_k (49-50),
 //     𝒱_{k+1} − 𝒱_k = −λ_k 𝒱_k^{1/p} (52-53);
 //   on l = 0: b̃_{k+1} = B(b̃_k) b̃_k (38), V_{k+1} − V_k = −γ_k V_k^{1/p} (43-44);
 //   attitude loop: ψ_{k+1} = Φ_k ψ_k (68).
 // Tested in error coordinates (hover reference at the origin, so b̃ = b exactly) and on
-// the paper's helix while the errors are not tiny (spec §9).
+// the paper's helix while the errors are not tiny (docs/verification.md).
 #include <catch2/catch.hpp>
 #include <limits>
 

@@ -128,7 +128,7 @@ TEST_CASE("noise floors bound the rounding of the increments against a long-doub
   }
 }
 
-TEST_CASE("issue 11: fully actuated, dt = 0.1, T = 50: V_l has no significant positive increment, a planted 1e-9 is",
+TEST_CASE("fully actuated, dt = 0.1, T = 50: V_l has no significant positive increment, a planted 1e-9 is",
           "[floor]") {
   const Run r = run(paper(0.1, 50, Coupling::fully_actuated));
   REQUIRE(r.res.ok());

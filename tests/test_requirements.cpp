@@ -1,4 +1,4 @@
-// Tuning against hard requirements (issue 17): a constrained optimum found at the root of
+// Tuning against hard requirements: a constrained optimum found at the root of
 // its active constraint (located independently by bisection on direct rollouts), every
 // returned feasible result re-simulated against every requirement, infeasible requirements
 // reported as such, optimisers that cannot take constraints refused, and Pareto points

@@ -304,7 +304,7 @@ TEST_CASE("tolerance measurements do not depend on the number of threads", "[ver
 
 TEST_CASE("eq (82) across dt: the steady-state prediction is the measured constant tolerance, the bound fails at 0.05",
           "[verify][tolerance]") {
-  Problem pb;  // the paper problem with k_l = 1 (issue 11's setting)
+  Problem pb;  // the paper problem with k_l = 1
   pb.discrete.kl = 1.0;
   pb.scenario.study = {{0.01, 5.0}, {0.05, 25.0}};
   ToleranceSettings s;

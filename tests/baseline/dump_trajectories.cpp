@@ -1,7 +1,6 @@
 // Dumps the double rollouts of a fixed set of cases, to compare the core before and after a
-// change of its arithmetic (issue 15: the deterministic transcendentals). Uses only the
-// rollout API that the core had at 3d5a0de (rollout(pb, scheme, ws, reuse), ws.rows), so the
-// same file builds against that commit's src/ and against today's.
+// change of its arithmetic. Uses only the oldest rollout API (rollout(pb, scheme, ws, reuse),
+// ws.rows), so the same file builds against older versions of src/ and against today's.
 //
 //   dump_trajectories full FILE     every row of every case, raw doubles (for compare_trajectories.py)
 //   dump_trajectories sampled FILE  every 50th row and the last, as hex floats (tests/baseline/*.txt)
