@@ -77,7 +77,7 @@ foreach(c ${parallel_cases})
 endforeach()
 
 # The batch rollout against the scalar one (every kernel this CPU runs).
-add_executable(ftstune_batch_tests main.cpp test_batch.cpp)
+add_executable(ftstune_batch_tests main.cpp test_batch.cpp test_batch_features.cpp test_lane_math.cpp)
 target_link_libraries(ftstune_batch_tests PRIVATE ftstune::batch Catch2::Catch2)
 target_compile_definitions(ftstune_batch_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(ftstune_batch_tests)
