@@ -53,18 +53,6 @@ bool unescape(const std::string& s, std::string& out) {
   return true;
 }
 
-bool parse_u64_text(const std::string& s, std::uint64_t& v) {
-  if (s.empty() || s.size() > 20) return false;
-  v = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return false;
-    const std::uint64_t d = static_cast<std::uint64_t>(c - '0');
-    if (v > (UINT64_MAX - d) / 10) return false;
-    v = v * 10 + d;
-  }
-  return true;
-}
-
 bool parse_double(const std::string& s, double& v) {
   if (s.empty()) return false;
   char* end = nullptr;
@@ -127,13 +115,13 @@ Manifest parse_manifest(const std::string& text) {
     if (lineno == 1) {
       if (line != "ftstune-campaign 1") return fail("not an ftstune campaign manifest (version 1)");
     } else if (key == "samples") {
-      if (!parse_u64_text(val, m.spec.samples)) return fail("bad samples");
+      if (!parse_u64(val, m.spec.samples)) return fail("bad samples");
     } else if (key == "seed") {
-      if (!parse_u64_text(val, m.spec.seed)) return fail("bad seed");
+      if (!parse_u64(val, m.spec.seed)) return fail("bad seed");
     } else if (key == "block_size") {
-      if (!parse_u64_text(val, m.spec.block_size) || m.spec.block_size == 0) return fail("bad block_size");
+      if (!parse_u64(val, m.spec.block_size) || m.spec.block_size == 0) return fail("bad block_size");
     } else if (key == "blocks") {
-      if (!parse_u64_text(val, blocks_declared)) return fail("bad blocks");
+      if (!parse_u64(val, blocks_declared)) return fail("bad blocks");
     } else if (key == "shard") {
       try {
         m.shard = Shard::parse(val);
@@ -168,7 +156,7 @@ Manifest parse_manifest(const std::string& text) {
       std::istringstream f(val);
       std::string a, b, c, h;
       Manifest::Block blk;
-      if (!(f >> a >> b >> c >> h) || !parse_u64_text(a, blk.id) || !parse_u64_text(b, blk.samples) || !parse_u64_text(c, blk.bytes) ||
+      if (!(f >> a >> b >> c >> h) || !parse_u64(a, blk.id) || !parse_u64(b, blk.samples) || !parse_u64(c, blk.bytes) ||
           h.size() != 16)
         return fail("bad block entry");
       char* end = nullptr;

@@ -49,8 +49,7 @@ std::uint64_t block_samples(const CampaignSpec& s, std::uint64_t b) {
   return std::min(s.block_size, s.samples - block_first(s, b));
 }
 
-namespace {
-bool parse_count(const std::string& s, std::uint64_t& v) {
+bool parse_u64(const std::string& s, std::uint64_t& v) {
   if (s.empty() || s.size() > 20) return false;
   v = 0;
   for (char c : s) {
@@ -61,13 +60,12 @@ bool parse_count(const std::string& s, std::uint64_t& v) {
   }
   return true;
 }
-}  // namespace
 
 Shard Shard::parse(const std::string& text, const std::string& field) {
   const auto slash = text.find('/');
   Shard s;
-  if (slash == std::string::npos || !parse_count(text.substr(0, slash), s.index) ||
-      !parse_count(text.substr(slash + 1), s.count) || s.count == 0 || s.index >= s.count)
+  if (slash == std::string::npos || !parse_u64(text.substr(0, slash), s.index) ||
+      !parse_u64(text.substr(slash + 1), s.count) || s.count == 0 || s.index >= s.count)
     throw InputError(field + ": must be I/N with integers 0 <= I < N, got '" + text + "'");
   return s;
 }

@@ -56,6 +56,9 @@ struct Shard {
   bool operator==(const Shard& o) const { return index == o.index && count == o.count; }
 };
 
+/// A decimal unsigned 64-bit integer (digits only, no overflow); false otherwise.
+bool parse_u64(const std::string& s, std::uint64_t& v);
+
 /// The blocks of shard `shard` among `blocks` blocks: B mod N == I.
 std::vector<std::uint64_t> shard_blocks(std::uint64_t blocks, const Shard& shard);
 

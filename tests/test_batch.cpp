@@ -188,29 +188,8 @@ TEST_CASE("batch: run_problems, each lane its own vehicle, model, gains, disturb
     ws.prepare(base);
     std::vector<StepRecord<double>> rows(static_cast<size_t>(base.steps() + 1));
     std::vector<RolloutResult> res(static_cast<size_t>(W));
-    long ok = 0, failed = 0;
-    for (size_t first = 0; first < pbs.size(); first += static_cast<size_t>(W)) {
-      const int count = static_cast<int>(std::min<size_t>(static_cast<size_t>(W), pbs.size() - first));
-      std::vector<const Problem*> ptr;
-      for (int i = 0; i < count; ++i) ptr.push_back(&pbs[first + static_cast<size_t>(i)]);
-      runner->run_problems(ptr.data(), count, res.data());
-      for (int i = 0; i < count; ++i) {
-        const RolloutResult r = rollout(*ptr[static_cast<size_t>(i)], Scheme::discrete, ws);
-        const RolloutResult& b = res[static_cast<size_t>(i)];
-        INFO("isa " << isa << " problem " << first + static_cast<size_t>(i) << ": scalar '" << r.status.message()
-                    << "' step " << r.step << ", batch '" << b.status.message() << "' step " << b.step);
-        REQUIRE(b.status.code == r.status.code);
-        REQUIRE(b.status.message() == r.status.message());
-        REQUIRE(b.step == r.step);
-        REQUIRE(b.state_rows == r.state_rows);
-        runner->copy_rows(i, 0, r.state_rows, rows.data());
-        long diff = 0;
-        for (long k = 0; k < r.state_rows; ++k)
-          diff += compare_rows(rows[static_cast<size_t>(k)], ws.rows[static_cast<size_t>(k)], k >= r.rows);
-        CHECK(diff == 0);
-        (r.ok() ? ok : failed) += 1;
-      }
-    }
+    const long ok = check_problems_against_scalar(*runner, pbs, Scheme::discrete, isa);
+    const long failed = static_cast<long>(pbs.size()) - ok;
     CHECK(ok >= 15);
     CHECK(failed >= 1);
     // run() afterwards flies the runner's own problem again (plant, vehicle, disturbance reset)
