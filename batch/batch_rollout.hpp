@@ -79,7 +79,7 @@ class BatchRunner {
   /// discrete and continuous gains, disturbances and sensor noise, each bitwise as
   /// rollout(*problems[i], scheme) would. What the lanes share is the runner's: Δt, horizon,
   /// reference, options, sensing on or off, the actuators' delay; a problem that differs there
-  /// (lane_family_mismatch) is refused (std::invalid_argument).
+  /// (lane_family_mismatch) is refused (std::logic_error: a caller groups runs by family, batch/engine.hpp).
   void run_problems(const Problem* const* problems, int count, RolloutResult* results);
   /// run_problems, then every lane's valid rows into rows[i] (lanes() pointers: lanes past
   /// `count` too, each rows[i] with room for steps() + 1 rows) by copy_all_rows.
@@ -118,7 +118,7 @@ inline bool lanes_pay(long steps, int lanes) {
 
 /// The kernel make_batch_runner(…, opt) would use: this CPU's widest, or the one opt.isa or
 /// $FTSTUNE_SIMD_ISA names (lanes 0: no kernel of this build runs on this CPU). Throws
-/// std::invalid_argument naming the option or the variable when it names no kernel this build
+/// UsageError naming the option or the variable when it names no kernel this build
 /// has and this CPU runs.
 struct KernelChoice {
   Isa isa = Isa::sse2;
@@ -129,7 +129,7 @@ KernelChoice lane_kernel(const BatchOptions& opt = {});
 int lane_width(const BatchOptions& opt = {});
 
 /// The runner for this CPU (or the kernel `opt.isa` or $FTSTUNE_SIMD_ISA names). Throws
-/// std::invalid_argument when the named ISA is unknown, not built or not supported by this CPU;
+/// UsageError when the named ISA is unknown, not built or not supported by this CPU;
 /// std::runtime_error when no kernel runs here.
 std::unique_ptr<BatchRunner> make_batch_runner(const Problem& pb, Scheme scheme, const BatchOptions& opt = {});
 

@@ -59,6 +59,7 @@ std::size_t RolloutEngine::family_of(const Problem& p) const {
 void RolloutEngine::make_jobs(const Problem* const* runs, std::size_t n) {
   if (families_.size() > kMaxFamilies) {  // a long series of other families: start the cache again
     families_.clear();
+    by_family_.clear();
     for (auto& w : workers_) w->slots.clear();
   }
   // the runs of each family, in the order the families first appear

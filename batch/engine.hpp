@@ -32,7 +32,7 @@ struct EngineOptions {
 
 class RolloutEngine {
  public:
-  /// Throws std::invalid_argument when lanes are on and opt.batch.isa or $FTSTUNE_SIMD_ISA
+  /// Throws UsageError when lanes are on and opt.batch.isa or $FTSTUNE_SIMD_ISA
   /// names no kernel of this build and CPU (lane_width); with no kernel for this CPU at all
   /// the runs fly scalar.
   RolloutEngine(Scheme scheme, const EngineOptions& opt = {});

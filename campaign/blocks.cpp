@@ -71,12 +71,12 @@ void finalize(const std::string& dir, const Manifest& m, bool durable, const Fin
   for (const Manifest::Block& b : m.blocks) {
     const std::string path = block_path(dir, b.id);
     const std::string bytes = read_file(path);
-    if (std::string why = check_block(spec, b, bytes); !why.empty()) throw ProblemError(path + ": " + why);
+    if (std::string why = check_block(spec, b, bytes); !why.empty()) throw FileError(path + ": " + why + " (damaged since it was written)");
     std::size_t pos = kHeaderBytes;
     for (std::uint64_t j = 0; j < b.samples; ++j) {
       std::uint64_t index = 0;
       if (!exec::parse_record(bytes, pos, index, rec) || index != expect)
-        throw ProblemError(path + ": record " + std::to_string(j) + " is malformed");
+        throw FileError(path + ": record " + std::to_string(j) + " is malformed");
       csv.write(rec.row);
       csv.write("\n", 1);
       if (rec.fail_bits) ++failed;
@@ -85,10 +85,10 @@ void finalize(const std::string& dir, const Manifest& m, bool durable, const Fin
       if (finisher.record) finisher.record(index, rec);
       ++expect;
     }
-    if (pos != bytes.size()) throw ProblemError(path + ": trailing bytes");
+    if (pos != bytes.size()) throw FileError(path + ": trailing bytes");
   }
   if (expect != spec.samples)
-    throw ProblemError("blocks hold " + std::to_string(expect) + " samples, not " + std::to_string(spec.samples));
+    throw FileError("blocks hold " + std::to_string(expect) + " samples, not " + std::to_string(spec.samples));
   csv.commit();
   summary = summarize_records(spec.summary, spec.samples, fail_counts, failed, figures);
   write_file_atomic((fs::path(dir) / "summary.json").string(), summary_json(spec, summary), durable);

@@ -35,7 +35,8 @@ std::string check_record(const CampaignSpec& spec, const exec::Record& r);
 
 /// Writes samples.csv and summary.json of the complete campaign in `dir` from its blocks
 /// (verified again), then what the finisher writes; `summary` gets the summary. Throws
-/// ProblemError for a damaged block, FileError when a file cannot be read or written.
+/// FileError for a block damaged since it was written and for a file that cannot be read or
+/// written.
 void finalize(const std::string& dir, const Manifest& m, bool durable, const Finisher& finisher, CampaignSummary& summary);
 
 }  // namespace ftstune::campaign

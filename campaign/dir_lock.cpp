@@ -21,10 +21,10 @@ DirLock::~DirLock() {
 void DirLock::acquire(const std::string& dir, double wait_s) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw InputError("cannot create " + dir + ": " + ec.message());
+  if (ec) throw FileError("cannot create " + dir + ": " + ec.message());
   const std::string path = (fs::path(dir) / kLockName).string();
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw InputError("cannot open " + path + ": " + std::strerror(errno));
+  if (fd_ < 0) throw FileError("cannot open " + path + ": " + std::strerror(errno));
   const auto t0 = std::chrono::steady_clock::now();
   while (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     if (errno != EWOULDBLOCK && errno != EINTR) throw FileError("cannot lock " + path + ": " + std::strerror(errno));

@@ -15,8 +15,8 @@ class DirLock {
   DirLock(const DirLock&) = delete;
   DirLock& operator=(const DirLock&) = delete;
   ~DirLock();
-  /// Creates DIR if needed and takes the lock, waiting up to wait_s: throws InputError when DIR
-  /// cannot be created or another process keeps it past wait_s, FileError when flock fails.
+  /// Creates DIR if needed and takes the lock, waiting up to wait_s: throws InputError when
+  /// another process keeps it past wait_s, FileError when DIR or its lock cannot be made.
   void acquire(const std::string& dir, double wait_s);
 
  private:

@@ -186,9 +186,10 @@ Manifest parse_manifest(const std::string& text) {
 }
 
 Manifest read_manifest(const std::string& dir) {
-  std::string text;
-  if (!try_read_file(manifest_path(dir), text))
-    throw ProblemError("cannot read " + manifest_path(dir) + " (not a campaign directory?)");
+  const std::string path = manifest_path(dir);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw ProblemError(path + " does not exist: not a campaign directory");
+  const std::string text = read_file(path);  // FileError when it exists but cannot be read
   try {
     return parse_manifest(text);
   } catch (const ProblemError& e) {

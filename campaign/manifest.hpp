@@ -29,7 +29,7 @@ Manifest parse_manifest(const std::string& text);
 /// DIR/manifest.txt.
 std::string manifest_path(const std::string& dir);
 /// The manifest of the campaign in `dir`: throws ProblemError naming the file when there is
-/// none (not a campaign directory) or it is damaged.
+/// none (not a campaign directory) or it is damaged, FileError when it cannot be read.
 Manifest read_manifest(const std::string& dir);
 
 }  // namespace ftstune::campaign

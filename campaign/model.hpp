@@ -44,7 +44,7 @@ enum Figure : int { kFinalPositionError, kFinalAttitudeError, kSettlingTime, kDV
 
 class CampaignModel {
  public:
-  /// Throws std::invalid_argument for settings the core cannot fly (e.g. a sampled grid the
+  /// Throws ProblemError for settings the core cannot fly (e.g. a sampled grid the
   /// workspace refuses); the schema has checked everything else.
   CampaignModel(const Problem& base, const CampaignSettings& settings);
 
@@ -77,7 +77,7 @@ class CampaignModel {
   /// rollout) where they can: on the LGVI plant, with a lane workspace that pays
   /// (RolloutEngine::flies_in_lanes; longer horizons fly scalar). On by default; off: every
   /// sample through rollout(). Either way the records are the same bytes. Turning
-  /// it on throws std::invalid_argument when the samples could fly in lanes but the kernel
+  /// it on throws UsageError when the samples could fly in lanes but the kernel
   /// cannot be had ($FTSTUNE_SIMD_ISA naming no kernel of this build and CPU); by default
   /// such a model flies scalar.
   void set_lanes(bool on);

@@ -47,7 +47,7 @@ Vec3d uniform_direction(CounterRng& rng);
 /// A rotation vector (axis × angle) uniform, in the Euclidean sense, in the ball of radius
 /// max_angle ∈ [0, π]: the rotation angle has density 3θ²/θm³. "Uniform in a ball of given
 /// angle" read literally; for the Haar measure restricted to angles <= θm use
-/// haar_rotation_within. Throws std::invalid_argument outside [0, π].
+/// haar_rotation_within. Throws std::logic_error outside [0, π] (the schema keeps the settings inside).
 Vec3d rotation_vector_in_ball(CounterRng& rng, double max_angle);
 
 /// A unit quaternion (w, x, y, z) uniform on S³ (Marsaglia, Ann. Math. Stat. 43, 1972), sign
@@ -56,7 +56,7 @@ Vec3d rotation_vector_in_ball(CounterRng& rng, double max_angle);
 Eigen::Vector4d uniform_quaternion(CounterRng& rng);
 /// The Haar measure on SO(3) restricted to rotation angles <= max_angle ∈ (0, π]: the angle
 /// by inverting F(θ) = (θ − sin θ)/(θm − sin θm) (bisection, 80 steps), the axis uniform on
-/// S². Returned as a rotation vector. Throws std::invalid_argument outside (0, π].
+/// S². Returned as a rotation vector. Throws std::logic_error outside (0, π] (the schema keeps the settings inside).
 Vec3d haar_rotation_within(CounterRng& rng, double max_angle);
 
 }  // namespace ftstune::campaign

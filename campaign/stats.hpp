@@ -20,13 +20,13 @@ struct ProportionInterval {
 ///   lower = B⁻¹(α/2; k, n − k + 1)    (0 if k = 0),
 ///   upper = B⁻¹(1 − α/2; k + 1, n − k) (1 if k = n),
 /// equivalently P(X >= k | lower) = α/2 and P(X <= k | upper) = α/2 for X ~ Bin(n, p).
-/// Throws std::invalid_argument if n == 0, k > n or confidence is not in (0, 1).
+/// Throws std::logic_error if n == 0, k > n or confidence is not in (0, 1).
 ProportionInterval clopper_pearson(std::uint64_t k, std::uint64_t n, double confidence = 0.95);
 
 /// The sample quantile of type 7 (Hyndman & Fan, Am. Stat. 50, 1996; R's and NumPy's
 /// default) of `sorted` (ascending, no NaN) at probability p ∈ [0, 1]:
 ///   h = (n − 1)p,  Q(p) = x[⌊h⌋] + (h − ⌊h⌋)(x[⌊h⌋ + 1] − x[⌊h⌋])   (0-based),
-/// so Q(0) = min, Q(1) = max. Throws std::invalid_argument if `sorted` is empty or p is
+/// so Q(0) = min, Q(1) = max. Throws std::logic_error if `sorted` is empty or p is
 /// outside [0, 1].
 double quantile_type7_sorted(const std::vector<double>& sorted, double p);
 

@@ -207,7 +207,7 @@ CampaignResult conclude(const CampaignSpec& spec, const std::string& dir, const 
   try {
     finalize(dir, man, options.durable, options.finisher, res.summary);
     writer.write_manifest(true);
-  } catch (const std::exception& e) {  // a damaged block (ProblemError) or a file (FileError)
+  } catch (const FileError& e) {  // a damaged block, a file that cannot be written
     res.status = CampaignStatus::kIoError;
     res.message = e.what();
     return res;

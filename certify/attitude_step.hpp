@@ -51,7 +51,7 @@ template <bool Tracking>
 class AttitudeStep {
  public:
   static constexpr int kDim = Tracking ? 12 : 6;
-  /// Throws std::invalid_argument when dt <= 0, J is not symmetric, p is outside (1, 2) or Γ <= 0.
+  /// Throws ProblemError when dt <= 0, J is not symmetric, p is outside (1, 2) or Γ <= 0.
   explicit AttitudeStep(const AttitudeStepConfig& cfg);
 
   const AttitudeStepConfig& config() const { return cfg_; }

@@ -43,13 +43,13 @@ struct CertifyResult {
   SampleCheck samples;
 };
 
-/// The evaluator of (pb, spec). Throws std::invalid_argument when they do not make a map.
+/// The evaluator of (pb, spec). Throws ProblemError when they do not make a map.
 std::unique_ptr<BoxEvaluator> make_evaluator(const Problem& pb, const CertifySpec& spec);
 /// Whether (pb, spec) is the 12-coordinate attitude tracking map.
 bool is_tracking(const CertifySpec& spec);
 
 /// Runs the branch and bound and the sampling. `threads` >= 1; `progress` as in CertifyOptions.
-/// Throws std::invalid_argument on a spec that does not make a map, Interrupted on a signal.
+/// Throws ProblemError on a spec that does not make a map, Interrupted on a signal.
 CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int threads,
                               std::function<void(long, long, double)> progress = {});
 /// The same on `executor`'s threads or MPI ranks (collective under MPI: every rank gets the

@@ -41,7 +41,7 @@ struct PositionStepConfig {
 class PositionStep {
  public:
   static constexpr int kDim = 6;
-  /// Throws std::invalid_argument when dt <= 0, P is not symmetric, or p is outside (1, 2).
+  /// Throws ProblemError when dt <= 0, P is not symmetric, or p is outside (1, 2).
   explicit PositionStep(const PositionStepConfig& cfg);
 
   const PositionStepConfig& config() const { return cfg_; }

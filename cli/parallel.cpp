@@ -89,16 +89,28 @@ void abort_mpi(int code) {
 }
 
 void collective_check(exec::Executor& executor, const std::function<void()>& check) {
+  // the error's kind (U: UsageError, P: ProblemError, F: FileError, E: anything else) then its text
   std::string error;
   if (executor.is_writer()) try {
       check();
     } catch (const UsageError& e) {
-      error = e.what();
+      error = std::string("U") + e.what();
+    } catch (const ProblemError& e) {
+      error = std::string("P") + e.what();
+    } catch (const FileError& e) {
+      error = std::string("F") + e.what();
     } catch (const std::exception& e) {  // e.g. filesystem_error: the other ranks must not wait forever
-      error = e.what();
+      error = std::string("E") + e.what();
     }
   executor.broadcast(error);
-  if (!error.empty()) throw UsageError(error);
+  if (error.empty()) return;
+  const std::string what = error.substr(1);
+  switch (error[0]) {
+    case 'U': throw UsageError(what);
+    case 'P': throw ProblemError(what);
+    case 'F': throw FileError(what);
+    default: throw std::runtime_error(what);
+  }
 }
 
 }  // namespace ftstune

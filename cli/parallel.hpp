@@ -45,9 +45,10 @@ void abort_mpi(int code);
 /// True when MPI was initialised by this process.
 bool mpi_active();
 
-/// Runs `check` (which may throw UsageError) on the writer only and raises the same
-/// UsageError on every process: checks that only the writer can make (an output path) stay
-/// collective, so no rank waits for one that gave up.
+/// Runs `check` on the writer only and raises what it threw (the same kind: UsageError,
+/// ProblemError, FileError, else std::runtime_error, with its message) on every process: checks
+/// that only the writer can make (an output path) stay collective, so no rank waits for one
+/// that gave up.
 void collective_check(exec::Executor& executor, const std::function<void()>& check);
 
 }  // namespace ftstune

@@ -104,7 +104,7 @@ class Executor {
 /// T compute threads on this machine; the calling thread reorders and writes.
 class ThreadExecutor final : public Executor {
  public:
-  /// threads >= 1 (std::invalid_argument otherwise).
+  /// threads >= 1 (std::logic_error otherwise).
   explicit ThreadExecutor(int threads);
   ~ThreadExecutor() override;
   ExecResult run(const std::vector<IndexRange>& work, const SampleFn& f, const SinkFn& sink,

@@ -52,7 +52,7 @@ class MpiExecutor final : public Executor {
 
   /// Collective over `comm` (duplicated, so our messages never mix with the caller's).
   /// Throws std::logic_error if MPI provides less than MPI_THREAD_FUNNELED or this is not
-  /// the main thread; std::invalid_argument for bad options.
+  /// the main thread; std::logic_error for bad options.
   MpiExecutor(MPI_Comm comm, const Options& options);
   ~MpiExecutor() override;
   MpiExecutor(const MpiExecutor&) = delete;

@@ -11,7 +11,7 @@ namespace ftstune::exec {
 
 /// What a sample function returns for one index.
 ///
-/// Invariants (checked by the writers, std::invalid_argument otherwise): `row` holds no
+/// Invariants (checked by the campaign store, campaign/blocks.hpp check_record): `row` holds no
 /// '\n' or '\r'; every record of one campaign has `figures.size()` equal to the number of
 /// figure names and sets no `fail_bits` bit at or above the number of criteria.
 struct Record {

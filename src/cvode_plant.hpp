@@ -42,7 +42,7 @@ struct CvodeStats {
 /// Closed loop on the CVODE plant, sampled on the problem's Δt grid into `ws` (same rows
 /// as the discrete rollout). A failure of CVODE is status `solver_failed` at the sample
 /// where it happened, its message (and `stats.message`) holding CVODE's flag name and
-/// text; nothing is thrown through CVODE. Throws std::invalid_argument for the continuous
+/// text; nothing is thrown through CVODE. Throws UsageError for the continuous
 /// mode with the discrete scheme (it has no continuous-time form).
 RolloutResult rollout_cvode(const Problem& pb, Scheme scheme, CvodeMode mode,
                             RolloutWorkspace<double>& ws, CvodeStats& stats);

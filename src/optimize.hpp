@@ -51,9 +51,9 @@ struct InequalityConstraints {
 
 /// Minimises f over the box [lower, upper] with the NLopt algorithm of that name
 /// (e.g. "LN_BOBYQA", "GN_CRS2_LM", "G_MLSL_LDS"). Derivative-based (LD_/GD_) names and
-/// unknown names throw std::invalid_argument (use Ceres for gradients). A non-finite or
+/// unknown names throw UsageError (use Ceres for gradients). A non-finite or
 /// throwing objective is handed to NLopt as 1e300. `constraints` (may be null): an
-/// algorithm that cannot take them (BOBYQA, SBPLX, ...) throws std::invalid_argument naming
+/// algorithm that cannot take them (BOBYQA, SBPLX, ...) throws UsageError naming
 /// those that can (LN_COBYLA, GN_ISRES, AUGLAG); the result's x is then the best cost NLopt
 /// saw, and the caller picks the best feasible point itself (NLopt does not track it).
 OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,

@@ -91,10 +91,12 @@ struct Options {
   double max_position_error = 1e4;       // m: a rollout beyond this has diverged
   double max_angular_velocity = 1e4;     // rad/s: likewise
 
+  /// The same options to the bit (+0 is not −0), as Reference's ==.
   friend bool operator==(const Options& a, const Options& b) {
     return a.thrust == b.thrust && a.desired_attitude == b.desired_attitude && a.coupling == b.coupling &&
-           a.continuous_torque == b.continuous_torque && a.desired_rates == b.desired_rates && a.heading == b.heading &&
-           a.max_position_error == b.max_position_error && a.max_angular_velocity == b.max_angular_velocity;
+           a.continuous_torque == b.continuous_torque && a.desired_rates == b.desired_rates &&
+           same_bits(a.heading, b.heading) && same_bits(a.max_position_error, b.max_position_error) &&
+           same_bits(a.max_angular_velocity, b.max_angular_velocity);
   }
   friend bool operator!=(const Options& a, const Options& b) { return !(a == b); }
 };

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "src/bits.hpp"
 #include "src/names.hpp"
 #include "src/so3.hpp"
 
@@ -33,9 +34,12 @@ struct Reference {
   Vec3d start = Vec3d::Zero();
   Vec3d velocity = Vec3d::Zero();
 
+  /// The same parameters to the bit (+0 is not −0): the same samples, so a workspace or a
+  /// lane family may share them.
   bool operator==(const Reference& o) const {
-    return kind == o.kind && center == o.center && radius_x == o.radius_x && radius_y == o.radius_y &&
-           omega == o.omega && climb == o.climb && point == o.point && start == o.start && velocity == o.velocity;
+    return kind == o.kind && same_bits(center, o.center) && same_bits(radius_x, o.radius_x) &&
+           same_bits(radius_y, o.radius_y) && same_bits(omega, o.omega) && same_bits(climb, o.climb) &&
+           same_bits(point, o.point) && same_bits(start, o.start) && same_bits(velocity, o.velocity);
   }
   bool operator!=(const Reference& o) const { return !(*this == o); }
 

@@ -17,7 +17,7 @@ namespace ftstune {
 /// The most threads any command starts: the hardware concurrency times 4 (a larger
 /// request is an error, not a hang).
 int max_threads();
-/// `requested` threads, 0 meaning the hardware concurrency; throws std::invalid_argument
+/// `requested` threads, 0 meaning the hardware concurrency; throws UsageError
 /// outside [0, max_threads()].
 int thread_count(long requested);
 

@@ -151,6 +151,7 @@ inline long check_problems_against_scalar(BatchRunner& runner, const std::vector
       REQUIRE(b.status.code == r.status.code);
       REQUIRE(b.status.message() == r.status.message());
       REQUIRE(b.step == r.step);
+      REQUIRE(b.rows == r.rows);
       REQUIRE(b.state_rows == r.state_rows);
       runner.copy_rows(i, 0, r.state_rows, rows.data());
       long diff = 0;

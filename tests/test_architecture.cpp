@@ -11,6 +11,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "cli/parallel.hpp"
 #include "cli/problem_file.hpp"
 #include "cli/table.hpp"
 #include "src/atomic_file.hpp"
@@ -213,4 +214,12 @@ TEST_CASE("the atomic file writer: all or nothing, never replaces what is not a 
   CHECK_THROWS_WITH(write_file_atomic((dir / "no" / "such" / "x.txt").string(), "x"), Catch::Contains("no/such/x.txt"));
   CHECK_THROWS_AS(read_file((dir / "absent").string()), FileError);
   fs::remove_all(dir);
+}
+
+TEST_CASE("collective checks raise what the writer's check threw, of the same kind", "[architecture]") {
+  exec::ThreadExecutor one(1);
+  CHECK_THROWS_AS(collective_check(one, [] { throw FileError("out.json: cannot write"); }), FileError);
+  CHECK_THROWS_AS(collective_check(one, [] { throw ProblemError("p.toml: discrete.kl: rule"); }), ProblemError);
+  CHECK_THROWS_WITH(collective_check(one, [] { throw UsageError("--out: is a directory"); }), "--out: is a directory");
+  CHECK_NOTHROW(collective_check(one, [] {}));
 }

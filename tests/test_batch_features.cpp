@@ -206,3 +206,68 @@ TEST_CASE("engine: runs of several families, in lanes and alone, on 1 and 2 thre
   bad.lanes = false;  // no lanes: the kernel is not looked up
   CHECK_NOTHROW(RolloutEngine(Scheme::discrete, bad));
 }
+
+TEST_CASE("engine: a long series of families restarts its cache and still flies each run as rollout()", "[batch]") {
+  Problem base;
+  RolloutEngine engine(Scheme::discrete);
+  for (int i = 0; i < 40; ++i) {  // 40 families (> the cache's 32), one call each, two runs each (lanes)
+    std::vector<Problem> two(2, base.on_grid({0.01, 0.05 + 0.01 * i}));
+    two[1].scenario.b0 += Vec3d(0.01, 0, 0);
+    const std::vector<const Problem*> ptr{&two[0], &two[1]};
+    std::vector<RolloutResult> res(2);
+    engine.fly(ptr.data(), 2, res.data());
+    RolloutWorkspace<double> ws;
+    ws.prepare(two[1]);
+    const RolloutResult r = rollout(two[1], Scheme::discrete, ws);
+    INFO("family " << i);
+    REQUIRE(res[1].rows == r.rows);
+    REQUIRE(res[1].status.code == r.status.code);
+  }
+}
+
+TEST_CASE("families are told apart to the bit: a reference or option differing by the sign of a zero", "[batch]") {
+  Problem a, b;
+  a.scenario.reference.kind = b.scenario.reference.kind = TrajectoryKind::hover;
+  a.scenario.reference.point = Vec3d(0.0, 0, 0);
+  b.scenario.reference.point = Vec3d(-0.0, 0, 0);
+  CHECK_FALSE(same_lane_family(a, b));
+  CHECK(lane_family_mismatch(a, b).find("reference") != std::string::npos);
+  RolloutWorkspace<double> ws;
+  ws.prepare(a);
+  CHECK_FALSE(ws.fits(b));  // its samples' zeros have another sign: prepared again
+  Problem c;
+  c.options.heading = Vec3d(1, -0.0, 0);
+  CHECK_FALSE(same_lane_family(Problem{}, c));
+  CHECK(same_lane_family(a, a));
+}
+
+TEST_CASE("batch: run_problems with |phi| saturation (fully actuated) and thrust_min in some lanes only", "[batch]") {
+  Problem base;
+  base.scenario.tf = 1.0;
+  base.options.coupling = Coupling::fully_actuated;
+  base.options.thrust = ThrustMode::projection;
+  test::Rng rng{55};
+  std::vector<Problem> pbs;
+  for (int i = 0; i < 11; ++i) {
+    Problem p = base;
+    p.scenario.b0 += rng.vec(0.4);
+    p.scenario.v0 = rng.vec(0.5);
+    if (i % 3 == 0) p.vehicle.actuators.thrust_max = rng.uniform(8.0, 12.0);  // clips |phi|
+    if (i % 3 == 1) p.vehicle.actuators.thrust_min = rng.uniform(6.0, 9.0);   // a floor only
+    if (i % 4 == 2) p.vehicle.actuators.motor_tau = 0.03;
+    pbs.push_back(p);
+  }
+  for (const std::string& isa : isas()) {
+    BatchOptions opt;
+    opt.isa = isa;
+    auto runner = make_batch_runner(base, Scheme::discrete, opt);
+    CHECK(check_problems_against_scalar(*runner, pbs, Scheme::discrete, isa) >= 8);
+  }
+  // the limits bite: some rows are clipped
+  RolloutWorkspace<double> ws;
+  ws.prepare(pbs[0]);
+  const RolloutResult r = rollout(pbs[0], Scheme::discrete, ws);
+  long clipped = 0;
+  for (long k = 0; k < r.rows; ++k) clipped += ws.rows[static_cast<size_t>(k)].clipped;
+  CHECK(clipped > 0);
+}

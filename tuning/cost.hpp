@@ -47,7 +47,7 @@ CostBreakdown rollout_cost(const ClosedLoopModel<double>& model, const CostWeigh
 /// costs are the same bits); `lanes` false: each through rollout().
 class CostEvaluator {
  public:
-  /// Throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here (when lanes
+  /// Throws UsageError for a $FTSTUNE_SIMD_ISA naming no kernel here (when lanes
   /// would be used).
   CostEvaluator(const Problem& pb, const TuneSpec& spec, int threads, bool lanes = true);
   ~CostEvaluator();

@@ -15,7 +15,7 @@ double failure_probability_upper(const Problem& candidate, const campaign::Campa
   campaign::CampaignSettings s = c;
   s.samples = samples;
   campaign::CampaignModel model(candidate, s);
-  model.set_lanes(true);  // throws (std::invalid_argument) where the lanes' kernel cannot be had
+  model.set_lanes(true);  // throws (UsageError) where the lanes' kernel cannot be had
   std::atomic<long> failed{0};
   ThreadPool pool(threads);
   // groups of W samples in SIMD lanes where they can fly so (the records are evaluate()'s)

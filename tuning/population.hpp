@@ -14,7 +14,7 @@ namespace ftstune {
 double failure_probability_upper(const Problem& candidate, const campaign::CampaignSettings& c, long samples,
                                  int threads);
 
-/// Throws std::invalid_argument when the population's samples would fly in SIMD lanes and the
+/// Throws UsageError when the population's samples would fly in SIMD lanes and the
 /// kernel cannot be had (e.g. $FTSTUNE_SIMD_ISA names no kernel this build and CPU run).
 void check_population_lanes(const Problem& pb, const campaign::CampaignSettings& c);
 

@@ -42,7 +42,7 @@ struct TuneResult {
 /// Minimises the cost of `spec` from the problem's gains (and multistart − 1 seeded starts);
 /// with [[tune.requirement]]s as constraints (NLopt's constrained algorithms), the result is
 /// the best feasible point evaluated (else the least violating), re-simulated and checked.
-/// Throws std::invalid_argument for a bad optimiser name or one that cannot take the
+/// Throws UsageError for a bad optimiser name or one that cannot take the
 /// requirements.
 TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings& settings);
 

@@ -79,7 +79,7 @@ namespace {
 /// bitwise the scalar rollout, so the values are falsify_objective's).
 class LaneObjective {
  public:
-  /// Throws std::invalid_argument for a $FTSTUNE_SIMD_ISA naming no kernel here.
+  /// Throws UsageError for a $FTSTUNE_SIMD_ISA naming no kernel here.
   LaneObjective(const Problem& pb, const FalsifySettings& s) : s_(s), engine_(s.scheme, options()) {
     width_ = engine_.flies_in_lanes(pb) ? static_cast<std::size_t>(engine_.lanes()) : 1;
   }

@@ -70,7 +70,7 @@ FalsifyResult falsify(const Problem& pb, const FalsifySettings& s);
 /// gets the result): the search (one sequential task) beside the baseline, which is cut into
 /// up to 15 tasks. The baseline draws `budget` points and keeps the first search_evaluations
 /// of them, so the result does not depend on how the work was spread. Throws Interrupted,
-/// exec::RankLost, std::invalid_argument (a bad box or optimiser, on every process).
+/// exec::RankLost, InputError (a bad box or optimiser, on every process).
 FalsifyResult falsify(const Problem& pb, const FalsifySettings& s, exec::Executor& executor);
 
 

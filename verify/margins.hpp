@@ -38,7 +38,7 @@ struct Margin {
 bool tracks(const Problem& pb, const MarginSettings& s, double* error = nullptr);
 
 /// The margins in a fixed order: mass heavier, lighter; inertia larger, smaller; delay; lag.
-/// Throws std::invalid_argument when the nominal problem does not track (no margin then).
+/// Throws InputError when the nominal problem does not track (no margin then).
 std::vector<Margin> vehicle_margins(const Problem& pb, const MarginSettings& s);
 
 }  // namespace ftstune

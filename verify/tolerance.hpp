@@ -35,7 +35,7 @@ struct ToleranceBound {
   double bound_torque = 0;   // (82) / Δt, N m
 };
 
-/// Throws std::invalid_argument unless 0 < psi_max < 1 and s_max > 0 (and kl, dt, p valid).
+/// Throws InputError unless 0 < psi_max < 1 and s_max > 0 (and kl, dt, p valid).
 ToleranceBound tolerance_bound(double kl, double dt, double p, double s_max, double psi_max);
 
 /// The readings of (82) as torques (N m; each is independent of Δt):
