@@ -179,8 +179,11 @@ class StepKernel {
     using std::isfinite;
     out_.stop(!(finite_mask(row.tau) && finite_mask(force_)), StatusCode::diverged, "", "control input is not finite",
               k, k, k + 1);
-    for (const FiniteField<T>& c : kFiniteFields<T>)
-      out_.stop(!isfinite(row.*c.field), StatusCode::non_finite, "", c.name, k, k, k + 1, " is not finite (overflow)");
+    mask_t<T> finite = mask_t<T>(true);
+    for (const FiniteField<T>& c : kFiniteFields<T>) finite = finite && isfinite(row.*c.field);
+    if (!all(finite || !out_.running))  // rare: name the first field that is not finite, per lane
+      for (const FiniteField<T>& c : kFiniteFields<T>)
+        out_.stop(!isfinite(row.*c.field), StatusCode::non_finite, "", c.name, k, k, k + 1, " is not finite (overflow)");
     return any(out_.running);
   }
 
@@ -218,7 +221,8 @@ class StepKernel {
     const mask_t<T> advance = out_.running;
     out_.stop(!within_bounds(pb_, next, ws_.ref[static_cast<size_t>(k + 1)].b), StatusCode::diverged, "", kLeftBounds,
               k + 1, k + 1, k + 2);
-    x = where_state(advance, next, x);
+    if (all(advance)) x = next;  // (a plain scalar always: it runs until here)
+    else x = where_state(advance, next, x);
     if (none(out_.running)) {
       begin_row(ws_.rows[static_cast<size_t>(k + 1)], k + 1, (k + 1) * pb_.scenario.dt, x,
                 ws_.ref[static_cast<size_t>(k + 1)]);
