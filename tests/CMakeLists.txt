@@ -18,7 +18,8 @@ add_executable(ftstune_tests
   test_certify_bnb.cpp
   test_certify_attitude.cpp
   test_certify_problem.cpp
-  test_pow.cpp)
+  test_pow.cpp
+  test_summary_oracle.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::certify ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres quadmath)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,6 +5,7 @@
 // accurate near Q = I; the tuning cost counts increments against the floor.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 
 #include "src/attitude_law.hpp"
 #include "src/rollout.hpp"
@@ -32,12 +33,41 @@ struct Run {
   RolloutResult res;
   std::vector<LyapunovFloor> floors;
 };
-Run run(const Problem& pb) {
+Run run(const Problem& pb, Scheme scheme = Scheme::discrete) {
   Run r{pb, {}, {}, {}};
   r.ws.prepare(r.pb);
-  r.res = rollout(r.pb, Scheme::discrete, r.ws);
-  r.floors = noise_floors(closed_loop_model(r.pb, Scheme::discrete), r.ws, r.res.rows);
+  r.res = rollout(r.pb, scheme, r.ws);
+  r.floors = noise_floors(closed_loop_model(r.pb, scheme), r.ws, r.res.rows);
   return r;
+}
+
+/// max over k of |ΔV_ct double − ΔV_ct long double| / (ν_k + ν_{k+1}) for the continuous scheme's
+/// translational V, the long-double increment from the continuous law and the plant in long
+/// double started at the stored double state x_k.
+double continuous_error_ratio(const Run& r) {
+  ClosedLoopModel<LD> m = closed_loop_model<LD>(r.pb, Scheme::continuous, r.pb.plant.cast<LD>(),
+                                                r.pb.discrete.cast<LD>(), r.pb.continuous.cast<LD>());
+  const ClosedLoop<LD> loop(m, r.ws.ref);
+  double worst = 0;
+  for (long k = 0; k + 1 < r.res.rows; ++k) {
+    const StepRecord<double>& a = r.ws.rows[k];
+    const StepRecord<double>& b = r.ws.rows[k + 1];
+    RigidBodyState<LD> x{a.b.cast<LD>(), a.v.cast<LD>(), a.R.cast<LD>(), a.Omega.cast<LD>()};
+    StepRecord<LD> row0, row1;
+    ControllerMemory<LD> mem0, mem1;
+    StepFailure<LD> fail0, fail1;
+    Vec3<LD> force;
+    Mat3<LD> F, R1;
+    loop.control(k, x, mem0, row0, force, F, R1, fail0);
+    REQUIRE(fail0.status.ok());
+    const Vec3<LD> zero = Vec3<LD>::Zero();
+    const RigidBodyState<LD> xn = lgvi_step(m.plant, m.J_inv, m.dt, x, F, force, row0.tau, zero, zero);
+    loop.control(k + 1, xn, mem1, row1, force, F, R1, fail1);
+    REQUIRE(fail1.status.ok());
+    const double e = std::fabs((b.V_ct - a.V_ct) - static_cast<double>(row1.V_ct - row0.V_ct));
+    worst = std::max(worst, e / (r.floors[k].ct + r.floors[k + 1].ct));
+  }
+  return worst;
 }
 
 /// max over k of |ΔV_double − ΔV_long double| / (ν_k + ν_{k+1}) for V_pos and 𝒱_l, where the long-double
@@ -111,21 +141,75 @@ std::vector<double> column(const Run& r, double StepRecord<double>::*field) {
 
 }  // namespace
 
-TEST_CASE("noise floors bound the rounding of the increments against a long-double one-step map", "[floor]") {
+// Both sides of every floor, on runs whose errors span many orders of magnitude (from ~1 m and
+// ~1 rad down to the rounding level): sound, the long-double one-step map's increment is within
+// the floor (worst ratio <= 1), and not loose, the worst ratio over a run is above a stated
+// share of the floor, measured here (V_pos 0.15-0.31, V_l 0.35, V_psi 0.0046-0.02, V_morse
+// 0.039-0.05; V_ct below). The ψ and Morse floors are first-order worst cases of Q's entry
+// rounding (kAttitudeEntryRounding), which a run's steps reach only in part: their own test is
+// the next one, against the measured rounding of Q itself.
+TEST_CASE("noise floors bound the rounding of the increments against a long-double one-step map, tightly",
+          "[floor]") {
   static_assert(sizeof(LD) > sizeof(double), "long double must be wider than double for this oracle");
-  for (const Problem& pb : {paper(0.1, 50, Coupling::fully_actuated), paper(0.01, 5, Coupling::underactuated, 1.0)}) {
+  struct Bounds {
+    double pos, l, psi, morse;  // the least worst-ratio each floor must show (its tightness)
+  };
+  const std::pair<Problem, Bounds> runs[] = {
+      {paper(0.1, 50, Coupling::fully_actuated), {0.1, 0.1, 1e-3, 0.01}},
+      {paper(0.01, 5, Coupling::underactuated, 1.0), {0.05, 0.1, 1e-3, 0.01}},
+      {paper(0.05, 25, Coupling::underactuated, 0.5), {0.05, 0.1, 1e-3, 0.01}}};
+  for (const auto& [pb, least] : runs) {
     const Run r = run(pb);
     REQUIRE(r.res.ok());
     const auto [pos, l] = translational_error_ratio(r);
     const auto [psi, mor] = attitude_error_ratio(r);
-    INFO("dt " << pb.scenario.dt << ", " << to_string(pb.options.coupling) << ": worst error / threshold: V_pos " << pos
-               << ", V_l " << l << ", V_psi " << psi << ", V_morse " << mor);
-    CHECK(pos <= 1);
+    INFO("dt " << pb.scenario.dt << ", " << to_string(pb.options.coupling) << ", kl " << pb.discrete.kl
+               << ": worst error / threshold: V_pos " << pos << ", V_l " << l << ", V_psi " << psi << ", V_morse "
+               << mor);
+    CHECK(pos <= 1);  // sound
     CHECK(l <= 1);
     CHECK(psi <= 1);
     CHECK(mor <= 1);
-    CHECK(l > 1e-3);  // and not vacuous: the rounding reaches a sizeable share of the floor
+    CHECK(pos >= least.pos);  // tight: the floor is within 1/least of the worst rounding seen
+    CHECK(l >= least.l);
+    CHECK(psi >= least.psi);
+    CHECK(mor >= least.morse);
   }
+}
+
+TEST_CASE("the continuous scheme's V_ct floor is sound and tight against a long-double one-step map", "[floor]") {
+  for (const Problem& pb : {paper(0.01, 5, Coupling::underactuated), paper(0.05, 10, Coupling::fully_actuated)}) {
+    const Run r = run(pb, Scheme::continuous);
+    REQUIRE(r.res.ok());
+    const double ct = continuous_error_ratio(r);
+    INFO("dt " << pb.scenario.dt << ", " << to_string(pb.options.coupling) << ": worst V_ct error / threshold " << ct);
+    CHECK(ct <= 1);
+    CHECK(ct >= 0.01);
+  }
+}
+
+TEST_CASE("the rounding constants of the floors: u is double's unit roundoff, Q's entry bound is sound and tight",
+          "[floor]") {
+  CHECK(kUnitRoundoff == std::numeric_limits<double>::epsilon() / 2);
+  // Q = R_dᵀ (R_k F_k), F_k = exp(Δt Ω_k^), formed in double from double R_d, R_k, Ω_k, against
+  // the same product in long double: the worst entry error over many random rotations and rates
+  // (measured 3.05 u) must be within kAttitudeEntryRounding (10 u) and above a fifth of it
+  test::Rng rng{5};
+  double worst = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const Mat3d R = so3_exp(Vec3d(rng.vec(3.0)));
+    const Mat3d Rd = so3_exp(Vec3d(rng.vec(3.0)));
+    const double dt = i % 3 == 0 ? 0.1 : i % 3 == 1 ? 0.01 : 0.05;
+    const Vec3d Omega = rng.vec(i % 2 ? 5.0 : 0.5);
+    const Mat3d F = so3_exp(Vec3d(dt * Omega));
+    const Mat3d Q = Rd.transpose() * Mat3d(R * F);
+    const Mat3<LD> Fl = so3_exp(Vec3<LD>(static_cast<LD>(dt) * Omega.cast<LD>()));
+    const Mat3<LD> Ql = Rd.cast<LD>().transpose() * (R.cast<LD>() * Fl);
+    for (int j = 0; j < 9; ++j) worst = std::max(worst, static_cast<double>(std::fabs(static_cast<LD>(Q(j)) - Ql(j))));
+  }
+  INFO("worst entry error of Q " << worst / kUnitRoundoff << " u; bound " << kAttitudeEntryRounding / kUnitRoundoff << " u");
+  CHECK(worst <= kAttitudeEntryRounding);
+  CHECK(worst >= kAttitudeEntryRounding / 5);
 }
 
 TEST_CASE("fully actuated, dt = 0.1, T = 50: V_l has no significant positive increment, a planted 1e-9 is",
