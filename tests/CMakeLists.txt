@@ -19,7 +19,8 @@ add_executable(ftstune_tests
   test_certify_attitude.cpp
   test_certify_problem.cpp
   test_pow.cpp
-  test_summary_oracle.cpp)
+  test_summary_oracle.cpp
+  test_paper_oracle.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::certify ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres quadmath)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -85,9 +86,8 @@ catch_discover_tests(ftstune_batch_tests)
 
 # The core's double trajectories against the stored baseline (tests/baseline/trajectories.txt:
 # every 50th row and the last of 24 cases, as hex floats): must be identical. A change detector,
-# not an oracle (the oracles are the identity and law tests): it catches any change of the core's
-# arithmetic. The baseline was made by the code and is regenerated (dump_trajectories sampled)
-# only by a change meant to move bits, which its commit says.
+# not an oracle: tests/baseline/README.md says what it proves and where correctness is checked
+# (tests/paper_oracle.hpp, the identity tests, CVODE).
 add_executable(dump_trajectories baseline/dump_trajectories.cpp)
 target_link_libraries(dump_trajectories PRIVATE ftstune::core)
 add_test(NAME core_trajectories_unchanged

@@ -5,14 +5,42 @@
 //   attitude loop: ψ_{k+1} = Φ_k ψ_k (68).
 // Tested in error coordinates (hover reference at the origin, so b̃ = b exactly) and on
 // the paper's helix while the errors are not tiny (docs/verification.md).
+// Independent side: l_k, L_k, λ_k, B, γ_k, ψ_k and Φ_k are computed here from the recorded state
+// and reference by the test's own formulas (tests/paper_oracle.hpp for l_k, ψ_k and Φ_k), not
+// read from the columns the law recorded; the recorded columns are checked against them too.
 #include <catch2/catch.hpp>
 #include <limits>
 
 #include "src/rollout.hpp"
+#include "tests/oracle_convert.hpp"
 
 using namespace ftstune;
+using test::to_e;
+using test::to_o;
 
 namespace {
+/// l_k of eq (37) from the state of row k and the reference b_d at t_k, t_k+1 (rows k, k+1).
+Vec3d l_from_state(const Problem& pb, const StepRecord<double>& r, const StepRecord<double>& r1) {
+  const double dt = pb.scenario.dt;
+  // (37) needs b_d,k and b_d,k+1 only: the third sample (for v_d,k+1) is not read
+  const oracle::PositionErrors e =
+      oracle::position_errors(to_o(r.b), to_o(r.v), to_o(r.bd), to_o(r1.bd), to_o(r1.bd), dt);
+  return to_e(oracle::l_k(to_o(pb.discrete), e, dt));
+}
+
+struct Psi {
+  Vec3d psi;
+  double Phi;
+};
+/// ψ_k (63) and Φ_k (69) from row k's R, Ω and its desired attitude R_d,k and rate Ω_d,k.
+Psi psi_from_state(const Problem& pb, const StepRecord<double>& r) {
+  const oracle::DiscreteGains g = to_o(pb.discrete);
+  const oracle::M3 Q = oracle::transpose(to_o(r.Rd)) * to_o(r.R);
+  const oracle::V3 omega = to_o(r.Omega) - oracle::transpose(Q) * to_o(r.Omegad);
+  const oracle::V3 psi = omega + g.kl * oracle::z_K(Q, g.K, g.q());
+  const oracle::Real a = std::pow(oracle::dot(psi, to_o(pb.plant.J) * psi), g.q());
+  return {to_e(psi), double((a - g.Gamma) / (a + g.Gamma))};
+}
 Problem hover_at_origin(const Vec3d& b0, const Vec3d& v0) {
   Problem pb;
   pb.scenario.reference.kind = TrajectoryKind::hover;
@@ -37,9 +65,10 @@ void check_l_identities(const Problem& pb, double l_floor) {
   REQUIRE(res.status == StatusCode::ok);
   const double q = pb.discrete.q(), kappa = pb.discrete.kappa, p = pb.discrete.p;
   int checked = 0;
-  double worst_l = 0, worst_V = 0;
-  for (long k = 0; k + 1 < res.rows; ++k) {
-    const Vec3d& l = ws.rows[k].l;
+  double worst_l = 0, worst_V = 0, worst_recorded = 0;
+  for (long k = 0; k + 2 < res.rows; ++k) {
+    const Vec3d l = l_from_state(pb, ws.rows[k], ws.rows[k + 1]);
+    const Vec3d l1 = l_from_state(pb, ws.rows[k + 1], ws.rows[k + 2]);
     if (l.norm() < l_floor) continue;
     const Vec3d dt_verr = (ws.rows[k + 1].b - ws.rows[k + 1].bd) - (ws.rows[k].b - ws.rows[k].bd);
     const double dt = pb.scenario.dt;
@@ -47,18 +76,21 @@ void check_l_identities(const Problem& pb, double l_floor) {
                                    dt * (ws.rows[k + 1].v.norm() + 2 * dt * pb.plant.g)});
     const double a = std::pow(l.squaredNorm(), q);
     const double L = (a - kappa) / (a + kappa);  // (50)
-    worst_l = std::max(worst_l, (ws.rows[k + 1].l - L * l).norm() / scale);
-    const double V = ws.rows[k].V_l;
+    worst_l = std::max(worst_l, (l1 - L * l).norm() / scale);
+    worst_recorded = std::max(worst_recorded, (ws.rows[k].l - l).norm() / scale);
+    const double V = l.squaredNorm() / 2;  // (46)
     const double lambda = 4 * kappa * std::pow(2.0, q) * std::pow(V, 2 * q) /
                           std::pow(std::pow(2 * V, q) + kappa, 2);  // (53)
-    const double dV = ws.rows[k + 1].V_l - V;
+    const double dV = l1.squaredNorm() / 2 - V;
     worst_V = std::max(worst_V, std::fabs(dV + lambda * std::pow(V, 1 / p)) / (scale * scale));  // (52)
     ++checked;
   }
-  INFO("checked " << checked << " steps; worst relative residual of l: " << worst_l << ", of dV_l: " << worst_V);
+  INFO("checked " << checked << " steps; worst relative residual of l: " << worst_l << ", of dV_l: " << worst_V
+                   << "; recorded l_k against (37): " << worst_recorded);
   CHECK(checked > 10);
   CHECK(worst_l <= 1e-12);
   CHECK(worst_V <= 1e-12);
+  CHECK(worst_recorded <= 1e-13);
 }
 }  // namespace
 
@@ -102,10 +134,11 @@ TEST_CASE("on l = 0: b_{k+1} = B(b_k) b_k and dV = -gamma V^{1/p} (Lemma 4.1)", 
       const double x = b.dot(g.P * b), dk = std::pow(x, g.q());
       const double B = (dk - g.beta) / (dk + g.beta);
       worst_b = std::max(worst_b, (ws.rows[k + 1].b - B * b).norm() / b.norm());
-      const double V = ws.rows[k].V_pos;
+      const double V = b.dot(g.P * b) / 2;  // (35)
+      const Vec3d b1 = ws.rows[k + 1].b;
       const double gamma = 4 * g.beta * std::pow(2.0, g.q()) * std::pow(V, 2 * g.q()) /
                            std::pow(std::pow(2 * V, g.q()) + g.beta, 2);  // (44)
-      worst_V = std::max(worst_V, std::fabs(ws.rows[k + 1].V_pos - V + gamma * std::pow(V, 1 / g.p)) / V);
+      worst_V = std::max(worst_V, std::fabs(b1.dot(g.P * b1) / 2 - V + gamma * std::pow(V, 1 / g.p)) / V);
       ++checked;
     }
     INFO("p = " << p << ": checked " << checked << " steps, worst " << worst_b << " (b), " << worst_V << " (V)");
@@ -130,22 +163,29 @@ TEST_CASE("attitude loop: psi_{k+1} = Phi_k psi_k along predictive rollouts, bot
       // ψ = Ω − QᵀΩ_d + k_l z_K is a difference of O(|Ω|) terms: its rounding is
       // ~ε(|Ω| + |Ω_d|) in absolute terms, so the relative test applies while |ψ| ≥ 1e-3.
       int checked = 0;
-      double worst = 0, worst_abs = 0;
+      double worst = 0, worst_abs = 0, worst_recorded = 0, worst_Phi = 0;
       for (long k = 0; k + 1 < res.rows; ++k) {
         const auto& r = ws.rows[k];
-        const double residual = (ws.rows[k + 1].psi - r.Phi * r.psi).norm();
+        const Psi now = psi_from_state(pb, r), next = psi_from_state(pb, ws.rows[k + 1]);
+        const double residual = (next.psi - now.Phi * now.psi).norm();
         const double scale = r.Omega.norm() + r.Omegad.norm() + ws.rows[k + 1].Omega.norm() +
                              ws.rows[k + 1].Omegad.norm();
         worst_abs = std::max(worst_abs, residual / (std::numeric_limits<double>::epsilon() * scale));
-        if (r.psi.norm() < 1e-3) continue;
-        worst = std::max(worst, residual / r.psi.norm());
+        worst_recorded = std::max(worst_recorded, (r.psi - now.psi).norm() / (std::numeric_limits<double>::epsilon() * scale));
+        if (now.psi.norm() < 1e-3) continue;
+        worst_Phi = std::max(worst_Phi, std::fabs(r.Phi - now.Phi));
+        worst = std::max(worst, residual / now.psi.norm());
         ++checked;
       }
       INFO(to_string(coupling) << ", kl = " << kl << ": checked " << checked << ", worst relative residual "
-                               << worst << ", worst residual in eps (|Omega| + |Omega_d|): " << worst_abs);
+                               << worst << ", worst residual in eps (|Omega| + |Omega_d|): " << worst_abs
+                               << "; recorded psi against (63), in eps (|Omega| + |Omega_d|): " << worst_recorded
+                               << ", recorded Phi against (69) while |psi| >= 1e-3: " << worst_Phi);
       CHECK(checked >= 3);
       CHECK(worst <= 1e-12);
       CHECK(worst_abs <= 64);
+      CHECK(worst_recorded <= 64);
+      CHECK(worst_Phi <= 1e-12);
     }
   }
 }

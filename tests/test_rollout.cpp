@@ -7,8 +7,10 @@
 
 #include "src/run_summary.hpp"
 #include "src/rollout.hpp"
+#include "tests/oracle_convert.hpp"
 
 using namespace ftstune;
+using test::to_o;
 
 namespace {
 Problem hover_problem() {
@@ -125,16 +127,23 @@ TEST_CASE("Lyapunov columns are the spec's functions of the recorded state", "[r
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   REQUIRE(rollout(pb, Scheme::discrete, ws).status == StatusCode::ok);
+  int morse_checked = 0;
   for (long k = 0; k < ws.steps; k += 7) {
     const auto& r = ws.rows[k];
     const Vec3d b_err = r.b - r.bd;
     CHECK(r.V_pos == Approx(0.5 * b_err.dot(pb.discrete.P * b_err)).epsilon(1e-12));
     const Mat3d Q = r.Rd.transpose() * r.R;
-    CHECK(r.V_morse == Approx(pb.discrete.kp * morse(Q, pb.discrete.K)).epsilon(1e-12).margin(1e-300));
+    // independent side: k_p Σ k_i (1 − Q_ii) as (66) prints it, Q formed in long double (accurate
+    // to ~1e-19 absolute, so to 1e-9 relative wherever V_morse is above the R's own rounding, ~1e-15)
+    const oracle::M3 Ql = oracle::transpose(to_o(r.Rd)) * to_o(r.R);
+    const double morse_direct = double(pb.discrete.kp * oracle::morse(Ql, to_o(pb.discrete.K)));
+    CHECK(r.V_morse == Approx(morse_direct).epsilon(1e-9).margin(1e-14));
+    if (morse_direct > 1e-6) ++morse_checked;
     CHECK(r.V_psi == Approx(0.5 * r.psi.dot(pb.plant.J * r.psi)).epsilon(1e-12));
     CHECK((r.omega - (r.Omega - Q.transpose() * r.Omegad)).norm() < 1e-12);
     CHECK(r.att_err == Approx(std::acos(std::clamp((Q.trace() - 1) / 2, -1.0, 1.0))).margin(1e-7));
   }
+  CHECK(morse_checked > 10);  // the relative test bit on most rows, not only the margin
 }
 
 TEST_CASE("every option runs: lagged, backward rates, literal torque, projection thrust", "[rollout]") {

@@ -16,6 +16,7 @@
 #include "exec/executor.hpp"
 #include "src/problem_io.hpp"
 #include "src/run_summary.hpp"
+#include "tests/oracle_convert.hpp"
 #include "tests/test_util.hpp"
 
 using namespace ftstune;
@@ -130,12 +131,27 @@ TEST_CASE("increments count against per-step floors: rounding-level wiggles are 
 }
 
 TEST_CASE("the paper's claims one by one on the paper problem: Theorem 5.3 fails while Table 1 holds", "[verify]") {
-  // dt = 0.01, underactuated: V has no positive increment, but V_att rises (k = 15), hidden by V_pos
+  // dt = 0.01, underactuated: V has no positive increment, but V_att rises, hidden by V_pos
   Problem pb;
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   const RolloutResult res = rollout(pb, Scheme::discrete, ws);
   REQUIRE(res.ok());
+  // independent side: the largest rise of V_att = ½ψᵀJψ + k_p<I − Q, K> and its step, by the
+  // test's own loop over the rows, with the Morse part as (66) prints it (long double Q)
+  long k_rise = -1;
+  double rise = 0;
+  auto V_att = [&](long k) {
+    const auto& r = ws.rows[k];
+    const oracle::M3 Q = oracle::transpose(test::to_o(r.Rd)) * test::to_o(r.R);
+    return r.psi.dot(pb.plant.J * r.psi) / 2 + double(pb.discrete.kp * oracle::morse(Q, test::to_o(pb.discrete.K)));
+  };
+  for (long k = 0; k + 1 < res.rows; ++k) {
+    const double dV = V_att(k + 1) - V_att(k);
+    if (dV > rise) rise = dV, k_rise = k;
+  }
+  INFO("largest rise of V_att: " << rise << " at k = " << k_rise);
+  REQUIRE(rise > 1e-6);  // far above rounding: a real rise
   const RunVerification v = analyze_run(pb, Scheme::discrete, "lgvi", res, ws);
   REQUIRE(v.claims.size() == 3);
   CHECK(v.claims[0].claim == "Theorem 4.2");
@@ -144,10 +160,11 @@ TEST_CASE("the paper's claims one by one on the paper problem: Theorem 5.3 fails
   CHECK(v.claims[2].claim == "Table 1");
   REQUIRE(v.claims[1].holds.has_value());
   CHECK_FALSE(*v.claims[1].holds);
-  CHECK_THAT(v.claims[1].evidence, Catch::Contains("at k = 15"));
+  CHECK_THAT(v.claims[1].evidence, Catch::Contains("at k = " + std::to_string(k_rise)));
   CHECK(*v.claims[2].holds);
   CHECK(v.components[0].inc.positive == 0);
-  CHECK(component(v, "V_att").inc.argmax_step == 15);
+  CHECK(component(v, "V_att").inc.argmax_step == k_rise);
+  CHECK(component(v, "V_att").inc.dV_max == Approx(rise).epsilon(1e-6));
   // the fitted α of V is outside (0, 1): shown, flagged, not used
   CHECK(v.components[0].fitted.available);
   CHECK_FALSE(v.components[0].fitted.alpha_in_unit_interval());
