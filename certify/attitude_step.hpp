@@ -117,7 +117,7 @@ void AttitudeStep<Tracking>::operator()(const T* x, T* g, T* V) const {
       const PlantT<T> plant{T(1), T(0), J_.template cast<T>()};
       const Mat3<T> Jinv = plant.J.inverse();  // encloses the exact J⁻¹ (a rollout rounds it)
       const Vec3<T> zero = Vec3<T>::Zero();
-      const AttitudeLawInput<T> in{Q, Qn, F, Omega, Od, Od_next};
+      const AttitudeLawInput<T> in{Q, Qn, F, Omega, Od, Od_next, false, zero};  // z_K(Q_k) computed by the law
       const DiscreteAttitudeOut<T> out = discrete_attitude_law(G, plant.J, in, dt);
       const RigidBodyState<T> xs{zero, zero, Q, Omega};
       const RigidBodyState<T> nx = lgvi_step(plant, Jinv, dt, xs, F, zero, out.tau, zero, zero);

@@ -1,8 +1,11 @@
-// Noise floors (src/noise_floor.hpp, docs/verification.md): they bound the difference between a
-// rollout's increments and those of the one-step map evaluated in long double from the same
-// stored state; 𝒱_l, whose exact identity (52)-(53) makes it fall, has no increment above its
-// floor in the issue's run; a planted 1e-9 relative increase is above it; the Morse part is
-// accurate near Q = I; the tuning cost counts increments against the floor.
+// Noise floors (src/noise_floor.hpp, docs/verification.md), each checked from both sides: sound
+// (it covers the rounding measured against long double) and tight (that rounding reaches a
+// stated share of it). Along runs: the increments against the long-double one-step map, each
+// row's evaluation, each stored state's rounding ρ against the long-double step from the row
+// before. Off runs: Q's entry rounding against a long-double product; the ψ and Morse floors
+// against that rounding at its worst signs; the V_ct floor against ρ in its worst direction.
+// Then: the paper's 64 ε reading against the floors, 𝒱_l's rises in the fully actuated loop,
+// the Morse part's accurate form, the tuning cost's count.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -210,6 +213,254 @@ TEST_CASE("the rounding constants of the floors: u is double's unit roundoff, Q'
   INFO("worst entry error of Q " << worst / kUnitRoundoff << " u; bound " << kAttitudeEntryRounding / kUnitRoundoff << " u");
   CHECK(worst <= kAttitudeEntryRounding);
   CHECK(worst >= kAttitudeEntryRounding / 5);
+}
+
+// The rounding a stored state carries (state_rounding: the plant's update and the law's share
+// in it) against the long-double one-step map from the previous stored state: the position and
+// velocity of row k differ from it by at most ρ_k (sound, every row, row 0 exact) and by a stated
+// share of ρ_k somewhere (tight: measured b 0.55-0.88, v 0.068-0.13). (Ω's share of Q's rounding
+// is carried by the ψ floor, not by ρ_Ω: it is not compared here.)
+TEST_CASE("a stored state's rounding bound against the long-double one-step map, row by row", "[floor]") {
+  for (const Problem& pb : {paper(0.01, 5, Coupling::underactuated, 0.5), paper(0.1, 50, Coupling::fully_actuated)}) {
+    const Run r = run(pb);
+    REQUIRE(r.res.ok());
+    const std::vector<StateRounding> rho = state_rounding(closed_loop_model(r.pb, Scheme::discrete), r.ws, r.res.rows, StateSource::lgvi);
+    REQUIRE(static_cast<long>(rho.size()) == r.res.rows);
+    CHECK(rho[0].b == 0);
+    CHECK(rho[0].v == 0);
+    CHECK(rho[0].Omega == 0);
+    const ClosedLoopModel<LD> m = closed_loop_model<LD>(r.pb, Scheme::discrete, r.pb.plant.cast<LD>(),
+                                                        r.pb.discrete.cast<LD>(), r.pb.continuous.cast<LD>());
+    const ClosedLoop<LD> loop(m, r.ws.ref);
+    double worst_b = 0, worst_v = 0;
+    long unsound = 0;
+    for (long k = 1; k < r.res.rows; ++k) {
+      const StepRecord<double>& a = r.ws.rows[k - 1];
+      const StepRecord<double>& b = r.ws.rows[k];
+      RigidBodyState<LD> x{a.b.cast<LD>(), a.v.cast<LD>(), a.R.cast<LD>(), a.Omega.cast<LD>()};
+      StepRecord<LD> row;
+      ControllerMemory<LD> mem;
+      StepFailure<LD> fail;
+      Vec3<LD> force;
+      Mat3<LD> F, R1;
+      row.v = x.v;
+      loop.control(k - 1, x, mem, row, force, F, R1, fail);
+      REQUIRE(fail.status.ok());
+      const Vec3<LD> zero = Vec3<LD>::Zero();
+      const RigidBodyState<LD> xn = lgvi_step(m.plant, m.J_inv, m.dt, x, F, force, row.tau, zero, zero);
+      const double eb = static_cast<double>((b.b.cast<LD>() - xn.b).norm());
+      const double ev = static_cast<double>((b.v.cast<LD>() - xn.v).norm());
+      unsound += (eb > rho[k].b) + (ev > rho[k].v);
+      if (rho[k].b > 0) worst_b = std::max(worst_b, eb / rho[k].b);
+      if (rho[k].v > 0) worst_v = std::max(worst_v, ev / rho[k].v);
+    }
+    INFO("dt " << pb.scenario.dt << ", " << to_string(pb.options.coupling) << ": worst error / rho: b " << worst_b
+               << ", v " << worst_v);
+    CHECK(unsound == 0);
+    CHECK(worst_b >= 0.25);
+    CHECK(worst_v >= 0.03);
+  }
+}
+
+// ν_k bounds the rounding of evaluating V at the stored state x_k on its own (docs/verification.md):
+// each row's V_pos, 𝒱_l, ½ψᵀJψ and Morse part against the same functions in long double at that
+// row's stored state (the position law in long double; ψ and the Morse part from the row's R_d),
+// every row, the first and the last included.
+TEST_CASE("every row's floor covers the rounding of evaluating its V there, the last row included", "[floor]") {
+  for (const Problem& pb : {paper(0.01, 5, Coupling::underactuated, 0.5), paper(0.1, 50, Coupling::fully_actuated)}) {
+    const Run r = run(pb);
+    REQUIRE(r.res.ok());
+    const ClosedLoopModel<LD> m = closed_loop_model<LD>(r.pb, Scheme::discrete, r.pb.plant.cast<LD>(),
+                                                        r.pb.discrete.cast<LD>(), r.pb.continuous.cast<LD>());
+    const ClosedLoop<LD> loop(m, r.ws.ref);
+    const DiscreteGainsT<LD> g = r.pb.discrete.cast<LD>();
+    const Mat3<LD> J = r.pb.plant.J.cast<LD>();
+    long unsound = 0, last_nonzero = 0;
+    const long last = r.res.rows - 1;
+    for (long k = 0; k <= last; ++k) {
+      const StepRecord<double>& a = r.ws.rows[k];
+      RigidBodyState<LD> x{a.b.cast<LD>(), a.v.cast<LD>(), a.R.cast<LD>(), a.Omega.cast<LD>()};
+      StepRecord<LD> row;
+      ControllerMemory<LD> mem;
+      StepFailure<LD> fail;
+      Vec3<LD> force;
+      Mat3<LD> F, R1;
+      row.v = x.v;
+      loop.control(k, x, mem, row, force, F, R1, fail);
+      REQUIRE(fail.status.ok());
+      const Mat3<LD> Q = a.Rd.cast<LD>().transpose() * x.R;
+      const Vec3<LD> psi = x.Omega - Q.transpose() * a.Omegad.cast<LD>() + g.kl * z_K(s_K(Q, g.K), g.q());  // (63)
+      const double e[4] = {static_cast<double>(std::fabs(LD(a.V_pos) - row.V_pos)),
+                           static_cast<double>(std::fabs(LD(a.V_l) - row.V_l)),
+                           static_cast<double>(std::fabs(LD(a.V_psi) - psi.dot(J * psi) / 2)),
+                           static_cast<double>(std::fabs(LD(a.V_morse) - g.kp * morse(Q, g.K)))};
+      const LyapunovFloor& f = r.floors[k];
+      const double nu[4] = {f.pos, f.l, f.psi, f.morse};
+      for (int c = 0; c < 4; ++c) {
+        unsound += e[c] > nu[c];
+        if (k == last) last_nonzero += e[c] > 0;
+      }
+    }
+    INFO("dt " << pb.scenario.dt << ", " << to_string(pb.options.coupling));
+    CHECK(unsound == 0);
+    CHECK(last_nonzero > 0);  // the last row has rounding to cover
+  }
+}
+
+namespace {
+
+/// max over the 512 sign patterns of E (E_ij = ±e) of |W(Q + E) − W(Q)|, in long double: the
+/// worst change of W when each entry of Q carries an error of e (to first order the worst case
+/// over |E_ij| ≤ e is at a vertex).
+template <class W>
+double worst_entry_perturbation(const Mat3d& Q, double e, W value) {
+  const Mat3<LD> Ql = Q.cast<LD>();
+  const LD base = value(Ql);
+  double worst = 0;
+  for (int pattern = 0; pattern < 512; ++pattern) {
+    Mat3<LD> P = Ql;
+    for (int j = 0; j < 9; ++j) P(j) += (pattern >> j & 1) ? LD(e) : LD(-e);
+    worst = std::max(worst, static_cast<double>(std::fabs(value(P) - base)));
+  }
+  return worst;
+}
+
+}  // namespace
+
+// The ψ and Morse floors propagate an error of kAttitudeEntryRounding in each entry of Q (the
+// previous test bounds that error from both sides). Here the test gives Q exactly such an error,
+// with the signs that hurt most, and measures the change of ½ψᵀJψ and k_p<I − Q, K> in long
+// double: the floor must cover it (sound) and it must reach a stated share of the floor (tight:
+// measured 0.33 for ψ, 0.99 for the Morse part's accurate form, 0.78 for its direct form).
+TEST_CASE("the psi and Morse floors against Q's entry rounding at its worst signs: sound and tight", "[floor]") {
+  const Problem pb;
+  const Mat3d J = pb.plant.J;
+  const FloorConstants fc = floor_constants(Mat3d::Identity(), J);
+  const double eQ = kAttitudeEntryRounding;
+  test::Rng rng{11};
+  double psi_worst = 0, accurate_worst = 0, direct_worst = 0;
+  for (int i = 0; i < 300; ++i) {
+    DiscreteGains g = pb.discrete;
+    g.kl = i % 3 == 0 ? 0.01 : i % 3 == 1 ? 0.5 : 1.0;
+    const double angle = 0.05 + 2.9 * (i % 50) / 50.0;  // c = (tr Q − 1)/2 > 0 below π/2: the accurate form
+    const Mat3d Q = so3_exp(Vec3d(angle * rng.vec(1.0).normalized()));
+    const Vec3d Omega = rng.vec(2.0), Omegad = rng.vec(2.0);
+    // ½ψᵀJψ, ψ = Ω − QᵀΩ_d + k_l z_K(s_K(Q)) (63), with Ω and Ω_d exact (ρ = 0)
+    auto V_psi = [&](const Mat3<LD>& P) {
+      const Vec3<LD> psi = Omega.cast<LD>() - P.transpose() * Omegad.cast<LD>() +
+                           LD(g.kl) * z_K(s_K(P, Vec3<LD>(g.K.cast<LD>())), LD(g.q()));
+      return psi.dot(J.cast<LD>() * psi) / 2;
+    };
+    const Vec3d omega = Omega - Q.transpose() * Omegad, s = s_K(Q, g.K);
+    const Vec3d psi = omega + g.kl * z_K(s, g.q());
+    const double Vp = psi.dot(J * psi) / 2;
+    const double nu_psi = psi_floor(psi, omega, s, g.kl, g.q(), g.K.maxCoeff(), Omegad, Vp, StateRounding{}, fc);
+    const double d_psi = worst_entry_perturbation(Q, eQ, V_psi);
+    // k_p<I − Q, K> as morse() evaluates it, in both of its forms
+    auto V_morse = [&](const Mat3<LD>& P) { return LD(g.kp) * morse(P, Vec3<LD>(g.K.cast<LD>())); };
+    const double U = morse(Q, g.K);
+    const double nu_morse = morse_floor(Q, g.K, g.kp, U);
+    const double d_morse = worst_entry_perturbation(Q, eQ, V_morse);
+    INFO("angle " << angle << ", kl " << g.kl << ": psi " << d_psi / nu_psi << ", morse " << d_morse / nu_morse
+                  << " of the floor");
+    REQUIRE(d_psi <= nu_psi);  // sound
+    REQUIRE(d_morse <= nu_morse);
+    psi_worst = std::max(psi_worst, d_psi / nu_psi);
+    double& morse_worst = Q.trace() > 1 ? accurate_worst : direct_worst;  // c > 0: the accurate form
+    morse_worst = std::max(morse_worst, d_morse / nu_morse);
+  }
+  INFO("worst share of the floor reached: psi " << psi_worst << ", morse accurate " << accurate_worst << ", direct "
+                                                << direct_worst);
+  CHECK(psi_worst >= 0.2);  // tight
+  CHECK(accurate_worst >= 0.5);
+  CHECK(direct_worst >= 0.5);
+}
+
+// The V_ct floor propagates the rounding ρ a stored state carries (|δb̃| ≤ ρ_b, |δṽ| ≤ ρ_v). The
+// largest change of V_ct = ½b̃ᵀb̃ + σᵀσ/(2κ_t), σ = ṽ + κ_t b̃/(b̃ᵀb̃)^q, over those balls is
+// |∇_b V| ρ_b + |∇_v V| ρ_v to first order; the gradient by central differences in long double. The
+// floor must cover it (sound) and it must reach a stated share of the floor (tight: measured 0.81).
+TEST_CASE("the V_ct floor against the state's rounding in its worst direction: sound and tight", "[floor]") {
+  const Problem pb;
+  const double kt = pb.continuous.kt, q = pb.continuous.q();
+  auto V_ct = [&](const Vec3<LD>& b, const Vec3<LD>& v) {
+    const LD x = b.squaredNorm();
+    const Vec3<LD> sigma = v + LD(kt) * b / std::pow(x, LD(q));
+    return b.squaredNorm() / 2 + sigma.squaredNorm() / (2 * LD(kt));
+  };
+  test::Rng rng{13};
+  double worst = 0;
+  for (int i = 0; i < 300; ++i) {
+    const double scale = std::pow(10.0, -(i % 6));  // |b̃| from ~1 m down to ~1e-5 m
+    const Vec3d b = rng.vec(scale), v = rng.vec(scale);
+    const Vec3<LD> bl = b.cast<LD>(), vl = v.cast<LD>();
+    const LD h = LD(1e-6) * LD(scale);
+    Vec3<LD> gb, gv;
+    for (int j = 0; j < 3; ++j) {
+      const Vec3<LD> e = Vec3<LD>::Unit(j) * h;
+      gb(j) = (V_ct(bl + e, vl) - V_ct(bl - e, vl)) / (2 * h);
+      gv(j) = (V_ct(bl, vl + e) - V_ct(bl, vl - e)) / (2 * h);
+    }
+    const StateRounding rho{1e-9 * scale, 1e-9 * scale, 0};  // far above u|b̃|: the propagation dominates
+    const double x = b.squaredNorm(), xq = pow_q(x, q);
+    const Vec3d sigma = v + kt * b / xq;
+    const double V = b.squaredNorm() / 2 + sigma.squaredNorm() / (2 * kt);
+    const double nu = continuous_translational_floor(b, v, sigma, xq, q, kt, V, rho);
+    const double change = static_cast<double>(gb.norm() * LD(rho.b) + gv.norm() * LD(rho.v));
+    INFO("|b| " << b.norm() << ": worst change / floor " << change / nu);
+    REQUIRE(change <= nu);  // sound
+    worst = std::max(worst, change / nu);
+  }
+  INFO("worst share of the floor reached " << worst);
+  CHECK(worst >= 0.4);  // tight
+}
+
+// kRoundingFactor sets the paper's reading "negligible (to machine precision)": ΔV_max within
+// 64 ε of the run's largest V. It is a convention, not a bound, but it must be of the size of what
+// rounding can produce: the largest threshold ν_k + ν_{k+1} of the (sound, tight) floors over the
+// paper's runs, measured 18-91 ε V_max, lies within a factor 8 of it either way. The k_l = 0.5 run's
+// rounding-level ΔV_max (README: 2.2e-15, computed here from the rows: 2.2 ε V_max) reads as rounding,
+// the sampled continuous scheme's rise does not.
+TEST_CASE("the paper's 'machine precision' reading (64 eps of the run's largest V) against the floors and the rows",
+          "[floor]") {
+  double largest_floor = 0, smallest_floor = INFINITY;
+  for (const Problem& pb : {paper(0.01, 5, Coupling::underactuated, 0.5), paper(0.01, 5, Coupling::underactuated, 1.0),
+                            paper(0.01, 5, Coupling::fully_actuated), paper(0.05, 25, Coupling::fully_actuated),
+                            paper(0.1, 50, Coupling::fully_actuated), paper(0.05, 25, Coupling::underactuated, 0.5)}) {
+    const Run r = run(pb);
+    REQUIRE(r.res.ok());
+    const RunSummary s = summarize(r.pb, Scheme::discrete, r.res, r.ws);
+    const double floor_share = s.total.noise_floor_max / (kEps * s.total.V_max);
+    largest_floor = std::max(largest_floor, floor_share);
+    smallest_floor = std::min(smallest_floor, floor_share);
+  }
+  INFO("largest threshold over a run: " << smallest_floor << " to " << largest_floor << " eps V_max; kRoundingFactor "
+                                        << kRoundingFactor);
+  CHECK(largest_floor >= kRoundingFactor / 8);
+  CHECK(largest_floor <= kRoundingFactor * 8);
+  CHECK(smallest_floor >= kRoundingFactor / 8);
+
+  const Problem pb = paper(0.01, 5, Coupling::underactuated, 0.5);
+  const Run r = run(pb);
+  REQUIRE(r.res.ok());
+  double dV = 0, V_max = 0;
+  for (long k = 0; k + 1 < r.res.rows; ++k) {
+    const double Va = r.ws.rows[k].V(), Vb = r.ws.rows[k + 1].V();  // (97) = (35) + (66)
+    dV = std::max(dV, Vb - Va);
+    V_max = std::max({V_max, std::fabs(Va), std::fabs(Vb)});
+  }
+  INFO("dV_max " << dV << ", V_max " << V_max << ": " << dV / (kEps * V_max) << " eps of V_max");
+  const RunSummary s = summarize(r.pb, Scheme::discrete, r.res, r.ws);
+  CHECK(s.total.dV_max == dV);
+  CHECK(s.total.V_max == V_max);
+  CHECK(dV > 0);
+  CHECK(dV <= kRoundingFactor * kEps * V_max);
+  CHECK(s.total.rounding_level_of_run());
+  const Run c = run(pb, Scheme::continuous);
+  REQUIRE(c.res.ok());
+  const RunSummary sc = summarize(c.pb, Scheme::continuous, c.res, c.ws);
+  CHECK(sc.total.dV_max > 1e6 * kRoundingFactor * kEps * sc.total.V_max);
+  CHECK(!sc.total.rounding_level_of_run());
 }
 
 TEST_CASE("fully actuated, dt = 0.1, T = 50: V_l has no significant positive increment, a planted 1e-9 is",

@@ -102,6 +102,12 @@ std::vector<Case> cases() {
   Case settled{"settles (kl = 0.5)", Problem{}, Scheme::discrete};
   settled.pb.discrete.kl = 0.5;
   out.push_back(settled);
+  Case at_rest{"hovering 1 mm off the point (inside the tolerance from step 0)", Problem{}, Scheme::discrete};
+  at_rest.pb.scenario.reference.kind = TrajectoryKind::hover;
+  at_rest.pb.scenario.reference.point = Vec3d(0, 0, 1);
+  at_rest.pb.scenario.b0 = Vec3d(0.001, 0, 1);
+  at_rest.pb.scenario.tf = 1;
+  out.push_back(at_rest);
   return out;
 }
 
@@ -109,7 +115,7 @@ std::vector<Case> cases() {
 
 TEST_CASE("the run summary's figures equal an oracle computed from the rows by their definitions", "[summary]") {
   bool extreme_at_0 = false, extreme_at_last = false, extreme_inside = false, some_clipped = false, some_failed = false,
-       some_settled = false;
+       some_settled = false, settled_at_0 = false;
   for (const Case& c : cases()) {
     INFO(c.name);
     RolloutWorkspace<double> ws;
@@ -144,13 +150,16 @@ TEST_CASE("the run summary's figures equal an oracle computed from the rows by t
     some_clipped = some_clipped || o.clipped > 0;
     some_failed = some_failed || !res.ok();
     some_settled = some_settled || !std::isnan(o.settling_time);
+    settled_at_0 = settled_at_0 || o.settling_time == ws.rows[0].t;
   }
   // the cases cover what the figures can get wrong: an extreme at either end and inside, a
-  // failed run (its last row is a state row), saturation, a settling time
+  // failed run (its last row is a state row), saturation, a settling time inside the run and
+  // one at t_0 (settled from the first row on)
   CHECK(extreme_at_0);
   CHECK(extreme_at_last);
   CHECK(extreme_inside);
   CHECK(some_clipped);
   CHECK(some_failed);
   CHECK(some_settled);
+  CHECK(settled_at_0);
 }
