@@ -66,6 +66,18 @@ inline M3 expm(const V3& w) {
   return identity() + A * W + B * (W * W);
 }
 
+/// The desired attitude from the force (sections 2.2 and 8): b3d = φ/|φ|,
+/// b2d = (b3d × b1c)/|b3d × b1c|, R_d = [b2d × b3d, b2d, b3d] (columns).
+inline M3 desired_attitude(const V3& phi, const V3& heading) {
+  const V3 b3 = phi / norm(phi);
+  const V3 c = cross(b3, heading);
+  const V3 b2 = c / norm(c);
+  const V3 b1 = cross(b2, b3);
+  M3 Rd;
+  for (int i = 0; i < 3; ++i) Rd(i, 0) = b1[i], Rd(i, 1) = b2[i], Rd(i, 2) = b3[i];
+  return Rd;
+}
+
 struct DiscreteGains {
   Real p, beta, kappa, kl, Gamma;
   M3 P;

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "src/attitude_law.hpp"
+#include "src/desired_attitude.hpp"
 #include "src/plant.hpp"
 #include "src/position_law.hpp"
 #include "src/rollout.hpp"
@@ -199,6 +200,25 @@ void check_rows_against_oracle(const Case& cs) {
   CHECK(worst_state <= 1e-14);
 }
 }  // namespace
+
+// The desired attitude: R_d e3 along φ and R_d e1 turned towards the heading b1c (its projection
+// on b1c positive: the yaw the user asked for, not π away), at random forces and headings.
+TEST_CASE("the desired attitude equals the oracle's [b2 x b3, b2, b3] and points R_d e1 at the heading", "[oracle]") {
+  test::Rng rng{21};
+  double worst = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Vec3d phi = Vec3d(0, 0, 10) + rng.vec(i % 2 ? 8.0 : 1.0);
+    const Vec3d heading = i % 4 == 0 ? Vec3d(1, 0, 0) : Vec3d(rng.vec(1.0));
+    const DesiredAttitude<double> d = desired_attitude(phi, heading);
+    REQUIRE(d.status.ok());
+    const Mat3d Rd = to_e(oracle::desired_attitude(to_o(phi), to_o(heading)));
+    worst = std::max(worst, (d.Rd - Rd).norm());
+    const Vec3d b3 = phi.normalized();
+    CHECK(d.Rd.col(0).dot(heading - heading.dot(b3) * b3) > 0);  // b1 towards the heading's part normal to b3
+  }
+  INFO("worst |R_d src - R_d oracle|_F " << worst);
+  CHECK(worst <= 1e-14);
+}
 
 TEST_CASE("every step of closed-loop rollouts follows the oracle's law and plant", "[oracle]") {
   for (const Case& cs : {Case{"discrete, underactuated", Scheme::discrete, Coupling::underactuated, 0.01},
