@@ -5,10 +5,12 @@
 # before you stop on a change to src/, verify/ or campaign/ and record the result in
 # docs/testing.md. Usage:
 #   scripts/mutation-smoke.sh [--scratch DIR] [--only NAME[,NAME...]] [--list] [--timeout S]
+#                             [--mutants FILE] [--jobs N]
+# (--scratch defaults to $FTSTUNE_MUTATION_DIR, else /tmp/ftstune-mutation)
 # Exit status: 0 when every mutant is killed, 1 when one survives or does not compile, 2 on
 # a usage or setup error (the unmutated suite must pass first).
 set -euo pipefail
-cd "$(dirname "$0")/.."
+
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
-exec "$py" scripts/mutation_smoke.py "$@"
+exec "$py" "$(dirname "$0")/mutation_smoke.py" "$@"

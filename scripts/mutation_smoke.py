@@ -86,7 +86,7 @@ def check_applies(mutants, src):
         if not p.is_file():
             bad.append(f"{m.name}: {m.path} does not exist")
             continue
-        count = p.read_text().count(m.old)
+        count = p.read_bytes().count(m.old.encode())
         if count != 1:
             bad.append(f"{m.name}: the old text occurs {count} times in {m.path} (must be once): {m.old.strip()}")
     if bad:
@@ -144,6 +144,9 @@ def main():
     mutants = parse_mutants(Path(args.mutants).read_text(), args.mutants)
     if args.only:
         wanted = [w for w in args.only.split(",") if w]
+        if not wanted:
+            print("--only: an empty selection", file=sys.stderr)
+            return 2
         unknown = [w for w in wanted if w not in {m.name for m in mutants}]
         if unknown:
             print(f"--only: no mutant named {', '.join(unknown)}", file=sys.stderr)
@@ -159,6 +162,7 @@ def main():
 
     scratch = Path(args.scratch).resolve()
     src, build, logs = scratch / "src", scratch / "build", scratch / "logs"
+    revision = tree_revision()  # what the copy holds, recorded before it is taken
     copy_tree(src)
     check_applies(mutants, src)
     logs.mkdir(parents=True, exist_ok=True)
@@ -183,12 +187,15 @@ def main():
     print(f"unmutated suite passes ({time.time() - t0:.0f} s); {len(mutants)} mutants", flush=True)
 
     outcomes = []
+    report_path = scratch / "results.md"
+    header = f"{revision}, {'only ' + args.only if args.only else 'every mutant'}"
     for i, m in enumerate(mutants, 1):
         path = src / m.path
-        original = path.read_text()
+        original = path.read_bytes()
         t0 = time.time()
+        o = None
         try:
-            path.write_text(original.replace(m.old, m.new, 1))
+            path.write_bytes(original.replace(m.old.encode(), m.new.encode(), 1))
             if binary.exists():
                 binary.unlink()
             if run(build_cmd, logs / f"{m.name}-build.log") != 0:
@@ -203,13 +210,19 @@ def main():
                 if rc is None:
                     o = Outcome(m, "timeout", failing)
                 elif rc != 0 or failing:
-                    o = Outcome(m, "killed", failing or [f"(exit {rc}, no report: a crash)"])
+                    why = "no report: a crash" if failing_cases(report) is None else "no failing case reported"
+                    o = Outcome(m, "killed", failing or [f"(exit {rc}, {why})"])
                 else:
                     o = Outcome(m, "survived")
         finally:
-            path.write_text(original)  # new mtime: the dependents rebuild (from ccache) next time
+            # a stillborn mutant may leave objects built from it seconds ago: let the clock move
+            # past them, so the restored file is newer and they rebuild (from ccache) next time
+            if o is None or o.status == "stillborn":
+                time.sleep(1.5)
+            path.write_bytes(original)
         o.seconds = time.time() - t0
         outcomes.append(o)
+        write_report(report_path, header, outcomes, time.time() - started, len(mutants))
         shown = "; ".join(o.failing[:3]) + (f" (+{len(o.failing) - 3})" if len(o.failing) > 3 else "")
         print(f"[{i}/{len(mutants)}] {m.name:28s} {o.status:9s} {o.seconds:5.0f} s  {shown}", flush=True)
 
@@ -217,7 +230,7 @@ def main():
     killed = [o for o in viable if o.status in ("killed", "timeout")]
     survivors = [o for o in viable if o.status == "survived"]
     stillborn = [o for o in outcomes if o.status == "stillborn"]
-    write_report(scratch / "results.md", outcomes, time.time() - started)
+
     print(f"\nkilled {len(killed)} of {len(viable)}")
     for o in survivors:
         print(f"  survived: {o.mutant.name} ({o.mutant.path}): {o.mutant.why}")
@@ -227,12 +240,21 @@ def main():
     return 0 if not survivors and not stillborn else 1
 
 
-def write_report(path, outcomes, seconds):
+def tree_revision():
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True,
                            text=True).stdout.strip()
-    lines = [f"Run {time.strftime('%Y-%m-%d')} on {rev}{' (with uncommitted changes)' if dirty else ''}, "
-             f"{seconds / 60:.0f} min, -O1 -DNDEBUG, {os.cpu_count()} cores.", "",
+    return rev + (" (with uncommitted changes)" if dirty else "")
+
+
+def write_report(path, header, outcomes, seconds, total):
+    """The table so far (rewritten after each mutant: an interrupted run says how far it got)."""
+    done = "" if len(outcomes) == total else f", interrupted after {len(outcomes)} of {total}"
+    killed = sum(o.status in ("killed", "timeout") for o in outcomes)
+    viable = sum(o.status != "stillborn" for o in outcomes)
+    lines = [f"Run {time.strftime('%Y-%m-%d')} on {header}{done}: killed {killed} of {viable}, "
+             f"{seconds / 60:.0f} min, Release -O1 -DNDEBUG (rollout.cpp and the batch kernels -O3), "
+             f"{os.cpu_count()} cores.", "",
              "| mutant | file | what it breaks | result | killed by (first three) |", "|---|---|---|---|---|"]
     def cell(text):
         return text.replace("|", "\\|")
@@ -244,4 +266,10 @@ def write_report(path, outcomes, seconds):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except SystemExit as e:
+        if isinstance(e.code, str):  # a setup error's message (parse errors, mutants that no longer apply)
+            print(e.code, file=sys.stderr)
+            sys.exit(2)
+        raise

@@ -234,6 +234,7 @@ TEST_CASE("a stored state's rounding bound against the long-double one-step map,
     const ClosedLoop<LD> loop(m, r.ws.ref);
     double worst_b = 0, worst_v = 0;
     long unsound = 0;
+    double row1_error = 0;  // the first update rounds (v_1 = v_0 + Δt g e3 − Δt f/m): ρ_1 must cover it
     for (long k = 1; k < r.res.rows; ++k) {
       const StepRecord<double>& a = r.ws.rows[k - 1];
       const StepRecord<double>& b = r.ws.rows[k];
@@ -251,12 +252,14 @@ TEST_CASE("a stored state's rounding bound against the long-double one-step map,
       const double eb = static_cast<double>((b.b.cast<LD>() - xn.b).norm());
       const double ev = static_cast<double>((b.v.cast<LD>() - xn.v).norm());
       unsound += (eb > rho[k].b) + (ev > rho[k].v);
+      if (k == 1) row1_error = eb + ev;
       if (rho[k].b > 0) worst_b = std::max(worst_b, eb / rho[k].b);
       if (rho[k].v > 0) worst_v = std::max(worst_v, ev / rho[k].v);
     }
     INFO("dt " << pb.scenario.dt << ", " << to_string(pb.options.coupling) << ": worst error / rho: b " << worst_b
                << ", v " << worst_v);
     CHECK(unsound == 0);
+    CHECK(row1_error > 0);
     CHECK(worst_b >= 0.25);
     CHECK(worst_v >= 0.03);
   }
@@ -265,7 +268,9 @@ TEST_CASE("a stored state's rounding bound against the long-double one-step map,
 // ν_k bounds the rounding of evaluating V at the stored state x_k on its own (docs/verification.md):
 // each row's V_pos, 𝒱_l, ½ψᵀJψ and Morse part against the same functions in long double at that
 // row's stored state (the position law in long double; ψ and the Morse part from the row's R_d),
-// every row, the first and the last included.
+// every row, the first and the last included. A soundness check only: past row 0 the floors also
+// carry the state's rounding ρ, so it mostly guards row 0 and a row left without a floor (the
+// tests above and below measure tightness).
 TEST_CASE("every row's floor covers the rounding of evaluating its V there, the last row included", "[floor]") {
   for (const Problem& pb : {paper(0.01, 5, Coupling::underactuated, 0.5), paper(0.1, 50, Coupling::fully_actuated)}) {
     const Run r = run(pb);
@@ -328,7 +333,7 @@ double worst_entry_perturbation(const Mat3d& Q, double e, W value) {
 }  // namespace
 
 // The ψ and Morse floors propagate an error of kAttitudeEntryRounding in each entry of Q (the
-// previous test bounds that error from both sides). Here the test gives Q exactly such an error,
+// rounding-constants test above bounds that error from both sides). Here the test gives Q exactly such an error,
 // with the signs that hurt most, and measures the change of ½ψᵀJψ and k_p<I − Q, K> in long
 // double: the floor must cover it (sound) and it must reach a stated share of the floor (tight:
 // measured 0.33 for ψ, 0.99 for the Morse part's accurate form, 0.78 for its direct form).
@@ -419,8 +424,8 @@ TEST_CASE("the V_ct floor against the state's rounding in its worst direction: s
 // 64 ε of the run's largest V. It is a convention, not a bound, but it must be of the size of what
 // rounding can produce: the largest threshold ν_k + ν_{k+1} of the (sound, tight) floors over the
 // paper's runs, measured 18-91 ε V_max, lies within a factor 8 of it either way. The k_l = 0.5 run's
-// rounding-level ΔV_max (README: 2.2e-15, computed here from the rows: 2.2 ε V_max) reads as rounding,
-// the sampled continuous scheme's rise does not.
+// rounding-level ΔV_max (README: 2.2e-15; measured 2.2 ε V_max, computed here from the rows) reads
+// as rounding, the sampled continuous scheme's rise does not.
 TEST_CASE("the paper's 'machine precision' reading (64 eps of the run's largest V) against the floors and the rows",
           "[floor]") {
   double largest_floor = 0, smallest_floor = INFINITY;

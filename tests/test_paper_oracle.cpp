@@ -201,8 +201,9 @@ void check_rows_against_oracle(const Case& cs) {
 }
 }  // namespace
 
-// The desired attitude: R_d e3 along φ and R_d e1 turned towards the heading b1c (its projection
-// on b1c positive: the yaw the user asked for, not π away), at random forces and headings.
+// The desired attitude against the oracle's construction, and against what it means: R_d e3 = φ/|φ|
+// and R_d e1 = the heading b1c's part normal to it, normalised (the yaw the user asked for, not π
+// away), at random forces and headings.
 TEST_CASE("the desired attitude equals the oracle's [b2 x b3, b2, b3] and points R_d e1 at the heading", "[oracle]") {
   test::Rng rng{21};
   double worst = 0;
@@ -213,8 +214,10 @@ TEST_CASE("the desired attitude equals the oracle's [b2 x b3, b2, b3] and points
     REQUIRE(d.status.ok());
     const Mat3d Rd = to_e(oracle::desired_attitude(to_o(phi), to_o(heading)));
     worst = std::max(worst, (d.Rd - Rd).norm());
-    const Vec3d b3 = phi.normalized();
-    CHECK(d.Rd.col(0).dot(heading - heading.dot(b3) * b3) > 0);  // b1 towards the heading's part normal to b3
+    // independent of both constructions: R_d e1 is the heading's part normal to b3, normalised
+    const Vec3d b3 = phi.normalized(), h_perp = heading - heading.dot(b3) * b3;
+    CHECK((d.Rd.col(0) - h_perp.normalized()).norm() <= 1e-14);
+    CHECK((d.Rd.col(2) - b3).norm() <= 1e-15);
   }
   INFO("worst |R_d src - R_d oracle|_F " << worst);
   CHECK(worst <= 1e-14);
