@@ -136,6 +136,30 @@ std::pair<double, double> attitude_error_ratio(const Run& r) {
   return {worst_psi, worst_morse};
 }
 
+/// The closed loop in long double with the run's problem, gains and reference samples.
+ClosedLoopModel<LD> long_double_model(const Run& r, Scheme scheme) {
+  return closed_loop_model<LD>(r.pb, scheme, r.pb.plant.cast<LD>(), r.pb.discrete.cast<LD>(),
+                               r.pb.continuous.cast<LD>());
+}
+
+/// The law in long double at a stored row's state x_k: that state, the law's record and its command.
+struct LongDoubleControl {
+  RigidBodyState<LD> x;
+  StepRecord<LD> row;
+  Vec3<LD> force;
+  Mat3<LD> F;
+};
+LongDoubleControl long_double_control(const ClosedLoop<LD>& loop, long k, const StepRecord<double>& a) {
+  LongDoubleControl c{{a.b.cast<LD>(), a.v.cast<LD>(), a.R.cast<LD>(), a.Omega.cast<LD>()}, {}, {}, {}};
+  ControllerMemory<LD> mem;
+  StepFailure<LD> fail;
+  Mat3<LD> R1;
+  c.row.v = c.x.v;
+  loop.control(k, c.x, mem, c.row, c.force, c.F, R1, fail);
+  REQUIRE(fail.status.ok());
+  return c;
+}
+
 std::vector<double> column(const Run& r, double StepRecord<double>::*field) {
   std::vector<double> v;
   for (long k = 0; k < r.res.rows; ++k) v.push_back(r.ws.rows[k].*field);
@@ -229,8 +253,7 @@ TEST_CASE("a stored state's rounding bound against the long-double one-step map,
     CHECK(rho[0].b == 0);
     CHECK(rho[0].v == 0);
     CHECK(rho[0].Omega == 0);
-    const ClosedLoopModel<LD> m = closed_loop_model<LD>(r.pb, Scheme::discrete, r.pb.plant.cast<LD>(),
-                                                        r.pb.discrete.cast<LD>(), r.pb.continuous.cast<LD>());
+    const ClosedLoopModel<LD> m = long_double_model(r, Scheme::discrete);
     const ClosedLoop<LD> loop(m, r.ws.ref);
     double worst_b = 0, worst_v = 0;
     long unsound = 0;
@@ -238,17 +261,9 @@ TEST_CASE("a stored state's rounding bound against the long-double one-step map,
     for (long k = 1; k < r.res.rows; ++k) {
       const StepRecord<double>& a = r.ws.rows[k - 1];
       const StepRecord<double>& b = r.ws.rows[k];
-      RigidBodyState<LD> x{a.b.cast<LD>(), a.v.cast<LD>(), a.R.cast<LD>(), a.Omega.cast<LD>()};
-      StepRecord<LD> row;
-      ControllerMemory<LD> mem;
-      StepFailure<LD> fail;
-      Vec3<LD> force;
-      Mat3<LD> F, R1;
-      row.v = x.v;
-      loop.control(k - 1, x, mem, row, force, F, R1, fail);
-      REQUIRE(fail.status.ok());
+      const LongDoubleControl c = long_double_control(loop, k - 1, a);
       const Vec3<LD> zero = Vec3<LD>::Zero();
-      const RigidBodyState<LD> xn = lgvi_step(m.plant, m.J_inv, m.dt, x, F, force, row.tau, zero, zero);
+      const RigidBodyState<LD> xn = lgvi_step(m.plant, m.J_inv, m.dt, c.x, c.F, c.force, c.row.tau, zero, zero);
       const double eb = static_cast<double>((b.b.cast<LD>() - xn.b).norm());
       const double ev = static_cast<double>((b.v.cast<LD>() - xn.v).norm());
       unsound += (eb > rho[k].b) + (ev > rho[k].v);
@@ -275,8 +290,7 @@ TEST_CASE("every row's floor covers the rounding of evaluating its V there, the 
   for (const Problem& pb : {paper(0.01, 5, Coupling::underactuated, 0.5), paper(0.1, 50, Coupling::fully_actuated)}) {
     const Run r = run(pb);
     REQUIRE(r.res.ok());
-    const ClosedLoopModel<LD> m = closed_loop_model<LD>(r.pb, Scheme::discrete, r.pb.plant.cast<LD>(),
-                                                        r.pb.discrete.cast<LD>(), r.pb.continuous.cast<LD>());
+    const ClosedLoopModel<LD> m = long_double_model(r, Scheme::discrete);
     const ClosedLoop<LD> loop(m, r.ws.ref);
     const DiscreteGainsT<LD> g = r.pb.discrete.cast<LD>();
     const Mat3<LD> J = r.pb.plant.J.cast<LD>();
@@ -284,17 +298,10 @@ TEST_CASE("every row's floor covers the rounding of evaluating its V there, the 
     const long last = r.res.rows - 1;
     for (long k = 0; k <= last; ++k) {
       const StepRecord<double>& a = r.ws.rows[k];
-      RigidBodyState<LD> x{a.b.cast<LD>(), a.v.cast<LD>(), a.R.cast<LD>(), a.Omega.cast<LD>()};
-      StepRecord<LD> row;
-      ControllerMemory<LD> mem;
-      StepFailure<LD> fail;
-      Vec3<LD> force;
-      Mat3<LD> F, R1;
-      row.v = x.v;
-      loop.control(k, x, mem, row, force, F, R1, fail);
-      REQUIRE(fail.status.ok());
-      const Mat3<LD> Q = a.Rd.cast<LD>().transpose() * x.R;
-      const Vec3<LD> psi = x.Omega - Q.transpose() * a.Omegad.cast<LD>() + g.kl * z_K(s_K(Q, g.K), g.q());  // (63)
+      const LongDoubleControl c = long_double_control(loop, k, a);
+      const StepRecord<LD>& row = c.row;
+      const Mat3<LD> Q = a.Rd.cast<LD>().transpose() * c.x.R;
+      const Vec3<LD> psi = c.x.Omega - Q.transpose() * a.Omegad.cast<LD>() + g.kl * z_K(s_K(Q, g.K), g.q());  // (63)
       const double e[4] = {static_cast<double>(std::fabs(LD(a.V_pos) - row.V_pos)),
                            static_cast<double>(std::fabs(LD(a.V_l) - row.V_l)),
                            static_cast<double>(std::fabs(LD(a.V_psi) - psi.dot(J * psi) / 2)),
