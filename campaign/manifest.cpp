@@ -189,7 +189,14 @@ Manifest read_manifest(const std::string& dir) {
   const std::string path = manifest_path(dir);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw ProblemError(path + " does not exist: not a campaign directory");
-  const std::string text = read_file(path);  // FileError when it exists but cannot be read
+  std::string text;
+  const std::string why = read_file_reason(path, text, kMaxInputFileBytes);
+  if (!why.empty()) {
+    std::error_code e2;
+    // a FIFO, device or folder in its place is bad input (never waited on); a read error is a FileError
+    if (!std::filesystem::is_regular_file(path, e2)) throw ProblemError(path + ": " + why + ": not a campaign manifest");
+    throw FileError(path + ": cannot read (" + why + ")");
+  }
   try {
     return parse_manifest(text);
   } catch (const ProblemError& e) {

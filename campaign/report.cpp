@@ -131,8 +131,22 @@ void CampaignReport::write(const std::string& dir, const CampaignSummary& summar
   const CampaignSettings& s = model_.settings();
   std::error_code ec;
   const fs::path worst_dir = fs::path(dir) / "worst", data_dir = fs::path(dir) / "figures" / "data";
-  fs::remove_all(worst_dir, ec);
-  fs::remove_all(data_dir, ec);
+  // what an earlier finalisation wrote goes (a resume may have fewer worst samples); files of
+  // other names stay: never delete what the tool did not write
+  const auto remove_own = [](const fs::path& folder, bool (*own)(const std::string&)) {
+    std::error_code e;
+    std::vector<fs::path> doomed;
+    for (const auto& f : fs::directory_iterator(folder, e))
+      if (f.is_regular_file(e) && own(f.path().filename().string())) doomed.push_back(f.path());
+    for (const fs::path& f : doomed) fs::remove(f, e);
+  };
+  remove_own(worst_dir, [](const std::string& n) {
+    return n == "index.csv" || (n.rfind("rank-", 0) == 0 && n.find("-sample-") != std::string::npos &&
+                                n.size() > 5 && n.compare(n.size() - 5, 5, ".toml") == 0);
+  });
+  remove_own(data_dir, [](const std::string& n) {
+    return n == "cdf.csv" || (n.rfind("failures_", 0) == 0 && n.size() > 4 && n.compare(n.size() - 4, 4, ".csv") == 0);
+  });
   fs::create_directories(worst_dir, ec);
   if (!ec) fs::create_directories(data_dir, ec);
   if (ec) throw FileError("cannot create " + worst_dir.string() + " and " + data_dir.string() + ": " + ec.message());

@@ -51,6 +51,26 @@ void write_attachments(const std::string& dir, const CampaignSpec& spec, bool du
   for (const Attachment& a : spec.attachments) write_file_atomic((fs::path(dir) / a.name).string(), a.text, durable);
 }
 
+}  // namespace
+
+std::string campaign_dir_refusal(const std::string& dir, bool resume) {
+  std::error_code ec;
+  if (!fs::exists(manifest_path(dir), ec)) {
+    // not a campaign: never start one over what the tool did not write (a resume included)
+    if (!dir_is_empty_or_absent(dir))
+      return dir + " exists, is not empty and holds no campaign (" + kManifestName + ")" +
+             (resume ? ": nothing to resume there, and nothing in it was touched"
+                     : "; choose an empty or new output directory");
+    return "";
+  }
+  if (!resume)
+    return dir + " already holds a campaign (" + kManifestName +
+           "); pass --resume to continue it, or choose another output directory";
+  return "";
+}
+
+namespace {
+
 /// The blocks already complete in a campaign directory being resumed (its manifest must be
 /// this campaign's, this shard's): those whose file matches the manifest; the others count as
 /// rejected (recomputed). A fresh run: DIR must be absent or empty. Throws InputError.
@@ -59,14 +79,8 @@ std::map<std::uint64_t, Manifest::Block> completed_blocks(const CampaignSpec& sp
   std::map<std::uint64_t, Manifest::Block> done;
   std::error_code ec;
   const std::string mpath = manifest_path(dir);
-  if (!fs::exists(mpath, ec)) {
-    if (!options.resume && !dir_is_empty_or_absent(dir))
-      throw InputError(dir + " exists and is not empty; choose an empty or new output directory");
-    return done;
-  }
-  if (!options.resume)
-    throw InputError(dir + " already holds a campaign (" + kManifestName +
-                     "); pass --resume to continue it, or choose another output directory");
+  if (const std::string why = campaign_dir_refusal(dir, options.resume); !why.empty()) throw InputError(why);
+  if (!fs::exists(mpath, ec)) return done;
   const Manifest old = read_manifest(dir);
   if (std::string why = spec_mismatch(old.spec, spec); !why.empty())
     throw InputError("cannot resume " + dir + ": it is another campaign (differs in " + why + ")");
@@ -344,7 +358,8 @@ std::vector<Manifest> shard_manifests(const std::vector<std::string>& dirs, std:
 /// Reads `path`, which an input must hold; throws InputError naming it.
 std::string input_file(const std::string& path) {
   std::string bytes;
-  if (!try_read_file(path, bytes)) throw InputError("cannot read " + path);
+  const std::string why = read_file_reason(path, bytes, kMaxInputFileBytes);  // a FIFO is refused, never waited on
+  if (!why.empty()) throw InputError("cannot read " + path + " (" + why + ")");
   return bytes;
 }
 

@@ -80,6 +80,11 @@ struct CampaignResult {
   bool ok() const { return status == CampaignStatus::kComplete || status == CampaignStatus::kShardComplete; }
 };
 
+/// Why `dir` cannot take this run ("" when it can): not empty and not a campaign (with or
+/// without resume), or a campaign without resume. run_campaign checks it again under the
+/// lock; commands call it first, before they print or compute anything.
+std::string campaign_dir_refusal(const std::string& dir, bool resume);
+
 /// Runs (or resumes) the campaign in `dir` on `executor`; called by every process of the
 /// executor (collective under MPI; only the writer touches files). Throws nothing.
 CampaignResult run_campaign(const CampaignSpec& spec, const exec::SampleFn& f, const std::string& dir, exec::Executor& executor,

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <random>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 
 #include "certify/attitude_step.hpp"
@@ -127,13 +128,12 @@ CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int th
   return certify_problem(pb, spec, ex, std::move(progress));
 }
 
-CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, exec::Executor& executor,
-                              std::function<void(long, long, double)> progress) {
+CertifyResult describe_certification(const Problem& pb, const CertifySpec& spec) {
   CertifyResult R;
   R.spec = spec;
   R.tracking = is_tracking(spec);
   R.coordinates = map_coordinates(spec);
-  const std::unique_ptr<BoxEvaluator> ev = make_evaluator(pb, spec);
+  (void)make_evaluator(pb, spec);  // throws ProblemError when (pb, spec) make no map
   const DiscreteGains& G = pb.discrete;
   if (spec.function == Function::attitude) {
     R.function_text = std::string("V_att (66) over one step of the discrete attitude law (60)-(80) on the LGVI (15), ") +
@@ -156,6 +156,13 @@ CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, exec::
     if (spec.v_min > 0) c << ", for V(k) > v_min = " << spec.v_min;
     R.condition_text = c.str();
   }
+  return R;
+}
+
+CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, exec::Executor& executor,
+                              std::function<void(long, long, double)> progress) {
+  CertifyResult R = describe_certification(pb, spec);
+  const std::unique_ptr<BoxEvaluator> ev = make_evaluator(pb, spec);
   CertifyOptions o;
   for (const ResolvedCoordinate& c : R.coordinates) {
     o.names.push_back(c.name);
@@ -289,7 +296,7 @@ CheckResult check_with(const F& f, const BoxEvaluator& ev, const std::vector<dou
   ThreadPool pool(std::max(1, opt.threads));
   pool.parallel_for(static_cast<int>(c.boxes.size()), [&](int i) {
     const Certificate::Box& b = c.boxes[i];
-    if (b.verdict != Verdict::certified && b.verdict != Verdict::excluded) return;
+    if (b.verdict != Verdict::certified && b.verdict != Verdict::excluded && !b.violated_everywhere) return;
     PrecisionScope prec(opt.bits);
     long count = 0;
     bool split = false;
@@ -299,6 +306,11 @@ CheckResult check_with(const F& f, const BoxEvaluator& ev, const std::vector<dou
                     [](const MpInterval& g, const MpInterval&) { return g.hi_lt(0.0); });
       ++certified;
       if (split) ++certified_split;
+    } else if (b.violated_everywhere) {  // a refuted box claimed violated at every point: inf g >= 0 (V > v_min)
+      const double vmin = c.v_min;
+      ok = b.verdict == Verdict::refuted &&
+           mp_holds(f, L, b.lower, b.upper, rlo, rhi, opt.max_sub_boxes, count, split,
+                    [vmin](const MpInterval& g, const MpInterval& V) { return g.lo_ge(0.0) && (vmin <= 0 || V.lo_gt(vmin)); });
     } else {
       const double vmin = c.v_min;
       ok = vmin > 0 && mp_holds(f, L, b.lower, b.upper, rlo, rhi, opt.max_sub_boxes, count, split,
@@ -309,7 +321,8 @@ CheckResult check_with(const F& f, const BoxEvaluator& ev, const std::vector<dou
     if (!ok) {
       std::ostringstream m;
       m.precision(17);
-      m << "box " << i << " (" << to_string(b.verdict) << ") does not hold in MPFI at " << opt.bits << " bits within "
+      m << "boxes[" << i << "] (" << to_string(b.verdict) << (b.violated_everywhere ? ", violated_everywhere" : "")
+        << ") does not hold in MPFI at " << opt.bits << " bits within "
         << opt.max_sub_boxes << " sub-boxes: lower [";
       for (size_t j = 0; j < b.lower.size(); ++j) m << (j ? ", " : "") << b.lower[j];
       m << "], upper [";
@@ -322,7 +335,16 @@ CheckResult check_with(const F& f, const BoxEvaluator& ev, const std::vector<dou
   R.certified = certified;
   R.certified_split = certified_split;
   R.excluded = excluded;
-  // Counterexamples: replay in double and prove in MPFI at the point.
+  // Counterexamples: exactly one in each refuted box; each replays in double to its claimed
+  // dV and V and is proved in MPFI at the point.
+  std::vector<int> held(c.boxes.size(), 0);
+  for (const Certificate::Point& p : c.counterexamples)
+    if (p.leaf >= 0 && p.leaf < static_cast<long>(c.boxes.size())) ++held[p.leaf];
+  for (size_t b = 0; b < c.boxes.size(); ++b)
+    if ((c.boxes[b].verdict == Verdict::refuted) != (held[b] == 1)) {
+      fail("counterexamples: box " + std::to_string(b) + " (" + to_string(c.boxes[b].verdict) + ") holds " +
+           std::to_string(held[b]) + " counterexamples (a refuted box holds exactly one, any other none)");
+    }
   for (size_t i = 0; i < c.counterexamples.size(); ++i) {
     const Certificate::Point& p = c.counterexamples[i];
     ++R.counterexamples;
@@ -344,15 +366,51 @@ CheckResult check_with(const F& f, const BoxEvaluator& ev, const std::vector<dou
     const bool v_ok = c.v_min <= 0 || (d.V > c.v_min && V.lo_gt(c.v_min));
     if (!inside || !(d.g >= 0) || !clean || !g.lo_ge(0.0) || !v_ok) {
       std::ostringstream m;
-      m << "counterexample " << i << (inside ? "" : " lies in no refuted box") << ": dV in double " << d.g
+      m << "counterexamples[" << i << "]" << (inside ? "" : " lies in no refuted box") << ": dV in double " << d.g
         << ", MPFI inf dV " << g.lo_down() << (clean ? "" : " (undecided branch)");
       fail(m.str());
     }
+    for (const auto& [name, claimed, replayed] : {std::tuple<const char*, double, double>{"dV", p.dV, d.g},
+                                                   std::tuple<const char*, double, double>{"V", p.V, d.V}})
+      if (!(claimed == replayed)) {
+        std::ostringstream m;
+        m.precision(17);
+        m << "counterexamples[" << i << "]." << name << ": the certificate says " << claimed
+          << ", the replay in double gives " << replayed;
+        fail(m.str());
+      }
+    if (!(p.enclosure_lo <= p.enclosure_hi) || !(p.enclosure_lo >= 0) || !(p.enclosure_hi >= g.lo_down()) ||
+        !(p.enclosure_lo <= g.hi_up()))
+      fail("counterexamples[" + std::to_string(i) +
+           "].dV_enclosure: not an interval with lower bound >= 0 meeting the MPFI enclosure at the point");
   }
   return R;
 }
 
 }  // namespace
+
+Certificate certificate_of(const CertifyResult& R) {
+  const CertifySummary& S = R.summary;
+  Certificate c;
+  c.coordinates = S.names;
+  c.lower = S.lower;
+  c.upper = S.upper;
+  c.tree = S.tree;
+  c.v_min = R.spec.v_min;
+  for (const Leaf& l : S.leaves)
+    c.boxes.push_back({l.lower, l.upper, l.verdict, l.depth, l.verdict == Verdict::refuted && l.violated_everywhere});
+  for (const Counterexample& x : S.counterexamples)
+    c.counterexamples.push_back({x.point, x.g_double, x.V_double, x.g.lo(), x.g.hi(), x.leaf});
+  c.fractions = S.fractions;
+  c.certified_of_judged = S.certified_of_judged;
+  c.status = to_string(S.status);
+  c.hit_depth = S.hit_depth;
+  c.hit_boxes = S.hit_boxes;
+  c.hit_time = S.hit_time;
+  c.max_depth_reached = S.max_depth_reached;
+  c.samples = R.samples;
+  return c;
+}
 
 CheckResult check_certificate(const Problem& pb, const CertifySpec& spec, const Certificate& c, const CheckOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -368,19 +426,22 @@ CheckResult check_certificate(const Problem& pb, const CertifySpec& spec, const 
   bool same = c.coordinates.size() == coords.size() && c.lower == rlo && c.upper == rhi;
   for (size_t j = 0; same && j < coords.size(); ++j) same = c.coordinates[j] == coords[j].name;
   if (!same) {
-    fail("the certificate's coordinates and region are not the problem's [certify] region");
+    fail("coordinates, region: not the problem's [certify] coordinates and region");
     R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return R;
   }
-  // The leaves tile the region: the bisection tree replayed from the region gives them exactly.
+  // The leaves tile the region: the bisection tree replayed from the region gives them
+  // exactly, each at its claimed depth.
+  bool tiled = true;
   {
     const int n = static_cast<int>(rlo.size());
     size_t ti = 0, li = 0;
     bool ok = true;
     struct Frame {
       std::vector<double> lo, hi;
+      long depth;
     };
-    std::vector<Frame> stack{{rlo, rhi}};
+    std::vector<Frame> stack{{rlo, rhi, 0}};
     while (!stack.empty() && ok) {
       Frame f = std::move(stack.back());
       stack.pop_back();
@@ -391,6 +452,13 @@ CheckResult check_certificate(const Problem& pb, const CertifySpec& spec, const 
       const int d = c.tree[ti++];
       if (d < 0) {
         ok = li < c.boxes.size() && c.boxes[li].lower == f.lo && c.boxes[li].upper == f.hi;
+        if (!ok && li < c.boxes.size()) {
+          fail("boxes[" + std::to_string(li) + "], tree: not the box the recorded bisection tree gives there");
+          tiled = false;
+        }
+        if (ok && c.boxes[li].depth != f.depth)
+          fail("boxes[" + std::to_string(li) + "].depth: " + std::to_string(c.boxes[li].depth) +
+               " is not its depth in the tree, " + std::to_string(f.depth));
         ++li;
         continue;
       }
@@ -402,23 +470,53 @@ CheckResult check_certificate(const Problem& pb, const CertifySpec& spec, const 
       Frame left = f, right = f;
       left.hi[d] = m;
       right.lo[d] = m;
+      ++left.depth, ++right.depth;
       stack.push_back(std::move(right));
       stack.push_back(std::move(left));
     }
-    if (!ok || ti != c.tree.size() || li != c.boxes.size())
-      fail("the boxes do not tile the region by the recorded bisection tree (leaf " + std::to_string(li) + ")");
+    if (tiled && (!ok || ti != c.tree.size() || li != c.boxes.size())) {
+      tiled = false;
+      fail("tree: the recorded bisection tree does not give the boxes (" + std::to_string(li) + " leaves of " +
+           std::to_string(c.boxes.size()) + " matched)");
+    }
   }
-  // The fractions are the leaves' volumes.
+  // The fractions, certified_of_judged, the status and the depth figures are the leaves'.
   {
-    double v[4] = {0, 0, 0, 0};
-    for (const Certificate::Box& b : c.boxes) v[static_cast<int>(b.verdict)] += relative_volume(b.lower, b.upper, rlo, rhi);
+    long double v[4] = {0, 0, 0, 0}, everywhere = 0;
+    long deepest = 0;
+    bool undecided_at_limit = false;
+    for (const Certificate::Box& b : c.boxes) {
+      v[static_cast<int>(b.verdict)] += relative_volume(b.lower, b.upper, rlo, rhi);
+      if (b.violated_everywhere) everywhere += relative_volume(b.lower, b.upper, rlo, rhi);
+      deepest = std::max(deepest, b.depth);
+      undecided_at_limit = undecided_at_limit || (b.verdict == Verdict::undecided && b.depth >= spec.max_depth);
+    }
     const double claimed[4] = {c.fractions.certified, c.fractions.refuted, c.fractions.excluded, c.fractions.undecided};
     for (int k = 0; k < 4; ++k)
-      if (std::fabs(v[k] - claimed[k]) > 1e-9)
-        fail(std::string("the ") + to_string(static_cast<Verdict>(k)) + " fraction " + std::to_string(claimed[k]) +
-             " is not the leaves' volume " + std::to_string(v[k]));
+      if (std::fabs(double(v[k]) - claimed[k]) > 1e-9)
+        fail(std::string("fractions.") + to_string(static_cast<Verdict>(k)) + ": " + std::to_string(claimed[k]) +
+             " is not the leaves' volume " + std::to_string(double(v[k])));
+    if (std::fabs(double(everywhere) - c.fractions.violated_everywhere) > 1e-9)
+      fail("fractions.violated_everywhere: " + std::to_string(c.fractions.violated_everywhere) +
+           " is not the volume of the boxes marked violated_everywhere, " + std::to_string(double(everywhere)));
+    const long double judged = v[0] + v[1] + v[3];
+    const double of_judged = judged > 0 ? double(v[0] / judged) : 0.0;
+    if (std::fabs(of_judged - c.certified_of_judged) > 1e-9)
+      fail("certified_of_judged: " + std::to_string(c.certified_of_judged) + " is not the leaves' " +
+           std::to_string(of_judged));
+    const bool complete = v[3] == 0 && !c.hit_boxes && !c.hit_time;
+    if (c.status != (complete ? "complete" : "limits_reached"))
+      fail("status: \"" + c.status + "\" is not the leaves' \"" + (complete ? "complete" : "limits_reached") +
+           "\" (undecided volume " + std::to_string(double(v[3])) + ", limits.hit_boxes " +
+           (c.hit_boxes ? "true" : "false") + ", limits.hit_time " + (c.hit_time ? "true" : "false") + ")");
+    if (v[3] > 0 && !c.hit_boxes && !c.hit_time && !c.hit_depth)
+      fail("limits.hit_boxes, limits.hit_time, limits.hit_depth: undecided leaves, yet no limit was hit");
+    if (c.hit_depth && !undecided_at_limit) fail("limits.hit_depth: no undecided leaf lies at max_depth");
+    if (c.max_depth_reached != deepest)
+      fail("max_depth_reached: " + std::to_string(c.max_depth_reached) + " is not the deepest leaf's depth " +
+           std::to_string(deepest));
   }
-  if (c.v_min != spec.v_min) fail("the certificate's v_min is not the problem's certify.v_min");
+  if (c.v_min != spec.v_min) fail("v_min: not the problem's certify.v_min");
   const std::unique_ptr<BoxEvaluator> ev = make_evaluator(pb, spec);
   if (spec.function == Function::position)
     R = check_with(PositionStep(position_config(pb, spec)), *ev, rlo, rhi, c, opt, R);
@@ -426,6 +524,33 @@ CheckResult check_certificate(const Problem& pb, const CertifySpec& spec, const 
     R = check_with(AttitudeStep<true>(attitude_config(pb, spec)), *ev, rlo, rhi, c, opt, R);
   else
     R = check_with(AttitudeStep<false>(attitude_config(pb, spec)), *ev, rlo, rhi, c, opt, R);
+  // The seeded sampling of the certified boxes replays to the claimed figures.
+  if (tiled) {
+    CertifySummary S;
+    S.lower = rlo;
+    S.upper = rhi;
+    for (const Certificate::Box& b : c.boxes) {
+      Leaf l;
+      l.lower = b.lower;
+      l.upper = b.upper;
+      l.verdict = b.verdict;
+      S.leaves.push_back(std::move(l));
+    }
+    const SampleCheck s = sample_certified(*ev, S, spec.samples, spec.seed);
+    const std::tuple<const char*, double, double> figures[] = {
+        {"points", double(c.samples.points), double(s.points)},
+        {"violations", double(c.samples.violations), double(s.violations)},
+        {"max_dV", c.samples.max_g, s.max_g},
+        {"max_dV_over_V", c.samples.max_g_over_V, s.max_g_over_V}};
+    for (const auto& [name, claimed, replayed] : figures)
+      if (!(claimed == replayed)) {
+        std::ostringstream m;
+        m.precision(17);
+        m << "samples." << name << ": the certificate says " << claimed << ", the seeded sampling replays to "
+          << replayed;
+        fail(m.str());
+      }
+  }
   R.ok = R.failures == 0;
   R.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return R;

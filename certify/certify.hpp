@@ -48,6 +48,12 @@ std::unique_ptr<BoxEvaluator> make_evaluator(const Problem& pb, const CertifySpe
 /// Whether (pb, spec) is the 12-coordinate attitude tracking map.
 bool is_tracking(const CertifySpec& spec);
 
+/// What a certification of (pb, spec) is about, before any box is evaluated: the spec, the
+/// coordinates, function_text, condition_text and parameters (the summary and samples
+/// empty). Throws ProblemError when (pb, spec) do not make a map. The checker compares a
+/// certificate's claims with these.
+CertifyResult describe_certification(const Problem& pb, const CertifySpec& spec);
+
 /// Runs the branch and bound and the sampling. `threads` >= 1; `progress` as in CertifyOptions.
 /// Throws ProblemError on a spec that does not make a map, Interrupted on a signal.
 CertifyResult certify_problem(const Problem& pb, const CertifySpec& spec, int threads,
@@ -75,17 +81,29 @@ struct Certificate {
   struct Box {
     std::vector<double> lower, upper;
     Verdict verdict = Verdict::undecided;
+    long depth = 0;  // its depth in the tree, as claimed
+    bool violated_everywhere = false;  // refuted boxes: the condition fails at every point, as claimed
   };
   std::vector<Box> boxes;
   struct Point {
     std::vector<double> point;
-    double dV = 0;
+    double dV = 0, V = 0;               // in double, as claimed
+    double enclosure_lo = 0, enclosure_hi = 0;  // dV_enclosure, as claimed
     long leaf = -1;  // index of its box in `boxes`
   };
   std::vector<Point> counterexamples;
   double v_min = 0;
-  VolumeFractions fractions;  // as claimed
+  // the claims derived from the leaves, as the certificate states them
+  VolumeFractions fractions;
+  double certified_of_judged = 0;
+  std::string status;  // "complete" or "limits_reached"
+  bool hit_depth = false, hit_boxes = false, hit_time = false;
+  long max_depth_reached = 0;
+  SampleCheck samples;  // points, violations, max_g (max_dV), max_g_over_V
 };
+
+/// The certificate a run states (what certify --json writes, as the checker reads it back).
+Certificate certificate_of(const CertifyResult& R);
 
 struct CheckOptions {
   long bits = 128;          // MPFI precision
@@ -103,11 +121,14 @@ struct CheckResult {
 };
 
 /// Re-checks `c` against (pb, spec) independently of the run that made it: the leaves must
-/// tile the spec's region by the bisection tree (exactly), the fractions must be the leaves'
-/// volumes, every certified box must have sup g < 0 and every excluded box sup V <= v_min in
-/// MPFI at `bits` (natural extension, bisected up to max_sub_boxes evaluations), and every
-/// counterexample must lie in a refuted box, replay in double (g >= 0, V > v_min) and be
-/// proved in MPFI at the point (inf g >= 0).
+/// tile the spec's region by the bisection tree (exactly, each at its claimed depth), the
+/// fractions, certified_of_judged, status and max_depth_reached must be the leaves', every
+/// certified box must have sup g < 0 and every excluded box sup V <= v_min in MPFI at `bits`
+/// (natural extension, bisected up to max_sub_boxes evaluations), every refuted box must hold
+/// exactly one counterexample, which must replay in double to its claimed dV and V (g >= 0,
+/// V > v_min) and be proved in MPFI at the point (inf g >= 0, meeting its claimed enclosure),
+/// and the seeded sampling of the certified boxes must replay to the claimed figures. Each
+/// failure message names the field.
 CheckResult check_certificate(const Problem& pb, const CertifySpec& spec, const Certificate& c, const CheckOptions& opt);
 
 }  // namespace certify

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "cli/command.hpp"
+#include "cli/figures.hpp"
 
 namespace ftstune {
 
@@ -30,7 +31,7 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
   co.resume = a.resume;
   co.durable = a.durable;
   co.manifest_interval_s = a.manifest_interval_s;
-  co.finisher = s.report->finisher(co.durable);
+  co.finisher = finisher_with_figures(*s.report, co.durable, a.figures, s.figures_failed);
   s.model->set_lanes(a.lanes);  // a bad FTSTUNE_SIMD_ISA: UsageError naming it (--no-simd flies without)
   if (const int w = s.model->group_width()) {
     const CampaignModel* m = s.model.get();
@@ -38,6 +39,18 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
     co.exec.group.run = [m](std::uint64_t begin, std::uint64_t n, exec::Record* out) { m->evaluate_group(begin, n, out); };
   }
   return s;
+}
+
+campaign::Finisher finisher_with_figures(campaign::CampaignReport& report, bool durable, bool figures,
+                                         std::shared_ptr<int> failed) {
+  campaign::Finisher f = report.finisher(durable);
+  if (!figures) return f;
+  const std::vector<campaign::FailureAxis> axes = report.axes();
+  f.write = [write = f.write, axes, failed](const std::string& dir, const campaign::CampaignSummary& summary) {
+    write(dir, summary);
+    *failed = draw_campaign_figures(dir, axes);
+  };
+  return f;
 }
 
 std::string CampaignSetup::engine() const {

@@ -31,6 +31,8 @@ struct CampaignRequest {
   bool resume = false, durable = true;
   double manifest_interval_s = 1.0;
   bool lanes = true;                  // fly LGVI samples in SIMD lanes (same bytes as without)
+  bool figures = true;                // draw figures/*.png while the directory is locked, before the
+                                      // manifest says complete (draw_campaign_figures)
 };
 
 /// A campaign ready for run_campaign (the model and report live behind pointers: the
@@ -41,6 +43,9 @@ struct CampaignSetup {
   campaign::CampaignSpec spec;
   std::unique_ptr<campaign::CampaignReport> report;
   campaign::CampaignOptions options;  // shard, resume, durability, manifest interval, finisher, lane groups
+  /// The figures gnuplot failed on when the finisher drew them (a complete campaign whose
+  /// images failed exits 1, as report does).
+  std::shared_ptr<int> figures_failed = std::make_shared<int>(0);
   const campaign::CampaignSettings& settings() const { return *pf.campaign; }
   /// The sample function (model->evaluate).
   exec::SampleFn sample_function() const;
@@ -51,5 +56,11 @@ struct CampaignSetup {
 /// UsageError naming the rule: no [campaign] section, a malformed --shard, settings the
 /// model refuses.
 CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a);
+
+/// `report`'s finisher followed by the figures (when `figures`), counting gnuplot's failures
+/// into `failed`: so a kill or signal while they are drawn leaves the manifest incomplete
+/// (resume draws them again) and a second run waits for the lock until they are done.
+campaign::Finisher finisher_with_figures(campaign::CampaignReport& report, bool durable, bool figures,
+                                         std::shared_ptr<int> failed);
 
 }  // namespace ftstune

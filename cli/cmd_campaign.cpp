@@ -33,6 +33,7 @@ struct CampaignArgs {
   std::optional<std::int64_t> seed;
   ParallelOptions parallel;
   bool resume = false, progress = false, no_progress = false, no_fsync = false, no_simd = false;
+  double lock_wait_s = 30;
   double manifest_interval_s = 1.0;
 };
 
@@ -100,8 +101,12 @@ int run(CampaignArgs a) {
   const CampaignSettings& cs = setup.settings();
   const std::unique_ptr<CampaignModel>& model = setup.model;
   CampaignOptions& co = setup.options;
+  co.lock_wait_s = a.lock_wait_s;
   std::unique_ptr<exec::Executor> ex = make_executor(a.parallel);
-  collective_check(*ex, [&] { check_output_directory(a.out); });
+  collective_check(*ex, [&] {
+    check_output_directory(a.out);
+    if (const std::string why = campaign_dir_refusal(a.out, a.resume); !why.empty()) throw UsageError(why);
+  });
   const bool writer = ex->is_writer();
 
   const bool draw = writer && !a.no_progress && (a.progress || stderr_is_terminal());
@@ -123,8 +128,7 @@ int run(CampaignArgs a) {
                 << r.samples_done - r.samples_computed << " kept from before\n";
     if (r.blocks_rejected) std::cerr << "ftstune: " << r.blocks_rejected << " corrupt block(s) were recomputed\n";
     if (r.status == CampaignStatus::kComplete) {
-      print_summary(*model, r, a.out);
-      draw_campaign_figures(a.out, setup.report->axes());
+      print_summary(*model, r, a.out);  // the figures were drawn before the manifest said complete
     } else if (r.status == CampaignStatus::kShardComplete)
       std::cout << "  shard " << co.shard.str() << " complete: " << r.samples_done << " samples in " << r.blocks_done
                 << " blocks; combine the shards with ftstune merge DIR... --out DIR\n";
@@ -139,7 +143,12 @@ int run(CampaignArgs a) {
                 << "\n";
   }
   ex.reset();
-  if (code == 3) abort_mpi(3);  // MPI_Finalize would wait for the lost rank forever
+  if (code == 3) abort_mpi(3);
+  if (code == 0 && writer && *setup.figures_failed > 0) {
+    std::cerr << "ftstune: the campaign is complete, but gnuplot failed on " << *setup.figures_failed
+              << " figure(s) (exit 1, as report)\n";
+    return 1;
+  }  // MPI_Finalize would wait for the lost rank forever
   return code;
 }
 
@@ -152,13 +161,19 @@ int run_merge(const MergeArgs& a) {
   std::unique_ptr<CampaignModel> model;
   model = std::make_unique<CampaignModel>(pf.problem, *pf.campaign);
   CampaignReport report(*model, {kWorstHeader});
-  const CampaignResult r = merge_campaigns(a.inputs, a.out, !a.no_fsync, report.finisher(!a.no_fsync));
-  std::cout << kFingerprint << " merge: " << a.inputs.size() << " shard(s) into " << a.out << "\n";
+  const auto failed = std::make_shared<int>(0);
+  const CampaignResult r =
+      merge_campaigns(a.inputs, a.out, !a.no_fsync, finisher_with_figures(report, !a.no_fsync, true, failed));
+  if (r.status != CampaignStatus::kBadInput)  // a refusal prints only its error
+    std::cout << kFingerprint << " merge: " << a.inputs.size() << " shard(s) into " << a.out << "\n";
   if (r.status == CampaignStatus::kComplete) {
     print_summary(*model, r, a.out);
-    draw_campaign_figures(a.out, report.axes());
   } else {
     std::cerr << "ftstune: " << (r.status == CampaignStatus::kBadInput ? "error: " : "") << r.message << "\n";
+  }
+  if (exit_code(r) == 0 && *failed > 0) {
+    std::cerr << "ftstune: the merge is complete, but gnuplot failed on " << *failed << " figure(s) (exit 1, as report)\n";
+    return 1;
   }
   return exit_code(r);
 }
@@ -180,6 +195,8 @@ void add_campaign(CLI::App& app, Commands& c) {
   cmd->add_flag("--resume", a->resume, "continue the campaign in DIR (same bytes as an uninterrupted run)");
   cmd->add_flag("--progress", a->progress, "draw the progress bar on stderr even when it is not a terminal");
   cmd->add_flag("--no-progress", a->no_progress, "never draw the progress bar");
+  cmd->add_option("--lock-wait", a->lock_wait_s, "seconds to wait for another run writing DIR to end (default 30)")
+      ->check(finite_at_least(0));
   cmd->add_flag("--no-fsync", a->no_fsync, "do not fsync blocks and outputs (faster; a power loss may lose them)");
   cmd->add_flag("--no-simd", a->no_simd,
                 "fly every sample through the scalar rollout (the same bytes as the SIMD lanes, which fly LGVI samples of the "

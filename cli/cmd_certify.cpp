@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "certify/certify.hpp"
+#include "cli/certificate_file.hpp"
 #include "cli/command.hpp"
 #include "cli/figures.hpp"
 #include "cli/format.hpp"
@@ -78,78 +79,42 @@ std::string slice_body(const std::string& data, const std::string& xl, const std
   return body + "\n";
 }
 
-certify::Verdict verdict_of(const std::string& s, const std::string& where) {
-  for (Verdict v : {Verdict::certified, Verdict::refuted, Verdict::excluded, Verdict::undecided})
-    if (s == to_string(v)) return v;
-  throw UsageError(where + ": verdict must be certified, refuted, excluded or undecided (got \"" + s + "\")");
-}
-
-certify::Certificate read_certificate(const nlohmann::json& j, const std::string& path) {
-  certify::Certificate c;
-  try {
-    c.coordinates = j.at("coordinates").get<std::vector<std::string>>();
-    c.lower = j.at("region").at("lower").get<std::vector<double>>();
-    c.upper = j.at("region").at("upper").get<std::vector<double>>();
-    c.tree = j.at("tree").get<std::vector<int>>();
-    c.v_min = j.at("v_min").get<double>();
-    for (const auto& b : j.at("boxes")) {
-      certify::Certificate::Box x;
-      x.lower = b.at("lower").get<std::vector<double>>();
-      x.upper = b.at("upper").get<std::vector<double>>();
-      x.verdict = verdict_of(b.at("verdict").get<std::string>(), path + ": boxes");
-      c.boxes.push_back(std::move(x));
-    }
-    for (const auto& p : j.at("counterexamples")) {
-      certify::Certificate::Point x;
-      x.point = p.at("point").get<std::vector<double>>();
-      x.dV = p.at("dV").get<double>();
-      x.leaf = p.at("leaf").get<long>();
-      c.counterexamples.push_back(std::move(x));
-    }
-    const auto& f = j.at("fractions");
-    c.fractions.certified = f.at("certified").get<double>();
-    c.fractions.refuted = f.at("refuted").get<double>();
-    c.fractions.excluded = f.at("excluded").get<double>();
-    c.fractions.undecided = f.at("undecided").get<double>();
-  } catch (const nlohmann::json::exception& e) {
-    throw UsageError(path + ": not a certificate written by ftstune certify (" + std::string(e.what()) + ")");
-  }
-  return c;
-}
-
 int run_check(const CertifyArgs& a) {
-  std::ifstream in(a.check);
-  if (!in) throw UsageError("--check: cannot read " + a.check);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw UsageError("--check: " + a.check + " is not JSON (" + std::string(e.what()) + ")");
-  }
+  // the file, then every field's shape (exit 2), then the claims and the proof (exit 1)
+  const nlohmann::json j = load_certificate_json(a.check);
+  const certify::Certificate c = read_certificate(j, a.check);
   ProblemFile pf;
   if (!a.problem.problem.empty()) {
     pf = load_problem_file(a.problem);
   } else {
     if (!j.contains("problem_toml") || !j["problem_toml"].is_string())
-      throw UsageError("--check: " + a.check + " has no problem_toml (give the PROBLEM it was made from)");
-    pf = read_problem_file(ProblemDocument::parse(j["problem_toml"].get<std::string>(), a.check + " (problem_toml)"));
+      throw ProblemError(shorten(a.check) + ": has no problem_toml (give the PROBLEM it was made from)");
+    pf = read_problem_file(ProblemDocument::parse(j["problem_toml"].get<std::string>(), shorten(a.check) + " (problem_toml)"));
   }
-  if (!pf.certify) throw UsageError(pf.problem.source + ": no [certify] section");
-  const certify::Certificate c = read_certificate(j, a.check);
+  if (!pf.certify) throw UsageError(shorten(pf.problem.source) + ": no [certify] section");
+  const std::vector<std::string> claims = claim_mismatches(j, pf, a.check);
   certify::CheckOptions o;
   o.bits = a.bits;
   o.threads = thread_count(a.threads);
   o.max_sub_boxes = a.max_sub_boxes;
-  certify::CheckResult r;
-  r = certify::check_certificate(pf.problem, *pf.certify, c, o);
-  std::cout << "ftstune " FTSTUNE_VERSION " certify --check " << a.check << " (MPFI at " << o.bits << " bits, natural "
-            << "extension, at most " << o.max_sub_boxes << " sub-boxes per box, " << o.threads << " threads)\n"
-            << "  tiling and fractions checked; " << r.certified << " certified boxes re-proved (" << r.certified_split
-            << " needed sub-boxes), " << r.excluded << " excluded boxes, " << r.counterexamples
-            << " counterexamples replayed; " << r.evaluations << " MPFI evaluations in " << fixed(r.seconds, 1) << " s\n";
+  const certify::CheckResult r = certify::check_certificate(pf.problem, *pf.certify, c, o);
+  std::cout << "ftstune " FTSTUNE_VERSION " certify --check " << shorten(a.check) << " (MPFI at " << o.bits
+            << " bits, natural extension, at most " << o.max_sub_boxes << " sub-boxes per box, " << o.threads
+            << " threads)\n"
+            << "  claims against the problem: " << (claims.empty() ? "all agree" : std::to_string(claims.size()) + " differ")
+            << " (function, condition, region, fixed values, parameters, limits, the problem record)\n"
+            << "  tiling, fractions, status and samples re-derived; " << r.certified << " certified boxes re-proved ("
+            << r.certified_split << " needed sub-boxes), " << r.excluded << " excluded boxes, " << r.counterexamples
+            << " counterexamples replayed; " << r.evaluations << " MPFI evaluations in " << fixed(r.seconds, 1) << " s\n"
+            << "  not re-proved (statistics of the run that made it): boxes_evaluated, seconds, boxes_per_second, "
+               "threads, message, invalid_evaluations, inconsistent_enclosures, versions, limits.hit_time; a counterexample's "
+               "dV_enclosure is checked to be a true enclosure, not re-derived\n";
+  for (const std::string& m : claims) std::cout << "  FAILED: " << m << "\n";
   for (const std::string& m : r.messages) std::cout << "  FAILED: " << m << "\n";
-  std::cout << (r.ok ? "certificate holds\n" : "certificate does NOT hold (" + std::to_string(r.failures) + " failures)\n");
-  return r.ok ? 0 : 1;
+  const long failures = r.failures + static_cast<long>(claims.size());
+  std::cout << (failures == 0 ? "certificate holds\n"
+                              : "certificate does NOT hold (" + std::to_string(failures) + " failures)\n");
+  return failures == 0 ? 0 : 1;
 }
 
 /// The summary a certification prints.

@@ -122,7 +122,7 @@ std::string gp_quote(const std::string& s) {
 }
 }  // namespace
 
-void draw_campaign_figures(const std::string& dir, const std::vector<campaign::FailureAxis>& axes) {
+int draw_campaign_figures(const std::string& dir, const std::vector<campaign::FailureAxis>& axes) {
   const fs::path figs = fs::path(dir) / "figures";
   std::vector<Figure> list;
   std::vector<std::pair<std::string, std::string>> scripts;
@@ -159,18 +159,19 @@ void draw_campaign_figures(const std::string& dir, const std::vector<campaign::F
       write_file_atomic((figs / (name + ".gp")).string(), text);
     } catch (const FileError& e) {  // the images are extra: the campaign's outputs are complete without them
       std::cerr << "ftstune: " << e.what() << ": no campaign images\n";
-      return;
+      return static_cast<int>(scripts.size());
     }
   }
   const DrawResult d = draw_figures(figs.string(), list);
   if (!d.have_gnuplot) {
     std::cerr << "ftstune: gnuplot not found: wrote " << figs.string() << "/*.gp and figures/data/, but no images\n";
-    return;
+    return 0;
   }
   std::cout << "  drew " << list.size() - d.failed.size() << " of " << list.size() << " figures in " << figs.string()
             << " (PNG and SVG)\n";
   for (const std::string& f : d.failed)
     std::cerr << "ftstune: gnuplot failed on " << (figs / (f + ".gp")).string() << " (see " << f << ".log there)\n";
+  return static_cast<int>(d.failed.size());
 }
 
 }  // namespace ftstune

@@ -38,7 +38,9 @@ DrawResult draw_figures(const std::string& figures_dir, const std::vector<Figure
 /// cdf_final_position_error and cdf_settling_time (the empirical CDFs), failures_<axis> for each
 /// axis (the failed fraction per bin with its Clopper–Pearson interval): a .gp script each,
 /// drawn to .png and .svg by gnuplot when it is on PATH. Says on stdout what was drawn, on
-/// stderr when gnuplot is absent or failed (the data and the scripts are kept).
-void draw_campaign_figures(const std::string& dir, const std::vector<campaign::FailureAxis>& axes);
+/// stderr when gnuplot is absent or failed (the data and the scripts are kept). Returns the
+/// number of figures gnuplot failed on (0 when all were drawn or gnuplot is absent); throws
+/// Interrupted on a signal.
+int draw_campaign_figures(const std::string& dir, const std::vector<campaign::FailureAxis>& axes);
 
 }  // namespace ftstune

@@ -17,6 +17,22 @@ void on_signal(int sig) {
   ftstune::interrupt_signal().store(sig);
   std::signal(sig, SIG_DFL);
 }
+/// The paths a command reads or writes (PROBLEM, DIRS, --out, --json, --check) must be
+/// non-empty and free of control characters: "" is not the current folder, and a newline
+/// would split every message that names the path. Returns the rule broken, or "".
+std::string bad_path_argument(const CLI::App& app) {
+  for (const CLI::App* sub : app.get_subcommands())
+    for (const CLI::Option* o : sub->get_options()) {
+      const std::string name = o->get_name();
+      if (name != "PROBLEM" && name != "DIRS" && name != "--out" && name != "--json" && name != "--check") continue;
+      for (const std::string& v : o->results()) {
+        if (v.empty()) return name + ": an empty path (name a file or folder)";
+        for (unsigned char ch : v)
+          if (ch < 0x20 || ch == 0x7f) return name + ": the path contains a control character (a newline or tab?)";
+      }
+    }
+  return "";
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -42,6 +58,10 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "ftstune: error: " << shorten(e.what(), 300) << " (see --help)\n";
+    return 2;
+  }
+  if (const std::string rule = bad_path_argument(app); !rule.empty()) {
+    std::cerr << "ftstune: error: " << rule << "\n";
     return 2;
   }
   // under MPI every rank ends MPI after the command, whatever the command did

@@ -67,17 +67,67 @@ void check_writable_dir(const fs::path& dir_in, const std::string& what) {
 
 }  // namespace
 
+std::string kind_of(const fs::file_status& st) {
+  switch (st.type()) {
+    case fs::file_type::symlink: return "a symbolic link";
+    case fs::file_type::character: return "a character device";
+    case fs::file_type::block: return "a block device";
+    case fs::file_type::fifo: return "a FIFO";
+    case fs::file_type::socket: return "a socket";
+    case fs::file_type::directory: return "a folder";
+    case fs::file_type::regular: return "a regular file";
+    default: return "not a regular file";
+  }
+}
+
 void check_output_directory(const std::string& path) {
-  if (fs::exists(path) && !fs::is_directory(path)) throw UsageError(shorten(path) + ": exists and is not a directory");
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);  // a symbolic link to a folder is that folder
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw UsageError(shorten(path) + ": exists and is not a directory (" + kind_of(st) + "): refused, not replaced");
   check_writable_dir(fs::path(path), path);
 }
 
 Outputs::~Outputs() = default;  // staged files not committed: their temporaries go with them
 
+namespace {
+/// The path as one spelling for comparisons: absolute, its existing part with symbolic
+/// links resolved, `.` and `..` removed.
+fs::path spelling(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
+  return ec ? fs::absolute(path).lexically_normal() : p.lexically_normal();
+}
+/// Whether `inner` is `outer` or lies under it.
+bool within(const fs::path& inner, const fs::path& outer) {
+  const fs::path rel = inner.lexically_relative(outer);
+  return !rel.empty() && *rel.begin() != "..";
+}
+}  // namespace
+
+void Outputs::plan(const std::string& path, bool is_dir) {
+  const fs::path me = spelling(path);
+  for (const auto& [other, other_dir] : planned_) {
+    const fs::path them = spelling(other);
+    if (me == them)
+      throw UsageError(shorten(path) + ": named twice as an output (" + shorten(other) + "): each output needs its own path");
+    const bool me_inside = other_dir && within(me, them), them_inside = is_dir && within(them, me);
+    if (me_inside || them_inside)
+      throw UsageError(shorten(me_inside ? path : other) + ": inside the output folder " +
+                       shorten(me_inside ? other : path) + ", which the command writes itself: choose a path outside it");
+  }
+  planned_.emplace_back(path, is_dir);
+}
+
 void Outputs::file(const std::string& path) {
   if (path.empty()) return;
-  if (fs::is_directory(path)) throw UsageError(shorten(path) + ": is a directory (expected a file name)");
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (fs::is_directory(st)) throw UsageError(shorten(path) + ": is a directory (expected a file name)");
+  if (fs::exists(st) && !fs::is_regular_file(st))
+    throw UsageError(shorten(path) + ": exists and is not a regular file (" + kind_of(st) + "): refused, not replaced");
   check_writable_dir(fs::path(path).parent_path(), path);
+  plan(path, false);
   declared_files_.push_back(path);
   output_ledger().declared.push_back(path);
 }
@@ -85,6 +135,7 @@ void Outputs::file(const std::string& path) {
 void Outputs::directory(const std::string& path) {
   if (path.empty()) return;
   check_output_directory(path);
+  plan(path, true);
   std::error_code ec;
   fs::remove(fs::path(path) / "MANIFEST.json", ec);
   directories_.push_back(path);
@@ -92,6 +143,10 @@ void Outputs::directory(const std::string& path) {
 }
 
 void Outputs::stage(const std::string& path, const std::string& text) {
+  const fs::path parent = fs::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) fs::create_directories(parent, ec);  // checked creatable by file()
+  if (ec) throw FileError(shorten(path) + ": cannot create the folder " + shorten(parent.string()) + ": " + ec.message());
   AtomicFile f(path, durable_);
   f.write(text);
   f.close();  // on disk beside its target; renamed into place by commit()

@@ -8,7 +8,9 @@
 //     versions) is written last by commit(), so a directory without a manifest is partial.
 // Temporaries not committed are removed when the Outputs object goes away.
 
+#include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "src/atomic_file.hpp"
@@ -23,11 +25,14 @@ class Outputs {
   Outputs& operator=(const Outputs&) = delete;
 
   /// A file the command will write (empty path: none). Throws UsageError when its folder
-  /// cannot be created or written. Nothing is created yet. Declare outputs after the
+  /// cannot be created or written, when it exists and is not a regular file (a device, FIFO,
+  /// symbolic link or folder is never replaced), or when another output of the command has
+  /// the same path or is a folder holding it. Nothing is created yet. Declare outputs after the
   /// problem is loaded (bad input writes nothing) and before the work.
   void file(const std::string& path);
-  /// An output directory: checked writable (nothing created yet); its old MANIFEST.json is
-  /// removed, so until commit() it reads as partial.
+  /// An output directory: checked writable and not holding (or the same as) another output
+  /// (nothing created yet); its old MANIFEST.json is removed, so until commit() it reads as
+  /// partial.
   void directory(const std::string& path);
 
   /// Stages the text of a declared file.
@@ -43,7 +48,9 @@ class Outputs {
 
 
  private:
+  void plan(const std::string& path, bool is_dir);  // the output plan: no two outputs overlap
   std::string command_;
+  std::vector<std::pair<std::string, bool>> planned_;  // (path, is a directory)
   bool durable_ = false;  // fsync the files and their folders (off: the commands' outputs are not a store)
   std::vector<std::string> declared_files_, directories_;
   std::vector<AtomicFile> staged_;
@@ -54,6 +61,9 @@ class Outputs {
 /// created (its nearest existing folder is writable); creates nothing. For output
 /// directories with their own manifest (a campaign's).
 void check_output_directory(const std::string& path);
+
+/// "a FIFO", "a character device", ...: what a path that is not a regular file is, for errors.
+std::string kind_of(const std::filesystem::file_status& st);
 
 /// The command line as one string, for manifests (set by main).
 std::string& command_line();

@@ -6,8 +6,11 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <sstream>
+
+#include "src/interrupt.hpp"
 
 extern char** environ;
 
@@ -42,9 +45,20 @@ int run_program(const std::string& program, const std::vector<std::string>& argv
   if (rc == 0) rc = posix_spawn(&pid, program.c_str(), &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) return -1;
+  // wait, polling the interrupt: a SIGINT/SIGTERM to ftstune stops the child too (the
+  // handler restarts waitpid, so a blocking wait would sit out the child)
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return -1;
+  bool stopped = false;
+  for (;;) {
+    const pid_t w = waitpid(pid, &status, WNOHANG);
+    if (w == pid) break;
+    if (w < 0 && errno != EINTR) return -1;
+    if (!stopped && interrupted()) {
+      kill(pid, SIGTERM);
+      stopped = true;
+    }
+    usleep(10000);
+  }
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return -1;

@@ -402,8 +402,7 @@ certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& execut
   return certify::certify_problem(pf.problem, *pf.certify, executor);
 }
 
-nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads) {
-  const certify::CertifySummary& S = R.summary;
+nlohmann::json certificate_claims_json(const certify::CertifyResult& R) {
   nlohmann::json j;
   j["function"] = to_string(R.spec.function);
   if (R.spec.function == certify::Function::position) j["position_V"] = to_string(R.spec.position_V);
@@ -412,8 +411,15 @@ nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyRes
   j["condition_text"] = R.condition_text;
   if (R.spec.condition == certify::Condition::rate) j["rate"] = {{"gamma", R.spec.gamma}, {"alpha", R.spec.alpha}};
   j["v_min"] = R.spec.v_min;
-  j["coordinates"] = S.names;
-  j["region"] = {{"lower", S.lower}, {"upper", S.upper}};
+  std::vector<std::string> names;
+  std::vector<double> lower, upper;
+  for (const certify::ResolvedCoordinate& c : R.coordinates) {
+    names.push_back(c.name);
+    lower.push_back(c.lower);
+    upper.push_back(c.upper);
+  }
+  j["coordinates"] = names;
+  j["region"] = {{"lower", lower}, {"upper", upper}};
   nlohmann::json fixed = nlohmann::json::object();
   for (const certify::ResolvedCoordinate& c : certify::resolve_coordinates(R.spec))
     if (!c.in_region) fixed[c.name] = c.lower;
@@ -421,13 +427,21 @@ nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyRes
   nlohmann::json par = nlohmann::json::object();
   for (const auto& [k, v] : R.parameters) par[k] = v;
   j["parameters"] = par;
+  return j;
+}
+
+nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads) {
+  const certify::CertifySummary& S = R.summary;
+  nlohmann::json j = certificate_claims_json(R);
   j["status"] = to_string(S.status);
   j["message"] = S.message;
   j["fractions"] = verdict_fractions(S.fractions);
   j["certified_of_judged"] = S.certified_of_judged;
   nlohmann::json boxes = nlohmann::json::array();
-  for (const certify::Leaf& l : S.leaves)
+  for (const certify::Leaf& l : S.leaves) {
     boxes.push_back({{"lower", l.lower}, {"upper", l.upper}, {"verdict", to_string(l.verdict)}, {"depth", l.depth}});
+    if (l.verdict == certify::Verdict::refuted && l.violated_everywhere) boxes.back()["violated_everywhere"] = true;
+  }
   j["boxes"] = std::move(boxes);
   j["tree"] = S.tree;
   nlohmann::json ces = nlohmann::json::array();

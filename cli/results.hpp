@@ -159,6 +159,10 @@ std::string worst_case_toml(const Problem& pb, const FalsifyResult& r, const Fal
 certify::CertifyResult run_certify(const ProblemFile& pf, int threads);
 /// The same on `executor`'s threads or MPI ranks (collective; every process gets the result).
 certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor);
+/// What a certificate says it is about, from the problem alone (function, condition, their
+/// texts, v_min, coordinates, region, fixed values, parameters): certify --check compares a
+/// certificate's fields with these. `R` from certify::describe_certification or a run.
+nlohmann::json certificate_claims_json(const certify::CertifyResult& R);
 /// certify --json without the record: every leaf, counterexamples, fractions, limits, samples.
 nlohmann::json certificate_json(const ProblemFile& pf, const certify::CertifyResult& R, int threads);
 

@@ -128,6 +128,7 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   req.durable = out && !no_fsync;  // a temporary directory needs no fsync
   req.manifest_interval_s = manifest_interval;
   req.lanes = simd;
+  req.figures = out.has_value();  // the CLI's images too (cli/figures.cpp), drawn before the manifest says complete
   CampaignSetup setup = prepare_campaign(*snap, req);
   const CampaignDir dir(out);
   // the records in index order, as samples.csv gets them
@@ -166,10 +167,6 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
   if (!r.ok()) throw std::runtime_error("campaign: " + r.message);
   py::dict d;
   if (r.status == CampaignStatus::kComplete) {
-    if (out) {
-      py::gil_scoped_release nogil;
-      draw_campaign_figures(*out, setup.report->axes());  // the CLI's images too (cli/figures.cpp)
-    }
     d = to_py(nlohmann::json::parse(campaign::summary_json(setup.spec, r.summary))).cast<py::dict>();
     d["table"] = samples_table(setup.spec.csv_header, rows, setup.model->criteria());
   }

@@ -87,19 +87,23 @@ std::string number_text(double x) {
   return s;
 }
 
-std::string value_text(const py::handle& v, const std::string& key) {
+// lists nested deeper than a problem file allows (16, the loader's rule) are refused here,
+// before the recursion could exhaust the stack
+std::string value_text(const py::handle& v, const std::string& key, int depth) {
+  if (depth > 16)
+    throw py::value_error(key + ": lists nested more than 16 deep cannot be a problem value");
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
   if (py::isinstance<py::str>(v)) return v.cast<std::string>();  // as the CLI: TOML, else a bare string
   if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
   if (py::isinstance<py::float_>(v)) return number_text(v.cast<double>());
   py::module_ np = py::module_::import("numpy");
-  if (py::isinstance(v, np.attr("ndarray"))) return value_text(v.attr("tolist")(), key);
-  if (py::isinstance(v, np.attr("generic"))) return value_text(v.attr("item")(), key);
+  if (py::isinstance(v, np.attr("ndarray"))) return value_text(v.attr("tolist")(), key, depth);
+  if (py::isinstance(v, np.attr("generic"))) return value_text(v.attr("item")(), key, depth);
   if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
     std::string s = "[";
     bool first = true;
     for (const py::handle& x : v) {
-      s += (first ? "" : ", ") + value_text(x, key);
+      s += (first ? "" : ", ") + value_text(x, key, depth + 1);
       first = false;
     }
     return s + "]";

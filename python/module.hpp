@@ -31,8 +31,9 @@ py::object to_py(const nlohmann::json& j);
 /// x as --set reads it back exactly (17 significant digits; nan, inf, -inf).
 std::string number_text(double x);
 /// A Python value as the text after "key=" of --set (bool, int, float, str, a list or numpy
-/// array of them); TypeError for anything else.
-std::string value_text(const py::handle& v, const std::string& key);
+/// array of them); TypeError for anything else, ValueError for lists nested more than 16
+/// deep (`depth`: the nesting so far).
+std::string value_text(const py::handle& v, const std::string& key, int depth = 0);
 /// {"section.key": value} as --set overrides.
 std::vector<std::string> set_list(const py::object& set);
 

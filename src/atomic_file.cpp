@@ -88,21 +88,47 @@ void write_file_atomic(const std::string& path, const std::string& bytes, bool d
   f.commit();
 }
 
-bool try_read_file(const std::string& path, std::string& out) {
-  std::FILE* fp = std::fopen(path.c_str(), "rb");
-  if (!fp) return false;
+std::string read_file_reason(const std::string& path, std::string& out, std::size_t max_bytes) {
+  if (path.empty()) return "an empty path";
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return reason();
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const std::string why = S_ISDIR(st.st_mode)   ? "a folder, not a file"
+                            : S_ISFIFO(st.st_mode) ? "a FIFO, not a regular file"
+                                                   : "not a regular file (a device or socket?)";
+    ::close(fd);
+    return why;
+  }
   out.clear();
   char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, fp)) > 0) out.append(buf, n);
-  const bool ok = !std::ferror(fp);
-  std::fclose(fp);
-  return ok;
+  std::string why;
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      why = reason();  // e.g. EIO: a read error is an error, never an empty file
+      break;
+    }
+    if (n == 0) break;
+    if (out.size() + static_cast<std::size_t>(n) > max_bytes) {
+      why = "larger than " + std::to_string(max_bytes) + " bytes (the limit for this file)";
+      break;
+    }
+    out.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return why;
 }
 
-std::string read_file(const std::string& path) {
+bool try_read_file(const std::string& path, std::string& out, std::size_t max_bytes) {
+  return read_file_reason(path, out, max_bytes).empty();
+}
+
+std::string read_file(const std::string& path, std::size_t max_bytes) {
   std::string out;
-  if (!try_read_file(path, out)) throw FileError(path + ": cannot read (" + reason() + ")");
+  const std::string why = read_file_reason(path, out, max_bytes);
+  if (!why.empty()) throw FileError(path + ": cannot read (" + why + ")");
   return out;
 }
 

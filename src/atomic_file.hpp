@@ -12,6 +12,10 @@
 
 namespace ftstune {
 
+/// The largest file ftstune reads by default (a campaign block, a manifest, a certificate):
+/// 1 GiB. Problem files have their own, smaller limit (kMaxProblemFileBytes).
+inline constexpr std::size_t kMaxInputFileBytes = std::size_t(1) << 30;
+
 /// A file written piece by piece, published by commit() (or staged by close(), published
 /// later by publish(): several files renamed into place together). Not committed: removed.
 class AtomicFile {
@@ -48,9 +52,14 @@ class AtomicFile {
 /// Writes `bytes` to `path` atomically (AtomicFile); throws FileError.
 void write_file_atomic(const std::string& path, const std::string& bytes, bool durable = false);
 
-/// The whole file at `path`; throws FileError naming it when it cannot be read.
-std::string read_file(const std::string& path);
+/// The whole regular file at `path` (at most max_bytes); throws FileError naming it and the
+/// reason when it cannot be read: missing, a folder, a FIFO or device (opened without
+/// blocking, so a FIFO never hangs the reader), a read error, or over the limit.
+std::string read_file(const std::string& path, std::size_t max_bytes = kMaxInputFileBytes);
+/// Reads the regular file at `path` into `out` (at most max_bytes); "" or the reason it
+/// cannot ("a FIFO, not a regular file", "larger than ... bytes", the system's reason).
+std::string read_file_reason(const std::string& path, std::string& out, std::size_t max_bytes);
 /// The same into `out`; false (and `out` unspecified) when it cannot be read.
-bool try_read_file(const std::string& path, std::string& out);
+bool try_read_file(const std::string& path, std::string& out, std::size_t max_bytes = kMaxInputFileBytes);
 
 }  // namespace ftstune

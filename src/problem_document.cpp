@@ -7,6 +7,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "src/atomic_file.hpp"
 #include "src/schema.hpp"
 
 namespace ftstune {
@@ -24,6 +25,71 @@ namespace {
   throw ProblemError(file + ": " + where + ": " + message);
 }
 
+/// The structure a problem file may have, checked on the text before toml++ sees it (its
+/// parser and the tables it builds recurse, so a 50 000-part [a.a.a...] header overflows the
+/// stack): a key of at most kMaxKeyParts dotted parts, arrays and inline tables nested at
+/// most kMaxNesting deep. A problem file needs 4 parts and 3 levels. "" when kept.
+constexpr int kMaxKeyParts = 16, kMaxNesting = 16;
+
+std::string structure_rule(const std::string& text) {
+  int depth = 0, parts = 1, line = 1;
+  std::vector<char> open;  // '[' or '{' (or 'h' for a table header)
+  bool key = true;         // reading a key (line start, a header, after '{' or ',' in an inline table)
+  const size_t n = text.size();
+  const auto where = [&line] { return "line " + std::to_string(line) + ": "; };
+  for (size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      if (open.empty() || open.back() == 'h') key = true, parts = 1;
+      continue;
+    }
+    if (c == '#') {  // a comment runs to the end of the line
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {  // strings: skip, minding escapes and the multi-line forms
+      const bool triple = i + 2 < n && text[i + 1] == c && text[i + 2] == c;
+      i += triple ? 3 : 1;
+      for (; i < n; ++i) {
+        if (text[i] == '\n') ++line;
+        if (c == '"' && text[i] == '\\') {
+          ++i;
+          continue;
+        }
+        if (text[i] == c && (!triple || (i + 2 < n && text[i + 1] == c && text[i + 2] == c))) {
+          if (triple) i += 2;
+          break;
+        }
+      }
+      continue;
+    }
+    if (key && c == '.' && ++parts > kMaxKeyParts)
+      return where() + "a key of more than " + std::to_string(kMaxKeyParts) + " dotted parts";
+    if (c == '=' && key) key = false, parts = 1;
+    if (c == '[' || c == '{') {
+      if (key && c == '[' && (open.empty() || open.back() == 'h')) {  // a table header [a.b] or [[a.b]]
+        open.push_back('h');
+        continue;
+      }
+      if (++depth > kMaxNesting)
+        return where() + "arrays or inline tables nested more than " + std::to_string(kMaxNesting) + " deep";
+      open.push_back(c);
+      key = c == '{';
+      parts = 1;
+    } else if (c == ']' || c == '}') {
+      if (!open.empty()) {
+        if (open.back() != 'h') --depth;
+        open.pop_back();
+      }
+      if (!open.empty() && open.back() == '{') key = false;
+    } else if (c == ',' && !open.empty() && open.back() == '{') {
+      key = true, parts = 1;
+    }
+  }
+  return "";
+}
+
 /// "section.key=value": value parsed as a TOML value, else taken as a bare string.
 void apply_override(toml::table& root, const std::string& assignment, const std::string& file) {
   const auto eq = assignment.find('=');
@@ -39,6 +105,11 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
     start = dot + 1;
   }
   if (parts.size() < 2) throw ProblemError(file + ": --set " + shorten(assignment) + ": key must be section.key");
+  if (parts.size() > static_cast<size_t>(kMaxKeyParts))
+    throw ProblemError(file + ": --set " + shorten(path) + ": a key of more than " + std::to_string(kMaxKeyParts) +
+                       " dotted parts");
+  if (const std::string rule = structure_rule("v = " + value); !rule.empty())
+    throw ProblemError(file + ": --set " + shorten(path) + ": the value has " + rule.substr(rule.find(": ") + 2));
   for (const auto& p : parts)
     if (p.empty()) throw ProblemError(file + ": --set " + shorten(path) + ": key must be section.key (an empty part)");
   toml::table* t = &root;
@@ -242,6 +313,8 @@ ProblemDocument ProblemDocument::parse(const std::string& text, const std::strin
                                        const std::vector<std::string>& overrides) {
   auto impl = std::make_shared<Impl>();
   impl->name = name;
+  if (const std::string rule = structure_rule(text); !rule.empty())
+    throw ProblemError(name + ": " + rule + " (not a problem file)");
   try {
     impl->root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
@@ -262,15 +335,14 @@ ProblemDocument ProblemDocument::load(const std::string& path, const std::vector
   if (ec || !std::filesystem::exists(status)) throw ProblemError(shorten(path) + ": cannot open the problem file");
   if (!std::filesystem::is_regular_file(status))
     throw ProblemError(shorten(path) + ": not a regular file (a problem file is a TOML text file)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ProblemError(shorten(path) + ": cannot open the problem file");
-  // read at most the limit and one byte more: a huge file is refused before it is held
-  std::string text(kMaxProblemFileBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<size_t>(in.gcount()));
-  if (text.size() > kMaxProblemFileBytes)
+  // read at most the limit: a huge file is refused before it is held; opened without
+  // blocking, and a read error (EIO from /proc/self/mem) is an error, never an empty file
+  std::string text;
+  const std::string why = read_file_reason(path, text, kMaxProblemFileBytes);
+  if (why.rfind("larger than", 0) == 0)
     throw ProblemError(shorten(path) + ": larger than " + std::to_string(kMaxProblemFileBytes / 1024) +
                        " KiB: not a problem file");
+  if (!why.empty()) throw ProblemError(shorten(path) + ": cannot read the problem file (" + why + ")");
   return parse(text, path, overrides);
 }
 

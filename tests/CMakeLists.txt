@@ -27,12 +27,23 @@ target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_S
 catch_discover_tests(ftstune_tests)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})
+# hostile input, round two (issue 28): one test per group of items
+foreach(c outputs loader campaign)
+  add_test(NAME hostile_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_test.sh ${c} $<TARGET_FILE:ftstune>
+    ${PROJECT_SOURCE_DIR})
+endforeach()
+# certify --check against every field of a certificate changed in turn, and malformed files
+add_test(NAME certify_tamper COMMAND ${FTSTUNE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/certify_tamper.py
+  $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})
 
 # The fuzz harness over the kept corpus and the problems/ files (a crash found by the fuzzer
 # is added to tests/fuzz/corpus and stays a test here).
 add_executable(fuzz_regression fuzz/fuzz_regression.cpp fuzz/problem_fuzz.cpp)
 target_link_libraries(fuzz_regression PRIVATE ftstune::app)
-add_test(NAME fuzz_regression COMMAND fuzz_regression ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/problems)
+# fuzz/deep: inputs nested 30 000 to 50 000 deep (kept out of the fuzzer's corpus: they would set its
+# input length)
+add_test(NAME fuzz_regression COMMAND fuzz_regression ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus ${PROJECT_SOURCE_DIR}/problems
+  ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/deep)
 
 # ftstune campaign end to end: a reference run, then byte identity for 2 threads,
 # shards merged, kill/SIGINT + resume and (when the build has MPI) mpirun -np 2 and 3; the

@@ -151,10 +151,10 @@ check time-limit-nan 2 "time-limit: must be a finite number" -- "$FT" tune "$TP"
 # 8. a non-finite value computed anywhere is a failed status naming it, not inf in an ok output
 check overflow-reference 1 "non_finite at step 0: the reference" -- "$FT" simulate "$P" --set trajectory.omega=1e160 --out "$T/n1"
 check overflow-Vct 1 "non_finite at step 0: V_ct" -- "$FT" simulate "$P" --scheme continuous --set continuous.kt=5e-324 --out "$T/n2"
-# a campaign directory whose manifest cannot be read is an I/O error (exit 1), one without a
-# manifest is not a campaign (exit 2)
+# a campaign directory whose manifest is a folder (or FIFO, device) is bad input (exit 2: the
+# reader never waits on it), one without a manifest is not a campaign (exit 2)
 mkdir -p "$T/unreadable/manifest.txt"
-check campaign-unreadable-manifest 1 "manifest.txt: cannot read" -- "$FT" campaign "$SRC/problems/paper-helix-campaign.toml" --samples 10 --out "$T/unreadable" --resume --no-progress
+check campaign-unreadable-manifest 2 "manifest.txt: a folder, not a file" -- "$FT" campaign "$SRC/problems/paper-helix-campaign.toml" --samples 10 --out "$T/unreadable" --resume --no-progress
 mkdir -p "$T/nocampaign"
 check merge-not-a-campaign 2 "manifest.txt does not exist: not a campaign directory" -- "$FT" merge "$T/nocampaign" --out "$T/merged"
 grep -q '"status": "non_finite"' "$T/n2/summary.json" && ! grep -qi 'inf\|nan' "$T/n2/trajectory.csv" && pass=$((pass + 1)) || { echo "FAIL non-finite outputs"; fail=$((fail + 1)); }

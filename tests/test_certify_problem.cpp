@@ -23,19 +23,6 @@ ProblemFile hover_file(const std::vector<std::string>& sets = {}) {
   return load_problem_file(test::problem_path("hover-attitude-certify.toml"), sets);
 }
 
-Certificate certificate_of(const CertifyResult& R) {
-  Certificate c;
-  c.coordinates = R.summary.names;
-  c.lower = R.summary.lower;
-  c.upper = R.summary.upper;
-  c.tree = R.summary.tree;
-  c.v_min = R.spec.v_min;
-  for (const Leaf& l : R.summary.leaves) c.boxes.push_back({l.lower, l.upper, l.verdict});
-  for (const Counterexample& x : R.summary.counterexamples) c.counterexamples.push_back({x.point, x.g_double, x.leaf});
-  c.fractions = R.summary.fractions;
-  return c;
-}
-
 bool overlap(double a_lo, double a_hi, double b_lo, double b_hi) { return !(a_hi < b_lo || b_hi < a_lo); }
 
 }  // namespace

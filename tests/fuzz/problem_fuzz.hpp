@@ -5,7 +5,8 @@
 // aborts, which libFuzzer (fuzz_problem) and the regression test (fuzz_regression) report.
 //
 // Input format: the problem file's text, optionally followed by a line "%%" and one
-// --set assignment per line.
+// --set assignment per line; or, when it starts with '{', a certificate (certify --check's
+// input: its shapes checked, its problem_toml loaded).
 
 #include <cstddef>
 #include <cstdint>
