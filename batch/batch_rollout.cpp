@@ -67,7 +67,9 @@ const KernelEntry& kernel_for(const std::string& requested) {
   if (name == "sse2") isa = Isa::sse2;
   else if (name == "avx2") isa = Isa::avx2;
   else if (name == "avx512") isa = Isa::avx512;
-  else throw UsageError(where + ": SIMD ISA '" + name + "': expected sse2, avx2 or avx512");
+  else  // the name shortened: a 100 kB variable is not echoed whole
+    throw UsageError(where + ": SIMD ISA '" + (name.size() > 40 ? name.substr(0, 37) + "..." : name) +
+                     "': expected sse2, avx2 or avx512");
   if (!built(isa))
     throw UsageError(where + ": SIMD kernel '" + name + "' is not part of this build (FTSTUNE_SIMD_KERNELS)");
   if (!cpu_has(isa)) throw UsageError(where + ": this CPU does not support the '" + name + "' SIMD kernel");

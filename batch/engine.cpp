@@ -3,6 +3,8 @@
 
 #include "batch/engine.hpp"
 
+#include "src/interrupt.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -112,15 +114,18 @@ void RolloutEngine::fly(const Problem* const* runs, std::size_t n, RolloutResult
 void RolloutEngine::run_jobs(const Problem* const* runs, std::size_t n, const Done* done, RolloutResult* results) {
   last_ = plan(runs, n);
   const int used = last_.threads;
+  // a SIGINT/SIGTERM skips the jobs not started and is raised here, on the caller's thread
   if (used <= 1) {
-    for (const Job& j : jobs_) run_job(*workers_[0], j, runs, done, results);
-    return;
+    for (const Job& j : jobs_)
+      if (!interrupted()) run_job(*workers_[0], j, runs, done, results);
+  } else {
+    // static striping: worker t flies jobs t, t + used, ... (each with its own runners)
+    pool_->parallel_for(used, [this, used, runs, done, results](int t) {
+      for (std::size_t j = static_cast<std::size_t>(t); j < jobs_.size() && !interrupted(); j += static_cast<std::size_t>(used))
+        run_job(*workers_[static_cast<std::size_t>(t)], jobs_[j], runs, done, results);
+    });
   }
-  // static striping: worker t flies jobs t, t + used, ... (each with its own runners)
-  pool_->parallel_for(used, [this, used, runs, done, results](int t) {
-    for (std::size_t j = static_cast<std::size_t>(t); j < jobs_.size(); j += static_cast<std::size_t>(used))
-      run_job(*workers_[static_cast<std::size_t>(t)], jobs_[j], runs, done, results);
-  });
+  throw_if_interrupted("a batch of rollouts");
 }
 
 void RolloutEngine::run_job(Worker& w, const Job& job, const Problem* const* runs, const Done* done,

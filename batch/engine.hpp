@@ -64,7 +64,8 @@ class RolloutEngine {
   /// (valid during the call). Called once per run, on the worker thread that flew it.
   using Done = std::function<void(std::size_t, const RolloutResult&, const RolloutWorkspace<double>&)>;
   /// Flies runs[0..n) and reports each through `done`. An exception from `done` or a rollout
-  /// reaches the caller (the first one; the rest of that worker's runs are skipped).
+  /// reaches the caller (the first one; the rest of that worker's runs are skipped). A
+  /// SIGINT/SIGTERM (src/interrupt.hpp) skips the runs not started and throws Interrupted.
   void fly(const Problem* const* runs, std::size_t n, const Done& done);
   /// The same without the rows: results[i] only (the lanes' rows are not copied out). Once the
   /// engine has flown runs like these, a call allocates nothing but the lanes' failure texts.

@@ -9,23 +9,38 @@
 namespace ftstune::campaign {
 namespace {
 
-/// A [lo, hi] range key with lo <= hi and `lo_rule` on lo (e.g. "> 0").
+/// The largest spread a campaign samples (a half-width, radius, standard deviation, magnitude
+/// or factor): 1e6. Beyond it no vehicle flies, and the norms the campaign bins its failures
+/// by overflow (a 1e308 half-width gives |b0| = inf and NaN quantiles).
+constexpr double kMaxSpread = 1e6;
+const std::string kSpreadRule = "<= 1e6 (a flight envelope, and norms that stay finite)";
+
+/// A [lo, hi] range key with lo <= hi <= kMaxSpread and `lo_rule` on lo (e.g. "> 0").
 Key range_key(const std::string& name, std::array<double, 2>& ref, const NumberRule& lo_rule, const std::string& unit,
               const std::string& help) {
-  Key k = custom_key(name, ValueType::pair, unit, "[lo, hi], lo " + lo_rule.text + ", lo <= hi", help);
+  Key k = custom_key(name, ValueType::pair, unit, "[lo, hi], lo " + lo_rule.text + ", lo <= hi <= 1e6", help);
   k.shape = "[lo, hi]";
   k.get = [&ref] { return KeyValue(ref); };
   k.set = [&ref, lo_rule](const KeyValue& v) {
     const auto& p = std::get<std::array<double, 2>>(v);
     if (!lo_rule.ok(p[0])) return "lo " + rule_message(lo_rule.text, p[0]);
     if (!(p[1] >= p[0])) return "must have lo <= hi (got [" + short_number(p[0]) + ", " + short_number(p[1]) + "])";
+    if (!(std::fabs(p[0]) <= kMaxSpread && std::fabs(p[1]) <= kMaxSpread))
+      return "must have |lo|, |hi| " + kSpreadRule + " (got [" + short_number(p[0]) + ", " + short_number(p[1]) + "])";
     ref = p;
     return std::string();
   };
   return k;
 }
 
-std::string non_negative(const Vec3d& v) { return (v.array() >= 0).all() ? std::string() : "must be >= 0 on every axis"; }
+std::string non_negative(const Vec3d& v) {
+  if (!(v.array() >= 0).all()) return "must be >= 0 on every axis";
+  if (!(v.array() <= kMaxSpread).all()) return "must be " + kSpreadRule + " on every axis";
+  return "";
+}
+NumberRule spread() {
+  return {">= 0 and <= 1e6", [](double x) { return x >= 0 && x <= kMaxSpread; }};
+}
 
 Section attitude_section(AttitudeDistribution& a) {
   return {"campaign.attitude",
@@ -42,9 +57,9 @@ Section vector_section(VectorDistribution& d, const std::string& name, const std
   std::vector<Key> keys = {
       choice_key("kind", d.kind, "none; box: uniform in [-half_width, half_width); ball: uniform in |x| <= radius; "
                                  "gaussian: N(0, diag(std)^2)"),
-      vec3_key("half_width", d.half_width, unit, "3 numbers >= 0", "box: half-widths per axis", non_negative),
-      number_key("radius", d.radius, at_least(0), unit, "ball: radius"),
-      vec3_key("std", d.sigma, unit, "3 numbers >= 0", "gaussian: standard deviations per axis", non_negative)};
+      vec3_key("half_width", d.half_width, unit, "3 numbers in [0, 1e6]", "box: half-widths per axis", non_negative),
+      number_key("radius", d.radius, spread(), unit, "ball: radius"),
+      vec3_key("std", d.sigma, unit, "3 numbers in [0, 1e6]", "gaussian: standard deviations per axis", non_negative)};
   if (has_origin)
     keys.push_back(choice_key("origin", d.origin, "the perturbation is added to the scenario's value or to the "
                                                   "reference's at t = 0 (b_d(0), v_d(0))"));

@@ -302,7 +302,7 @@ SampleOutcome CampaignModel::judge(const SampleDraw& d, const RolloutResult& res
                         (c.thrust_min && !(sum.min_thrust >= *c.thrust_min)) ||
                         (c.torque_max && !(sum.max_torque <= *c.torque_max)));
   const IncrementStats& inc = c.lyapunov == LyapunovCriterion::own ? sum.own : sum.total;
-  fail(bit_lyapunov_, inc.significant > 0);
+  fail(bit_lyapunov_, inc.significant > 0 || !inc.determined());  // undetermined is not a pass
   return o;
 }
 

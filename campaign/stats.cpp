@@ -32,6 +32,10 @@ double quantile_type7_sorted(const std::vector<double>& sorted, double p) {
   const double fl = std::floor(h);
   const std::size_t j = static_cast<std::size_t>(fl);
   if (j + 1 >= sorted.size()) return sorted.back();
+  // between equal values (two infinities among them: inf - inf would be NaN) the value itself
+  if (h == fl || sorted[j] == sorted[j + 1]) return sorted[j];
+  if (std::isinf(sorted[j])) return sorted[j];  // -inf below a finite value: the infinite one, never NaN
+  if (std::isinf(sorted[j + 1])) return sorted[j + 1];
   return sorted[j] + (h - fl) * (sorted[j + 1] - sorted[j]);
 }
 

@@ -58,7 +58,8 @@ constexpr double kDefaultHalfWidth = 0.5;
 
 Key region_key(const std::string& name, std::optional<std::array<double, 2>>& ref, const CoordinateDoc& d,
                std::function<bool()> applies) {
-  Key k = custom_key(name, ValueType::pair, d.unit, "[lower, upper], finite, lower < upper", d.meaning);
+  Key k = custom_key(name, ValueType::pair, d.unit, "[lower, upper], finite, lower < upper, upper - lower finite",
+                     d.meaning);
   k.shape = "[lower, upper]";
   k.default_text = d.region_by_default ? "[-0.5, 0.5]" : "fixed";
   k.get = [&ref, d] {
@@ -70,6 +71,8 @@ Key region_key(const std::string& name, std::optional<std::array<double, 2>>& re
     if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && p[0] < p[1]))
       return "must be [lower, upper] with finite lower < upper (got [" + short_number(p[0]) + ", " +
              short_number(p[1]) + "])";
+    if (!std::isfinite(p[1] - p[0]))  // the volume fractions divide by the width
+      return "must have a finite width upper - lower (got [" + short_number(p[0]) + ", " + short_number(p[1]) + "])";
     ref = p;
     return std::string();
   };
@@ -120,22 +123,28 @@ Section certify_section(CertifySpec& s) {
   auto rate = [&s] { return s.condition == Condition::rate; };
   Key gamma = number_key("gamma", s.gamma, positive(), "", "rate: gamma of dV + gamma V^alpha < 0");
   gamma.applies = rate;
+  gamma.applies_when = "with condition = \"rate\"";
   Key alpha = number_key("alpha", s.alpha, left_open_interval(0, 1, "alpha"), "", "rate: alpha (Lemma 3.1)");
   alpha.applies = rate;
+  alpha.applies_when = "with condition = \"rate\"";
   Key position_V = choice_key("position_V", s.position_V, "position: V_l = 1/2 l^T l (46) or V_pos (35)");
   position_V.applies = is(Function::position);
+  position_V.applies_when = "with function = \"position\"";
   Key psi = choice_key("psi_form", s.psi_form,
                        "attitude, psi part: h(psi^T J psi) by eq (68) (reduced), the core's law + plant (literal), "
                        "or both intersected");
   psi.applies = is(Function::attitude);
+  psi.applies_when = "with function = \"attitude\"";
   Key morse = choice_key("morse_form", s.morse_form,
                          "attitude, Morse part: -<Q_{k+1} - Q_k, K> from exp - I (increment), the difference of "
                          "morse() (entries), or both");
   morse.applies = is(Function::attitude);
+  morse.applies_when = "with function = \"attitude\"";
   Key pform = choice_key("position_form", s.position_form,
                          "position: V_l by l_{k+1} = L_k l_k (49-50) / V_pos expanded (reduced), the core's law + "
                          "fully actuated plant + law at k+1 (literal), or both");
   pform.applies = is(Function::position);
+  pform.applies_when = "with function = \"position\"";
   Key depth = integer_key("max_depth", s.max_depth, 0, "", "largest number of bisections from the region (<= 120)");
   depth.rule = "integer in [0, 120]";
   Section sec{"certify",

@@ -1,6 +1,9 @@
 // The setup of ftstune campaign (cli/campaign_run.hpp), moved here from cmd_campaign.cpp.
 #include "cli/campaign_run.hpp"
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <stdexcept>
 
 #include "cli/command.hpp"
@@ -24,6 +27,7 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
   if (a.seed) cs.seed = static_cast<std::uint64_t>(*a.seed);
   CampaignOptions& co = s.options;
   co.shard = Shard::parse(a.shard, "--shard");
+  check_campaign_memory(cs.samples, co.shard.count == 1);
   s.model = std::make_unique<CampaignModel>(s.pf.problem, cs);
   const std::string problem_text = problem_file_toml(s.pf, {"The problem of a campaign (ftstune campaign)"});
   s.spec = s.model->spec(kCampaignFingerprint, {attachment(kCampaignProblemAttachment, problem_text)});
@@ -39,6 +43,23 @@ CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a) {
     co.exec.group.run = [m](std::uint64_t begin, std::uint64_t n, exec::Record* out) { m->evaluate_group(begin, n, out); };
   }
   return s;
+}
+
+void check_campaign_memory(std::uint64_t samples, bool finishes) {
+  if (!finishes) return;  // a shard writes blocks only; its merge checks again
+  // the summary holds every sample's figures (6 doubles) for the quantiles, and the manifest a
+  // line per block: about 56 bytes a sample, against the machine's physical memory
+  const double need = 56.0 * static_cast<double>(samples);
+  const double have = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (have > 0 && need > 0.8 * have) {
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "campaign.samples = %llu: the summary needs about %.1f GiB (56 bytes a sample for the quantiles), "
+                  "more than 80 %% of this machine's %.1f GiB: run it in shards (--shard I/N) on machines that "
+                  "can merge them, or take fewer samples",
+                  static_cast<unsigned long long>(samples), need / 1073741824.0, have / 1073741824.0);
+    throw UsageError(msg);
+  }
 }
 
 campaign::Finisher finisher_with_figures(campaign::CampaignReport& report, bool durable, bool figures,

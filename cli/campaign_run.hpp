@@ -57,6 +57,10 @@ struct CampaignSetup {
 /// model refuses.
 CampaignSetup prepare_campaign(ProblemFile pf, const CampaignRequest& a);
 
+/// Throws UsageError when a campaign of `samples` that `finishes` (writes its summary: not a
+/// shard) needs more memory than the machine has (about 56 bytes a sample).
+void check_campaign_memory(std::uint64_t samples, bool finishes);
+
 /// `report`'s finisher followed by the figures (when `figures`), counting gnuplot's failures
 /// into `failed`: so a kill or signal while they are drawn leaves the manifest incomplete
 /// (resume draws them again) and a second run waits for the lock until they are done.

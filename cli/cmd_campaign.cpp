@@ -157,6 +157,7 @@ int run_merge(const MergeArgs& a) {
   const std::string problem = (fs::path(a.inputs.front()) / kProblemAttachment).string();
   const ProblemFile pf = load_problem_file(problem);
   if (!pf.campaign) throw UsageError(problem + ": no [campaign] section");
+  check_campaign_memory(pf.campaign->samples, true);
   check_output_directory(a.out);
   std::unique_ptr<CampaignModel> model;
   model = std::make_unique<CampaignModel>(pf.problem, *pf.campaign);

@@ -36,11 +36,12 @@ std::string comparison_line(const RunSummary& s, const PaperRow& p, bool& same) 
   const std::string paper = paper_is_rounding(p.dV_max) ? "rounding" : "significant";
   const std::string ours = measured_class(s);
   same = paper == ours;
-  os << "  " << (same ? "AGREES   " : "DISAGREES") << "  " << to_string(s.scheme) << ", " << to_string(s.coupling)
+  os << "  " << (ours == "undetermined" ? "UNDETERMINED" : same ? "AGREES   " : "DISAGREES") << "  " << to_string(s.scheme) << ", " << to_string(s.coupling)
      << ", dt " << s.dt << ": paper dV_max " << sci(p.dV_max) << " (" << paper << "), measured " << sci(s.total.dV_max)
      << " (" << ours;
   if (ours == "significant" && paper == "significant") os << ", " << sci(s.total.dV_max / p.dV_max, 1) << " times the paper's";
   if (!s.result.ok()) os << " at step " << s.result.step << ": " << s.result.status.message();
+  if (ours == "undetermined") os << ": " << s.total.why_undetermined();
   os << ")";
   if (s.result.ok() && ours == "significant")
     os << "; the largest increments come from " << (s.pos.dV_max > s.att.dV_max ? "V_pos" : "V_att");
@@ -84,22 +85,24 @@ std::string study_text(const Problem& base, const std::vector<StudyRollout>& stu
   for (const StudyRollout& r : study) {
     const RunSummary& s = r.summary;
     const PaperRow* p = find_paper_row(table1, s.scheme, s.dt, s.tf);
-    os << t.row({to_string(s.scheme), to_string(s.coupling), gen(s.dt), gen(s.tf), status_cell(s.result), sci(s.total.dV_max),
+    os << t.row({to_string(s.scheme), to_string(s.coupling), gen(s.dt), gen(s.tf), status_cell(s.result), s.total.determined() ? sci(s.total.dV_max) : "undetermined",
                  p ? sci(p->dV_max) : "-", sci(s.total.V_max > 0 ? s.total.dV_max / s.total.V_max : 0.0, 1),
                  sci(s.pos.dV_max), sci(s.att.dV_max), sci(s.l.dV_max), std::to_string(s.total.significant),
                  sci(s.final_position_error, 2), sci(s.final_attitude_error, 2),
                  s.settling_time ? fixed(*s.settling_time, 2) : "-", fixed(s.max_thrust, 1), fixed(s.max_torque, 2)});
   }
   os << "\nAgainst the paper's Table 1 (" << table_path << "):\n";
-  int agree = 0, disagree = 0;
+  int agree = 0, disagree = 0, undetermined = 0;
   for (const StudyRollout& r : study) {
     const PaperRow* p = find_paper_row(table1, r.summary.scheme, r.summary.dt, r.summary.tf);
     if (!p) continue;
     bool same = false;
     os << comparison_line(r.summary, *p, same);
-    (same ? agree : disagree)++;
+    if (measured_class(r.summary) == "undetermined") ++undetermined;
+    else (same ? agree : disagree)++;
   }
   os << "  " << agree << " of " << (agree + disagree)
+     << (undetermined ? " determined (" + std::to_string(undetermined) + " undetermined)" : std::string())
      << " runs agree with the paper's reading (rounding level for the discrete scheme, significant for the sampled "
         "continuous one).\n";
   for (Coupling coupling : {Coupling::underactuated, Coupling::fully_actuated}) {
@@ -130,11 +133,32 @@ void write_runs(const std::vector<StudyRollout>& study, const std::string& out, 
   std::cout << "wrote each run's trajectory.csv and summary.json under " << (fs::path(out) / "runs").string() << "\n";
 }
 
+/// 1 (with the reason on stderr) when a run of the study has no verdict: a non-finite V or
+/// noise floor is never read as rounding or significant.
+int undetermined_exit(const std::vector<StudyRollout>& study) {
+  int rc = 0;
+  for (const StudyRollout& r : study)
+    if (r.res.ok() && !r.summary.total.determined()) {
+      std::cerr << "ftstune: UNDETERMINED: " << to_string(r.scheme) << ", " << to_string(r.pb.options.coupling) << ", dt "
+                << gen(r.pb.scenario.dt) << ": " << r.summary.total.why_undetermined() << "\n";
+      rc = 1;
+    }
+  return rc;
+}
+
+/// [report]'s settings the report uses after the study, checked before it (exit 2 at once).
+void check_report_settings(const ProblemFile& pf) {
+  const std::string& o = pf.report ? pf.report->tune_optimizer : ReportSettings{}.tune_optimizer;
+  if (const std::string rule = optimizer_rule(o); !rule.empty())
+    throw ProblemError(shorten(pf.problem.source) + ": report.tune_optimizer: " + rule);
+}
+
 int run_reproduce(const ReproduceArgs& a) {
   Outputs outputs("reproduce");
   const ProblemFile pf = load_problem_file(a.problem);
   outputs.file(a.json);
   outputs.directory(a.out);
+  if (!a.out.empty()) check_report_settings(pf);
   const std::vector<StudyRollout> study = run_study(pf.problem, a.quiet);
   const std::string text = study_text(pf.problem, study);
   std::cout << text;
@@ -146,7 +170,7 @@ int run_reproduce(const ReproduceArgs& a) {
   }
   outputs.commit(rc == 0 ? "complete" : "complete, but gnuplot failed on some figures (see report.md)");
   if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
-  return rc;
+  return std::max(rc, undetermined_exit(study));
 }
 
 struct ReportArgs {
@@ -159,10 +183,11 @@ int run_report(const ReportArgs& a) {
   Outputs outputs("report");
   const ProblemFile pf = load_problem_file(a.problem);
   outputs.directory(a.out);
+  check_report_settings(pf);
   const std::vector<StudyRollout> study = run_study(pf.problem, a.quiet);
   const int rc = make_report(pf, study, study_text(pf.problem, study), a.out, a.quiet, outputs);
   outputs.commit(rc == 0 ? "complete" : "complete, but gnuplot failed on some figures (see report.md)");
-  return rc;
+  return std::max(rc, undetermined_exit(study));
 }
 
 }  // namespace

@@ -60,6 +60,12 @@ int run(const SimulateArgs& a) {
     std::cerr << "ftstune: " << to_string(res.status) << " at step " << res.step << ": " << res.status.message() << "\n";
     return 1;
   }
+  if (!s.total.determined() || !s.own.determined()) {  // summary.json says "undetermined" too
+    const std::string why = (s.total.determined() ? s.own : s.total).why_undetermined();
+    std::cout << "  UNDETERMINED: " << why << "\n";
+    std::cerr << "ftstune: undetermined: " << why << "\n";
+    return 1;
+  }
   return 0;
 }
 

@@ -194,9 +194,13 @@ int run(const TuneArgs& args) {
   if (!pf.tune) throw UsageError(pb.source + ": no [tune] section: nothing to tune");
   const TuneSpec& spec = *pf.tune;
   if (!a.pareto.empty()) return run_pareto(a, pf, out);
-  const TuneSettings ts = settings_of(a, pf);
+  TuneSettings ts = settings_of(a, pf);
+  ts.keep_best_on_interrupt = true;  // SIGINT: the best point so far, written marked incomplete
   TuneResult r;
   r = run_tune(pb, spec, ts);
+  if (r.interrupted)
+    std::cout << "INTERRUPTED (signal " << r.interrupted << ") after " << r.opt.evaluations
+              << " evaluations: the best point so far follows, and --out/--json are marked incomplete\n";
   std::cout << "ftstune " FTSTUNE_VERSION " tune " << pb.source << " (" << to_string(spec.scheme) << " scheme, "
             << r.before_scenarios.size() << " scenario" << (r.before_scenarios.size() > 1 ? "s" : "") << ", "
             << (spec.worst_case ? "worst case" : "mean") << ")\n"
@@ -232,9 +236,10 @@ int run(const TuneArgs& args) {
   const std::string not_met = unmet_requirements(r.requirements);
   if (!a.out.empty()) out.stage(a.out, tuned_problem_toml(pf, r, a));
   if (!a.json.empty()) out.stage(a.json, json_text(tune_json(r, spec, a), pb, &spec));
-  out.commit();
+  out.commit(r.interrupted ? "incomplete: interrupted" : "complete");
   for (const std::string& f : {a.out, a.json})
-    if (!f.empty()) std::cout << "\nwrote " << f << "\n";
+    if (!f.empty()) std::cout << "\nwrote " << f << (r.interrupted ? " (marked incomplete)" : "") << "\n";
+  if (r.interrupted) return 128 + r.interrupted;
   if (!not_met.empty()) {
     std::cerr << "ftstune tune: requirements not met (the least violating point found is reported): " << not_met << "\n";
     return 1;

@@ -39,14 +39,17 @@ int run(const VerifyArgs& a) {
                          Column::right_aligned("att_T", 9), Column::left_aligned("stall", 0)});
   std::cout << table.header();
   std::vector<std::string> verdicts, lemma_lines, basin_lines;
-  const auto claim_cell = [](const Claim& c) { return c.holds ? (*c.holds ? "holds" : "FAILS") : "-"; };
+  const auto claim_cell = [](const Claim& c) {
+    return c.undetermined ? "undet." : c.holds ? (*c.holds ? "holds" : "FAILS") : "-";
+  };
+  bool undetermined = false;
   for (const StudyVerification& vr : verified) {
     const RunVerification& v = vr.verify;
     const RolloutResult& res = vr.res;
     const auto& t = v.components[0];
     std::cout << table.row(
         {to_string(v.scheme), vr.plant, to_string(v.coupling), gen(v.dt), gen(v.tf),
-         status_cell(res), sci(t.inc.dV_max, 2),
+         status_cell(res), t.inc.determined() ? sci(t.inc.dV_max, 2) : "undet.",
          std::to_string(t.inc.argmax_step), std::to_string(t.inc.positive), std::to_string(t.inc.significant),
          sci(t.inc.noise_floor_max, 1), claim_cell(v.claims[0]), claim_cell(v.claims[1]), claim_cell(v.claims[2]),
          v.convergence.settle_step_position ? std::to_string(*v.convergence.settle_step_position) : "-",
@@ -55,9 +58,12 @@ int run(const VerifyArgs& a) {
     const std::string name = "  " + std::string(to_string(v.scheme)) + "/" + vr.plant + "/" + to_string(v.coupling) +
                              " dt=" + gen(v.dt);
     verdicts.push_back(name + ": " + v.verdict);
-    for (const Claim& c : v.claims)
+    for (const Claim& c : v.claims) {
       verdicts.push_back("    " + c.claim + " (" + c.function + "): " +
-                         (c.holds ? (*c.holds ? "holds" : "FAILS") : "does not apply") + " -- " + c.evidence);
+                         (c.undetermined ? "UNDETERMINED" : c.holds ? (*c.holds ? "holds" : "FAILS") : "does not apply") +
+                         " -- " + c.evidence);
+      undetermined = undetermined || c.undetermined;
+    }
     std::string lem = name + ":";
     for (const auto& c : v.components) {
       const LemmaCheck& l = c.lemma;
@@ -96,6 +102,10 @@ int run(const VerifyArgs& a) {
   if (!a.json.empty()) out.stage(a.json, json_text(verify_json(verified, sampling), pf.problem));
   out.commit();
   if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
+  if (undetermined) {
+    std::cerr << "ftstune: undetermined: a claim was read from a non-finite V or noise floor (see the verdicts)\n";
+    return 1;
+  }
   return 0;
 }
 

@@ -77,9 +77,9 @@ int main(int argc, char** argv) {
       abort_mpi(3);
       return 3;
     } catch (const Interrupted& e) {
-      std::cerr << "ftstune: " << e.what() << " (signal " << interrupt_signal().load() << "); "
-                << output_ledger().describe() << "\n";
-      return 130;
+      const int sig = interrupt_signal().load();
+      std::cerr << "ftstune: " << e.what() << " (signal " << sig << "); " << output_ledger().describe() << "\n";
+      return sig > 0 ? 128 + sig : 130;  // 130 for SIGINT, 143 for SIGTERM, as a shell reports them
     } catch (const std::bad_alloc&) {
       std::cerr << "ftstune: error: out of memory; " << output_ledger().describe() << "\n";
       return 1;

@@ -41,7 +41,10 @@ nlohmann::json increments_json(const IncrementStats& s) {
           {"significant", s.significant},
           {"noise_floor_max", s.noise_floor_max},
           {"V_max", s.V_max},
-          {"rounding_level_of_run", s.rounding_level_of_run()}};
+          {"undetermined_steps", s.undetermined},
+          {"first_undetermined_step", s.first_undetermined_step},
+          // a verdict read from a non-finite V or floor is "undetermined", never true or false
+          {"rounding_level_of_run", s.determined() ? nlohmann::json(s.rounding_level_of_run()) : nlohmann::json("undetermined")}};
 }
 }  // namespace
 

@@ -25,6 +25,7 @@ inline bool paper_is_rounding(double dV) { return dV < 1e-12; }
 /// The paper's sense: ΔV_max negligible against the run's V ("to machine precision").
 inline std::string measured_class(const RunSummary& s) {
   if (!s.result.ok()) return to_string(s.result.status);
+  if (!s.total.determined()) return "undetermined";  // V or its noise floor not finite: no reading
   return s.total.rounding_level_of_run() ? "rounding" : "significant";
 }
 

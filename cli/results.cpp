@@ -109,7 +109,8 @@ nlohmann::json verification_json(const RunVerification& v) {
   for (const Claim& c : v.claims)
     claims.push_back({{"claim", c.claim}, {"function", c.function}, {"statement", c.statement},
                       {"holds", c.holds ? nlohmann::json(*c.holds) : nlohmann::json(nullptr)},
-                      {"applies", c.holds.has_value()}, {"evidence", c.evidence}});
+                      {"applies", c.holds.has_value() || c.undetermined}, {"undetermined", c.undetermined},
+                      {"evidence", c.evidence}});
   const ConvergenceAnalysis& c = v.convergence;
   return {{"scheme", to_string(v.scheme)},
           {"plant", v.plant},
@@ -212,13 +213,18 @@ std::string tuned_problem_toml(const ProblemFile& pf, const TuneResult& r, const
        << "\nevaluations = " << r.opt.evaluations << "\nstatus = \"" << r.opt.termination << "\"\nfinal_cost = "
        << std::setprecision(17) << r.after.total << "\ninitial_cost = " << r.before.total
        << "\nftstune_version = \"" FTSTUNE_VERSION "\"\n";
+  if (r.interrupted) meta << "complete = false\ninterrupted_by_signal = " << r.interrupted << "\n";
   if (!r.requirements.empty())
     meta << "multistart = " << a.multistart << "\nrequirements_met = "
          << (unmet_requirements(r.requirements).empty() ? "true" : "false") << "\n"
          << requirements_meta(r.requirements);
-  return problem_file_toml(tuned, {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
-                                   "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)}) +
-         meta.str();
+  std::vector<std::string> header = {"Tuned by ftstune " FTSTUNE_VERSION " tune " + pb.source,
+                                     "optimizer " + a.optimizer + ", seed " + std::to_string(a.seed)};
+  if (r.interrupted)
+    header.insert(header.begin(), "INCOMPLETE: the search was interrupted (signal " + std::to_string(r.interrupted) +
+                                      ") after " + std::to_string(r.opt.evaluations) +
+                                      " evaluations; these are the best gains evaluated so far, not a finished search");
+  return problem_file_toml(tuned, header) + meta.str();
 }
 
 nlohmann::json tune_json(const TuneResult& r, const TuneSpec& spec, const TuneRequest& a) {
@@ -231,7 +237,8 @@ nlohmann::json tune_json(const TuneResult& r, const TuneSpec& spec, const TuneRe
   }
   return {{"optimizer", a.optimizer}, {"seed", a.seed},         {"status", r.opt.termination},
           {"evaluations", r.opt.evaluations}, {"initial_cost", r.before.total},
-          {"final_cost", r.after.total}, {"history", h}};
+          {"final_cost", r.after.total}, {"history", h},
+          {"complete", r.interrupted == 0}, {"interrupted_by_signal", r.interrupted}};
 }
 
 ToleranceSettings tolerance_settings(const ToleranceRequest& a) {

@@ -4,6 +4,8 @@
 #include <exception>
 #include <stdexcept>
 
+#include "src/interrupt.hpp"
+
 namespace ftstune::exec::detail {
 
 void encode_chunk_result(std::string& out, const ChunkResult& r) {
@@ -117,6 +119,9 @@ void LocalPool::work() {
       try {
         r.records.push_back((*f)(i));
         return true;
+      } catch (const Interrupted&) {  // a SIGINT/SIGTERM seen inside the sample: stopped, not failed
+        r.state = ChunkState::kStopped;
+        return false;
       } catch (const std::exception& e) {
         r.error = e.what();
       } catch (...) {
@@ -138,6 +143,9 @@ void LocalPool::work() {
         try {
           grouped.assign(static_cast<std::size_t>(n), Record{});
           group->run(i, n, grouped.data());
+        } catch (const Interrupted&) {
+          r.state = ChunkState::kStopped;
+          break;
         } catch (...) {
           threw = true;  // again index by index below: the failing index is f's
         }

@@ -156,7 +156,7 @@ py::object campaign_py(const PyProblem& p, const std::optional<long>& samples, c
     };
   campaign::CampaignResult r;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     exec::ThreadExecutor ex(thread_count(threads));
     r = run_campaign(setup.spec, setup.sample_function(), dir.path, ex, setup.options);
   }

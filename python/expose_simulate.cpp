@@ -33,7 +33,7 @@ struct Trajectory {
   py::object summary() const {
     if (!summary_dict) {
       {
-        py::gil_scoped_release nogil;
+        LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
         std::lock_guard<std::mutex> l(*m);
         if (!json) {
           summarize_simulation(problem->problem, *run, false);
@@ -64,7 +64,7 @@ Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::st
                                            if (const auto cache = c.lock()) cache->give(std::move(u));
                                          });
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     run_rollout(t.problem->problem, scheme, plant, mode.value_or(""), *t.run);
   }
   t.rows = t.run->res.rows;
@@ -181,7 +181,7 @@ Batch simulate_batch(const PyProblem& p, const py::object& b0, const py::object&
   std::vector<RunSummary> summaries(static_cast<size_t>(M));
   Batch b;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     // through the rollout engine: SIMD lanes, each bitwise rollout(), unless simd=False or the
     // horizon is too long for them to pay
     std::vector<const Problem*> ptr;
@@ -215,7 +215,7 @@ std::vector<std::pair<double, double>> bench_rollout(const PyProblem& p, const s
   if (!from_string(scheme_name, scheme)) throw UsageError("--scheme: must be one of " + choices_text<Scheme>());
   const auto snap = p.pf;
   const Problem& pb = snap->problem;
-  py::gil_scoped_release nogil;
+  LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
   RolloutWorkspace<double> ws;
   ws.prepare(pb);
   std::vector<std::pair<double, double>> out;

@@ -18,7 +18,7 @@ py::object reproduce(const PyProblem& p, bool quiet) {
   const auto snap = p.pf;
   nlohmann::json j;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     j = study_json(run_study(snap->problem, quiet));
   }
   return with_record(std::move(j), snap->problem);
@@ -39,7 +39,7 @@ py::object verify(const PyProblem& p, bool cvode, bool quiet, int attitudes, std
   const AttitudeSampling sampling = attitude_sampling(req);
   nlohmann::json j;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     const std::vector<StudyRollout> study = run_study(snap->problem, true);
     j = verify_json(verify_study(study, cvode, quiet, &sampling), sampling);
   }
@@ -64,7 +64,7 @@ py::object tolerance(const PyProblem& p, double s_max, double psi_max, int rando
   const ToleranceSettings ts = tolerance_settings(req);
   nlohmann::json j;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     j = tolerance_json(measure_tolerance_study(snap->problem, ts), ts);
   }
   return with_record(std::move(j), snap->problem);
@@ -78,7 +78,7 @@ py::object certify_py(const PyProblem& p, int threads) {
   const int n = thread_count(threads);
   nlohmann::json j;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     j = certificate_json(*snap, run_certify(*snap, n), n);
   }
   return with_record(std::move(j), snap->problem, snap->tune ? &*snap->tune : nullptr);
@@ -88,7 +88,7 @@ py::object gap(const PyProblem& p) {
   const auto snap = p.pf;
   nlohmann::json runs;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     int failures = 0;
     runs = run_gap(snap->problem, {}, failures);
   }

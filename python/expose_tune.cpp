@@ -50,7 +50,7 @@ py::object tune(const PyProblem& p, const std::optional<std::string>& optimizer,
   const TuneSettings ts = tune_settings(req, pf, cb);
   TuneResult r;
   try {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     r = run_tune(pf.problem, *pf.tune, ts);
   } catch (const Interrupted&) {
     if (guard.error) throw *guard.error;
@@ -129,7 +129,7 @@ py::object falsify_py(const PyProblem& p, const std::string& scheme, const std::
   const FalsifySettings fs = falsify_settings(req);
   FalsifyResult r;
   {
-    py::gil_scoped_release nogil;
+    LongCall nogil;  // the GIL released, Ctrl-C seen by the computation
     r = falsify(pb, fs);
   }
   const std::string toml = worst_case_toml(pb, r, req);

@@ -11,12 +11,59 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <csignal>
+#include <exception>
+
 #include "ftstune_version.hpp"
 #include "python/module.hpp"
 #include "src/thread_pool.hpp"
 
 using namespace ftstune;
 using namespace ftstune::python;
+
+namespace ftstune::python {
+
+namespace {
+int long_call_depth = 0;  // guarded by the GIL: constructed and destroyed with it held
+std::atomic<int> caught{0};  // the signal LongCall's handler took (not a callback's stop)
+void on_signal(int sig) {
+  caught.store(sig);
+  interrupt_signal().store(sig);
+}
+}  // namespace
+
+struct LongCall::Handlers {
+  struct sigaction int_, term_;
+};
+
+LongCall::LongCall() {
+  if (long_call_depth++ == 0) {
+    saved_ = std::make_unique<Handlers>();
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &saved_->int_);
+    sigaction(SIGTERM, &sa, &saved_->term_);
+  }
+  nogil_ = std::make_unique<py::gil_scoped_release>();
+}
+
+LongCall::~LongCall() {
+  nogil_.reset();  // the GIL again
+  if (--long_call_depth == 0 && saved_) {
+    sigaction(SIGINT, &saved_->int_, nullptr);
+    sigaction(SIGTERM, &saved_->term_, nullptr);
+    // a signal the computation did not see (it ended first) is Python's again; one it saw
+    // is raised as KeyboardInterrupt by the exception translator
+    if (const int sig = caught.exchange(0); sig != 0) {
+      interrupt_signal().store(0);
+      if (std::uncaught_exceptions() == 0) PyErr_SetInterruptEx(sig);
+    }
+  }
+}
+
+}  // namespace ftstune::python
 
 PYBIND11_MODULE(ftstune, m) {
   m.doc() =

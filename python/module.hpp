@@ -100,6 +100,25 @@ struct CallbackGuard {
   }
 };
 
+/// A long computation called from Python: the GIL released and, while it runs, SIGINT and
+/// SIGTERM set the interrupt flag the computations poll, so Ctrl-C stops it at its next poll
+/// (raising KeyboardInterrupt) instead of waiting for Python's handler, which only runs when
+/// the call returns. Python's handlers are restored after; a signal that arrived but was not
+/// seen by the computation is handed back to Python (PyErr_SetInterrupt). Nested calls share
+/// the outer one's handler. Construct with the GIL held.
+class LongCall {
+ public:
+  LongCall();
+  ~LongCall();
+  LongCall(const LongCall&) = delete;
+  LongCall& operator=(const LongCall&) = delete;
+
+ private:
+  struct Handlers;
+  std::unique_ptr<Handlers> saved_;  // null for a nested call
+  std::unique_ptr<py::gil_scoped_release> nogil_;
+};
+
 /// The command line's numeric option rules, with its messages (UsageError).
 void require_at_least(const char* option, double x, double lo);
 void require_integer_in(const char* option, long long x, long long lo, long long hi);

@@ -2,6 +2,8 @@
 
 #include "src/cvode_solver.hpp"
 
+#include "src/interrupt.hpp"
+
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -60,6 +62,7 @@ bool Cvode::restart(double t0, const double* y0) {
 }
 
 int Cvode::advance(double tout, double* y, double& t) {
+  throw_if_interrupted("a CVODE integration");  // SIGINT/SIGTERM: every CVODE run stops at its next sample
   if (!check(CVodeSetStopTime(mem_, tout), "CVodeSetStopTime")) return -1;
   const int flag = CVode(mem_, tout, y_, &t, CV_NORMAL);
   for (int i = 0; i < kN; ++i) y[i] = NV_Ith_S(y_, i);

@@ -29,7 +29,8 @@ class Cvode {
   /// Restart at t0 from y0 (the input changes here: CVodeReInit, never integrate across).
   bool restart(double t0, const double* y0);
   /// Integrates to tout (stop time set there). Returns CV_SUCCESS, CV_ROOT_RETURN, or a
-  /// failure (message() says what). y receives the state, t the time reached.
+  /// failure (message() says what). y receives the state, t the time reached. Throws
+  /// Interrupted (src/interrupt.hpp) when a SIGINT/SIGTERM arrived, before integrating.
   int advance(double tout, double* y, double& t);
   void accumulate(CvodeStats& s) const;
 

@@ -27,6 +27,10 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   auto* d = static_cast<Data*>(data);
   if (grad)
     for (unsigned i = 0; i < n; ++i) grad[i] = 0;
+  if (interrupted()) {  // some algorithms call on (CRS's initial population) after a forced stop: at once
+    nlopt_force_stop(d->opt);
+    return 1e300;
+  }
   double cost;
   try {
     d->x.assign(x, x + n);
@@ -64,14 +68,16 @@ void constraint_callback(unsigned m, double* g, unsigned n, const double* x, dou
   }
 }
 
+std::string short_name(const std::string& name) { return name.size() > 40 ? name.substr(0, 37) + "..." : name; }
+
 nlopt_algorithm algorithm_named(const std::string& name) {
   const nlopt_algorithm a = nlopt_algorithm_from_string(name.c_str());
   if (static_cast<int>(a) < 0)
-    throw UsageError("unknown NLopt algorithm \"" + name +
+    throw UsageError("unknown NLopt algorithm \"" + short_name(name) +
                                 "\" (e.g. LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, GN_DIRECT_L, GN_CRS2_LM, "
                                 "GN_ISRES, GN_ESCH, G_MLSL_LDS)");
   if (name.rfind("LD_", 0) == 0 || name.rfind("GD_", 0) == 0)
-    throw UsageError("NLopt algorithm " + name +
+    throw UsageError("NLopt algorithm " + short_name(name) +
                                 " needs gradients: use a derivative-free one, or --optimizer ceres");
   return a;
 }
@@ -89,6 +95,15 @@ void check(nlopt_result r, const char* what) {
 }
 
 }  // namespace
+
+std::string nlopt_algorithm_rule(const std::string& name) {
+  try {
+    (void)algorithm_named(name);
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 OptimizeResult nlopt_minimize(const std::string& algorithm, const std::function<double(const std::vector<double>&)>& f,
                               const std::vector<double>& x0, const std::vector<double>& lower,

@@ -49,6 +49,10 @@ struct InequalityConstraints {
   double tol = 1e-6;  // NLopt's tolerance on each g_i
 };
 
+/// "" when `name` is an NLopt algorithm nlopt_minimize takes (derivative-free), else the
+/// rule it breaks ("unknown NLopt algorithm ...", "... needs gradients").
+std::string nlopt_algorithm_rule(const std::string& name);
+
 /// Minimises f over the box [lower, upper] with the NLopt algorithm of that name
 /// (e.g. "LN_BOBYQA", "GN_CRS2_LM", "G_MLSL_LDS"). Derivative-based (LD_/GD_) names and
 /// unknown names throw UsageError (use Ceres for gradients). A non-finite or

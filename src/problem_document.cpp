@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -163,8 +164,12 @@ class Reader {
 
   void read_section(Section& s, const toml::table* tbl) const {
     std::set<std::string> used;
+    std::map<std::string, std::string> not_applying;  // keys of the section that do not apply here
     for (Key& k : s.keys) {
-      if (k.applies && !k.applies()) continue;
+      if (k.applies && !k.applies()) {
+        not_applying[k.name] = k.applies_when;
+        continue;
+      }
       used.insert(k.name);
       const toml::node* n = tbl ? tbl->get(k.name) : nullptr;
       if (!n) {
@@ -200,7 +205,13 @@ class Reader {
     if (tbl)
       for (auto&& [key, value] : *tbl) {
         (void)value;
-        if (!used.count(std::string(key.str()))) fail(file_, s.name + "." + shorten(std::string(key.str())), "unknown key");
+        const std::string name(key.str());
+        if (used.count(name)) continue;
+        if (const auto it = not_applying.find(name); it != not_applying.end())
+          fail(file_, s.name + "." + name,
+               "applies only " + (it->second.empty() ? "with other settings of [" + s.name + "]" : it->second) +
+                   " (not an unknown key: it does not apply to this " + s.name + ")");
+        fail(file_, s.name + "." + shorten(name), "unknown key");
       }
   }
 

@@ -68,10 +68,20 @@ struct IncrementStats {
   double floor_at_argmax = 0.0;    // the threshold at the largest increment
   double dV_max_significant = 0.0;   // the largest significant increment (0: none)
   long argmax_significant_step = -1;
+  /// Steps k whose V_k, V_{k+1} or threshold is not finite (an overflow in V or its floor):
+  /// their increment cannot be judged, and no verdict of the run can be read (undetermined).
+  long undetermined = 0;
+  long first_undetermined_step = -1;
 
+  bool determined() const { return undetermined == 0; }
+  /// "V or its noise floor is not finite at 3 steps (first: k = 12), so no verdict can be read".
+  std::string why_undetermined() const {
+    return "V or its noise floor is not finite at " + std::to_string(undetermined) + " steps (first: k = " +
+           std::to_string(first_undetermined_step) + "), so no verdict can be read";
+  }
   /// The paper's sense of "negligible (to machine precision)": ΔV_max within rounding of
-  /// the largest V of the run.
-  bool rounding_level_of_run() const { return dV_max <= kRoundingFactor * kEps * V_max; }
+  /// the largest V of the run (meaningful only when determined()).
+  bool rounding_level_of_run() const { return determined() && dV_max <= kRoundingFactor * kEps * V_max; }
 };
 
 /// Increments of the sequence V(0), ..., V(n−1) against the noise floors floor(0), ..., floor(n−1).
@@ -81,6 +91,10 @@ IncrementStats increments(long n, GetV V, GetFloor floor) {
   for (long k = 0; k + 1 < n; ++k) {
     const double V0 = V(k), V1 = V(k + 1);
     const double threshold = floor(k) + floor(k + 1);
+    if (!std::isfinite(V0) || !std::isfinite(V1) || !std::isfinite(threshold) || !std::isfinite(V1 - V0)) {
+      if (s.undetermined++ == 0) s.first_undetermined_step = k;  // never judged against an infinite floor
+      continue;
+    }
     s.V_max = std::max({s.V_max, std::fabs(V0), std::fabs(V1)});
     s.noise_floor_max = std::max(s.noise_floor_max, threshold);
     const double dV = V1 - V0;

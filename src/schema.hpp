@@ -61,6 +61,8 @@ struct Key {
   std::int64_t min_integer = 0;       // ValueType::integer
   bool required = false;
   std::function<bool()> applies;                      // empty: always part of the section
+  std::string applies_when;                           // for the error when given where it does not apply,
+                                                      // e.g. "with condition = \"rate\""
   std::function<KeyValue()> get;                      // the current value
   std::function<std::string(const KeyValue&)> set;    // validates and stores: "" or the rule broken
   std::function<void()> absent;                       // when the file does not give it (empty: keep)

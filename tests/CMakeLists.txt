@@ -28,7 +28,7 @@ catch_discover_tests(ftstune_tests)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})
 # hostile input, round two (issue 28): one test per group of items
-foreach(c outputs loader campaign)
+foreach(c outputs loader campaign interrupts nonfinite minor)
   add_test(NAME hostile_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_test.sh ${c} $<TARGET_FILE:ftstune>
     ${PROJECT_SOURCE_DIR})
 endforeach()

@@ -175,7 +175,8 @@ ls "$T"/int.json.tmp-* >/dev/null 2>&1 && { echo "FAIL interrupt left a staged t
 check set-two-values 2 "the value must be one TOML value" -- "$FT" simulate "$P" --set "plant.m=4
 foo=1" --out "$T/m4"
 check nan-in-list 2 "trajectory.radius: must be finite \(got nan\)" -- "$FT" simulate "$P" --set "trajectory.radius=[0.4, nan]" --out "$T/m5"
-check big-P-ok 0 "" -- "$FT" simulate "$P" --set discrete.P=1e308 --tf 0.1 --out "$T/m6"
+# P = 1e308 runs, but its noise floors overflow: no verdict can be read (exit 1, "undetermined")
+check big-P-undetermined 1 "UNDETERMINED: V or its noise floor is not finite" -- "$FT" simulate "$P" --set discrete.P=1e308 --tf 0.1 --out "$T/m6"
 long=$(head -c 100000 /dev/zero | tr '\0' 'x')
 out=$("$FT" simulate "$P" --set "plant.$long=1" --out "$T/m7" 2>&1); rc=$?
 [ "$rc" = 2 ] && [ "${#out}" -lt 400 ] && pass=$((pass + 1)) || { echo "FAIL long key echoed whole (${#out} characters, rc $rc)"; fail=$((fail + 1)); }

@@ -158,6 +158,74 @@ campaign)
   expect "resume after SIGINT while drawing" 0 "" -- "$FT" campaign "$CP" --resume --out c3 --samples 300
   grep -q "state complete" c3/manifest.txt && [ -s c3/figures/cdf_final_position_error.png ] && ok || bad "resume did not complete c3"
   ;;
+interrupts)
+  # 7. SIGINT/SIGTERM honoured in every long loop: exit 128 + signal within 3 s, nothing written
+  # unless the format marks it incomplete
+  stop() {  # stop NAME SIGNAL OUTPUT -- command...: the command is signalled after 1.5 s
+    local name="$1" sig="$2" output="$3"
+    shift 4
+    "$@" >"$name.log" 2>&1 &
+    local pid=$! t0 rc
+    sleep 1.5
+    kill -"$sig" $pid
+    t0=$(date +%s%N)
+    wait $pid
+    rc=$?
+    local ms=$((($(date +%s%N) - t0) / 1000000))
+    local want=$((128 + $(kill -l "$sig")))
+    [ "$rc" = "$want" ] && [ "$ms" -lt 3000 ] && ok || { bad "$name: exit $rc after $ms ms (want $want within 3 s)"; tail -2 "$name.log"; }
+    if [ -n "$output" ] && [ -e "$output" ]; then bad "$name: wrote $output although interrupted"; fi
+  }
+  stop simulate-cvode INT cv -- "$FT" simulate "$P" --plant cvode --tf 3000 --out cv
+  stop simulate-cvode-term TERM cv -- "$FT" simulate "$P" --plant cvode --tf 3000 --out cv
+  stop gap TERM gap.json -- "$FT" gap "$P" --set "scenario.study=[[0.01,3000]]" --json gap.json --quiet
+  stop falsify INT worst.toml -- "$FT" falsify "$P" --budget 1000000 --tf 2000 --out worst.toml
+  stop verify INT verify.json -- "$FT" verify "$P" --set "scenario.study=[[0.01,3000],[0.01,3000],[0.01,3000]]" --json verify.json
+  # tune keeps the best point so far, in files marked incomplete that still load
+  stop tune INT "" -- "$FT" tune "$TUNE" --multistart 500 --max-evals 100000 --time-limit 600 --out tuned.toml --json tuned.json
+  head -1 tuned.toml | grep -q "^# INCOMPLETE: the search was interrupted (signal 2)" && grep -q "^complete = false" tuned.toml \
+    && grep -q '"complete": false' tuned.json && ok || bad "tune on SIGINT: tuned.toml/tuned.json not marked incomplete"
+  expect "the incomplete tuned file loads" 0 "" -- "$FT" simulate tuned.toml --tf 0.5 --out tuned-sim
+  ;;
+nonfinite)
+  # 10. a verdict read from a non-finite V or noise floor is "undetermined", exit 1 with the reason
+  K="discrete.K=[1e308,1e307,1]"
+  expect "simulate, K = 1e308" 1 "undetermined: V or its noise floor is not finite at [0-9]+ steps" -- "$FT" simulate "$P" --set "$K" --out k
+  grep -q '"rounding_level_of_run": "undetermined"' k/summary.json && ok || bad "summary.json lacks an undetermined verdict"
+  grep -q '"rounding_level_of_run": true' k/summary.json && bad "summary.json reads a non-finite floor as rounding" || ok
+  expect "verify, K = 1e308" 1 "undetermined" -- "$FT" verify "$P" --set "$K" --set "scenario.study=[[0.01,1]]" --json v.json
+  grep -q '"undetermined": true' v.json && ok || bad "verify JSON lacks undetermined claims"
+  expect "reproduce, K = 1e308" 1 "UNDETERMINED" -- "$FT" reproduce "$P" --set "$K" --set "scenario.study=[[0.01,5]]" --quiet
+  out=$("$FT" reproduce "$P" --set "$K" --set "scenario.study=[[0.01,5]]" --quiet 2>/dev/null)
+  grep -q "AGREES\|DISAGREES" <<<"$(grep 'discrete, ' <<<"$out")" && bad "reproduce compared an undetermined run with Table 1" || ok
+  expect "certify, r_x = [-1e308, 1e308]" 2 "certify.region.r_x: must have a finite width" -- \
+    "$FT" certify "$SRC/problems/hover-attitude-certify.toml" --set "certify.region.r_x=[-1e308,1e308]"
+  expect "campaign, position half-width 1e308" 2 "campaign.position.half_width: must be <= 1e6" -- \
+    "$FT" campaign "$CP" --out cx --samples 100 --set "campaign.position.half_width=[1e308,1e308,1e308]"
+  expect "campaign, radius 1e308" 2 "campaign.angular_velocity.radius" -- \
+    "$FT" campaign "$CP" --out cx --samples 100 --set "campaign.angular_velocity.radius=1e308"
+  [ -e cx ] && bad "a refused campaign created cx" || ok
+  ;;
+minor)
+  # 11. the rest: each refused with exit 2 and a short message, before any work
+  expect "report.tune_optimizer=nlopt:BOGUS" 2 "report.tune_optimizer: the optimizer nlopt:BOGUS: unknown NLopt algorithm" -- \
+    "$FT" report "$P" --set report.tune_optimizer=nlopt:BOGUS --out rep
+  no_stdout "report.tune_optimizer=nlopt:BOGUS" -- "$FT" report "$P" --set report.tune_optimizer=nlopt:BOGUS --out rep
+  expect "tune --local BOGUS" 2 "the local optimizer \(--local\): unknown NLopt algorithm" -- "$FT" tune "$TUNE" --local BOGUS --out t.toml
+  expect "tune --optimizer nlopt:BOGUS" 2 "unknown NLopt algorithm" -- "$FT" tune "$TUNE" --optimizer nlopt:BOGUS --out t.toml
+  expect "certify --check FOLDER" 2 "a folder, not a file" -- "$FT" certify --check "$T"
+  out=$("$FT" certify --check "$T" 2>&1)
+  grep -q "basic_ios\|iostream" <<<"$out" && bad "certify --check FOLDER printed a raw libstdc++ message" || ok
+  expect "certify.alpha with condition decrease" 2 'certify.alpha: applies only with condition = "rate"' -- \
+    "$FT" certify "$SRC/problems/hover-attitude-certify.toml" --set certify.alpha=0.5
+  long=$(python3 -c "print('x' * 100000)")
+  out=$(FTSTUNE_SIMD_ISA="$long" "$FT" campaign "$CP" --out cz --samples 100 2>&1)
+  rc=$?
+  [ "$rc" = 2 ] && [ "${#out}" -lt 400 ] && ok || bad "a 100 kB FTSTUNE_SIMD_ISA: exit $rc, ${#out} bytes of message"
+  expect "campaign --samples 1e12 (the documented maximum)" 2 "the summary needs about [0-9.]+ GiB" -- \
+    "$FT" campaign "$CP" --out cbig --samples 1000000000000
+  [ -e cbig ] && bad "the refused 1e12 campaign created cbig" || ok
+  ;;
 *)
   echo "unknown case $CASE"
   exit 2

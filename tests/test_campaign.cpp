@@ -166,6 +166,14 @@ TEST_CASE("Type-7 quantiles match R's quantile()", "[campaign]") {
   CHECK(q[3] == Approx(9.1).epsilon(1e-15));
   CHECK(q[4] == 10.0);
   CHECK(quantiles_type7({std::nan(""), 2, 1}, {0, 1}) == std::vector<double>{1, 2});
+  // infinities (diverged samples' errors) give infinite quantiles, never NaN (inf - inf)
+  const double inf = HUGE_VAL;
+  const std::vector<double> i = quantiles_type7({inf, inf, inf, 1}, {0, 0.25, 0.5, 1});
+  CHECK(i[0] == 1.0);
+  CHECK(i[1] == inf);  // between 1 and inf
+  CHECK(i[2] == inf);
+  CHECK(i[3] == inf);
+  CHECK(quantiles_type7({-inf, 2, 3}, {0.25})[0] == -inf);
 }
 
 TEST_CASE("Sample seeds are SplitMix64's stream by random access", "[campaign]") {

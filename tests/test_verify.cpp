@@ -128,6 +128,21 @@ TEST_CASE("increments count against per-step floors: rounding-level wiggles are 
   CHECK(l.violations == 1);
   CHECK(l.gamma_min < 0);
   CHECK(l.gamma_min_step == 119);
+  CHECK(a.determined());
+  CHECK(a.undetermined == 0);
+  // a floor that overflowed (K = [1e308, ...] makes psi's floor inf) is never a threshold:
+  // the increments it would judge are undetermined, and so is every verdict of the run
+  // (before: no increment beat an infinite floor, a silent "not significant")
+  floor[40] = HUGE_VAL;
+  V[41] = V[40] * (1 + 1e-3);  // a real rise where the floor is infinite
+  const IncrementStats c = increments_of(V, floor);
+  CHECK_FALSE(c.determined());
+  CHECK(c.undetermined == 2);  // k = 39 and k = 40 use floor[40]
+  CHECK(c.first_undetermined_step == 39);
+  CHECK_FALSE(c.rounding_level_of_run());
+  CHECK(std::isfinite(c.noise_floor_max));
+  V[41] = NAN;
+  CHECK(increments_of(V, floor).undetermined == 3);  // k = 41 too: V_42 - V_41 is NaN
 }
 
 TEST_CASE("the paper's claims one by one on the paper problem: Theorem 5.3 fails while Table 1 holds", "[verify]") {

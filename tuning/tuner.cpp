@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "src/interrupt.hpp"
@@ -227,12 +228,26 @@ SearchOutcome multistart_search(const Problem& pb, const TuneSpec& spec, const T
   return out;
 }
 
+}  // namespace
+
+std::string optimizer_rule(const std::string& o, const std::string& local) {
+  const std::string shown = o.size() > 40 ? o.substr(0, 37) + "..." : o;
+  if (o.rfind("nlopt:", 0) == 0) {
+    if (std::string r = nlopt_algorithm_rule(o.substr(6)); !r.empty()) return "the optimizer " + shown + ": " + r;
+  } else if (!(o == "ceres" || o == "ceres:autodiff" || o == "ceres:numeric")) {
+    return "the optimizer must be nlopt:NAME, ceres or ceres:numeric (got " + shown + ")";
+  }
+  if (!local.empty())
+    if (std::string r = nlopt_algorithm_rule(local); !r.empty()) return "the local optimizer (--local): " + r;
+  return "";
+}
+
+namespace {
+
 void check_optimizer(const TuneSettings& settings, bool constrained) {
   const std::string& o = settings.optimizer;
-  const bool nlopt = o.rfind("nlopt:", 0) == 0;
   const bool ceres = o == "ceres" || o == "ceres:autodiff" || o == "ceres:numeric";
-  if (!nlopt && !ceres)
-    throw UsageError("the optimizer must be nlopt:NAME, ceres or ceres:numeric (got " + o + ")");
+  if (const std::string rule = optimizer_rule(o, settings.opt.local); !rule.empty()) throw UsageError(rule);
   if (constrained && ceres)
     throw UsageError(
         "Ceres minimises a sum of squares and takes no constraints ([[tune.requirement]], --pareto): use "
@@ -290,13 +305,33 @@ TuneResult run_tune(const Problem& pb, const TuneSpec& spec, const TuneSettings&
                              cost = ev.evaluate(u, nullptr, &runs).total;
                              requirement_constraints(spec, runs, g, population_at(pb, spec, u, settings));
                            });
+  // the best point evaluated so far, for an interrupted search (never a point whose evaluation
+  // the signal cut short: its cost is not a number)
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<double> best_u = out.u0;
+  double best_cost = out.before.total;
+  long evaluations = 0;
   const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& u) {
-    return constrained ? ledger.cost(u) : ev.evaluate(u).total;
+    const double c = constrained ? ledger.cost(u) : ev.evaluate(u).total;
+    ++evaluations;
+    if (!interrupted() && std::isfinite(c) && c < best_cost && !constrained) best_cost = c, best_u = u;
+    return c;
   };
-  const SearchOutcome found = multistart_search(pb, spec, settings, start_points(out.u0, b, settings.multistart, settings.opt.seed),
-                                                b, ledger, f);
-  out.opt = found.opt;
-  out.u = found.u;
+  try {
+    const SearchOutcome found = multistart_search(
+        pb, spec, settings, start_points(out.u0, b, settings.multistart, settings.opt.seed), b, ledger, f);
+    out.opt = found.opt;
+    out.u = found.u;
+  } catch (const Interrupted&) {
+    if (!settings.keep_best_on_interrupt) throw;
+    out.interrupted = interrupt_signal().exchange(0);  // the best point is re-simulated below
+    out.u = best_u;  // with requirements: the start (the ledger's pick needs a finished search)
+    out.opt.evaluations = evaluations;
+    out.opt.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.opt.termination = "INTERRUPTED";
+    out.opt.status = Status(StatusCode::ok, "interrupted by signal " + std::to_string(out.interrupted) +
+                                                ": the best point evaluated so far");
+  }
   out.after = ev.evaluate(out.u, &out.after_scenarios);
   // never return something worse than the start (a global search may end on a worse point);
   // with requirements the pick is the best feasible point, which may cost more than the start

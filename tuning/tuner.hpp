@@ -21,6 +21,9 @@ struct TuneSettings {
   int threads = 1;
   int multistart = 1;  // starts: the problem's values, then seeded points of the box; the best is kept
   std::optional<campaign::CampaignSettings> population;  // [campaign]: for failure_probability_upper
+  /// On SIGINT/SIGTERM: return the best point evaluated so far (TuneResult::interrupted set)
+  /// instead of throwing Interrupted (the command line writes it marked incomplete).
+  bool keep_best_on_interrupt = false;
 };
 
 struct TuneResult {
@@ -31,6 +34,7 @@ struct TuneResult {
   Problem tuned;                             // the problem with the tuned gains
   TuneSpec tuned_spec;                       // the [tune] that reloads with it (K_scale bounds rescaled)
   std::vector<RequirementCheck> requirements;  // each requirement re-simulated at the tuned gains
+  int interrupted = 0;  // the signal that stopped the search (keep_best_on_interrupt): u is the best so far
 
   bool feasible() const {
     for (const auto& r : requirements)
@@ -38,6 +42,10 @@ struct TuneResult {
     return true;
   }
 };
+
+/// "" when `optimizer` (nlopt:NAME, ceres, ceres:numeric) and `local` (an NLopt name, or "")
+/// are optimisers run_tune takes, else the rule broken: checked before any work.
+std::string optimizer_rule(const std::string& optimizer, const std::string& local = "");
 
 /// Minimises the cost of `spec` from the problem's gains (and multistart − 1 seeded starts);
 /// with [[tune.requirement]]s as constraints (NLopt's constrained algorithms), the result is

@@ -145,6 +145,11 @@ std::vector<Claim> claims_of(const Problem& pb, Scheme scheme, const std::string
     if (scheme != Scheme::discrete) {
       c.evidence = "not this run's law: the theorem concerns the discrete law; " + setting + "; measured " +
                    increment_evidence(label, comp);
+    } else if (!comp.inc.determined()) {  // a non-finite V or floor: neither holds nor fails
+      c.undetermined = true;
+      c.evidence = setting + ": UNDETERMINED: " + label + " or its noise floor is not finite at " +
+                   std::to_string(comp.inc.undetermined) + " steps (first: k = " +
+                   std::to_string(comp.inc.first_undetermined_step) + ")" + failed;
     } else {
       c.holds = res.ok() && comp.inc.significant == 0 && comp.lemma.holds;
       c.evidence = setting + ": " + increment_evidence(label, comp) + hypothesis + caveat + failed;
@@ -169,6 +174,12 @@ std::vector<Claim> claims_of(const Problem& pb, Scheme scheme, const std::string
     t.holds = V.inc.significant > 0;
   }
   t.evidence = setting + ": " + inc + failed;
+  if (!V.inc.determined()) {
+    t.holds.reset();
+    t.undetermined = true;
+    t.evidence = setting + ": UNDETERMINED: V or its noise floor is not finite at " + std::to_string(V.inc.undetermined) +
+                 " steps (first: k = " + std::to_string(V.inc.first_undetermined_step) + ")" + failed;
+  }
   out.push_back(t);
   return out;
 }

@@ -60,7 +60,8 @@ struct ComponentAnalysis {
 /// sampled continuous one). `holds` is empty where the claim does not concern the run's law.
 struct Claim {
   std::string claim, function, statement;
-  std::optional<bool> holds;
+  std::optional<bool> holds;  // empty: does not apply, or undetermined
+  bool undetermined = false;  // it applies, but was read from a non-finite V or noise floor
   std::string evidence;
 };
 
