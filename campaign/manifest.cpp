@@ -191,12 +191,9 @@ Manifest read_manifest(const std::string& dir) {
   if (!std::filesystem::exists(path, ec)) throw ProblemError(path + " does not exist: not a campaign directory");
   std::string text;
   const std::string why = read_file_reason(path, text, kMaxInputFileBytes);
-  if (!why.empty()) {
-    std::error_code e2;
-    // a FIFO, device or folder in its place is bad input (never waited on); a read error is a FileError
-    if (!std::filesystem::is_regular_file(path, e2)) throw ProblemError(path + ": " + why + ": not a campaign manifest");
-    throw FileError(path + ": cannot read (" + why + ")");
-  }
+  // a FIFO, device or folder in its place, or a read error (a link to /proc/self/mem): bad
+  // input naming it, never waited on
+  if (!why.empty()) throw ProblemError(path + ": cannot read (" + why + "): not a campaign manifest");
   try {
     return parse_manifest(text);
   } catch (const ProblemError& e) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "campaign/stats.hpp"
 #include "src/atomic_file.hpp"
@@ -131,22 +132,29 @@ void CampaignReport::write(const std::string& dir, const CampaignSummary& summar
   const CampaignSettings& s = model_.settings();
   std::error_code ec;
   const fs::path worst_dir = fs::path(dir) / "worst", data_dir = fs::path(dir) / "figures" / "data";
-  // what an earlier finalisation wrote goes (a resume may have fewer worst samples); files of
-  // other names stay: never delete what the tool did not write
-  const auto remove_own = [](const fs::path& folder, bool (*own)(const std::string&)) {
+  // what an earlier finalisation wrote goes (a resume may list other worst samples): exactly
+  // the files its worst/index.csv names, index.csv, cdf.csv and this campaign's failures_*.csv.
+  // Any other file stays, whatever its name: never delete what the tool did not write
+  {
     std::error_code e;
-    std::vector<fs::path> doomed;
-    for (const auto& f : fs::directory_iterator(folder, e))
-      if (f.is_regular_file(e) && own(f.path().filename().string())) doomed.push_back(f.path());
-    for (const fs::path& f : doomed) fs::remove(f, e);
-  };
-  remove_own(worst_dir, [](const std::string& n) {
-    return n == "index.csv" || (n.rfind("rank-", 0) == 0 && n.find("-sample-") != std::string::npos &&
-                                n.size() > 5 && n.compare(n.size() - 5, 5, ".toml") == 0);
-  });
-  remove_own(data_dir, [](const std::string& n) {
-    return n == "cdf.csv" || (n.rfind("failures_", 0) == 0 && n.size() > 4 && n.compare(n.size() - 4, 4, ".csv") == 0);
-  });
+    std::string old_index;
+    if (try_read_file((worst_dir / "index.csv").string(), old_index, 1 << 24)) {
+      std::istringstream in(old_index);
+      std::string line;
+      std::getline(in, line);  // the header
+      while (std::getline(in, line)) {
+        unsigned long rank = 0;
+        unsigned long long index = 0;
+        if (std::sscanf(line.c_str(), "%lu,%llu,", &rank, &index) != 2) continue;
+        char name[64];
+        std::snprintf(name, sizeof name, "rank-%02lu-sample-%llu.toml", rank, index);
+        fs::remove(worst_dir / name, e);
+      }
+      fs::remove(worst_dir / "index.csv", e);
+    }
+    fs::remove(data_dir / "cdf.csv", e);
+    for (const FailureAxis& ax : axes_) fs::remove(data_dir / ("failures_" + ax.name + ".csv"), e);
+  }
   fs::create_directories(worst_dir, ec);
   if (!ec) fs::create_directories(data_dir, ec);
   if (ec) throw FileError("cannot create " + worst_dir.string() + " and " + data_dir.string() + ": " + ec.message());

@@ -493,15 +493,15 @@ CheckResult check_certificate(const Problem& pb, const CertifySpec& spec, const 
     }
     const double claimed[4] = {c.fractions.certified, c.fractions.refuted, c.fractions.excluded, c.fractions.undecided};
     for (int k = 0; k < 4; ++k)
-      if (std::fabs(double(v[k]) - claimed[k]) > 1e-9)
+      if (std::fabs(double(v[k]) - claimed[k]) > 1e-12)  // the leaves' volumes summed differently: ~1e-16
         fail(std::string("fractions.") + to_string(static_cast<Verdict>(k)) + ": " + std::to_string(claimed[k]) +
              " is not the leaves' volume " + std::to_string(double(v[k])));
-    if (std::fabs(double(everywhere) - c.fractions.violated_everywhere) > 1e-9)
+    if (std::fabs(double(everywhere) - c.fractions.violated_everywhere) > 1e-12)
       fail("fractions.violated_everywhere: " + std::to_string(c.fractions.violated_everywhere) +
            " is not the volume of the boxes marked violated_everywhere, " + std::to_string(double(everywhere)));
     const long double judged = v[0] + v[1] + v[3];
     const double of_judged = judged > 0 ? double(v[0] / judged) : 0.0;
-    if (std::fabs(of_judged - c.certified_of_judged) > 1e-9)
+    if (std::fabs(of_judged - c.certified_of_judged) > 1e-12)
       fail("certified_of_judged: " + std::to_string(c.certified_of_judged) + " is not the leaves' " +
            std::to_string(of_judged));
     const bool complete = v[3] == 0 && !c.hit_boxes && !c.hit_time;

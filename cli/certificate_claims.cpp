@@ -1,5 +1,6 @@
 // certify --check: a certificate's claims compared with what its problem gives.
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli/certificate_file.hpp"
 #include "cli/results.hpp"
@@ -60,6 +61,22 @@ std::vector<std::string> claim_mismatches(const json& j, const ProblemFile& pf, 
               json{{"max_depth", R.spec.max_depth}, {"max_boxes", R.spec.max_boxes}, {"max_seconds", R.spec.max_seconds}},
               "limits", out);
   differences(j.value("samples", json::object()).value("seed", json()), json(R.spec.seed), "samples.seed", out);
+  // the message, as the run writes it from the leaves, the boxes evaluated and the limits hit
+  {
+    const json lim2 = j.value("limits", json::object());
+    std::ostringstream m;
+    m << j.value("boxes", json::array()).size() << " leaves, " << j.value("boxes_evaluated", json(0)).dump()
+      << " boxes evaluated";
+    if (lim2.value("hit_depth", false)) m << "; max depth reached";
+    if (lim2.value("hit_boxes", false)) m << "; box limit reached";
+    if (lim2.value("hit_time", false)) m << "; time limit reached (result depends on timing)";
+    if (j.value("inconsistent_enclosures", 0L) > 0)
+      m << "; INCONSISTENT ENCLOSURES: " << j.value("inconsistent_enclosures", 0L);
+    if (j.value("message", json()) != json(m.str()))
+      out.push_back("message, boxes_evaluated, limits.hit_depth, limits.hit_boxes, limits.hit_time, "
+                    "inconsistent_enclosures: the message " + value_text(j.value("message", json())) +
+                    " is not the one the run writes from these, " + value_text(json(m.str())));
+  }
   // the problem record, its source aside (a path, not a claim)
   json want_problem = problem_json(pf.problem, pf.tune ? &*pf.tune : nullptr);
   want_problem.erase("source");

@@ -241,6 +241,18 @@ certify::Certificate read_certificate(const json& j, const std::string& path_in)
   c.hit_time = lim.boolean("hit_time");
   lim.only({"max_depth", "max_boxes", "max_seconds", "hit_depth", "hit_boxes", "hit_time"});
   c.max_depth_reached = top.integer("max_depth_reached", 0, 4096);
+  // the run's statistics are not re-proved, but must be possible (cli/certificate_claims.cpp
+  // re-derives the message from them)
+  const long evaluated = top.integer("boxes_evaluated", 0, std::numeric_limits<long>::max());
+  if (evaluated < static_cast<long>(boxes.size()) - 1)
+    top.fail("boxes_evaluated", "fewer than the tree's " + std::to_string(boxes.size() - 1) +
+                                    " split boxes, each of which was evaluated");
+  (void)top.integer("threads", 1, 1 << 20);
+  (void)top.integer("invalid_evaluations", 0, std::numeric_limits<long>::max());
+  (void)top.integer("inconsistent_enclosures", 0, std::numeric_limits<long>::max());
+  for (const char* k : {"seconds", "boxes_per_second"})
+    if (!(top.number(k) >= 0)) top.fail(k, "must be >= 0");
+  (void)top.text("message");
   const Fields s = top.object("samples");
   c.samples.points = s.integer("points", 0, std::numeric_limits<long>::max());
   c.samples.violations = s.integer("violations", 0, std::numeric_limits<long>::max());

@@ -106,9 +106,9 @@ int run_check(const CertifyArgs& a) {
             << "  tiling, fractions, status and samples re-derived; " << r.certified << " certified boxes re-proved ("
             << r.certified_split << " needed sub-boxes), " << r.excluded << " excluded boxes, " << r.counterexamples
             << " counterexamples replayed; " << r.evaluations << " MPFI evaluations in " << fixed(r.seconds, 1) << " s\n"
-            << "  not re-proved (statistics of the run that made it): boxes_evaluated, seconds, boxes_per_second, "
-               "threads, message, invalid_evaluations, inconsistent_enclosures, versions, limits.hit_time; a counterexample's "
-               "dV_enclosure is checked to be a true enclosure, not re-derived\n";
+            << "  not re-proved (statistics of the run that made it): seconds, boxes_per_second, threads, "
+               "invalid_evaluations, versions; boxes_evaluated, limits.hit_time and inconsistent_enclosures only as the "
+               "message states them; a counterexample's dV_enclosure is checked to be a true enclosure, not re-derived\n";
   for (const std::string& m : claims) std::cout << "  FAILED: " << m << "\n";
   for (const std::string& m : r.messages) std::cout << "  FAILED: " << m << "\n";
   const long failures = r.failures + static_cast<long>(claims.size());

@@ -41,14 +41,20 @@ int run(const GapArgs& a) {
                      Column::right_aligned("rhs", 9)});
   std::cout << t.header();
   int failures = 0;
+  std::string undetermined;  // the runs whose dV_max was read from a non-finite V or floor
+  const auto dV = [](const RunSummary& s) { return s.total.determined() ? sci(s.total.dV_max, 3) : "undet."; };
   const nlohmann::json rows = run_gap(
       base,
       [&](const GapRow& g) {
         const RunSummary &sl = g.lgvi, &sc = g.cvode;
+        for (const RunSummary* s : {&sl, &sc})
+          if (s->result.ok() && !s->total.determined())
+            undetermined += std::string(undetermined.empty() ? "" : "; ") + to_string(g.scheme) + " dt=" +
+                            gen(g.grid.dt) + (s == &sl ? " (LGVI): " : " (CVODE): ") + s->total.why_undetermined();
         std::cout << t.row({to_string(g.scheme), gen(g.grid.dt), gen(g.grid.tf), status_cell(sl.result),
-                            sci(sl.final_position_error, 2), sci(sl.final_attitude_error, 2), sci(sl.total.dV_max, 3),
+                            sci(sl.final_position_error, 2), sci(sl.final_attitude_error, 2), dV(sl),
                             status_cell(sc.result), sci(sc.final_position_error, 2), sci(sc.final_attitude_error, 2),
-                            sci(sc.total.dV_max, 3), sci(g.diff.position, 2), sci(g.diff.attitude, 2),
+                            dV(sc), sci(g.diff.position, 2), sci(g.diff.attitude, 2),
                             sci(g.diff.angular_velocity, 2), std::to_string(g.stats.steps),
                             std::to_string(g.stats.rhs_evals)});
         if (!a.quiet) std::fprintf(stderr, "  [%s dt=%g: CVODE %.3f s]\n", to_string(g.scheme), g.grid.dt, g.cvode_seconds);
@@ -59,6 +65,10 @@ int run(const GapArgs& a) {
   if (!a.json.empty()) out.stage(a.json, json_text({{"runs", rows}}, base));
   out.commit();
   if (!a.json.empty()) std::cout << "wrote " << a.json << "\n";
+  if (!undetermined.empty()) {
+    std::cerr << "ftstune: undetermined: " << shorten(undetermined, 400) << "\n";
+    return 1;
+  }
   return failures ? 1 : 0;
 }
 

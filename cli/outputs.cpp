@@ -83,6 +83,8 @@ std::string kind_of(const fs::file_status& st) {
 void check_output_directory(const std::string& path) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);  // a symbolic link to a folder is that folder
+  if (fs::is_symlink(fs::symlink_status(path, ec)) && !fs::exists(st))
+    throw UsageError(shorten(path) + ": a symbolic link to nothing: refused (name a folder, or a path that does not exist)");
   if (fs::exists(st) && !fs::is_directory(st))
     throw UsageError(shorten(path) + ": exists and is not a directory (" + kind_of(st) + "): refused, not replaced");
   check_writable_dir(fs::path(path), path);
@@ -111,7 +113,12 @@ void Outputs::plan(const std::string& path, bool is_dir) {
     const fs::path them = spelling(other);
     if (me == them)
       throw UsageError(shorten(path) + ": named twice as an output (" + shorten(other) + "): each output needs its own path");
-    const bool me_inside = other_dir && within(me, them), them_inside = is_dir && within(them, me);
+    // an output inside a declared folder, or a path through a declared file (--json od/x.json
+    // with --out od, a file): either would replace the other's
+    const bool me_inside = within(me, them) && me != them, them_inside = within(them, me) && me != them;
+    if ((me_inside && !other_dir) || (them_inside && !is_dir))
+      throw UsageError(shorten(me_inside ? path : other) + ": its folder " + shorten(me_inside ? other : path) +
+                       " is another output file of the command: choose paths that do not overlap");
     if (me_inside || them_inside)
       throw UsageError(shorten(me_inside ? path : other) + ": inside the output folder " +
                        shorten(me_inside ? other : path) + ", which the command writes itself: choose a path outside it");

@@ -12,6 +12,7 @@
 
 #include "cli/command.hpp"
 #include "python/module.hpp"
+#include "src/atomic_file.hpp"
 #include "src/problem_io.hpp"
 
 namespace ftstune::python {
@@ -186,10 +187,7 @@ PyProblem load(const std::optional<std::string>& path_in, const py::object& set,
   PyProblem p;
   p.sets = with_grid(set_list(set), dt, tf);
   p.pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::load(path, p.sets)));  // the file's checks and the loader's
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  p.text = os.str();
+  p.text = read_file(path, ProblemDocument::kMaxProblemFileBytes);  // the text the loader just accepted
   p.name = path;
   return p;
 }

@@ -33,6 +33,21 @@ namespace {
 constexpr int kMaxKeyParts = 16, kMaxNesting = 16;
 
 std::string structure_rule(const std::string& text) {
+  // First, independent of any reading of strings (a scanner fooled by one would let a key
+  // through): no line holds more than 10 000 dots. toml++ bounds nested arrays and inline tables
+  // itself (256); a dotted key is one line, and 20 000 parts still parse, 50 000 do not. 10 000
+  // leaves room for long lists of numbers on one line (waypoints).
+  {
+    long dots = 0, line = 1;
+    for (const char c : text) {
+      if (c == '\n') {
+        dots = 0;
+        ++line;
+      } else if (c == '.' && ++dots > 10000) {
+        return "line " + std::to_string(line) + ": more than 10000 '.' on one line";
+      }
+    }
+  }
   int depth = 0, parts = 1, line = 1;
   std::vector<char> open;  // '[' or '{' (or 'h' for a table header)
   bool key = true;         // reading a key (line start, a header, after '{' or ',' in an inline table)
@@ -59,6 +74,9 @@ std::string structure_rule(const std::string& text) {
           continue;
         }
         if (text[i] == c && (!triple || (i + 2 < n && text[i + 1] == c && text[i + 2] == c))) {
+          // a multi-line string may end in up to five quotes ("""a""""" is a""): the last three close it
+          if (triple)
+            while (i + 3 < n && text[i + 3] == c) ++i;
           if (triple) i += 2;
           break;
         }

@@ -67,11 +67,14 @@ case $case_name in
       "$ft" campaign "$problem" "${common[@]}" --threads 1 --resume --manifest-interval 0 --out "$d" > /dev/null \
         2> "$work/$case_name.err" &
       pid=$!
-      # wait until the manifest lists a block more than before, then a random 0-0.3 s more
+      # wait until the manifest lists a block more than before, then a random 0-0.3 s more; when
+      # every block is already done the run is drawing its figures (before the manifest may say
+      # complete), and the interrupt lands there
       before=$(grep -c "^block " "$d/manifest.txt" 2> /dev/null || true)
+      total=$(grep -c "^block " "$ref/manifest.txt")
       for _ in $(seq 400); do
         now=$(grep -c "^block " "$d/manifest.txt" 2> /dev/null || true)
-        (( ${now:-0} > ${before:-0} )) && break
+        (( ${now:-0} > ${before:-0} || ${before:-0} >= total )) && break
         sleep 0.05
       done
       sleep "0.$((RANDOM % 4))"

@@ -22,10 +22,7 @@ FT, SRC = sys.argv[1], sys.argv[2]
 PROBLEM = os.path.join(SRC, "problems", "hover-attitude-certify.toml")
 SETS = ["--set", "discrete.kl=0.01", "--set", "certify.max_boxes=2000", "--set", "certify.samples=2000"]
 # what the checker does not re-prove (it prints this list): changing them keeps the verdict
-STATISTICS = {"boxes_evaluated", "seconds", "boxes_per_second", "threads", "message", "invalid_evaluations",
-              "inconsistent_enclosures", "versions", "problem.source",
-              # a limit hit, beyond what the leaves and status imply (undecided leaves need one)
-              "limits.hit_time"}
+STATISTICS = {"seconds", "boxes_per_second", "threads", "invalid_evaluations", "versions", "problem.source"}
 
 failures = 0
 checks = 0
@@ -175,6 +172,10 @@ with tempfile.TemporaryDirectory() as T:
     malformed("boxes not an array", lambda j: j.update(boxes={"a": 1}), "boxes")
     malformed("no boxes", lambda j: j.update(boxes=[], tree=[]), "boxes")
     malformed("13 coordinates", lambda j: j.update(coordinates=["x"] * 13), "coordinates")
+    malformed("threads 0", lambda j: j.update(threads=0), "threads")
+    malformed("boxes_evaluated negative", lambda j: j.update(boxes_evaluated=-5), "boxes_evaluated")
+    malformed("boxes_evaluated below the split boxes", lambda j: j.update(boxes_evaluated=3), "boxes_evaluated")
+    malformed("seconds negative", lambda j: j.update(seconds=-1.0), "seconds")
     malformed("a verdict unknown", lambda j: j["boxes"][0].update(verdict="proved"), "boxes[0].verdict")
     malformed("a 60 000-part problem_toml header", lambda j: j.update(problem_toml="[" + ".".join(["a"] * 60000) + "]\n"),
               "problem_toml")

@@ -154,7 +154,7 @@ check overflow-Vct 1 "non_finite at step 0: V_ct" -- "$FT" simulate "$P" --schem
 # a campaign directory whose manifest is a folder (or FIFO, device) is bad input (exit 2: the
 # reader never waits on it), one without a manifest is not a campaign (exit 2)
 mkdir -p "$T/unreadable/manifest.txt"
-check campaign-unreadable-manifest 2 "manifest.txt: a folder, not a file" -- "$FT" campaign "$SRC/problems/paper-helix-campaign.toml" --samples 10 --out "$T/unreadable" --resume --no-progress
+check campaign-unreadable-manifest 2 "manifest.txt: cannot read \(a folder, not a file\)" -- "$FT" campaign "$SRC/problems/paper-helix-campaign.toml" --samples 10 --out "$T/unreadable" --resume --no-progress
 mkdir -p "$T/nocampaign"
 check merge-not-a-campaign 2 "manifest.txt does not exist: not a campaign directory" -- "$FT" merge "$T/nocampaign" --out "$T/merged"
 grep -q '"status": "non_finite"' "$T/n2/summary.json" && ! grep -qi 'inf\|nan' "$T/n2/trajectory.csv" && pass=$((pass + 1)) || { echo "FAIL non-finite outputs"; fail=$((fail + 1)); }

@@ -72,6 +72,13 @@ outputs)
   [ -s newdir2/t.toml ] && ok || bad "tune did not create newdir2/t.toml"
   expect "reproduce --out rr --json rr/summary.json" 2 "inside the output folder rr" -- "$FT" reproduce "$P" --out rr --json rr/summary.json
   [ -e rr ] && bad "reproduce created rr before refusing" || ok
+  expect "tune --json od/x.json --out od (a file as another's folder)" 2 "its folder od is another output file" -- \
+    "$FT" tune "$TUNE" --json od/x.json --out od
+  [ -e od ] && bad "tune created od before refusing" || ok
+  ln -s nowhere dangling
+  expect "simulate --out a dangling symbolic link" 2 "a symbolic link to nothing" -- "$FT" simulate "$P" --tf 0.1 --out dangling
+  expect "report --out a dangling symbolic link" 2 "a symbolic link to nothing" -- "$FT" report "$P" --tf 0.1 --out dangling
+  [ "$(readlink dangling)" = nowhere ] && [ ! -e nowhere ] && ok || bad "the dangling link was followed"
   expect "tune --out same.toml --json same.toml" 2 "named twice" -- "$FT" tune "$TUNE" --out same.toml --json same.toml
   expect "tune --out ./a/../same.toml --json same.toml" 2 "named twice" -- "$FT" tune "$TUNE" --out ./a/../same.toml --json same.toml
   [ -e same.toml ] && bad "same.toml written" || ok
@@ -90,7 +97,7 @@ loader)
   python3 -c "print('[meta]\nx = ' + '{a=' * 30000 + '1' + '}' * 30000)" > deep-inline.toml
   for f in deep-header deep-meta deep-array deep-inline; do
     for cmd in simulate tune campaign; do
-      expect "$cmd $f.toml" 2 "$f.toml: line [0-9]+: (a key of more than 16 dotted parts|arrays or inline tables nested more than 16)" \
+      expect "$cmd $f.toml" 2 "$f.toml: line [0-9]+: (a key of more than 16 dotted parts|arrays or inline tables nested more than 16|more than 10000 .\..)" \
         -- "$FT" $cmd "$f.toml" --out "out-$cmd"
     done
     expect "verify $f.toml" 2 "$f.toml: line [0-9]+: " -- "$FT" verify "$f.toml" --json out-verify.json
@@ -99,6 +106,17 @@ loader)
   expect "--set a 50 000-deep value" 2 "plant.m: the value has arrays or inline tables nested" -- "$FT" simulate "$P" --out o --set "plant.m=$deep"
   long=$(python3 -c "print('.'.join(['a'] * 50000))")
   expect "--set a 50 000-part key" 2 "a key of more than 16 dotted parts" -- "$FT" simulate "$P" --out o --set "$long=1"
+  # a multi-line string closed by four or five quotes ("""a"""" is a") must not hide what follows
+  # from the check (found by the review: a 50 000-part key after it crashed the loader)
+  for tail in "[$(python3 -c "print('.'.join(['b'] * 50000))")]" "$(python3 -c "print('.'.join(['a'] * 50000))") = 1" \
+              "[$(python3 -c "print('.'.join(['b'] * 20))")]" "q = {$(python3 -c "print('a.' * 20)")b = 1}"; do
+    printf '[meta]\nzz = """a""""\n%s\n' "$tail" > quotes.toml
+    expect "a key after a four-quote string" 2 "quotes.toml: line 3: (a key of more than 16 dotted parts|more than 10000 '.')" \
+      -- "$FT" simulate quotes.toml --out o
+  done
+  printf '[meta]\nzz = """a"""""\nyy = \x27\x27\x27b\x27\x27\x27\x27\x27\n' > fine5.toml
+  cat "$P" >> fine5.toml
+  expect "strings closed by five quotes still load" 0 "" -- "$FT" simulate fine5.toml --tf 0.05 --out fine5
   # ...while the structures a problem file has still load: 3-level arrays, dotted keys, strings with brackets
   cat > fine.toml <<'EOF'
 [meta]
@@ -130,6 +148,11 @@ campaign)
   echo keep > c1/figures/data/mine.csv
   expect "campaign --resume" 0 "" -- "$FT" campaign "$CP" --resume --out c1 --samples 300
   [ -s c1/worst/precious.txt ] && [ -s c1/figures/data/mine.csv ] && [ -s c1/worst/index.csv ] && ok || bad "a resume deleted the user's files"
+  # ...even one named as the tool names its files, when the last index.csv does not list it
+  echo mine > c1/worst/rank-11-sample-5.toml
+  echo mine > c1/figures/data/failures_mine.csv
+  expect "campaign --resume again" 0 "" -- "$FT" campaign "$CP" --resume --out c1 --samples 300
+  [ -s c1/worst/rank-11-sample-5.toml ] && [ -s c1/figures/data/failures_mine.csv ] && ok || bad "a resume deleted files named like its own"
   # 6. merge with a FIFO as a shard's manifest or block: refused at once
   expect "shard 0/2" 0 "" -- "$FT" campaign "$CP" --out s0 --samples 2000 --shard 0/2
   expect "shard 1/2" 0 "" -- "$FT" campaign "$CP" --out s1 --samples 2000 --shard 1/2
@@ -138,6 +161,9 @@ campaign)
   no_stdout "merge, a FIFO manifest" -- "$FT" merge s0 s1f --out m1
   cp -r s1 s1b && b=$(ls s1b/blocks | head -1) && [ -n "$b" ] && rm "s1b/blocks/$b" && mkfifo "s1b/blocks/$b" || bad "shard 1/2 has no block"
   expect "merge, a FIFO block" 2 "FIFO" -- "$FT" merge s0 s1b --out m2
+  cp -r s1 s1m && ln -sf /proc/self/mem s1m/manifest.txt
+  expect "merge, a manifest that is /proc/self/mem" 2 "manifest.txt: cannot read" -- "$FT" merge s0 s1m --out m3
+  no_stdout "merge, a manifest that is /proc/self/mem" -- "$FT" merge s0 s1m --out m3
   # 9. figures are drawn before the manifest says complete, under the lock
   mkdir -p fakebin
   printf '#!/bin/sh\nexit 1\n' > fakebin/gnuplot
@@ -198,6 +224,7 @@ nonfinite)
   expect "reproduce, K = 1e308" 1 "UNDETERMINED" -- "$FT" reproduce "$P" --set "$K" --set "scenario.study=[[0.01,5]]" --quiet
   out=$("$FT" reproduce "$P" --set "$K" --set "scenario.study=[[0.01,5]]" --quiet 2>/dev/null)
   grep -q "AGREES\|DISAGREES" <<<"$(grep 'discrete, ' <<<"$out")" && bad "reproduce compared an undetermined run with Table 1" || ok
+  expect "gap, K = 1e308" 1 "undetermined" -- "$FT" gap "$P" --tf 1 --set "$K" --json g.json --quiet
   expect "certify, r_x = [-1e308, 1e308]" 2 "certify.region.r_x: must have a finite width" -- \
     "$FT" certify "$SRC/problems/hover-attitude-certify.toml" --set "certify.region.r_x=[-1e308,1e308]"
   expect "campaign, position half-width 1e308" 2 "campaign.position.half_width: must be <= 1e6" -- \

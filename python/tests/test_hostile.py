@@ -13,10 +13,17 @@ import ftstune
 
 
 def test_deep_toml_and_deep_values_are_refused_not_fatal(src):
-    with pytest.raises(ValueError, match="a key of more than 16 dotted parts"):
+    with pytest.raises(ValueError, match="a key of more than 16 dotted parts|more than 10000"):
         ftstune.loads("[" + ".".join(["a"] * 50000) + "]\n")
+    with pytest.raises(ValueError, match="a key of more than 16 dotted parts"):
+        ftstune.loads("[" + ".".join(["a"] * 5000) + "]\n")
     with pytest.raises(ValueError, match="nested more than 16 deep"):
         ftstune.loads("[meta]\nx = " + "[" * 40000 + "]" * 40000 + "\n")
+    # a multi-line string closed by four quotes must not hide the key after it (found by review)
+    with pytest.raises(ValueError, match="dotted parts|more than 10000"):
+        ftstune.loads('[meta]\nzz = """a""""\n[' + ".".join(["b"] * 100000) + "]\n")
+    with pytest.raises(ValueError, match="plant.J"):
+        ftstune.load("problems/paper-helix.toml", set={"plant.J": '["""a"""", {' + "a." * 100000 + "b=1}]"})
     deep = []
     for _ in range(50000):
         deep = [deep]
@@ -37,6 +44,10 @@ INTERRUPTED_CALLS = {
     "tune": "ftstune.tune(ftstune.load('problems/paper-helix-tune.toml'), max_evals=10**7, time_limit=600, "
             "multistart=500, out=OUT)",
     "simulate cvode": "ftstune.simulate(pp, plant='cvode')",
+    "verify": "ftstune.verify(ftstune.load('problems/paper-helix.toml', set={'scenario.study': [[0.01, 2000]]}))",
+    "certify": "ftstune.certify(ftstune.load('problems/hover-attitude-certify.toml', "
+               "set={'certify.max_boxes': 10**7, 'certify.max_seconds': 600, 'discrete.kl': 0.01}))",
+    "gap": "ftstune.gap(ftstune.load('problems/paper-helix.toml', set={'scenario.study': [[0.01, 3000]]}))",
 }
 
 
