@@ -33,6 +33,8 @@ foreach(c outputs loader campaign interrupts nonfinite minor)
     ${PROJECT_SOURCE_DIR})
 endforeach()
 # certify --check against every field of a certificate changed in turn, and malformed files
+# (Debian's python3 or any other: the script needs only the standard library)
+find_program(FTSTUNE_PYTHON3 NAMES python3 REQUIRED)
 add_test(NAME certify_tamper COMMAND ${FTSTUNE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/certify_tamper.py
   $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})
 
@@ -107,7 +109,6 @@ add_test(NAME core_trajectories_unchanged
 
 # The layers' include rules (docs/extending.md's table, read by scripts/check_layers.py), and
 # the checker itself against a tree that breaks them (an upward include from src/ to tests/).
-find_program(FTSTUNE_PYTHON3 NAMES python3 REQUIRED)
 add_test(NAME include_layers COMMAND ${FTSTUNE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME include_layers_catches_a_breach
   COMMAND ${FTSTUNE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --rules ${PROJECT_SOURCE_DIR}/docs/extending.md
