@@ -117,9 +117,11 @@ with tempfile.TemporaryDirectory() as T:
         ok = rc in want_rc and (want_text is None or want_text in out) and rc < 128
         expect(f"{name}: exit {rc} (want {sorted(want_rc)}), names {want_text!r}", ok, out)
 
-    # 1. every field in turn
+    # 1. every field in turn (under a sanitizer, FTSTUNE_TEST_SLOWDOWN > 1: every 8th, for time;
+    # the release stage changes them all)
     fields = list(leaves(good))
-    for path in fields:
+    stride = 8 if int(os.environ.get("FTSTUNE_TEST_SLOWDOWN", "1")) > 1 else 1
+    for path in fields[::stride]:
         j = copy.deepcopy(good)
         parent, key = get_parent(j, path)
         parent[key] = changed(parent[key])
@@ -195,5 +197,5 @@ with tempfile.TemporaryDirectory() as T:
     rc, out = run(["certify", "--check", T])
     expect("a folder: refused", rc == 2 and "folder" in out and "basic_ios" not in out, out)
 
-print(f"certify_tamper: {checks - failures} of {checks} checks passed ({len(fields)} fields changed in turn)")
+print(f"certify_tamper: {checks - failures} of {checks} checks passed ({len(fields[::stride])} of {len(fields)} fields changed in turn)")
 sys.exit(1 if failures else 0)

@@ -198,8 +198,8 @@ interrupts)
     wait $pid
     rc=$?
     local ms=$((($(date +%s%N) - t0) / 1000000))
-    local want=$((128 + $(kill -l "$sig")))
-    [ "$rc" = "$want" ] && [ "$ms" -lt 3000 ] && ok || { bad "$name: exit $rc after $ms ms (want $want within 3 s)"; tail -2 "$name.log"; }
+    local want=$((128 + $(kill -l "$sig"))) limit=$((3000 * ${FTSTUNE_TEST_SLOWDOWN:-1}))
+    [ "$rc" = "$want" ] && [ "$ms" -lt "$limit" ] && ok || { bad "$name: exit $rc after $ms ms (want $want within $limit ms)"; tail -2 "$name.log"; }
     if [ -n "$output" ] && [ -e "$output" ]; then bad "$name: wrote $output although interrupted"; fi
   }
   stop simulate-cvode INT cv -- "$FT" simulate "$P" --plant cvode --tf 3000 --out cv
