@@ -4,6 +4,7 @@
 
 #include "batch/batch_rollout.hpp"
 #include "src/errors.hpp"
+#include "src/schema.hpp"  // shorten
 
 #include <algorithm>
 #include <cstdlib>
@@ -68,7 +69,7 @@ const KernelEntry& kernel_for(const std::string& requested) {
   else if (name == "avx2") isa = Isa::avx2;
   else if (name == "avx512") isa = Isa::avx512;
   else  // the name shortened: a 100 kB variable is not echoed whole
-    throw UsageError(where + ": SIMD ISA '" + (name.size() > 40 ? name.substr(0, 37) + "..." : name) +
+    throw UsageError(where + ": SIMD ISA '" + shorten(name, 40) +
                      "': expected sse2, avx2 or avx512");
   if (!built(isa))
     throw UsageError(where + ": SIMD kernel '" + name + "' is not part of this build (FTSTUNE_SIMD_KERNELS)");

@@ -8,6 +8,7 @@
 
 #include "src/interrupt.hpp"
 #include "src/errors.hpp"
+#include "src/schema.hpp"  // shorten
 #include "src/optimize.hpp"
 
 namespace ftstune {
@@ -68,16 +69,14 @@ void constraint_callback(unsigned m, double* g, unsigned n, const double* x, dou
   }
 }
 
-std::string short_name(const std::string& name) { return name.size() > 40 ? name.substr(0, 37) + "..." : name; }
-
 nlopt_algorithm algorithm_named(const std::string& name) {
   const nlopt_algorithm a = nlopt_algorithm_from_string(name.c_str());
   if (static_cast<int>(a) < 0)
-    throw UsageError("unknown NLopt algorithm \"" + short_name(name) +
+    throw UsageError("unknown NLopt algorithm \"" + shorten(name, 40) +
                                 "\" (e.g. LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, GN_DIRECT_L, GN_CRS2_LM, "
                                 "GN_ISRES, GN_ESCH, G_MLSL_LDS)");
   if (name.rfind("LD_", 0) == 0 || name.rfind("GD_", 0) == 0)
-    throw UsageError("NLopt algorithm " + short_name(name) +
+    throw UsageError("NLopt algorithm " + shorten(name, 40) +
                                 " needs gradients: use a derivative-free one, or --optimizer ceres");
   return a;
 }

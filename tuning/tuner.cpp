@@ -1,5 +1,6 @@
 #include "tuning/tuner.hpp"
 #include "src/errors.hpp"
+#include "src/schema.hpp"  // shorten
 
 #include <ceres/ceres.h>
 
@@ -231,7 +232,7 @@ SearchOutcome multistart_search(const Problem& pb, const TuneSpec& spec, const T
 }  // namespace
 
 std::string optimizer_rule(const std::string& o, const std::string& local) {
-  const std::string shown = o.size() > 40 ? o.substr(0, 37) + "..." : o;
+  const std::string shown = shorten(o, 40);
   if (o.rfind("nlopt:", 0) == 0) {
     if (std::string r = nlopt_algorithm_rule(o.substr(6)); !r.empty()) return "the optimizer " + shown + ": " + r;
   } else if (!(o == "ceres" || o == "ceres:autodiff" || o == "ceres:numeric")) {
