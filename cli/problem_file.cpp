@@ -82,6 +82,12 @@ nlohmann::json value_json(const KeyValue& v, ValueType type) {
       for (const TimeGrid& g : std::get<std::vector<TimeGrid>>(v)) out.push_back({g.dt, g.tf});
       return out;
     }
+    case ValueType::number_list: return std::get<std::vector<double>>(v);
+    case ValueType::vec3_list: {
+      nlohmann::json out = nlohmann::json::array();
+      for (const Vec3d& x : std::get<std::vector<Vec3d>>(v)) out.push_back({x(0), x(1), x(2)});
+      return out;
+    }
   }
   return nullptr;
 }

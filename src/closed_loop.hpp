@@ -371,7 +371,7 @@ class ClosedLoop {
       out.status = o.status;
     }
     if (any(ok_mask(out.status))) {
-      const DesiredAttitude<T> d = desired_attitude(out.phi, pb_.options.heading);
+      const DesiredAttitude<T> d = desired_attitude(out.phi, heading_at(ref_[j], pb_.options.heading));
       merge_failure(out.status, d.status);
       out.Rd = d.Rd;
     }

@@ -21,6 +21,13 @@ Vec3<Taylor2> taylor2(const Vec3d& x0, const Vec3d& x1, const Vec3d& x2) {
   return Vec3<Taylor2>(Taylor2(x0(0), x1(0), x2(0)), Taylor2(x0(1), x1(1), x2(1)), Taylor2(x0(2), x1(2), x2(2)));
 }
 
+/// b1c(t) = [cos ψ_d, sin ψ_d, 0] with its first two time derivatives (or the fixed heading).
+Vec3<Taylor2> heading_taylor2(const ReferenceSample& r, const Vec3d& fixed) {
+  if (!r.has_yaw) return fixed.cast<Taylor2>();
+  const double c = std::cos(r.yaw), s = std::sin(r.yaw), w = r.yaw_rate, wd = r.yaw_acc;
+  return Vec3<Taylor2>(Taylor2(c, -s * w, -c * w * w - s * wd), Taylor2(s, c * w, -s * w * w + c * wd), Taylor2(0.0));
+}
+
 }  // namespace
 
 /// The continuous FTS law at (t, x): φ_c (91), the desired attitude it generates with
@@ -64,7 +71,7 @@ ContinuousEval continuous_law(const Problem& pb, double t, const RigidBodyState<
   // second pass: φ, φ̇, φ̈ → R_d, Ṙ_d, R̈_d
   const auto o2 = continuous_position_law(g2, p2, taylor2(b_err, v_err, v_err_dot),
                                           taylor2(v_err, v_err_dot, v_err_ddot), taylor2(r.a, r.j, r.s));
-  const DesiredAttitude<Taylor2> d2 = desired_attitude(o2.phi, pb.options.heading);
+  const DesiredAttitude<Taylor2> d2 = desired_attitude(o2.phi, heading_taylor2(r, pb.options.heading));
   if (!d2.status.ok()) {
     e.status = d2.status;
     return e;

@@ -25,8 +25,9 @@ struct DesiredAttitude {
   static constexpr const char* kUndefined = "desired attitude undefined (|phi| = 0 or b3d parallel to heading)";
 };
 
-template <class T>
-DesiredAttitude<T> desired_attitude(const Vec3<T>& phi, const Vec3d& heading) {
+/// `heading` is b1c (double, or Taylor2 when it turns with time).
+template <class T, class H>
+DesiredAttitude<T> desired_attitude(const Vec3<T>& phi, const Vec3<H>& heading) {
   using std::sqrt;
   DesiredAttitude<T> out;
   T n2 = phi.squaredNorm();

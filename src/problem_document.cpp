@@ -329,6 +329,27 @@ class Reader {
         }
         return grids;
       }
+      case ValueType::number_list: {
+        const toml::array* a = n.as_array();
+        if (!a || a->empty()) fail(file_, where, "must be a non-empty list of numbers");
+        std::vector<double> out;
+        for (const auto& item : *a) out.push_back(finite_number(item, where + "[" + std::to_string(out.size()) + "]"));
+        return out;
+      }
+      case ValueType::vec3_list: {
+        const toml::array* a = n.as_array();
+        if (!a || a->empty()) fail(file_, where, "must be a non-empty list of [x, y, z] points");
+        std::vector<Vec3d> out;
+        for (const auto& item : *a) {
+          const std::string at = where + "[" + std::to_string(out.size()) + "]";
+          const toml::array* p = list(item, 3);
+          if (!p) fail(file_, at, "must be a list of 3 numbers");
+          Vec3d v;
+          for (int i = 0; i < 3; ++i) v(i) = finite_number(*p->get(i), at);
+          out.push_back(v);
+        }
+        return out;
+      }
     }
     fail(file_, where, "unsupported type");
   }

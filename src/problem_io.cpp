@@ -22,6 +22,9 @@ Problem read_problem(const ProblemDocument& doc) {
   Problem pb;
   pb.source = doc.name();
   for (Section& s : problem_sections(pb)) doc.read(s);
+  if (pb.scenario.reference.has_yaw() && !(pb.options.heading == Vec3d(1, 0, 0)))
+    throw ProblemError(doc.name() + ": options.heading: the trajectory gives the heading (trajectory.yaw, yaw_rate or "
+                                    "the CSV's yaw column): give one of the two, not both");
   return pb;
 }
 

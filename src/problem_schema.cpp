@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "src/problem_io.hpp"
+#include "src/trajectory_csv.hpp"
 
 namespace ftstune {
 namespace {
@@ -69,10 +70,33 @@ Section scenario_section(Scenario& sc) {
   return s;
 }
 
-Section trajectory_section(Scenario& sc) {
+/// The folder a problem file's relative paths start from ("" for text with no file).
+std::string folder_of(const std::string& source) {
+  const size_t slash = source.rfind('/');
+  return slash == std::string::npos ? "" : source.substr(0, slash + 1);
+}
+
+Section trajectory_section(Scenario& sc, const std::string& source) {
   Reference& r = sc.reference;
-  auto kind = [&r](TrajectoryKind k) { return [&r, k] { return r.kind == k; }; };
-  Key center = vec3_key("center", r.center, "m", "3 finite numbers", "helix: centre");
+  auto kinds = [&r](std::initializer_list<TrajectoryKind> ks) {
+    std::vector<TrajectoryKind> list(ks);
+    return [&r, list] {
+      for (TrajectoryKind k : list)
+        if (r.kind == k) return true;
+      return false;
+    };
+  };
+  auto when = [](std::initializer_list<const char*> names) {
+    std::string w;
+    for (const char* n : names) w += std::string(w.empty() ? "" : " or ") + "\"" + n + "\"";
+    return "with scenario.trajectory = " + w;
+  };
+  auto only = [&](Key& k, std::initializer_list<TrajectoryKind> ks, std::initializer_list<const char*> names) {
+    k.applies = kinds(ks);
+    k.applies_when = when(names);
+  };
+  using TK = TrajectoryKind;
+  Key center = vec3_key("center", r.center, "m", "3 finite numbers", "helix, circle, lemniscate: centre");
   Key radius = custom_key("radius", ValueType::pair, "m", "[r_x, r_y], finite",
                           "helix: b_d = center + [r_x sin wt, r_y cos wt, climb t]");
   radius.shape = "[r_x, r_y]";
@@ -83,7 +107,7 @@ Section trajectory_section(Scenario& sc) {
     r.radius_y = p[1];
     return std::string();
   };
-  Key omega = number_key("omega", r.omega, any_number(), "rad/s", "helix: angular rate w");
+  Key omega = number_key("omega", r.omega, any_number(), "rad/s", "helix, circle, lemniscate: angular rate w");
   Key climb = number_key("climb", r.climb, any_number(), "m/s", "helix: climb rate (along +e3, down)");
   Key point = vec3_key("point", r.point, "m", "3 finite numbers", "hover: the point");
   point.default_text = "b0";
@@ -92,11 +116,109 @@ Section trajectory_section(Scenario& sc) {
   start.default_text = "b0";
   start.absent = [&sc] { sc.reference.start = sc.b0; };
   Key velocity = vec3_key("velocity", r.velocity, "m/s", "3 finite numbers", "line: velocity");
-  for (Key* k : {&center, &radius, &omega, &climb}) k->applies = kind(TrajectoryKind::helix);
-  point.applies = kind(TrajectoryKind::hover);
-  for (Key* k : {&start, &velocity}) k->applies = kind(TrajectoryKind::line);
-  return {"trajectory", "the parameters of scenario.trajectory's kind only",
-          {center, radius, omega, climb, point, start, velocity}, {}};
+  Key circle_radius = number_key("radius", r.circle_radius, positive(), "m",
+                                 "circle: b_d = center + radius (cos wt u + sin wt w), (u, w) a basis of the plane "
+                                 "normal to `normal` (u = e1's part normal to it)");
+  Key normal = vec3_key("normal", r.normal, "", "non-zero", "circle: the plane's normal (e3: horizontal)",
+                        [](const Vec3d& n) { return n.norm() > 0 ? std::string() : "must be a non-zero vector"; });
+  Key lem_a = number_key("a", r.lemniscate_a, positive(), "m",
+                         "lemniscate: b_d = center + [a sin wt, (a/2) sin 2wt, climb t]");
+  Key lem_climb = number_key("climb", r.lemniscate_climb, any_number(), "m/s", "lemniscate: climb rate (along +e3)");
+  Key waypoints = custom_key("waypoints", ValueType::vec3_list, "m", "at least 2 points [x, y, z]",
+                             "waypoints: the points the minimum-snap spline passes through");
+  waypoints.default_text = "required";
+  waypoints.get = [&r] { return KeyValue(r.waypoints); };
+  waypoints.set = [&r](const KeyValue& v) {
+    r.waypoints = std::get<std::vector<Vec3d>>(v);
+    return r.waypoints.size() >= 2 ? std::string() : "must hold at least 2 points";
+  };
+  Key times = custom_key("times", ValueType::number_list, "s", "t_0 = 0 < t_1 < ..., one per waypoint",
+                         "waypoints: the time of each waypoint (or max_speed); past the last the last point holds");
+  times.get = [&r] { return KeyValue(r.times); };
+  times.set = [&r](const KeyValue& v) {
+    r.times = std::get<std::vector<double>>(v);
+    if (r.times.front() != 0.0) return "the first time must be 0 (got " + short_number(r.times.front()) + ")";
+    for (size_t i = 1; i < r.times.size(); ++i)
+      if (!(r.times[i] > r.times[i - 1]))
+        return "must increase strictly (times[" + std::to_string(i) + "] = " + short_number(r.times[i]) +
+               " after " + short_number(r.times[i - 1]) + ")";
+    return std::string();
+  };
+  times.present = [&r] { return !r.max_speed; };
+  times.default_text = "required (or max_speed)";
+  Key max_speed = optional_number_key("max_speed", r.max_speed, positive(), "m/s", "none (times given)",
+                                      "waypoints: allocate the times from the distances so the spline's peak speed "
+                                      "is max_speed (instead of times)");
+  Key file = text_key("file", r.file, "a CSV file (relative to the problem file)",
+                      "csv: rows t,x,y,z[,yaw] (header), t from 0, increasing; the same spline as waypoints");
+  file.default_text = "required";
+  Key hold = custom_key("hold", ValueType::boolean, "", "true or false",
+                        "csv: past the last row hold its point (true), or refuse a horizon beyond it (false)");
+  hold.default_text = "false";
+  hold.get = [&r] { return KeyValue(r.hold); };
+  hold.set = [&r](const KeyValue& v) {
+    r.hold = std::get<bool>(v);
+    return std::string();
+  };
+  Key yaw = optional_number_key("yaw", r.yaw, any_number(), "rad", "none (options.heading)",
+                                "heading psi_d: b1c = [cos psi_d, sin psi_d, 0], psi_d = yaw + yaw_rate t");
+  Key yaw_rate = optional_number_key("yaw_rate", r.yaw_rate, any_number(), "rad/s", "none (options.heading)",
+                                     "heading rate: psi_d = yaw + yaw_rate t");
+  only(center, {TK::helix, TK::circle, TK::lemniscate}, {"helix", "circle", "lemniscate"});
+  only(omega, {TK::helix, TK::circle, TK::lemniscate}, {"helix", "circle", "lemniscate"});
+  only(radius, {TK::helix}, {"helix"});
+  only(climb, {TK::helix}, {"helix"});
+  only(point, {TK::hover}, {"hover"});
+  only(start, {TK::line}, {"line"});
+  only(velocity, {TK::line}, {"line"});
+  only(circle_radius, {TK::circle}, {"circle"});
+  only(normal, {TK::circle}, {"circle"});
+  only(lem_a, {TK::lemniscate}, {"lemniscate"});
+  only(lem_climb, {TK::lemniscate}, {"lemniscate"});
+  only(waypoints, {TK::waypoints}, {"waypoints"});
+  only(times, {TK::waypoints}, {"waypoints"});
+  only(max_speed, {TK::waypoints}, {"waypoints"});
+  only(file, {TK::csv}, {"csv"});
+  only(hold, {TK::csv}, {"csv"});
+  Section s{"trajectory",
+            "the parameters of scenario.trajectory's kind only",
+            {center, radius, circle_radius, omega, climb, lem_a, lem_climb, normal, point, start, velocity, waypoints,
+             times, max_speed, file, hold, yaw, yaw_rate},
+            {}};
+  s.finish = [&sc, &r, &source]() -> std::optional<KeyError> {
+    if (r.kind == TrajectoryKind::waypoints) {
+      if (r.waypoints.empty()) return KeyError{"waypoints", "is required with scenario.trajectory = \"waypoints\""};
+      if (r.max_speed) {
+        if (!r.times.empty()) return KeyError{"times", "give times or max_speed, not both"};
+        try {
+          r.times = min_snap_times_for_speed(r.waypoints, *r.max_speed);
+        } catch (const std::invalid_argument& e) {
+          return KeyError{"max_speed", e.what()};
+        }
+      } else if (r.times.empty()) {
+        return KeyError{"times", "is required with scenario.trajectory = \"waypoints\" (or give max_speed)"};
+      }
+      if (r.times.size() != r.waypoints.size())
+        return KeyError{"times", "must hold one time per waypoint (" + std::to_string(r.times.size()) + " times, " +
+                                     std::to_string(r.waypoints.size()) + " waypoints)"};
+    }
+    if (r.kind == TrajectoryKind::csv) {
+      if (r.file.empty()) return KeyError{"file", "is required with scenario.trajectory = \"csv\""};
+      r.file_path = !r.file.empty() && r.file[0] == '/' ? r.file : folder_of(source) + r.file;
+      if (std::string e = read_trajectory_csv(r.file_path, r.file_path, r); !e.empty()) return KeyError{"file", e};
+      if (!r.yaws.empty() && (r.yaw || r.yaw_rate))
+        return KeyError{r.yaw ? "yaw" : "yaw_rate", "the CSV has a yaw column: give the heading there or here, not both"};
+      double horizon = sc.tf;
+      for (const TimeGrid& g : sc.study) horizon = std::max(horizon, g.tf);
+      if (!r.hold && horizon > r.times.back())
+        return KeyError{"file", r.file_path + ": the horizon " + short_number(horizon) + " s runs past the last row (t = " +
+                                    short_number(r.times.back()) + " s): shorten tf or set trajectory.hold = true"};
+    }
+    if (r.spline())
+      if (std::string e = r.build_path(); !e.empty()) return KeyError{r.kind == TrajectoryKind::csv ? "file" : "times", e};
+    return std::nullopt;
+  };
+  return s;
 }
 
 Section options_section(Options& o) {
@@ -240,7 +362,7 @@ std::vector<Section> problem_sections(Problem& pb) {
       disturbance_section(pb.disturbance.torque, "torque", "N m", "torque tau_D (body frame), entering as dt tau_D(t_k)")};
   return {plant_section(pb.plant),
           scenario_section(pb.scenario),
-          trajectory_section(pb.scenario),
+          trajectory_section(pb.scenario, pb.source),
           options_section(pb.options),
           discrete_section(pb.discrete),
           continuous_section(pb.continuous, pb.plant),

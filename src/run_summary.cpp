@@ -108,7 +108,26 @@ RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
     s.min_applied_thrust = std::min(s.min_applied_thrust, r.f_applied);
     s.max_applied_torque_component = std::max(s.max_applied_torque_component, r.tau_applied.cwiseAbs().maxCoeff());
     s.clipped_steps += r.clipped ? 1 : 0;
+    s.rms_thrust += r.f * r.f;
+    s.rms_torque += r.tau.squaredNorm();
   }
+  if (applied > 0) {
+    s.rms_thrust = std::sqrt(s.rms_thrust / applied);
+    s.rms_torque = std::sqrt(s.rms_torque / applied);
+  }
+  for (long k = 0; k < n; ++k) {
+    const StepRecord<double>& r = ws.rows[k];
+    const double e = (r.b - r.bd).norm();
+    s.max_position_error = std::max(s.max_position_error, e);
+    s.rms_position_error += e * e;
+    const Vec3d h = heading_at(ws.ref[k], pb.options.heading);
+    const double he = std::abs(std::remainder(std::atan2(r.R(1, 0), r.R(0, 0)) - std::atan2(h(1), h(0)), 2 * M_PI));
+    s.heading_error_max = std::max(s.heading_error_max, he);
+    s.heading_error_rms += he * he;
+    s.heading_error_final = he;
+  }
+  s.rms_position_error = std::sqrt(s.rms_position_error / n);
+  s.heading_error_rms = std::sqrt(s.heading_error_rms / n);
   const auto& r = ws.rows;
   const std::vector<LyapunovFloor> fl = noise_floors(closed_loop_model(pb, scheme), ws, n, source);
   s.total = increments(n, [&](long k) { return r[k].V(); }, [&](long k) { return floor_V(r[k], fl[k]); });

@@ -288,6 +288,18 @@ std::string toml_value(const KeyValue& v, ValueType type) {
       for (size_t i = 0; i < g.size(); ++i) s += (i ? ", " : "") + ("[" + g17(g[i].dt) + ", " + g17(g[i].tf) + "]");
       return s + "]";
     }
+    case ValueType::number_list: {
+      const auto& x = std::get<std::vector<double>>(v);
+      std::string s = "[";
+      for (size_t i = 0; i < x.size(); ++i) s += (i ? ", " : "") + g17(x[i]);
+      return s + "]";
+    }
+    case ValueType::vec3_list: {
+      const auto& x = std::get<std::vector<Vec3d>>(v);
+      std::string s = "[";
+      for (size_t i = 0; i < x.size(); ++i) s += (i ? ", " : "") + vec_text(x[i], g17);
+      return s + "]";
+    }
   }
   return "";
 }

@@ -39,11 +39,13 @@ enum class ValueType {
   diag3,      // read like mat3, must be diagonal; written as [a, b, c]
   pair,       // [a, b]
   grid_list,  // [[dt, tf], ...]
+  number_list,  // [a, b, ...], finite
+  vec3_list,    // [[x, y, z], ...], finite
 };
 
 /// A key's value, independent of TOML and JSON.
 using KeyValue = std::variant<std::monostate, double, std::int64_t, std::uint64_t, bool, std::string, Vec3d, Mat3d,
-                              std::array<double, 2>, std::vector<TimeGrid>>;
+                              std::array<double, 2>, std::vector<TimeGrid>, std::vector<double>, std::vector<Vec3d>>;
 
 /// A rule broken by a key of a section: the key's name and the message.
 struct KeyError {

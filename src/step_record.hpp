@@ -3,6 +3,7 @@
 // reference, and the inputs and Lyapunov values of the law at k), the preallocated
 // workspace that holds the rows, and the rollout's result.
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -118,7 +119,8 @@ struct RolloutWorkspace {
       ref[j] = reference.at(j * dt);
       const ReferenceSample& r = ref[j];
       if (reference_non_finite < 0 && !(r.b.allFinite() && r.v.allFinite() && r.a.allFinite() && r.j.allFinite() &&
-                                        r.s.allFinite()))
+                                        r.s.allFinite() && std::isfinite(r.yaw) &&
+                                        std::isfinite(r.yaw_rate) && std::isfinite(r.yaw_acc)))
         reference_non_finite = j;
     }
     rows.resize(static_cast<size_t>(steps + 1));

@@ -20,10 +20,12 @@ add_executable(ftstune_tests
   test_certify_problem.cpp
   test_pow.cpp
   test_summary_oracle.cpp
-  test_paper_oracle.cpp)
+  test_paper_oracle.cpp
+  test_reference.cpp)
 target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::certify ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres quadmath)
-target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                 FTSTUNE_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 catch_discover_tests(ftstune_tests)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})
