@@ -23,23 +23,10 @@ Section scenario_section(Scenario& sc) {
   dt.rule = "> 0";
   Key tf = number_key("tf", sc.tf, any_number(), "s", "horizon");
   tf.rule = ">= dt, a whole number of steps, at most max_steps";
-  Key R0 = mat3_key("R0", sc.R0, "", "rotation matrix (|R0^T R0 - I| <= 1e-6, det > 0; projected onto SO(3))",
-                    "initial attitude, body to inertial", nullptr);
-  R0.set = [&sc](const KeyValue& v) {
-    Mat3d M = std::get<Mat3d>(v);
-    const double orth = orthogonality_error(M);
-    if (!(orth <= 1e-6) || M.determinant() <= 0)
-      return "must be a rotation matrix (|R0^T R0 - I| = " + short_number(orth) + ", det " +
-             short_number(M.determinant()) + ")";
-    // Project to SO(3) (polar factor) so the rollout starts on the group; a matrix already
-    // orthogonal to rounding is kept as written, so a written problem replays bit for bit.
-    if (orth > 1e-14) {
-      Eigen::JacobiSVD<Mat3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      M = svd.matrixU() * svd.matrixV().transpose();
-    }
-    sc.R0 = M;
-    return std::string();
-  };
+  auto R0_forms = std::make_shared<std::vector<std::string>>();
+  const std::vector<Key> R0 = rotation_keys(
+      "R0", [&sc](const Mat3d& M) { sc.R0 = M; }, [&sc] { return KeyValue(sc.R0); }, [] { return true; },
+      "initial attitude, body to inertial", "I", R0_forms);
   Key study = custom_key("study", ValueType::grid_list, "s", "list of [dt, tf], each as dt, tf",
                          "the (dt, T) pairs of the paper's study (reproduce, verify, gap, report)");
   study.default_text = "[[dt, tf]]";
@@ -63,10 +50,13 @@ Section scenario_section(Scenario& sc) {
                          "the largest number of steps of any grid (scenario, study, tune scenarios): more is refused "
                          "before anything is allocated"),
              vec3_key("b0", sc.b0, "m", "3 finite numbers", "initial position"),
-             vec3_key("v0", sc.v0, "m/s", "3 finite numbers", "initial velocity"), R0,
+             vec3_key("v0", sc.v0, "m/s", "3 finite numbers", "initial velocity"), R0[0], R0[1], R0[2], R0[3],
              vec3_key("Omega0", sc.Omega0, "rad/s", "3 finite numbers", "initial angular velocity (body)"), study},
             {}};
-  s.finish = [&sc]() -> std::optional<KeyError> { return check_time_grid(sc.dt, sc.tf, sc.max_steps); };
+  s.finish = [&sc, R0_forms]() -> std::optional<KeyError> {
+    if (auto e = check_one_rotation(*R0_forms)) return e;
+    return check_time_grid(sc.dt, sc.tf, sc.max_steps);
+  };
   return s;
 }
 

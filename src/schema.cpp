@@ -3,6 +3,7 @@
 #include "src/schema.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -220,6 +221,77 @@ Key optional_vec3_key(const std::string& name, std::optional<Vec3d>& ref, const 
   };
   k.present = [&ref] { return ref.has_value(); };
   return k;
+}
+
+std::vector<Key> rotation_keys(const std::string& name, std::function<void(const Mat3d&)> store,
+                               std::function<KeyValue()> get, std::function<bool()> present, const std::string& help,
+                               const std::string& default_text, std::shared_ptr<std::vector<std::string>> forms) {
+  auto given = [forms](const std::string& key) { forms->push_back(key); };
+  Key matrix = custom_key(name, ValueType::mat3, "", "rotation matrix (|R^T R - I| <= 1e-6, det > 0; projected onto SO(3))",
+                          help + " (or one of " + name + "_euler_deg, _quaternion, _rotvec)");
+  matrix.default_text = default_text;
+  matrix.get = get;
+  matrix.present = present;
+  matrix.set = [store, given, name](const KeyValue& v) {
+    given(name);
+    Mat3d M = std::get<Mat3d>(v);
+    const double orth = orthogonality_error(M);
+    if (!(orth <= 1e-6) || M.determinant() <= 0)
+      return "must be a rotation matrix (|R0^T R0 - I| = " + short_number(orth) + ", det " +
+             short_number(M.determinant()) + ")";
+    // Project to SO(3) (polar factor) so the rollout starts on the group; a matrix already
+    // orthogonal to rounding is kept as written, so a written problem replays bit for bit.
+    if (orth > 1e-14) {
+      Eigen::JacobiSVD<Mat3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      M = svd.matrixU() * svd.matrixV().transpose();
+    }
+    store(M);
+    return std::string();
+  };
+  auto never = [] { return false; };
+  Key euler = custom_key(name + "_euler_deg", ValueType::vec3, "deg", "3 finite numbers",
+                         help + " as [roll, pitch, yaw], ZYX: R = Rz(yaw) Ry(pitch) Rx(roll)");
+  euler.default_text = "none";
+  euler.present = never;
+  euler.get = [] { return KeyValue(Vec3d(Vec3d::Zero())); };
+  euler.set = [store, given, name](const KeyValue& v) {
+    given(name + "_euler_deg");
+    const Vec3d a = std::get<Vec3d>(v) * (M_PI / 180.0);
+    store(Mat3d(Eigen::AngleAxisd(a(2), Vec3d::UnitZ()) * Eigen::AngleAxisd(a(1), Vec3d::UnitY()) *
+                Eigen::AngleAxisd(a(0), Vec3d::UnitX())));
+    return std::string();
+  };
+  Key quaternion = custom_key(name + "_quaternion", ValueType::number_list, "", "[w, x, y, z], unit within 1e-6",
+                              help + " as a unit quaternion (w first)");
+  quaternion.default_text = "none";
+  quaternion.present = never;
+  quaternion.get = [] { return KeyValue(std::vector<double>{1, 0, 0, 0}); };
+  quaternion.set = [store, given, name](const KeyValue& v) {
+    given(name + "_quaternion");
+    const auto& q = std::get<std::vector<double>>(v);
+    if (q.size() != 4) return "must be a list [w, x, y, z] of 4 numbers (got " + std::to_string(q.size()) + ")";
+    const Eigen::Quaterniond Q(q[0], q[1], q[2], q[3]);
+    if (!(std::abs(Q.norm() - 1.0) <= 1e-6))
+      return "must be a unit quaternion within 1e-6 (|q| = " + short_number(Q.norm()) + ")";
+    store(Q.normalized().toRotationMatrix());
+    return std::string();
+  };
+  Key rotvec = custom_key(name + "_rotvec", ValueType::vec3, "rad", "3 finite numbers",
+                          help + " as a rotation vector: R = exp(r^)");
+  rotvec.default_text = "none";
+  rotvec.present = never;
+  rotvec.get = [] { return KeyValue(Vec3d(Vec3d::Zero())); };
+  rotvec.set = [store, given, name](const KeyValue& v) {
+    given(name + "_rotvec");
+    store(so3_exp(std::get<Vec3d>(v)));
+    return std::string();
+  };
+  return {matrix, euler, quaternion, rotvec};
+}
+
+std::optional<KeyError> check_one_rotation(const std::vector<std::string>& forms) {
+  if (forms.size() <= 1) return std::nullopt;
+  return KeyError{forms[1], "gives the attitude " + forms[0] + " already gives: write one form"};
 }
 
 Key flag_choice_key(const std::string& name, bool& ref, const std::string& off, const std::string& on,

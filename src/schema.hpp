@@ -134,6 +134,18 @@ Key optional_vec3_key(const std::string& name, std::optional<Vec3d>& ref, const 
 /// A key of the given type whose get/set the caller writes (compound or optional values).
 Key custom_key(const std::string& name, ValueType type, const std::string& unit, const std::string& rule,
                const std::string& help);
+/// An attitude in the four forms engineers write it, one key each: `name` (a rotation matrix,
+/// |RᵀR − I| <= 1e-6 and det > 0, projected onto SO(3)), `name_euler_deg` ([roll, pitch, yaw] in
+/// degrees, ZYX: R = Rz(yaw) Ry(pitch) Rx(roll)), `name_quaternion` ([w, x, y, z], unit within
+/// 1e-6) and `name_rotvec` (rotation vector, rad). Each stores the matrix through `store`; the
+/// matrix form is the one written back (`get`, `present`). `forms` counts the forms given:
+/// pass it to check_one_rotation in the section's finish.
+std::vector<Key> rotation_keys(const std::string& name, std::function<void(const Mat3d&)> store,
+                               std::function<KeyValue()> get, std::function<bool()> present, const std::string& help,
+                               const std::string& default_text, std::shared_ptr<std::vector<std::string>> forms);
+/// More than one form of the same attitude given: the error (key, message), or nullopt.
+std::optional<KeyError> check_one_rotation(const std::vector<std::string>& forms);
+
 /// A choice between two names stored as a bool (true = `on`).
 Key flag_choice_key(const std::string& name, bool& ref, const std::string& off, const std::string& on,
                     const std::string& help);

@@ -6,9 +6,12 @@
 #include <cstdio>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include <Eigen/Dense>
 
+#include "cli/problem_file.hpp"
+#include "src/atomic_file.hpp"
 #include "src/problem_io.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
@@ -334,4 +337,69 @@ TEST_CASE("a heading from trajectory.yaw turns the desired attitude and the vehi
     CHECK(s.heading_error_max >= 0.6);  // R0 = I: ψ = 0 at t = 0, ψ_d = 0.6
     CHECK(s.heading_error_max < 0.61);
   }
+}
+
+TEST_CASE("R0 in its four forms gives the same matrix, and two forms at once are refused", "[reference]") {
+  auto R0_of = [](const std::string& line) {
+    return parse_problem("[scenario]\n" + line + "\n", "r0.toml").scenario.R0;
+  };
+  // ZYX Euler angles against the matrix written out: R = Rz(yaw) Ry(pitch) Rx(roll)
+  const double r = 10 * M_PI / 180, p = -20 * M_PI / 180, y = 135 * M_PI / 180;
+  const double cr = std::cos(r), sr = std::sin(r), cp = std::cos(p), sp = std::sin(p), cy = std::cos(y), sy = std::sin(y);
+  Mat3d zyx;
+  zyx << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+      -sp, cp * sr, cp * cr;
+  CHECK((R0_of("R0_euler_deg = [10, -20, 135]") - zyx).norm() < 1e-15);
+  // a rotation by θ about n: rotation vector θ n, quaternion [cos θ/2, n sin θ/2], and Rodrigues
+  const Vec3d n = Vec3d(1, -2, 0.5).normalized();
+  const double th = 2.1;
+  Mat3d K;
+  K << 0, -n(2), n(1), n(2), 0, -n(0), -n(1), n(0), 0;
+  const Mat3d rodrigues = Mat3d::Identity() + std::sin(th) * K + (1 - std::cos(th)) * K * K;
+  char line[256];
+  std::snprintf(line, sizeof line, "R0_rotvec = [%.17g, %.17g, %.17g]", th * n(0), th * n(1), th * n(2));
+  CHECK((R0_of(line) - rodrigues).norm() < 1e-14);
+  const double c = std::cos(th / 2), s = std::sin(th / 2);
+  std::snprintf(line, sizeof line, "R0_quaternion = [%.17g, %.17g, %.17g, %.17g]", c, s * n(0), s * n(1), s * n(2));
+  CHECK((R0_of(line) - rodrigues).norm() < 1e-14);
+  // and the matrix form of the same
+  std::ostringstream m;
+  m.precision(17);
+  m << "R0 = [";
+  for (int i = 0; i < 3; ++i) m << (i ? ", " : "") << "[" << rodrigues(i, 0) << ", " << rodrigues(i, 1) << ", " << rodrigues(i, 2) << "]";
+  m << "]";
+  CHECK((R0_of(m.str()) - rodrigues).norm() < 1e-15);
+  // a problem written back holds the matrix, which reads back to the same bits
+  const Problem pe = parse_problem("[scenario]\nR0_euler_deg = [10, -20, 135]\n", "e.toml");
+  CHECK(same_bits(parse_problem(problem_to_toml(pe), "back.toml").scenario.R0, pe.scenario.R0));
+  // refusals
+  const std::string two = error_of_text("[scenario]\nR0 = 1\nR0_rotvec = [0, 0, 1]\n");
+  CHECK(two.find("scenario.R0_rotvec: gives the attitude R0 already gives") != std::string::npos);
+  CHECK(error_of_text("[scenario]\nR0_quaternion = [1, 0, 0, 0.01]\n").find("scenario.R0_quaternion: must be a unit quaternion") !=
+        std::string::npos);
+  CHECK(error_of_text("[scenario]\nR0_quaternion = [1, 0, 0]\n").find("list [w, x, y, z] of 4 numbers") !=
+        std::string::npos);
+  CHECK(error_of_text("[scenario]\nR0_euler_deg = [0, 0]\n").find("scenario.R0_euler_deg: must be a list of 3") !=
+        std::string::npos);
+}
+
+TEST_CASE("a tune scenario sets its own R0 in any form, applied to its runs", "[reference]") {
+  const std::string base = std::string(FTSTUNE_SOURCE_DIR) + "/problems/paper-helix-tune-robust.toml";
+  const ProblemFile pf = read_problem_file(ProblemDocument::parse(
+      read_file(base) + "\n[[tune.scenario]]\nR0_euler_deg = [0, 0, 90]\n", base));
+  REQUIRE(pf.tune);
+  const ScenarioOverride& last = pf.tune->scenarios.back();
+  REQUIRE(last.R0);
+  CHECK((*last.R0 - Mat3d(Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitZ()))).norm() < 1e-15);
+  CHECK_FALSE(pf.tune->scenarios.front().R0);
+  // written back as a matrix, read back the same
+  const ProblemFile again = read_problem_file(ProblemDocument::parse(problem_file_toml(pf), base));
+  CHECK(same_bits(*again.tune->scenarios.back().R0, *last.R0));
+  bool refused = false;
+  try {
+    read_problem_file(ProblemDocument::parse(read_file(base) + "\n[[tune.scenario]]\nR0 = 1\nR0_euler_deg = [0, 0, 9]\n", base));
+  } catch (const ProblemError& e) {
+    refused = std::string(e.what()).find("R0_euler_deg: gives the attitude R0 already gives") != std::string::npos;
+  }
+  CHECK(refused);
 }

@@ -19,6 +19,7 @@ std::vector<Problem> tuning_scenarios(const Problem& pb, const TuneSpec& spec) {
   for (const ScenarioOverride& s : spec.scenarios) {
     Problem p = pb.on_grid({s.dt, s.tf});
     if (s.b0) p.scenario.b0 = *s.b0;
+    if (s.R0) p.scenario.R0 = *s.R0;
     if (s.v0) p.scenario.v0 = *s.v0;
     if (s.Omega0) p.scenario.Omega0 = *s.Omega0;
     if (s.seed) p.disturbance.force.seed = p.disturbance.torque.seed = *s.seed;

@@ -120,13 +120,22 @@ Section scenario_element(ScenarioOverride& sc, size_t index, const Problem& pb) 
         return KeyError{"delay_steps", "must be a whole number of steps <= scenario.max_steps"};
     return std::nullopt;
   };
+  auto R0_forms = std::make_shared<std::vector<std::string>>();
+  const std::vector<Key> R0 = rotation_keys(
+      "R0", [&sc](const Mat3d& M) { sc.R0 = M; }, [&sc] { return KeyValue(sc.R0.value_or(Mat3d::Identity())); },
+      [&sc] { return sc.R0.has_value(); }, "this scenario's initial attitude", "the problem's", R0_forms);
   Section s{"tune.scenario[" + std::to_string(index) + "]",
             "",
-            {dt, tf, optional_vec3_key("b0", sc.b0, "m", "3 finite numbers", "the problem's", "initial position"), optional_vec3_key("v0", sc.v0, "m/s", "3 finite numbers", "the problem's", "initial velocity"),
+            {dt, tf, optional_vec3_key("b0", sc.b0, "m", "3 finite numbers", "the problem's", "initial position"),
+             optional_vec3_key("v0", sc.v0, "m/s", "3 finite numbers", "the problem's", "initial velocity"), R0[0],
+             R0[1], R0[2], R0[3],
              optional_vec3_key("Omega0", sc.Omega0, "rad/s", "3 finite numbers", "the problem's", "initial angular velocity"),
              seed},
             {vehicle}};
-  s.finish = [&sc, &pb]() -> std::optional<KeyError> { return check_time_grid(sc.dt, sc.tf, pb.scenario.max_steps); };
+  s.finish = [&sc, &pb, R0_forms]() -> std::optional<KeyError> {
+    if (auto e = check_one_rotation(*R0_forms)) return e;
+    return check_time_grid(sc.dt, sc.tf, pb.scenario.max_steps);
+  };
   return s;
 }
 

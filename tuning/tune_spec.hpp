@@ -44,6 +44,7 @@ struct CostWeights {
 struct ScenarioOverride {
   double dt = 0.01, tf = 5.0;
   std::optional<Vec3d> b0, v0, Omega0;
+  std::optional<Mat3d> R0;
   std::optional<std::uint64_t> seed;  // replaces both disturbances' seeds
   // the vehicle of this scenario (vehicle.m, vehicle.J, ...): a robust tuning over a range of
   // vehicles; absent values are the problem's [vehicle]
