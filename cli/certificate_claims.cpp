@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "cli/certificate_file.hpp"
+#include "cli/output.hpp"
 #include "cli/results.hpp"
 #include "src/errors.hpp"
 #include "src/schema.hpp"
@@ -83,6 +84,8 @@ std::vector<std::string> claim_mismatches(const json& j, const ProblemFile& pf, 
   json got_problem = j.value("problem", json());
   if (got_problem.is_object()) got_problem.erase("source");
   differences(got_problem, want_problem, "problem", out);
+  // the problem's plausibility warnings, as this build finds them
+  if (j.contains("warnings")) differences(j.at("warnings"), warnings_json(pf.problem), "warnings", out);
   // the problem its problem_toml makes (the problem a reader re-runs) is the same problem
   if (j.contains("problem_toml")) {
     if (!j.at("problem_toml").is_string()) {

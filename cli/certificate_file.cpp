@@ -139,7 +139,8 @@ const std::set<std::string>& known_fields() {
       "v_min",     "coordinates",     "region",          "fixed",             "parameters",      "status",
       "message",   "fractions",       "certified_of_judged", "boxes",         "tree",            "counterexamples",
       "boxes_evaluated", "invalid_evaluations", "inconsistent_enclosures", "max_depth_reached", "limits", "samples",
-      "seconds",   "boxes_per_second", "threads",        "problem_toml",      "problem",         "versions"};
+      "seconds",   "boxes_per_second", "threads",        "problem_toml",      "problem",         "versions",
+      "warnings"};
   return k;
 }
 

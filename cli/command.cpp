@@ -1,5 +1,9 @@
 #include "cli/command.hpp"
 
+#include <iostream>
+
+#include "src/plausibility.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +23,7 @@ void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool optional_problem) {
       ->allow_extra_args(false);
   cmd->add_option("--dt", p.dt, "time step (s); sets scenario.dt")->check(finite_number());
   cmd->add_option("--tf", p.tf, "horizon (s); sets scenario.tf")->check(finite_number());
+  cmd->add_flag("--strict", p.strict, "refuse a problem with plausibility warnings (exit 2)");
 }
 
 std::string source_file(const std::string& relative) {
@@ -40,7 +45,15 @@ ProblemFile load_problem_file(const ProblemArgs& a) {
   if (a.dt) sets.push_back("scenario.dt=" + num(*a.dt));
   if (a.tf) sets.push_back("scenario.tf=" + num(*a.tf));
   const std::string path = a.problem.empty() ? source_file("problems/paper-helix.toml") : a.problem;
-  return load_problem_file(path, sets);
+  ProblemFile pf = load_problem_file(path, sets);
+  const std::vector<PlausibilityWarning> warnings = plausibility_warnings(pf.problem);
+  for (const PlausibilityWarning& w : warnings)
+    std::cerr << "ftstune: warning: " << path << ": " << w.key << ": " << w.message << "\n";
+  if (a.strict && !warnings.empty())
+    throw ProblemError(path + ": " + warnings.front().key + ": " + warnings.front().message + " (--strict: " +
+                       std::to_string(warnings.size()) + (warnings.size() == 1 ? " warning is" : " warnings are") +
+                       " an error)");
+  return pf;
 }
 
 namespace {

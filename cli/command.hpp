@@ -21,12 +21,14 @@ struct ProblemArgs {
   std::string problem;                 // path; empty = the built-in default problem file
   std::vector<std::string> sets;       // --set section.key=value
   std::optional<double> dt, tf;        // --dt, --tf
+  bool strict = false;                 // --strict: plausibility warnings are errors
 };
 
 /// Adds PROBLEM (required unless `optional_problem`), --set, --dt, --tf to a command.
 void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool optional_problem);
 
-/// Loads the problem file (default problems/paper-helix.toml), applying --set, --dt, --tf.
+/// Loads the problem file (default problems/paper-helix.toml), applying --set, --dt, --tf;
+/// prints its plausibility warnings to stderr, or with --strict refuses it (ProblemError).
 ProblemFile load_problem_file(const ProblemArgs& a);
 
 /// A file of the source tree: `relative` if it exists from the working directory,

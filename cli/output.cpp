@@ -1,5 +1,7 @@
 #include "cli/output.hpp"
 
+#include "src/plausibility.hpp"
+
 #include <CLI/Version.hpp>
 #include <Eigen/Core>
 #include <cstdio>
@@ -148,8 +150,14 @@ std::string status_cell(const RolloutResult& r) {
   return s;
 }
 
+nlohmann::json warnings_json(const Problem& pb) {
+  nlohmann::json w = nlohmann::json::array();
+  for (const PlausibilityWarning& x : plausibility_warnings(pb)) w.push_back({{"key", x.key}, {"message", x.message}});
+  return w;
+}
+
 nlohmann::json record_json(const Problem& pb, const TuneSpec* tune) {
-  return {{"problem", problem_json(pb, tune)}, {"versions", versions_json()}};
+  return {{"problem", problem_json(pb, tune)}, {"versions", versions_json()}, {"warnings", warnings_json(pb)}};
 }
 
 nlohmann::json cvode_stats_json(const CvodeStats& st, const CvodeSettings& cv, CvodeMode mode) {

@@ -19,6 +19,8 @@ std::string trajectory_csv(const RolloutWorkspace<double>& ws, long rows);
 nlohmann::json versions_json();
 /// {"problem": the problem's record, "versions": ...}: what every JSON output carries.
 nlohmann::json record_json(const Problem& pb, const TuneSpec* tune = nullptr);
+/// The problem's plausibility warnings (src/plausibility.hpp): [{"key", "message"}, ...].
+nlohmann::json warnings_json(const Problem& pb);
 /// "ok", or "diverged@17": a rollout's status and failure step for a table cell.
 std::string status_cell(const RolloutResult& r);
 /// The run's figures (the `runs` entries of reproduce and the summary of simulate).

@@ -268,5 +268,17 @@ for b in j["boxes"]:
 json.dump(j, open(sys.argv[2], "w"))
 PY
 check certify-check-tampered 1 "does NOT hold" -- "$FT" certify --check "$T/tampered.json"
+# plausibility warnings: printed naming the key, in summary.json's warnings[], an error with --strict
+check warn-rate 0 "warning: .*scenario.Omega0: .*deg/s" -- "$FT" simulate "$P" --set "scenario.Omega0=[57.3,0,0]" --tf 0.5 --out "$T/warn"
+python3 -c "import json,sys; w=json.load(open(sys.argv[1]))['warnings']; sys.exit(0 if [x['key'] for x in w] == ['scenario.Omega0'] else 1)" "$T/warn/summary.json" \
+  || { echo "FAIL warn-rate: summary.json warnings"; fail=$((fail + 1)); }
+check warn-strict 2 "scenario.Omega0: .*--strict" -- "$FT" simulate "$P" --set "scenario.Omega0=[57.3,0,0]" --strict --out "$T/strict"
+[ -e "$T/strict" ] && { echo "FAIL warn-strict wrote $T/strict"; fail=$((fail + 1)); }
+check warn-mass 2 "plant.J: the radius of gyration" -- "$FT" simulate "$P" --set plant.m=1200 --strict --out "$T/strict"
+check warn-dt 2 "scenario.dt: dt = 10 s" -- "$FT" verify "$P" --set scenario.dt=10 --set scenario.tf=20 --strict
+check warn-none 0 "" -- "$FT" simulate "$P" --strict --tf 0.5 --out "$T/nowarn"
+python3 -c "import json,sys; sys.exit(0 if json.load(open(sys.argv[1]))['warnings'] == [] else 1)" "$T/nowarn/summary.json" \
+  || { echo "FAIL warn-none: summary.json warnings not empty"; fail=$((fail + 1)); }
+
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -12,6 +12,7 @@
 
 #include "cli/problem_file.hpp"
 #include "src/atomic_file.hpp"
+#include "src/plausibility.hpp"
 #include "src/problem_io.hpp"
 #include "src/rollout.hpp"
 #include "src/run_summary.hpp"
@@ -402,4 +403,39 @@ TEST_CASE("a tune scenario sets its own R0 in any form, applied to its runs", "[
     refused = std::string(e.what()).find("R0_euler_deg: gives the attitude R0 already gives") != std::string::npos;
   }
   CHECK(refused);
+}
+
+TEST_CASE("plausibility warnings fire on unit slips, naming the key, and not on the shipped problems", "[reference]") {
+  auto keys = [](const std::vector<std::string>& sets) {
+    std::vector<std::string> out;
+    for (const PlausibilityWarning& w :
+         plausibility_warnings(load_problem(std::string(FTSTUNE_SOURCE_DIR) + "/problems/paper-helix.toml", sets)))
+      out.push_back(w.key);
+    return out;
+  };
+  CHECK(keys({}).empty());
+  CHECK(keys({"scenario.Omega0=[0, 0, 21]"}) == std::vector<std::string>{"scenario.Omega0"});
+  CHECK(keys({"scenario.Omega0=[0, 0, 19]"}).empty());
+  CHECK(keys({"plant.m=1200"}) == std::vector<std::string>{"plant.J"});
+  CHECK(keys({"plant.J=[1e-7, 1e-7, 1e-7]"}) == std::vector<std::string>{"plant.J"});
+  CHECK(keys({"scenario.dt=0.1"}) == std::vector<std::string>{"scenario.dt"});
+  auto hover_keys = [](const std::string& scenario) {
+    std::vector<std::string> out;
+    for (const PlausibilityWarning& w :
+         plausibility_warnings(parse_problem("[scenario]\ntrajectory = \"hover\"\n" + scenario, "hover.toml")))
+      out.push_back(w.key);
+    return out;
+  };
+  CHECK(hover_keys("dt = 0.1\n").empty());  // slow steps, but nothing to follow
+  CHECK(hover_keys("dt = 1\ntf = 10\n") == std::vector<std::string>{"scenario.dt"});
+  const auto thrust = keys({"vehicle.thrust_max=30"});  // m g = 39.24 N
+  CHECK(thrust.front() == "vehicle.thrust_max");
+  // a commanded acceleration over 5 g at t = 0: 100 m off the reference
+  const auto far = keys({"scenario.b0=[100, 0, 0]"});
+  CHECK(std::find(far.begin(), far.end(), "discrete") != far.end());
+  for (const char* f : {"paper-helix-campaign.toml", "paper-helix-requirements.toml", "paper-helix-tune-robust.toml",
+                        "paper-helix-tune.toml", "paper-helix-tuned.toml", "hover-attitude-certify.toml"}) {
+    INFO(f);
+    CHECK(plausibility_warnings(load_problem_file(std::string(FTSTUNE_SOURCE_DIR) + "/problems/" + f).problem).empty());
+  }
 }

@@ -33,7 +33,7 @@ def test_batch_equals_single_runs():
         for name, a in tr.arrays.items():
             assert np.array_equal(batch.arrays[name][i, : len(tr)], a), (i, name)
         s = dict(tr.summary)
-        for key in ("problem", "versions"):
+        for key in ("problem", "versions", "warnings"):
             s.pop(key)
         assert batch.summaries[i] == s
     # v0 given alone: the other initial values are the problem's
