@@ -120,8 +120,10 @@ RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
     const double e = (r.b - r.bd).norm();
     s.max_position_error = std::max(s.max_position_error, e);
     s.rms_position_error += e * e;
-    const Vec3d h = heading_at(ws.ref[k], pb.options.heading);
-    const double he = std::abs(std::remainder(std::atan2(r.R(1, 0), r.R(0, 0)) - std::atan2(h(1), h(0)), 2 * M_PI));
+    // the angle from R e1 to b1c's part normal to R e3 (zero when R = R_d, tilted or not)
+    const Vec3d b3 = r.R.col(2), h = heading_at(ws.ref[k], pb.options.heading),
+                hp = h - h.dot(b3) * b3, e1 = r.R.col(0);
+    const double he = std::abs(std::atan2(e1.cross(hp).dot(b3), e1.dot(hp)));
     s.heading_error_max = std::max(s.heading_error_max, he);
     s.heading_error_rms += he * he;
     s.heading_error_final = he;

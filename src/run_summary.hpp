@@ -154,8 +154,9 @@ struct RunSummary {
   IncrementStats att;    // V_att (66)
   IncrementStats l;      // 𝒱_l (46)
   IncrementStats own;    // the scheme's own V: 𝒱_l + V_att (discrete), V_ct + V_att (continuous)
-  // tracking over the valid rows: |b − b_d| and the heading error |wrap(ψ − ψ_d)|, ψ the yaw of
-  // R e1 (atan2(R21, R11)), ψ_d that of b1c (trajectory.yaw, or options.heading)
+  // tracking over the valid rows: |b − b_d| and the heading error, the angle from the body's
+  // R e1 to b1c's part normal to R e3 (b1c from trajectory.yaw, or options.heading): zero when
+  // R = R_d, whatever the tilt
   double max_position_error = 0, rms_position_error = 0;  // m
   double heading_error_final = 0, heading_error_max = 0, heading_error_rms = 0;  // rad
   double rms_thrust = 0, rms_torque = 0;  // over the applied steps (N, N m)

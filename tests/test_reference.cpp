@@ -334,7 +334,8 @@ TEST_CASE("a heading from trajectory.yaw turns the desired attitude and the vehi
     for (long k = 100; k < res.rows; k += 100) CHECK(error_at(k) < error_at(k - 100));
     if (scheme == Scheme::continuous) CHECK(error_at(res.rows - 1) < 0.02);
     const RunSummary s = summarize(pb, scheme, res, ws);
-    CHECK(s.heading_error_final == Approx(error_at(res.rows - 1)).epsilon(1e-12));
+    // the summary's heading error is taken in the body's tilted plane: the yaw difference up to the tilt
+    CHECK(s.heading_error_final == Approx(error_at(res.rows - 1)).margin(1e-4));
     CHECK(s.heading_error_max >= 0.6);  // R0 = I: ψ = 0 at t = 0, ψ_d = 0.6
     CHECK(s.heading_error_max < 0.61);
   }
@@ -437,5 +438,44 @@ TEST_CASE("plausibility warnings fire on unit slips, naming the key, and not on 
                         "paper-helix-tune.toml", "paper-helix-tuned.toml", "hover-attitude-certify.toml"}) {
     INFO(f);
     CHECK(plausibility_warnings(load_problem_file(std::string(FTSTUNE_SOURCE_DIR) + "/problems/" + f).problem).empty());
+  }
+}
+
+TEST_CASE("the example missions track on the underactuated plant, and the survey's CSV twin flies the same bits",
+          "[reference]") {
+  for (const char* f : {"quad-1kg-lemniscate.toml", "waypoints-survey.toml"}) {
+    const ProblemFile pf = load_problem_file(std::string(FTSTUNE_SOURCE_DIR) + "/problems/" + f);
+    const Problem& pb = pf.problem;
+    INFO(f);
+    CHECK(pb.options.coupling == Coupling::underactuated);
+    CHECK(plausibility_warnings(pb).empty());
+    RolloutWorkspace<double> ws;
+    ws.prepare(pb);
+    const RolloutResult res = rollout(pb, Scheme::discrete, ws);
+    REQUIRE(res.ok());
+    const RunSummary s = summarize(pb, Scheme::discrete, res, ws);
+    CHECK(s.final_position_error < 1e-3);
+    REQUIRE(s.settling_time);
+    CHECK(*s.settling_time < 3.0);
+    CHECK(s.heading_error_final < 1e-3);
+    CHECK(s.clipped_steps < 50);  // the tuned gains saturate at most for a moment at the start
+  }
+  const std::string survey = std::string(FTSTUNE_SOURCE_DIR) + "/problems/waypoints-survey.toml";
+  std::string text = read_file(survey);
+  const size_t a = text.find("\n[trajectory]\n"), b = text.find("\n[", a + 1);
+  text = text.substr(0, a) + "\n[trajectory]\nfile = \"../data/waypoints-survey.csv\"\nhold = true\nyaw = 0.0\n" +
+         text.substr(b);
+  text.replace(text.find("\ntrajectory = \"waypoints\""), 25, "\ntrajectory = \"csv\"");
+  const Problem wp = load_problem(survey), csv = parse_problem(text, survey);
+  REQUIRE(csv.scenario.reference.kind == TrajectoryKind::csv);
+  CHECK(*csv.scenario.reference.path == *wp.scenario.reference.path);
+  RolloutWorkspace<double> w1, w2;
+  w1.prepare(wp);
+  w2.prepare(csv);
+  const RolloutResult r1 = rollout(wp, Scheme::discrete, w1), r2 = rollout(csv, Scheme::discrete, w2);
+  REQUIRE(r1.rows == r2.rows);
+  for (long k = 0; k < r1.rows; k += 97) {
+    CHECK(same_bits(w1.rows[k].b, w2.rows[k].b));
+    CHECK(same_bits(w1.rows[k].tau, w2.rows[k].tau));
   }
 }
