@@ -91,6 +91,10 @@ std::string study_text(const Problem& base, const std::vector<StudyRollout>& stu
                  sci(s.final_position_error, 2), sci(s.final_attitude_error, 2),
                  s.settling_time ? fixed(*s.settling_time, 2) : "-", fixed(s.max_thrust, 1), fixed(s.max_torque, 2)});
   }
+  if (!is_paper_study(base, table1)) {
+    os << "\nNot the paper's study (its helix on a (dt, T) of Table 1): no comparison with Table 1.\n";
+    return os.str();
+  }
   os << "\nAgainst the paper's Table 1 (" << table_path << "):\n";
   int agree = 0, disagree = 0, undetermined = 0;
   for (const StudyRollout& r : study) {

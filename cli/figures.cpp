@@ -71,13 +71,13 @@ std::string gnuplot_script(const std::string& name, const std::string& body, int
 std::string errors_body(const std::string& data, const std::string& title) {
   const std::string f = "'../data/" + data + "'";
   return "  set multiplot layout 3,2 title '" + title + "'\n"
-         "  set logscale y\n"
+         "  set logscale y\n  set format y '10^{%L}'\n"
          "  set xlabel 't (s)'\n"
          "  set title '(a) position error |b - b_d| (m)'\n  plot " + f + " every ::1 using 1:2 with lines lw 2 notitle\n"
          "  set title '(b) velocity error |v - v_d(t)| (m/s), against the analytic v_d'\n  plot " + f + " every ::1 using 1:3 with lines lw 2 notitle\n"
          "  set title '(c) angular velocity error |omega| (rad/s)'\n  plot " + f + " every ::1 using 1:4 with lines lw 2 notitle\n"
          "  set title '(d) attitude error angle, eq (96) (rad)'\n  plot " + f + " every ::1 using 1:5 with lines lw 2 notitle\n"
-         "  unset logscale y\n"
+         "  unset logscale y\n  set format y '% h'\n"
          "  set title '(e) thrust f (N)'\n  plot " + f + " every ::1 using 1:6 with lines lw 2 notitle\n"
          "  set title '(f) torque (N m)'\n  plot " + f + " every ::1 using 1:8 with lines title 'tau_x', '' every ::1 using 1:9 with lines title 'tau_y', '' every ::1 using 1:10 with lines title 'tau_z'\n"
          "  unset multiplot\n";

@@ -41,4 +41,12 @@ const PaperRow* find_paper_row(const std::vector<PaperRow>& t, Scheme s, double 
   return nullptr;
 }
 
+bool is_paper_study(const Problem& base, const std::vector<PaperRow>& table) {
+  if (base.scenario.reference.kind != TrajectoryKind::helix) return false;
+  for (const TimeGrid& g : base.scenario.study)
+    for (Scheme s : {Scheme::discrete, Scheme::continuous})
+      if (find_paper_row(table, s, g.dt, g.tf)) return true;
+  return false;
+}
+
 }  // namespace ftstune

@@ -18,6 +18,10 @@ struct PaperRow {
 std::vector<PaperRow> read_table1(const std::string& path);
 const PaperRow* find_paper_row(const std::vector<PaperRow>& t, Scheme s, double dt, double tf);
 
+/// The study is the paper's (section 8): the helix, and a (scheme, dt, T) of scenario.study is a row of
+/// Table 1. Only then do reproduce and report speak of Table 1 and the paper's figures.
+bool is_paper_study(const Problem& base, const std::vector<PaperRow>& table);
+
 /// The paper reads a ΔV_max of rounding size as "negligible (to machine precision)".
 /// Its values are 1e-15..1e-25 (discrete) and 2e-5..1.8 (continuous); 1e-12 separates them.
 inline bool paper_is_rounding(double dV) { return dV < 1e-12; }

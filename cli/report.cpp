@@ -8,7 +8,10 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/command.hpp"
 #include "cli/figures.hpp"
+#include "cli/output.hpp"
+#include "cli/paper_table.hpp"
 #include "cli/format.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
@@ -61,14 +64,17 @@ struct FigureWriter {
   fs::path figs, data;
   Outputs& outputs;
   std::vector<Figure> figures;
+  bool paper = false;  // the paper's study: captions cite its figures and Table 1
 
   void put(const fs::path& path, const std::string& text) { outputs.put(path.string(), text); }
   void errors_and_lyapunov(const std::string& name, const std::string& title) {
     put(figs / ("errors_" + name + ".gp"), gnuplot_script("errors_" + name, errors_body(name + ".csv", title)));
-    figures.push_back({"errors_" + name, "Tracking errors and inputs (the six panels of the paper's Fig 4): " + title});
+    figures.push_back({"errors_" + name, std::string("Tracking errors and inputs") +
+                                             (paper ? " (the six panels of the paper's Fig 4)" : "") + ": " + title});
     put(figs / ("lyapunov_" + name + ".gp"),
         gnuplot_script("lyapunov_" + name, lyapunov_body(name + ".csv", title), 1200, 800));
-    figures.push_back({"lyapunov_" + name, "Lyapunov function and its increments (what Table 1 summarises): " + title});
+    figures.push_back({"lyapunov_" + name, std::string("Lyapunov function and its increments") +
+                                               (paper ? " (what Table 1 summarises)" : "") + ": " + title});
   }
 };
 
@@ -105,23 +111,29 @@ void write_tuned_figure(const ReportData& d, Coupling coupling, FigureWriter& w)
   w.figures.push_back({"errors_tuned_discrete", std::string("Tracking errors and inputs with tuned gains: ") + title});
 }
 
-void write_trajectory_figure(const StudyPicks& picks, FigureWriter& w) {
+/// The 3-D trajectory, altitude −z up (e3 points down: the plot is the way the vehicle flies).
+void write_trajectory_figure(const Problem& base, bool paper, const StudyPicks& picks, FigureWriter& w) {
   if (!picks.discrete || !picks.continuous) return;
   const std::string d = "'../data/" + run_name(Scheme::discrete, picks.discrete->pb.scenario.dt) + ".csv'";
   const std::string c = "'../data/" + run_name(Scheme::continuous, picks.continuous->pb.scenario.dt) + ".csv'";
+  const std::string kind = to_string(base.scenario.reference.kind);
+  const std::string what = "The 3-D trajectory against the desired " + kind + (paper ? " (the paper's Fig 3)" : "");
+  const std::string gains = paper ? "paper gains" : "the problem''s gains";  // '' : a quote in gnuplot's '...'
+  std::string title = what;
+  for (size_t i = title.find('\''); i != std::string::npos; i = title.find('\'', i + 2)) title.insert(i, "'");
   const std::string body =
-      "  set title 'Trajectory of the vehicle against the desired helix (the paper''s Fig 3), dt = " +
-      fixed(picks.discrete->pb.scenario.dt, 3) +
-      " s'\n"
-      "  set xlabel 'x (m)'\n  set ylabel 'y (m)'\n  set zlabel 'z (m, e3 down)'\n  set view 60,30\n"
+      "  set title '" + title + ", dt = " + gen(picks.discrete->pb.scenario.dt) + " s'\n" +
+      "  set xlabel 'x (m)'\n  set ylabel 'y (m)'\n  set zlabel 'altitude -z (m)' rotate parallel offset -1,0\n"
+      "  set view 60,30\n  set xyplane relative 0.05\n"
+      "  set key top left opaque box\n"
       "  splot " +
-      d + " every ::1 using 17:18:19 with lines lw 3 lc rgb 'black' dt 2 title 'desired b_d', " + d +
-      " every ::1 using 14:15:16 with lines lw 2 lc rgb '#1f77b4' title 'discrete FTS (paper gains)', " + c +
-      " every ::1 using 14:15:16 with lines lw 2 lc rgb '#ff7f0e' title 'sampled continuous FTS', "
-      "'../data/tuned_discrete.csv' every ::1 using 14:15:16 with lines lw 2 lc rgb '#2ca02c' title 'discrete FTS "
-      "(tuned gains)'\n";
+      d + " every ::1 using 17:18:(-$19) with lines lw 4 lc rgb 'black' title 'desired b_d', " + d +
+      " every ::1 using 14:15:(-$16) with lines lw 2 lc rgb '#1f77b4' title 'discrete FTS (" + gains + ")', " + c +
+      " every ::1 using 14:15:(-$16) with lines lw 2 lc rgb '#ff7f0e' title 'sampled continuous FTS', "
+      "'../data/tuned_discrete.csv' every ::1 using 14:15:(-$16) with lines lw 1 dt 2 lc rgb '#2ca02c' "
+      "title 'discrete FTS (tuned gains)'\n";
   w.put(w.figs / "trajectory3d.gp", gnuplot_script("trajectory3d", body, 1000, 800));
-  w.figures.insert(w.figures.begin(), {"trajectory3d", "The 3-D trajectory against the desired helix (the paper's Fig 3)"});
+  w.figures.insert(w.figures.begin(), {"trajectory3d", what + " (altitude -z up)"});
 }
 
 /// The CVODE gap table (the CVODE runs of the verification, reused) and its figure.
@@ -148,7 +160,7 @@ std::string write_gap(const Problem& base, const ReportData& d, const StudyPicks
     const std::string body =
         "  set title 'Position error on the LGVI model and on the CVODE plant (sampled-data), dt = " +
         fixed(picks.discrete->pb.scenario.dt, 3) +
-        " s'\n  set logscale y\n  set xlabel 't (s)'\n  set ylabel '|b - b_d| (m)'\n"
+        " s'\n  set logscale y\n  set format y '10^{%L}'\n  set xlabel 't (s)'\n  set ylabel '|b - b_d| (m)'\n"
         "  plot '../data/" +
         dn + ".csv' every ::1 using 1:2 with lines lw 2 title 'discrete, LGVI', '../data/cvode_" + dn +
         ".csv' every ::1 using 1:2 with lines lw 2 dt 2 title 'discrete, CVODE', '../data/" + cn +
@@ -196,9 +208,10 @@ std::string failed_claims(const ReportData& d) {
 }
 
 /// The settings table: each value and whether it is the paper's.
-std::string settings_table(const Problem& b) {
-  MarkdownTable t({"setting", "value", "source"});
-  auto paper_or = [](bool same, const std::string& paper_value) {
+std::string settings_table(const Problem& b, bool paper) {
+  MarkdownTable t({"setting", "value", paper ? "source" : "the paper's section 8"});
+  auto paper_or = [paper](bool same, const std::string& paper_value) {
+    if (!paper) return same ? std::string("the same") : paper_value;
     return same ? std::string("paper") : "changed (the paper: " + paper_value + ")";
   };
   t.add({"m", g10(b.plant.m) + " kg", paper_or(b.plant.m == 4.0, "4 kg")});
@@ -238,14 +251,15 @@ std::string settings_table(const Problem& b) {
   return t.str();
 }
 
-std::string tuned_section(const ReportData& d, const StudyPicks& picks) {
+std::string tuned_section(const ReportData& d, const StudyPicks& picks, bool paper) {
   std::ostringstream md;
   const TuneResult& tuned = d.tuned;
-  md << "\n## Tuned gains against the paper's\n\n"
+  const std::string own = paper ? "paper" : "problem's";
+  md << "\n## Tuned gains against the " << own << (paper ? "'s" : "") << "\n\n"
      << "`" << d.optimizer << "`, " << tuned.opt.evaluations << " evaluations, "
      << fixed(tuned.opt.seconds, 2) << " s, " << tuned.opt.termination << "; cost " << sci(tuned.before.total, 3)
      << " → " << sci(tuned.after.total, 3) << " (tuned problem: `tuned-problem.toml`).\n\n";
-  MarkdownTable params({"parameter", "paper problem", "tuned"});
+  MarkdownTable params({"parameter", paper ? "paper problem" : "the problem", "tuned"});
   for (size_t i = 0; i < d.tune.parameters.size(); ++i)
     params.add({d.tune.parameters[i].name, g10(parameter_value(d.tune.parameters[i], tuned.u0[i])),
                 g10(parameter_value(d.tune.parameters[i], tuned.u[i]))});
@@ -253,7 +267,7 @@ std::string tuned_section(const ReportData& d, const StudyPicks& picks) {
   if (picks.discrete) {
     const RunSummary& p = picks.discrete->summary;
     const RunSummary& t = d.tuned_summary;
-    MarkdownTable cmp({"figure", "paper gains", "tuned"});
+    MarkdownTable cmp({"figure", paper ? "paper gains" : "the problem's gains", "tuned"});
     cmp.add({"final position error (m)", sci(p.final_position_error, 2), sci(t.final_position_error, 2)});
     cmp.add({"final attitude error (rad)", sci(p.final_attitude_error, 2), sci(t.final_attitude_error, 2)});
     cmp.add({"settling time (s)", p.settling_time ? fixed(*p.settling_time, 2) : "-",
@@ -263,9 +277,36 @@ std::string tuned_section(const ReportData& d, const StudyPicks& picks) {
     cmp.add({"ΔV_max (97)", sci(p.total.dV_max, 2), sci(t.total.dV_max, 2)});
     md << "\n" << cmp.str();
   } else {
-    md << "\n| figure | paper gains | tuned |\n|---|---|---|\n";
+    md << "\n| figure | " << (paper ? "paper gains" : "the problem's gains") << " | tuned |\n|---|---|---|\n";
   }
   md << "\nFigure: [errors with tuned gains](figures/errors_tuned_discrete.png).\n";
+  return md.str();
+}
+
+/// How each run tracks its reference (any problem): the figures a UAV engineer reads first.
+std::string tracking_section(const ReportData& d, const StudyPicks& picks, const Problem& base) {
+  std::ostringstream md;
+  md << "\n## Tracking: " << to_string(base.scenario.reference.kind) << ", dt = " << gen(base.scenario.dt)
+     << " s, T = " << gen(base.scenario.tf) << " s\n\n";
+  MarkdownTable t({"run", "status", "settling (s)", "overshoot", "max \\|b̃\\| (m)", "RMS \\|b̃\\| (m)",
+                   "final \\|b̃\\| (m)", "heading error max / RMS / final (rad)", "thrust peak / RMS (N)",
+                   "torque peak / RMS (N m)", "time saturated (s)"});
+  auto row = [&](const std::string& name, const RunSummary& s) {
+    t.add({name, status_cell(s.result), s.settling_time ? fixed(*s.settling_time, 2) : "not reached",
+           fixed(100 * s.overshoot, 1) + " %", sci(s.max_position_error, 2), sci(s.rms_position_error, 2),
+           sci(s.final_position_error, 2),
+           sci(s.heading_error_max, 2) + " / " + sci(s.heading_error_rms, 2) + " / " + sci(s.heading_error_final, 2),
+           fixed(s.max_thrust, 2) + " / " + fixed(s.rms_thrust, 2), fixed(s.max_torque, 3) + " / " + fixed(s.rms_torque, 3),
+           fixed(s.clipped_steps * s.dt, 2)});
+  };
+  if (picks.discrete) row("discrete, the problem's gains", picks.discrete->summary);
+  row("discrete, tuned gains", d.tuned_summary);
+  if (picks.continuous) row("sampled continuous", picks.continuous->summary);
+  md << t.str()
+     << "\nsettling: the first t after which |b̃| < " << gen(d.tuned_summary.settle_tol)
+     << " m for good; overshoot: how far the vehicle passes the reference along its initial error, as a fraction of "
+        "it; heading error: the angle from R e1 to b1c's part normal to R e3; torque: |τ|; saturated: steps whose "
+        "command the actuator limits ([vehicle]) changed.\n";
   return md.str();
 }
 
@@ -322,6 +363,8 @@ std::vector<std::string> write_report(const Problem& base, const std::vector<Stu
                                       const std::function<void(const std::string&)>& progress, Outputs& outputs) {
   const fs::path root(dir);
   FigureWriter w{root / "figures", root / "data", outputs, {}};
+  const bool paper = is_paper_study(base, read_table1(source_file("data/table1.csv")));
+  w.paper = paper;
   std::error_code ec;
   fs::create_directories(w.figs, ec);
   fs::create_directories(w.data, ec);
@@ -331,7 +374,7 @@ std::vector<std::string> write_report(const Problem& base, const std::vector<Stu
   write_tuned_figure(d, coupling, w);
   w.put(root / "tuned-problem.toml",
         problem_to_toml(d.tuned_problem, {"Discrete gains tuned by ftstune " FTSTUNE_VERSION " report (" + d.optimizer + ")"}));
-  write_trajectory_figure(picks, w);
+  write_trajectory_figure(base, paper, picks, w);
   const std::string gap = write_gap(base, d, picks, w);
   const DrawResult drawn = draw_figures(w.figs.string(), w.figures);
   for (const Figure& f : w.figures)
@@ -349,14 +392,17 @@ std::vector<std::string> write_report(const Problem& base, const std::vector<Stu
   std::ostringstream md;
   md << "# ftstune report: " << base.source << "\n\n"
      << "Produced by `ftstune " FTSTUNE_VERSION " report` (or `reproduce --out`). Every number below is computed by "
-        "the toolkit from the problem file; the paper's values come from `data/table1.csv`.\n\n";
+        "the toolkit from the problem file"
+     << (paper ? "; the paper's values come from `data/table1.csv`" : "") << ".\n\n";
   if (!drawn.have_gnuplot)
     md << "> gnuplot is not installed: the figures' data and scripts are here, but no images. Install the Debian "
           "package `gnuplot-nox` and run `gnuplot NAME.gp` in `figures/`.\n\n";
   for (const auto& f : drawn.failed)
     md << "> gnuplot failed on `figures/" << f << ".gp` (see `figures/" << f << ".log`).\n";
-  md << "## Settings\n\n" << settings_table(base);
-  md << "\n## Table 1, reproduced\n\n```\n" << study_text << "```\n\n";
+  md << "## Settings\n\n" << settings_table(base, paper);
+  md << (paper ? "\n## Table 1, reproduced\n\n```\n" : "\n## The study: every (dt, T) of scenario.study\n\n```\n")
+     << study_text << "```\n";
+  md << tracking_section(d, picks, base) << "\n";
   md << "## Figures\n\n";
   for (const Figure& f : w.figures)
     md << "- " << f.caption << ": [PNG](figures/" << f.name << ".png), [SVG](figures/" << f.name << ".svg), script `figures/"
@@ -367,7 +413,7 @@ std::vector<std::string> write_report(const Problem& base, const std::vector<Stu
       md << "\n![" << f.caption << "](figures/" << f.name << ".png)\n";
       break;
     }
-  md << tuned_section(d, picks);
+  md << tuned_section(d, picks, paper);
   md << "\n## Verification (LGVI model and CVODE plant, sampled-data)\n\n" << verify_table(d)
      << "\nsignificant: increments above the noise floor (the precision V can be computed to at those steps); "
         "γ_min: min_k −(V_{k+1} − V_k)/V_k^α of Lemma 3.1 with α = 1/p over the steps above the floor (negative: "

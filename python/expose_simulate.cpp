@@ -52,11 +52,99 @@ struct Trajectory {
   std::unique_ptr<std::mutex> m = std::make_unique<std::mutex>();
 };
 
+/// The problem with its reference replaced by `reference` (simulate's argument): a callable
+/// t -> (x, y, z) or (x, y, z, yaw) sampled at every step t_k = k dt, or a tuple (t, b_d) or
+/// (t, b_d, yaw) of arrays; the min-snap spline through the points (trajectory = "waypoints",
+/// with the yaw as a CSV's yaw column).
+std::shared_ptr<const ProblemFile> with_reference(const PyProblem& p, const py::object& reference) {
+  auto pf = std::make_shared<ProblemFile>(*p.pf);
+  Reference& r = pf->problem.scenario.reference;
+  std::vector<double> times, yaws;
+  std::vector<Vec3d> points;
+  auto finite_or_throw = [](double x, const std::string& what) {
+    if (!std::isfinite(x)) throw UsageError("reference: " + what + " is not finite");
+  };
+  if (PyCallable_Check(reference.ptr())) {
+    const Problem& pb = pf->problem;
+    for (long k = 0; k <= pb.steps(); ++k) {
+      const double t = k * pb.scenario.dt;
+      const py::object out = reference(t);
+      py::sequence seq;
+      try {
+        seq = out.cast<py::sequence>();
+      } catch (const py::cast_error&) {
+        throw UsageError("reference(t) must return (x, y, z) or (x, y, z, yaw)");
+      }
+      if (seq.size() != 3 && seq.size() != 4) throw UsageError("reference(t) must return (x, y, z) or (x, y, z, yaw)");
+      if (k > 0 && (seq.size() == 4) != !yaws.empty())
+        throw UsageError("reference(t): the yaw is given at some times and not at others");
+      Vec3d b;
+      for (int i = 0; i < 3; ++i) {
+        b(i) = seq[i].cast<double>();
+        finite_or_throw(b(i), "reference(" + std::to_string(t) + ")");
+      }
+      if (seq.size() == 4) {
+        yaws.push_back(seq[3].cast<double>());
+        finite_or_throw(yaws.back(), "the yaw at t = " + std::to_string(t));
+      }
+      times.push_back(t);
+      points.push_back(b);
+    }
+  } else {
+    const py::tuple tup = py::isinstance<py::tuple>(reference) || py::isinstance<py::list>(reference)
+                              ? py::tuple(reference)
+                              : py::tuple();
+    if (tup.size() != 2 && tup.size() != 3)
+      throw UsageError("reference: a callable t -> (x, y, z[, yaw]) or a tuple (t, b_d[, yaw]) of arrays");
+    using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
+    const Arr T = Arr::ensure(tup[0]), B = Arr::ensure(tup[1]);
+    if (!T || T.ndim() != 1) throw UsageError("reference: t must be an array of shape (N,)");
+    const long N = static_cast<long>(T.shape(0));
+    if (!B || B.ndim() != 2 || B.shape(0) != N || B.shape(1) != 3)
+      throw UsageError("reference: b_d must be an array of shape (N, 3) with N = len(t) = " + std::to_string(N));
+    Arr Y;
+    const bool with_yaw = tup.size() == 3;
+    if (with_yaw) {
+      Y = Arr::ensure(tup[2]);
+      if (!Y || Y.ndim() != 1 || Y.shape(0) != N) throw UsageError("reference: yaw must be an array of shape (N,)");
+    }
+    for (long i = 0; i < N; ++i) {
+      times.push_back(T.at(i));
+      finite_or_throw(times.back(), "t[" + std::to_string(i) + "]");
+      points.emplace_back(B.at(i, 0), B.at(i, 1), B.at(i, 2));
+      for (int d = 0; d < 3; ++d) finite_or_throw(points.back()(d), "b_d[" + std::to_string(i) + "]");
+      if (with_yaw) {
+        yaws.push_back(Y.at(i));
+        finite_or_throw(yaws.back(), "yaw[" + std::to_string(i) + "]");
+      }
+    }
+    if (N < 2) throw UsageError("reference: needs at least 2 points (got " + std::to_string(N) + ")");
+    if (times.front() != 0.0) throw UsageError("reference: t[0] must be 0 (got " + std::to_string(times.front()) + ")");
+    for (long i = 1; i < N; ++i)
+      if (!(times[i] > times[i - 1])) throw UsageError("reference: t must increase strictly (t[" + std::to_string(i) + "])");
+  }
+  if (!yaws.empty() && (r.yaw || r.yaw_rate))
+    throw UsageError("reference: gives a yaw and the problem's trajectory.yaw or yaw_rate is set: give one");
+  if (!yaws.empty() && !(pf->problem.options.heading == Vec3d(1, 0, 0)))
+    throw UsageError("reference: gives a yaw and the problem sets options.heading: give one");
+  r.kind = TrajectoryKind::waypoints;
+  r.max_speed.reset();
+  r.times = std::move(times);
+  r.waypoints = std::move(points);
+  r.yaws = unwrap_angles(std::move(yaws));
+  if (std::string e = r.build_path(); !e.empty()) throw UsageError("reference: " + e);
+  return pf;
+}
+
 Trajectory simulate(const PyProblem& p, const std::string& scheme, const std::string& plant,
-                    const std::optional<std::string>& mode) {
+                    const std::optional<std::string>& mode, const py::object& reference) {
   Trajectory t;
   t.problem = p.pf;
   t.record = p.record;
+  if (!reference.is_none()) {
+    t.problem = with_reference(p, reference);
+    t.record = std::make_shared<RecordCache>();
+  }
   // the run goes back to the cache when its last holder (the trajectory, an array) is freed
   t.run = std::shared_ptr<SimulationRun>(p.cache->take().release(),
                                          [c = std::weak_ptr<SimulationCache>(p.cache)](SimulationRun* r) {
@@ -267,11 +355,15 @@ void expose_simulate(py::module_& m) {
       });
 
   m.def("simulate", &simulate, py::arg("problem"), py::arg("scheme") = "discrete", py::arg("plant") = "lgvi",
-        py::arg("mode") = py::none(),
+        py::arg("mode") = py::none(), py::arg("reference") = py::none(),
         "One closed loop, as `ftstune simulate`: scheme 'discrete' (eqs 47, 80) or 'continuous'\n"
         "(eqs 90, 91, sampled); plant 'lgvi' (the discrete model, eq 15) or 'cvode' (SUNDIALS\n"
         "CVODE); mode (cvode only) 'sampled' or 'continuous', None: the problem's cvode.mode.\n"
         "The arrays equal trajectory.csv's columns to the last bit; summary equals summary.json.\n"
+        "reference (optional) replaces the problem's trajectory: a callable t -> (x, y, z) or\n"
+        "(x, y, z, yaw) (sampled at every step t_k = k dt), or a tuple (t, b_d) or (t, b_d, yaw) of\n"
+        "arrays (t[0] = 0, increasing; past t[-1] the last point holds), through the same\n"
+        "minimum-snap spline as trajectory = 'waypoints' and 'csv' (yaw unwrapped).\n"
         "A diverged or non-finite run is returned (summary['status']), not raised. Releases the GIL.");
 
   py::class_<Batch>(m, "Batch",

@@ -64,13 +64,13 @@ struct Reference {
   std::optional<double> max_speed;
   std::string file;              // csv: as written in the problem file
   std::string file_path;         // csv: the file read (relative to the problem file's folder)
-  std::vector<double> yaws;      // csv: the yaw column, unwrapped (empty: none)
+  std::vector<double> yaws;      // csv (or a Python reference): the yaw at each time, unwrapped (empty: none)
   bool hold = false;             // csv: past the last row hold it (else a horizon beyond it is refused)
   std::optional<double> yaw, yaw_rate;
   std::shared_ptr<const MinSnapSpline> path, yaw_path;  // waypoints, csv: from build_path()
 
   bool spline() const { return kind == TrajectoryKind::waypoints || kind == TrajectoryKind::csv; }
-  bool has_yaw() const { return yaw || yaw_rate || (kind == TrajectoryKind::csv && !yaws.empty()); }
+  bool has_yaw() const { return yaw || yaw_rate || (spline() && !yaws.empty()); }
 
   /// Solves the min-snap spline through waypoints at times (and yaws); "" or what is wrong.
   std::string build_path() {

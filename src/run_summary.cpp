@@ -115,9 +115,11 @@ RunSummary summarize(const Problem& pb, Scheme scheme, const RolloutResult& res,
     s.rms_thrust = std::sqrt(s.rms_thrust / applied);
     s.rms_torque = std::sqrt(s.rms_torque / applied);
   }
+  const Vec3d e0 = ws.rows[0].b - ws.rows[0].bd;
   for (long k = 0; k < n; ++k) {
     const StepRecord<double>& r = ws.rows[k];
     const double e = (r.b - r.bd).norm();
+    if (e0.norm() > 0) s.overshoot = std::max(s.overshoot, -(r.b - r.bd).dot(e0) / e0.squaredNorm());
     s.max_position_error = std::max(s.max_position_error, e);
     s.rms_position_error += e * e;
     // the angle from R e1 to b1c's part normal to R e3 (zero when R = R_d, tilted or not)

@@ -160,6 +160,9 @@ struct RunSummary {
   double max_position_error = 0, rms_position_error = 0;  // m
   double heading_error_final = 0, heading_error_max = 0, heading_error_rms = 0;  // rad
   double rms_thrust = 0, rms_torque = 0;  // over the applied steps (N, N m)
+  // how far the vehicle goes past the reference along its initial error u = b̃_0/|b̃_0|:
+  // max_k max(0, −b̃_k·u) / |b̃_0| (0 when b̃_0 = 0), the vector form of a step's overshoot
+  double overshoot = 0;
   std::optional<double> settling_time;  // first t after which |b̃| stays below settle_tol
   double settle_tol = 1e-3;
 };

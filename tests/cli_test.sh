@@ -47,7 +47,11 @@ grep -q '"status": "ok"' "$T/sim/summary.json" && grep -q '"kl": 1.0' "$T/sim/su
 check singular 1 "singular at step 0" -- "$FT" simulate "$P" --set "scenario.b0=[0.0,0.6,0.0]" --set "scenario.v0=[1.0,0.0,0.0]" --out "$T/sing"
 grep -q '"status": "singular"' "$T/sing/summary.json" && pass=$((pass + 1)) || { echo "FAIL singular summary"; fail=$((fail + 1)); }
 check continuous 0 "scheme continuous" -- "$FT" simulate "$P" --scheme continuous --tf 0.5 --out "$T/cont"
-check reproduce 0 "Against the paper's Table 1" -- "$FT" reproduce "$P" --set scenario.study="[[0.01,0.2],[0.05,1.0]]" --json "$T/rep.json" --quiet
+check reproduce 0 "Not the paper's study" -- "$FT" reproduce "$P" --set scenario.study="[[0.01,0.2],[0.05,1.0]]" --json "$T/rep.json" --quiet
+check reproduce-paper 0 "Against the paper's Table 1" -- "$FT" reproduce "$P" --quiet
+check reproduce-own 0 "Not the paper's study" -- "$FT" reproduce "$SRC/problems/quad-1kg-lemniscate.toml" --quiet
+"$FT" reproduce "$SRC/problems/quad-1kg-lemniscate.toml" --quiet 2>&1 | grep -q "Table 1 says\|runs agree" \
+  && { echo "FAIL reproduce-own speaks of Table 1 on a user's problem"; fail=$((fail + 1)); }
 grep -q '"runs"' "$T/rep.json" && grep -q '"dV_max_att"' "$T/rep.json" && pass=$((pass + 1)) || { echo "FAIL reproduce json"; fail=$((fail + 1)); }
 check bench 0 "rollout_us=[0-9.]+ step_ns=[0-9.]+ allocations_per_step=0$" -- "$FT" bench "$P" --repeats 5
 # the CVODE plant: a solver failure is exit 1 with CVODE's message; gap prints its table
