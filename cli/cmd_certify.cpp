@@ -63,6 +63,14 @@ std::string slice_csv(const certify::CertifySummary& s, int a, int b) {
   return os.str();
 }
 
+/// A certify coordinate with its unit, for an axis label: "r_x (rad)", "omega_x (rad/s)", ...
+std::string axis_label(const std::string& name) {
+  auto starts = [&](const char* p) { return name.rfind(p, 0) == 0; };
+  const char* unit = starts("r_") ? "rad" : starts("omega") || starts("Omegad") ? "rad/s" : starts("b_err") ? "m"
+                   : starts("v_err") ? "m/s" : "";
+  return *unit ? name + " (" + unit + ")" : name;
+}
+
 std::string slice_body(const std::string& data, const std::string& xl, const std::string& yl, const std::string& title) {
   const std::string f = "'../data/" + data + "'";
   std::string body = "  set title '" + title + "' noenhanced\n  set xlabel '" + xl + "' noenhanced\n  set ylabel '" + yl +
@@ -181,7 +189,7 @@ void write_slices(const std::string& dir, const CertifyResult& R, Outputs& out) 
     const std::string nm = "slice_" + S.names[x] + "_" + S.names[y];
     out.put(dir + "/data/" + nm + ".csv", slice_csv(S, x, y));
     out.put(dir + "/figures/" + nm + ".gp",
-            gnuplot_script(nm, slice_body(nm + ".csv", S.names[x], S.names[y],
+            gnuplot_script(nm, slice_body(nm + ".csv", axis_label(S.names[x]), axis_label(S.names[y]),
                                           "leaves meeting the slice through 0 of the other coordinates (" +
                                               std::string(att ? "V_att" : "translational V") + ")"),
                            900, 800));
