@@ -92,7 +92,7 @@ std::string study_text(const Problem& base, const std::vector<StudyRollout>& stu
                  s.settling_time ? fixed(*s.settling_time, 2) : "-", fixed(s.max_thrust, 1), fixed(s.max_torque, 2)});
   }
   if (!is_paper_study(base, table1)) {
-    os << "\nNot the paper's study (its helix on a (dt, T) of Table 1): no comparison with Table 1.\n";
+    os << "\nNot the paper's study (section 8's helix on one of its (dt, T)): no comparison with the paper's table.\n";
     return os.str();
   }
   os << "\nAgainst the paper's Table 1 (" << table_path << "):\n";

@@ -12,6 +12,7 @@
 #include "cli/figures.hpp"
 #include "cli/output.hpp"
 #include "cli/paper_table.hpp"
+#include "cli/results.hpp"
 #include "cli/format.hpp"
 #include "cli/table.hpp"
 #include "ftstune_version.hpp"
@@ -32,7 +33,16 @@ ReportData compute_report(const ProblemFile& pf, const std::vector<StudyRollout>
   ReportData d;
   d.tune = pf.tune ? *pf.tune : default_discrete_tuning(base);
   TuneSettings ts;
-  ts.optimizer = d.optimizer = settings.tune_optimizer;
+  // with [[tune.requirement]]s and the default optimizer, the constrained one `tune` uses
+  TuneRequest req;
+  req.optimizer = !d.tune.requirements.empty() && settings.tune_optimizer == ReportSettings{}.tune_optimizer
+                      ? std::string()
+                      : settings.tune_optimizer;
+  req = resolved(req, pf, false);
+  ts.optimizer = req.optimizer;
+  d.optimizer = optimizer_text(req);
+  ts.opt.local = req.local;
+  ts.population = pf.campaign;
   ts.opt.max_evals = settings.tune_max_evals;
   ts.opt.time_limit = settings.tune_time_limit;
   d.tuned = run_tune(base, d.tune, ts);
@@ -178,9 +188,15 @@ std::string claim_cell(const RunVerification& v, size_t i) {
   return *v.claims[i].holds ? "holds" : "FAILS";
 }
 
-std::string verify_table(const ReportData& d) {
+/// The paper's claim about ΔV_max is "Table 1" in its study and "(97) negligible" on another problem.
+std::string claim_name(const std::string& claim, bool paper) {
+  return !paper && claim == "Table 1" ? "ΔV_max (97) negligible" : claim;
+}
+
+std::string verify_table(const ReportData& d, bool paper) {
   MarkdownTable vt({"scheme", "plant", "coupling", "Δt", "T", "status", "ΔV_max", "at step", "significant",
-                    "Thm 4.2 (𝒱_l)", "Thm 5.3 (V_att)", "Table 1 (V)", "γ_min (α = 1/p)", "final \\|b̃\\|",
+                    "Thm 4.2 (𝒱_l)", "Thm 5.3 (V_att)", claim_name("Table 1", paper) + " (V)", "γ_min (α = 1/p)",
+                    "final \\|b̃\\|",
                     "final Φ"});
   for (const StudyVerification& vr : d.verified) {
     const StudyRollout& r = *vr.run;
@@ -199,11 +215,12 @@ std::string verify_table(const ReportData& d) {
 }
 
 /// Each failed claim with its evidence (the setting is in the evidence).
-std::string failed_claims(const ReportData& d) {
+std::string failed_claims(const ReportData& d, bool paper) {
   std::ostringstream md;
   for (const StudyVerification& vr : d.verified)
     for (const Claim& c : vr.verify.claims)
-      if (c.holds && !*c.holds) md << "- **" << c.claim << "** (" << c.statement << "): " << c.evidence << "\n";
+      if (c.holds && !*c.holds)
+        md << "- **" << claim_name(c.claim, paper) << "** (" << c.statement << "): " << c.evidence << "\n";
   return md.str();
 }
 
@@ -278,6 +295,14 @@ std::string tuned_section(const ReportData& d, const StudyPicks& picks, bool pap
     md << "\n" << cmp.str();
   } else {
     md << "\n| figure | " << (paper ? "paper gains" : "the problem's gains") << " | tuned |\n|---|---|---|\n";
+  }
+  if (!tuned.requirements.empty()) {  // [[tune.requirement]]: each re-simulated at the tuned gains
+    MarkdownTable req({"requirement", "value", "bound", "holds", "binds"});
+    for (const RequirementCheck& c : tuned.requirements)
+      req.add({c.name, std::isfinite(c.value) ? g10(c.value) : "-", g10(c.bound), c.holds ? "yes" : "**NO**",
+               c.binds ? "yes" : "no"});
+    md << "\nThe problem's requirements at the tuned gains (" << (tuned.feasible() ? "all hold" : "NOT all hold")
+       << "):\n\n" << req.str();
   }
   md << "\nFigure: [errors with tuned gains](figures/errors_tuned_discrete.png).\n";
   return md.str();
@@ -414,13 +439,13 @@ std::vector<std::string> write_report(const Problem& base, const std::vector<Stu
       break;
     }
   md << tuned_section(d, picks, paper);
-  md << "\n## Verification (LGVI model and CVODE plant, sampled-data)\n\n" << verify_table(d)
+  md << "\n## Verification (LGVI model and CVODE plant, sampled-data)\n\n" << verify_table(d, paper)
      << "\nsignificant: increments above the noise floor (the precision V can be computed to at those steps); "
         "γ_min: min_k −(V_{k+1} − V_k)/V_k^α of Lemma 3.1 with α = 1/p over the steps above the floor (negative: "
         "violated). Each claim is judged on its own function (docs/verification.md); '-': the claim does not concern "
         "the run's law. These are the worst cases found along these rollouts, not proofs.\n\nThe claims that fail, "
         "with their evidence:\n\n"
-     << failed_claims(d);
+     << failed_claims(d, paper);
   md << tolerance_section(d);
   md << "\n## The CVODE gap (" << to_string(coupling) << ")\n\n" << gap
      << "\nFigure: [position error, LGVI against CVODE](figures/cvode_gap.png).\n";

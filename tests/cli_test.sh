@@ -122,6 +122,14 @@ check falsify-nan-centre 2 "rotation-center: must be a finite number" -- "$FT" f
 [ -e "$T/x.toml" ] && { echo "FAIL falsify-nan-centre wrote x.toml"; fail=$((fail + 1)); }
 check falsify-zero-width 0 "worst case found" -- "$FT" falsify "$P" --budget 6 --tf 0.2 --omega-max 0 --velocity-max 0
 # 2. no shell: a quote in the output directory neither runs a command nor breaks the figures
+# a report on a user's problem speaks of it (tracking, its kind), not of Table 1; requirements are reported
+check report-own 0 "wrote the report" -- "$FT" report "$SRC/problems/waypoints-survey.toml" --tf 8 --set "scenario.study=[[0.01,8]]" "${SMALL_REPORT[@]}" --out "$T/rep-own" --quiet
+grep -q "^## Tracking: waypoints" "$T/rep-own/report.md" && ! grep -q "Table 1\|paper's Fig" "$T/rep-own/report.md" \
+  && grep -q "altitude -z" "$T/rep-own/figures/trajectory3d.gp" && pass=$((pass + 1)) \
+  || { echo "FAIL report-own: not framed by the user's problem"; fail=$((fail + 1)); }
+check report-req 0 "wrote the report" -- "$FT" report "$SRC/problems/paper-helix-requirements.toml" --set "scenario.study=[[0.01,5]]" --set report.tolerance_random_runs=1 --out "$T/rep-req" --quiet
+grep -q "requirements at the tuned gains" "$T/rep-req/report.md" && pass=$((pass + 1)) \
+  || { echo "FAIL report-req: no requirements in the report"; fail=$((fail + 1)); }
 check report-quote 0 "wrote the report" -- "$FT" report "$P" --set "scenario.study=[[0.01,0.2]]" "${SMALL_REPORT[@]}" --out "$T/x'; touch $T/INJECTED; echo '" --quiet
 [ -e "$T/INJECTED" ] && { echo "FAIL shell injection ran"; fail=$((fail + 1)); }
 ls "$T/x'; touch $T/INJECTED; echo '/figures/"*.png >/dev/null 2>&1 && pass=$((pass + 1)) || { echo "FAIL no figures in a quoted directory"; fail=$((fail + 1)); }
