@@ -47,12 +47,14 @@ ProblemFile load_problem_file(const ProblemArgs& a) {
   const std::string path = a.problem.empty() ? source_file("problems/paper-helix.toml") : a.problem;
   ProblemFile pf = load_problem_file(path, sets);
   const std::vector<PlausibilityWarning> warnings = plausibility_warnings(pf.problem);
+  if (a.strict && !warnings.empty()) {
+    std::string all;
+    for (size_t i = 1; i < warnings.size(); ++i) all += "; " + warnings[i].key + ": " + warnings[i].message;
+    throw ProblemError(path + ": " + warnings.front().key + ": " + warnings.front().message + all +
+                       " (--strict: plausibility warnings are errors)");
+  }
   for (const PlausibilityWarning& w : warnings)
     std::cerr << "ftstune: warning: " << path << ": " << w.key << ": " << w.message << "\n";
-  if (a.strict && !warnings.empty())
-    throw ProblemError(path + ": " + warnings.front().key + ": " + warnings.front().message + " (--strict: " +
-                       std::to_string(warnings.size()) + (warnings.size() == 1 ? " warning is" : " warnings are") +
-                       " an error)");
   return pf;
 }
 

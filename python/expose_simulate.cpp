@@ -1,5 +1,6 @@
 // ftstune.simulate, ftstune.simulate_batch (through the rollout engine, batch/engine.hpp), the
 // Trajectory and Batch types, and the bare-rollout baseline of the overhead benchmark.
+#include <cstdio>
 #include <chrono>
 
 #include <pybind11/functional.h>
@@ -64,29 +65,36 @@ std::shared_ptr<const ProblemFile> with_reference(const PyProblem& p, const py::
   auto finite_or_throw = [](double x, const std::string& what) {
     if (!std::isfinite(x)) throw UsageError("reference: " + what + " is not finite");
   };
-  if (PyCallable_Check(reference.ptr())) {
+  const bool callable = PyCallable_Check(reference.ptr());
+  if (callable) {
     const Problem& pb = pf->problem;
-    for (long k = 0; k <= pb.steps(); ++k) {
+    const char* shape = "reference(t) must return (x, y, z) or (x, y, z, yaw) of real numbers";
+    for (long k = 0; k <= pb.steps() + 4; ++k) {  // the rollout looks up to 4 steps past T
       const double t = k * pb.scenario.dt;
       const py::object out = reference(t);
-      py::sequence seq;
-      try {
-        seq = out.cast<py::sequence>();
-      } catch (const py::cast_error&) {
-        throw UsageError("reference(t) must return (x, y, z) or (x, y, z, yaw)");
-      }
-      if (seq.size() != 3 && seq.size() != 4) throw UsageError("reference(t) must return (x, y, z) or (x, y, z, yaw)");
+      if (!py::isinstance<py::sequence>(out) || py::isinstance<py::str>(out)) throw UsageError(shape);
+      const py::sequence seq = out.cast<py::sequence>();
+      if (seq.size() != 3 && seq.size() != 4) throw UsageError(shape);
       if (k > 0 && (seq.size() == 4) != !yaws.empty())
         throw UsageError("reference(t): the yaw is given at some times and not at others");
-      Vec3d b;
-      for (int i = 0; i < 3; ++i) {
-        b(i) = seq[i].cast<double>();
-        finite_or_throw(b(i), "reference(" + std::to_string(t) + ")");
+      char at[64];
+      std::snprintf(at, sizeof at, "reference(%.17g)", t);
+      double x[4];
+      for (size_t i = 0; i < seq.size(); ++i) {
+        const py::object item = seq[i];
+        if (!py::isinstance<py::float_>(item) && !py::isinstance<py::int_>(item) &&
+            !py::hasattr(item, "__float__"))
+          throw UsageError(shape);
+        if (PyComplex_Check(item.ptr())) throw UsageError(shape);
+        try {
+          x[i] = item.cast<double>();
+        } catch (const py::cast_error&) {
+          throw UsageError(shape);
+        }
+        finite_or_throw(x[i], std::string(at) + (i == 3 ? "'s yaw" : ""));
       }
-      if (seq.size() == 4) {
-        yaws.push_back(seq[3].cast<double>());
-        finite_or_throw(yaws.back(), "the yaw at t = " + std::to_string(t));
-      }
+      const Vec3d b(x[0], x[1], x[2]);
+      if (seq.size() == 4) yaws.push_back(x[3]);
       times.push_back(t);
       points.push_back(b);
     }
@@ -129,6 +137,8 @@ std::shared_ptr<const ProblemFile> with_reference(const PyProblem& p, const py::
     throw UsageError("reference: gives a yaw and the problem sets options.heading: give one");
   r.kind = TrajectoryKind::waypoints;
   r.max_speed.reset();
+  // a callable samples a path in motion: free (natural) ends; arrays are waypoints, at rest at both ends
+  r.ends = callable ? MinSnapSpline::Ends::natural : MinSnapSpline::Ends::rest;
   r.times = std::move(times);
   r.waypoints = std::move(points);
   r.yaws = unwrap_angles(std::move(yaws));
@@ -361,9 +371,11 @@ void expose_simulate(py::module_& m) {
         "CVODE); mode (cvode only) 'sampled' or 'continuous', None: the problem's cvode.mode.\n"
         "The arrays equal trajectory.csv's columns to the last bit; summary equals summary.json.\n"
         "reference (optional) replaces the problem's trajectory: a callable t -> (x, y, z) or\n"
-        "(x, y, z, yaw) (sampled at every step t_k = k dt), or a tuple (t, b_d) or (t, b_d, yaw) of\n"
-        "arrays (t[0] = 0, increasing; past t[-1] the last point holds), through the same\n"
-        "minimum-snap spline as trajectory = 'waypoints' and 'csv' (yaw unwrapped).\n"
+        "(x, y, z, yaw), sampled at every step t_k = k dt (to 4 steps past T) through the\n"
+        "minimum-snap spline with natural ends (trajectory.ends = 'natural': a path in motion);\n"
+        "or a tuple (t, b_d) or (t, b_d, yaw) of arrays (t[0] = 0, increasing; past t[-1] the\n"
+        "last point holds) through the spline of trajectory = 'waypoints', at rest at both ends.\n"
+        "The yaw is unwrapped.\n"
         "A diverged or non-finite run is returned (summary['status']), not raised. Releases the GIL.");
 
   py::class_<Batch>(m, "Batch",

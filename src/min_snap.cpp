@@ -26,7 +26,8 @@ double dpow(int m, int k, bool at_one) {
 
 }  // namespace
 
-MinSnapSpline::MinSnapSpline(std::vector<double> times, const std::vector<std::vector<double>>& values, int dims)
+MinSnapSpline::MinSnapSpline(std::vector<double> times, const std::vector<std::vector<double>>& values, int dims,
+                             Ends ends)
     : times_(std::move(times)), dims_(dims) {
   const long N = static_cast<long>(times_.size());
   if (N < 2) throw std::invalid_argument("needs at least 2 points (got " + std::to_string(N) + ")");
@@ -53,7 +54,8 @@ MinSnapSpline::MinSnapSpline(std::vector<double> times, const std::vector<std::v
     for (int d = 0; d < dims; ++d) rhs(row, d) = values[i + 1][d];
     ++row;
   }
-  for (int k = 1; k <= 3; ++k) {  // at rest at both ends
+  const int first = ends == Ends::rest ? 1 : 4;  // rest: d1..d3 = 0; natural: d4..d6 = 0
+  for (int k = first; k < first + 3; ++k) {
     entries.emplace_back(row++, c(0, k), dpow(k, k, false));
     for (int m = k; m < kCoef; ++m) entries.emplace_back(row, c(n - 1, m), dpow(m, k, true));
     ++row;
@@ -80,6 +82,10 @@ MinSnapSpline::MinSnapSpline(std::vector<double> times, const std::vector<std::v
   for (long i = 0; i < n; ++i)
     for (int d = 0; d < dims; ++d)
       for (int m = 0; m < kCoef; ++m) coef_[(i * dims + d) * kCoef + m] = x(c(i, m), d);
+  // the first piece's end conditions hold exactly, not to the solver's rounding (a start at rest
+  // is exactly at rest: v_d(0) = 0, not 1e-15)
+  for (int d = 0; d < dims; ++d)
+    for (int k = first; k < first + 3; ++k) coef_[d * kCoef + k] = 0.0;
 }
 
 long MinSnapSpline::piece_of(double t) const {
@@ -128,6 +134,9 @@ std::vector<double> min_snap_times_for_speed(const std::vector<Vec3d>& points, d
     if (!(d > 0)) throw std::invalid_argument("points " + std::to_string(i - 1) + " and " + std::to_string(i) +
                                               " are equal: no time follows from their distance");
     times.push_back(times.back() + d / max_speed);
+    if (!std::isfinite(times.back()) || !(times.back() > times[times.size() - 2]))
+      throw std::invalid_argument("gives times that are not finite and increasing in double (max_speed too small or too "
+                                  "large for these distances)");
   }
   std::vector<std::vector<double>> values;
   for (const Vec3d& p : points) values.push_back({p(0), p(1), p(2)});
@@ -142,6 +151,10 @@ std::vector<double> min_snap_times_for_speed(const std::vector<Vec3d>& points, d
     }
   const double alpha = peak / max_speed;  // times α·t give speeds v/α
   for (double& t : times) t *= alpha;
+  for (size_t i = 1; i < times.size(); ++i)
+    if (!std::isfinite(times[i]) || !(times[i] > times[i - 1]))
+      throw std::invalid_argument("gives times that are not finite and increasing in double (max_speed too small or too "
+                                  "large for these distances)");
   return times;
 }
 

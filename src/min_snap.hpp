@@ -19,6 +19,10 @@ namespace ftstune {
 /// (local, scaled time keeps the system well conditioned for any time unit).
 class MinSnapSpline {
  public:
+  /// The end conditions: `rest` (velocity, acceleration, jerk zero at t_0 and t_n: waypoints a
+  /// vehicle stops at) or `natural` (derivatives 4, 5, 6 zero there: the free ends of the same
+  /// minimisation, for samples of a path already in motion, e.g. a log or a Python callable).
+  enum class Ends { rest, natural };
   static constexpr int kDegree = 7;
   static constexpr int kDerivatives = 4;  // values up to the 4th derivative (snap)
 
@@ -26,7 +30,8 @@ class MinSnapSpline {
   /// Solves the system for `dims` coordinates at once: values[i] holds the dims numbers at
   /// times[i]. Throws std::invalid_argument on fewer than 2 points, times not strictly
   /// increasing or not finite, values not finite, or a singular system.
-  MinSnapSpline(std::vector<double> times, const std::vector<std::vector<double>>& values, int dims);
+  MinSnapSpline(std::vector<double> times, const std::vector<std::vector<double>>& values, int dims,
+                Ends ends = Ends::rest);
 
   int dims() const { return dims_; }
   const std::vector<double>& times() const { return times_; }

@@ -75,6 +75,23 @@ std::vector<PlausibilityWarning> plausibility_warnings(const Problem& pb) {
     out.push_back({"scenario.dt", "dt = " + g3(dt) + " s with a fast reference (in one step it moves up to " +
                                       g3(step_move) + " m" + (turn > 0 ? " and turns up to " + g3(turn) + " rad" : "") +
                                       "; |a_d| reaches " + g3(accel) + " m/s^2)"});
+  // a reference no vehicle follows (an oscillating spline through uneven times, a unit slip)
+  if (accel > 5 * 9.81) {
+    const TrajectoryKind kind = pb.scenario.reference.kind;
+    const std::string key = kind == TrajectoryKind::waypoints ? "trajectory.times"
+                            : kind == TrajectoryKind::csv     ? "trajectory.file"
+                                                              : "scenario.trajectory";
+    out.push_back({key, "the reference's acceleration reaches " + g3(accel) + " m/s^2 (" + g3(accel / 9.81) +
+                            " g)" + (pb.scenario.reference.spline() ? ": a spline through uneven times swings out" : "")});
+  }
+  // the discrete law (37) is singular at b~ = 0 with v~ != 0: a start exactly on a moving reference
+  {
+    const ReferenceSample r0 = pb.scenario.reference.at(0.0), r1 = pb.scenario.reference.at(dt);
+    const Vec3d vd0 = (r1.b - r0.b) / dt;
+    if ((pb.scenario.b0 - r0.b).norm() == 0.0 && (pb.scenario.v0 - vd0).norm() > 0.0)
+      out.push_back({"scenario.b0", "b0 = b_d(0) while v0 differs from the reference's first step (b_d(dt) - b_d(0))/dt: "
+                                    "the discrete law (37) is singular there (b~ = 0, v~ != 0); start off the reference"});
+  }
   // what the laws command at t = 0
   for (Scheme scheme : {Scheme::discrete, Scheme::continuous}) {
     const auto r = first_command(pb, scheme);

@@ -2,6 +2,7 @@
 // (the default Problem's value unless stated) and meaning. Adding a key is one entry here
 // plus its use.
 #include <cmath>
+#include <filesystem>
 
 #include "src/problem_io.hpp"
 #include "src/trajectory_csv.hpp"
@@ -109,8 +110,11 @@ Section trajectory_section(Scenario& sc, const std::string& source) {
   Key circle_radius = number_key("radius", r.circle_radius, positive(), "m",
                                  "circle: b_d = center + radius (cos wt u + sin wt w), (u, w) a basis of the plane "
                                  "normal to `normal` (u = e1's part normal to it)");
-  Key normal = vec3_key("normal", r.normal, "", "non-zero", "circle: the plane's normal (e3: horizontal)",
-                        [](const Vec3d& n) { return n.norm() > 0 ? std::string() : "must be a non-zero vector"; });
+  Key normal = vec3_key("normal", r.normal, "", "non-zero, |n| finite", "circle: the plane's normal (e3: horizontal)",
+                        [](const Vec3d& n) {
+                          return n.norm() > 0 && std::isfinite(n.norm()) ? std::string()
+                                                                          : "must be a non-zero vector of finite length";
+                        });
   Key lem_a = number_key("a", r.lemniscate_a, positive(), "m",
                          "lemniscate: b_d = center + [a sin wt, (a/2) sin 2wt, climb t]");
   Key lem_climb = number_key("climb", r.lemniscate_climb, any_number(), "m/s", "lemniscate: climb rate (along +e3)");
@@ -139,9 +143,13 @@ Section trajectory_section(Scenario& sc, const std::string& source) {
   Key max_speed = optional_number_key("max_speed", r.max_speed, positive(), "m/s", "none (times given)",
                                       "waypoints: allocate the times from the distances so the spline's peak speed "
                                       "is max_speed (instead of times)");
+  Key ends = choice_key("ends", r.ends,
+                         "waypoints, csv: the spline starts and ends at rest (velocity, acceleration, jerk zero) or "
+                         "natural (derivatives 4-6 zero: samples of a path already in motion)");
   Key file = text_key("file", r.file, "a CSV file (relative to the problem file)",
                       "csv: rows t,x,y,z[,yaw] (header), t from 0, increasing; the same spline as waypoints");
   file.default_text = "required";
+  file.get = [&r] { return KeyValue(r.file_path.empty() ? r.file : r.file_path); };  // as read: absolute
   Key hold = custom_key("hold", ValueType::boolean, "", "true or false",
                         "csv: past the last row hold its point (true), or refuse a horizon beyond it (false)");
   hold.default_text = "false";
@@ -150,9 +158,10 @@ Section trajectory_section(Scenario& sc, const std::string& source) {
     r.hold = std::get<bool>(v);
     return std::string();
   };
-  Key yaw = optional_number_key("yaw", r.yaw, any_number(), "rad", "none (options.heading)",
+  Key yaw = optional_number_key("yaw", r.yaw, {"|yaw| <= 1e6", [](double x) { return std::abs(x) <= 1e6; }}, "rad", "none (options.heading)",
                                 "heading psi_d: b1c = [cos psi_d, sin psi_d, 0], psi_d = yaw + yaw_rate t");
-  Key yaw_rate = optional_number_key("yaw_rate", r.yaw_rate, any_number(), "rad/s", "none (options.heading)",
+  Key yaw_rate = optional_number_key("yaw_rate", r.yaw_rate, {"|yaw_rate| <= 1e4", [](double x) { return std::abs(x) <= 1e4; }},
+                                     "rad/s", "none (options.heading)",
                                      "heading rate: psi_d = yaw + yaw_rate t");
   only(center, {TK::helix, TK::circle, TK::lemniscate}, {"helix", "circle", "lemniscate"});
   only(omega, {TK::helix, TK::circle, TK::lemniscate}, {"helix", "circle", "lemniscate"});
@@ -169,11 +178,12 @@ Section trajectory_section(Scenario& sc, const std::string& source) {
   only(times, {TK::waypoints}, {"waypoints"});
   only(max_speed, {TK::waypoints}, {"waypoints"});
   only(file, {TK::csv}, {"csv"});
+  only(ends, {TK::waypoints, TK::csv}, {"waypoints", "csv"});
   only(hold, {TK::csv}, {"csv"});
   Section s{"trajectory",
             "the parameters of scenario.trajectory's kind only",
             {center, radius, circle_radius, omega, climb, lem_a, lem_climb, normal, point, start, velocity, waypoints,
-             times, max_speed, file, hold, yaw, yaw_rate},
+             times, max_speed, ends, file, hold, yaw, yaw_rate},
             {}};
   s.finish = [&sc, &r, &source]() -> std::optional<KeyError> {
     if (r.kind == TrajectoryKind::waypoints) {
@@ -195,6 +205,11 @@ Section trajectory_section(Scenario& sc, const std::string& source) {
     if (r.kind == TrajectoryKind::csv) {
       if (r.file.empty()) return KeyError{"file", "is required with scenario.trajectory = \"csv\""};
       r.file_path = !r.file.empty() && r.file[0] == '/' ? r.file : folder_of(source) + r.file;
+      {  // a written problem names the file absolutely: it may be written into another folder
+        std::error_code ec;
+        const std::filesystem::path abs = std::filesystem::absolute(r.file_path, ec);
+        if (!ec) r.file_path = abs.lexically_normal().string();
+      }
       if (std::string e = read_trajectory_csv(r.file_path, r.file_path, r); !e.empty()) return KeyError{"file", e};
       if (!r.yaws.empty() && (r.yaw || r.yaw_rate))
         return KeyError{r.yaw ? "yaw" : "yaw_rate", "the CSV has a yaw column: give the heading there or here, not both"};

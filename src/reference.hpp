@@ -26,6 +26,12 @@ struct EnumNames<TrajectoryKind> {
       {TrajectoryKind::csv, "csv"}};
 };
 
+template <>
+struct EnumNames<MinSnapSpline::Ends> {
+  static constexpr std::pair<MinSnapSpline::Ends, const char*> list[] = {{MinSnapSpline::Ends::rest, "rest"},
+                                                                        {MinSnapSpline::Ends::natural, "natural"}};
+};
+
 /// b_d and its time derivatives at one instant, and the heading ψ_d with its rates when the
 /// trajectory gives one (has_yaw; else the desired attitude uses options.heading).
 struct ReferenceSample {
@@ -62,6 +68,7 @@ struct Reference {
   std::vector<Vec3d> waypoints;  // waypoints (csv: the file's rows)
   std::vector<double> times;     // their times, t_0 = 0 (from max_speed when it is set)
   std::optional<double> max_speed;
+  MinSnapSpline::Ends ends = MinSnapSpline::Ends::rest;  // waypoints, csv: the spline's end conditions
   std::string file;              // csv: as written in the problem file
   std::string file_path;         // csv: the file read (relative to the problem file's folder)
   std::vector<double> yaws;      // csv (or a Python reference): the yaw at each time, unwrapped (empty: none)
@@ -81,11 +88,11 @@ struct Reference {
     try {
       std::vector<std::vector<double>> v;
       for (const Vec3d& p : waypoints) v.push_back({p(0), p(1), p(2)});
-      path = std::make_shared<const MinSnapSpline>(times, v, 3);
+      path = std::make_shared<const MinSnapSpline>(times, v, 3, ends);
       if (!yaws.empty()) {
         std::vector<std::vector<double>> y;
         for (double x : yaws) y.push_back({x});
-        yaw_path = std::make_shared<const MinSnapSpline>(times, y, 1);
+        yaw_path = std::make_shared<const MinSnapSpline>(times, y, 1, ends);
       }
     } catch (const std::invalid_argument& e) {
       path.reset();

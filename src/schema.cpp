@@ -256,6 +256,8 @@ std::vector<Key> rotation_keys(const std::string& name, std::function<void(const
   euler.get = [] { return KeyValue(Vec3d(Vec3d::Zero())); };
   euler.set = [store, given, name](const KeyValue& v) {
     given(name + "_euler_deg");
+    if (!(std::get<Vec3d>(v).cwiseAbs().maxCoeff() <= 1e6))
+      return std::string("each angle must be within +-1e6 degrees (an angle beyond it has no digits left)");
     const Vec3d a = std::get<Vec3d>(v) * (M_PI / 180.0);
     store(Mat3d(Eigen::AngleAxisd(a(2), Vec3d::UnitZ()) * Eigen::AngleAxisd(a(1), Vec3d::UnitY()) *
                 Eigen::AngleAxisd(a(0), Vec3d::UnitX())));
@@ -283,7 +285,11 @@ std::vector<Key> rotation_keys(const std::string& name, std::function<void(const
   rotvec.get = [] { return KeyValue(Vec3d(Vec3d::Zero())); };
   rotvec.set = [store, given, name](const KeyValue& v) {
     given(name + "_rotvec");
-    store(so3_exp(std::get<Vec3d>(v)));
+    if (!(std::get<Vec3d>(v).norm() <= 1e6))
+      return std::string("|r| must be <= 1e6 rad (a rotation beyond it has no digits left)");
+    const Mat3d R = so3_exp(std::get<Vec3d>(v));
+    if (!R.allFinite() || !(orthogonality_error(R) <= 1e-9)) return std::string("does not give a rotation in double");
+    store(R);
     return std::string();
   };
   return {matrix, euler, quaternion, rotvec};

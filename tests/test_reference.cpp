@@ -479,3 +479,67 @@ TEST_CASE("the example missions track on the underactuated plant, and the survey
     CHECK(same_bits(w1.rows[k].tau, w2.rows[k].tau));
   }
 }
+
+TEST_CASE("natural ends follow a path in motion; rest ends start exactly at rest", "[reference]") {
+  // samples of a circle in motion: rest ends force v_d = 0 at the ends and ring in between,
+  // natural ends keep the path's velocity
+  std::vector<double> t;
+  std::vector<std::vector<double>> x;
+  for (int k = 0; k <= 200; ++k) {
+    t.push_back(0.01 * k);
+    x.push_back({std::cos(0.5 * t.back()), std::sin(0.5 * t.back()), -2.0});
+  }
+  const MinSnapSpline natural(t, x, 3, MinSnapSpline::Ends::natural), rest(t, x, 3, MinSnapSpline::Ends::rest);
+  double err_natural = 0, err_rest = 0;
+  for (double s = 0.0; s < 2.0; s += 0.0037) {
+    const double v_true = -0.5 * std::sin(0.5 * s);
+    err_natural = std::max(err_natural, std::abs(natural.eval(s, 0)[1] - v_true));
+    err_rest = std::max(err_rest, std::abs(rest.eval(s, 0)[1] - v_true));
+  }
+  CHECK(err_natural < 1e-6);
+  CHECK(err_rest > 0.1);  // the rest conditions do not fit these samples
+  // a rest start holds exactly: v_d(0) = a_d(0) = jerk(0) = 0 to the bit
+  const Problem pb = parse_problem(kWaypoints, "waypoints.toml");
+  const ReferenceSample r0 = pb.scenario.reference.at(0.0);
+  CHECK((r0.v.isZero(0) && r0.a.isZero(0) && r0.j.isZero(0)));
+  // trajectory.ends = "natural" in a file
+  std::string text = kWaypoints;
+  text += "ends = \"natural\"\n";
+  const Problem pn = parse_problem(text, "natural.toml");
+  CHECK(pn.scenario.reference.ends == MinSnapSpline::Ends::natural);
+  CHECK(pn.scenario.reference != pb.scenario.reference);
+  CHECK(parse_problem(problem_to_toml(pn), "back.toml").scenario.reference == pn.scenario.reference);
+}
+
+TEST_CASE("hostile mission inputs: overflowing angles and normals, a CSV path written elsewhere, new warnings",
+          "[reference]") {
+  CHECK(error_of_text("[scenario]\nR0_rotvec = [1e308, 1e308, 0]\n").find("scenario.R0_rotvec: |r| must be <= 1e6") !=
+        std::string::npos);
+  CHECK(error_of_text("[scenario]\nR0_euler_deg = [1e300, 0, 0]\n").find("scenario.R0_euler_deg: each angle") !=
+        std::string::npos);
+  CHECK(error_of_text("[scenario]\ntrajectory = \"hover\"\n[trajectory]\nyaw = 1e300\n").find("trajectory.yaw:") !=
+        std::string::npos);
+  CHECK(error_of_text("[scenario]\ntrajectory = \"circle\"\n[trajectory]\nnormal = [1e308, 1e308, 0]\n")
+            .find("trajectory.normal: must be a non-zero vector of finite length") != std::string::npos);
+  CHECK(error_of_text("[scenario]\ntrajectory = \"waypoints\"\n[trajectory]\nwaypoints = [[0,0,0],[1,0,0]]\n"
+                      "max_speed = 1e-300\n")
+            .find("trajectory.max_speed: gives times that are not finite") != std::string::npos);
+  // a csv problem written back names its file absolutely: it loads from any folder
+  write(temp_path("moved.csv"), "t,x,y,z\n0,0,0,0\n10,1,0,0\n");
+  const Problem pc = parse_problem("[scenario]\ntrajectory = \"csv\"\n[trajectory]\nfile = \"test_reference_moved.csv\"\n",
+                                   std::string(FTSTUNE_BINARY_DIR) + "/p.toml");
+  const std::string written = problem_to_toml(pc);
+  CHECK(written.find("file = \"" + temp_path("moved.csv") + "\"") != std::string::npos);
+  CHECK(parse_problem(written, "/elsewhere/out/tuned.toml").scenario.reference == pc.scenario.reference);
+  // warnings: a start exactly on a moving reference (law (37) singular), a reference no vehicle follows
+  auto keys_of = [](const std::string& text) {
+    std::vector<std::string> k;
+    for (const PlausibilityWarning& w : plausibility_warnings(parse_problem(text, "w.toml"))) k.push_back(w.key);
+    return k;
+  };
+  const auto on_ref = keys_of("[scenario]\ntrajectory = \"line\"\nb0 = [0, 0, 0]\n[trajectory]\nvelocity = [1, 0, 0]\n");
+  CHECK(std::find(on_ref.begin(), on_ref.end(), "scenario.b0") != on_ref.end());
+  const auto swing = keys_of("[scenario]\ntrajectory = \"waypoints\"\ntf = 9\nb0 = [0.1, 0, 0]\n[trajectory]\n"
+                             "waypoints = [[0,0,0],[1,0,0],[2,0,0],[3,0,0],[4,0,0]]\ntimes = [0, 1, 1.001, 8, 8.001]\n");
+  CHECK(std::find(swing.begin(), swing.end(), "trajectory.times") != swing.end());
+}

@@ -31,7 +31,10 @@ def test_a_callable_is_sampled_at_every_step_and_tracked():
     t = tr.t
     want = np.stack([np.cos(0.5 * t), np.sin(0.5 * t), np.full_like(t, -2.0)], axis=1)
     assert np.abs(tr.b_d - want).max() < 1e-12  # the spline passes every sample
-    assert tr.summary["status"] == "ok"
+    # natural ends: the velocity is the path's, from the first step to the last (not forced to rest)
+    v_true = np.stack([-0.5 * np.sin(0.5 * t), 0.5 * np.cos(0.5 * t), 0 * t], axis=1)
+    assert np.abs(tr.v_d - v_true).max() < 1e-6
+    assert tr.summary["status"] == "ok" and tr.summary["max_thrust"] < 2 * 1.2 * 9.81
     assert np.linalg.norm(tr.b[-1] - tr.b_d[-1]) < 1e-2
 
 
@@ -55,6 +58,10 @@ def test_a_yaw_from_the_reference_turns_the_heading():
         ((np.array([0.0, 1.0]), np.array([[0, 0, 0], [np.nan, 0, 0]])), "not finite"),
         (lambda t: (t, 0.0), "(x, y, z) or (x, y, z, yaw)"),
         (lambda t: (t, 0.0, float("inf")), "not finite"),
+        (lambda t: "abc", "of real numbers"),
+        (lambda t: None, "of real numbers"),
+        (lambda t: (1j, 0.0, 0.0), "of real numbers"),
+        (lambda t: ("1", "2", "3"), "of real numbers"),
         (3.0, "a callable"),
     ],
 )
