@@ -69,7 +69,7 @@ if(FTSTUNE_FUZZ)
   add_executable(fuzz_problem tests/fuzz/fuzz_main.cpp tests/fuzz/problem_fuzz.cpp
     src/schema.cpp src/problem_document.cpp src/problem_schema.cpp src/problem_io.cpp
     tuning/tunables.cpp tuning/tune_schema.cpp campaign/campaign_schema.cpp certify/certify_schema.cpp cli/problem_file.cpp
-    src/atomic_file.cpp cli/certificate_file.cpp)
+    src/atomic_file.cpp src/min_snap.cpp src/trajectory_csv.cpp cli/certificate_file.cpp)
   target_include_directories(fuzz_problem PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz)
   target_compile_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
   target_link_options(fuzz_problem PRIVATE -fsanitize=fuzzer,address,undefined)
