@@ -61,12 +61,6 @@ Section scenario_section(Scenario& sc) {
   return s;
 }
 
-/// The folder a problem file's relative paths start from ("" for text with no file).
-std::string folder_of(const std::string& source) {
-  const size_t slash = source.rfind('/');
-  return slash == std::string::npos ? "" : source.substr(0, slash + 1);
-}
-
 Section trajectory_section(Scenario& sc, const std::string& source) {
   Reference& r = sc.reference;
   auto kinds = [&r](std::initializer_list<TrajectoryKind> ks) {
@@ -204,11 +198,13 @@ Section trajectory_section(Scenario& sc, const std::string& source) {
     }
     if (r.kind == TrajectoryKind::csv) {
       if (r.file.empty()) return KeyError{"file", "is required with scenario.trajectory = \"csv\""};
-      r.file_path = !r.file.empty() && r.file[0] == '/' ? r.file : folder_of(source) + r.file;
-      {  // a written problem names the file absolutely: it may be written into another folder
+      {  // relative to the problem file's folder; a written problem names it absolutely (it may
+         // be written into another folder)
+        namespace fs = std::filesystem;
+        const fs::path p = fs::path(source).parent_path() / r.file;  // an absolute r.file stays as it is
         std::error_code ec;
-        const std::filesystem::path abs = std::filesystem::absolute(r.file_path, ec);
-        if (!ec) r.file_path = abs.lexically_normal().string();
+        const fs::path abs = fs::absolute(p, ec);
+        r.file_path = (ec ? p : abs).lexically_normal().string();
       }
       if (std::string e = read_trajectory_csv(r.file_path, r.file_path, r); !e.empty()) return KeyError{"file", e};
       if (!r.yaws.empty() && (r.yaw || r.yaw_rate))

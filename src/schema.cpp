@@ -248,50 +248,55 @@ std::vector<Key> rotation_keys(const std::string& name, std::function<void(const
     store(M);
     return std::string();
   };
-  auto never = [] { return false; };
-  Key euler = custom_key(name + "_euler_deg", ValueType::vec3, "deg", "3 finite numbers",
-                         help + " as [roll, pitch, yaw], ZYX: R = Rz(yaw) Ry(pitch) Rx(roll)");
-  euler.default_text = "none";
-  euler.present = never;
-  euler.get = [] { return KeyValue(Vec3d(Vec3d::Zero())); };
-  euler.set = [store, given, name](const KeyValue& v) {
-    given(name + "_euler_deg");
-    if (!(std::get<Vec3d>(v).cwiseAbs().maxCoeff() <= 1e6))
-      return std::string("each angle must be within +-1e6 degrees (an angle beyond it has no digits left)");
-    const Vec3d a = std::get<Vec3d>(v) * (M_PI / 180.0);
-    store(Mat3d(Eigen::AngleAxisd(a(2), Vec3d::UnitZ()) * Eigen::AngleAxisd(a(1), Vec3d::UnitY()) *
-                Eigen::AngleAxisd(a(0), Vec3d::UnitX())));
-    return std::string();
+  // the other forms: each converts its value to the matrix (or says the rule broken), is
+  // stored as R0 and never written back itself (the matrix is)
+  using ToMatrix = std::function<std::string(const KeyValue&, Mat3d&)>;
+  auto form = [&](const std::string& suffix, ValueType type, const std::string& unit, const std::string& rule,
+                  const std::string& what, KeyValue placeholder, ToMatrix to_matrix) {
+    Key k = custom_key(name + suffix, type, unit, rule, help + what);
+    k.default_text = "none";
+    k.present = [] { return false; };
+    k.get = [placeholder] { return placeholder; };
+    k.set = [store, given, key = name + suffix, to_matrix](const KeyValue& v) {
+      given(key);
+      Mat3d R;
+      if (std::string e = to_matrix(v, R); !e.empty()) return e;
+      store(R);
+      return std::string();
+    };
+    return k;
   };
-  Key quaternion = custom_key(name + "_quaternion", ValueType::number_list, "", "[w, x, y, z], unit within 1e-6",
-                              help + " as a unit quaternion (w first)");
-  quaternion.default_text = "none";
-  quaternion.present = never;
-  quaternion.get = [] { return KeyValue(std::vector<double>{1, 0, 0, 0}); };
-  quaternion.set = [store, given, name](const KeyValue& v) {
-    given(name + "_quaternion");
-    const auto& q = std::get<std::vector<double>>(v);
-    if (q.size() != 4) return "must be a list [w, x, y, z] of 4 numbers (got " + std::to_string(q.size()) + ")";
-    const Eigen::Quaterniond Q(q[0], q[1], q[2], q[3]);
-    if (!(std::abs(Q.norm() - 1.0) <= 1e-6))
-      return "must be a unit quaternion within 1e-6 (|q| = " + short_number(Q.norm()) + ")";
-    store(Q.normalized().toRotationMatrix());
-    return std::string();
-  };
-  Key rotvec = custom_key(name + "_rotvec", ValueType::vec3, "rad", "3 finite numbers",
-                          help + " as a rotation vector: R = exp(r^)");
-  rotvec.default_text = "none";
-  rotvec.present = never;
-  rotvec.get = [] { return KeyValue(Vec3d(Vec3d::Zero())); };
-  rotvec.set = [store, given, name](const KeyValue& v) {
-    given(name + "_rotvec");
-    if (!(std::get<Vec3d>(v).norm() <= 1e6))
-      return std::string("|r| must be <= 1e6 rad (a rotation beyond it has no digits left)");
-    const Mat3d R = so3_exp(std::get<Vec3d>(v));
-    if (!R.allFinite() || !(orthogonality_error(R) <= 1e-9)) return std::string("does not give a rotation in double");
-    store(R);
-    return std::string();
-  };
+  Key euler = form("_euler_deg", ValueType::vec3, "deg", "3 numbers within +-1e6",
+                   " as [roll, pitch, yaw], ZYX: R = Rz(yaw) Ry(pitch) Rx(roll)", KeyValue(Vec3d(Vec3d::Zero())),
+                   [](const KeyValue& v, Mat3d& R) {
+                     if (!(std::get<Vec3d>(v).cwiseAbs().maxCoeff() <= 1e6))
+                       return std::string("each angle must be within +-1e6 degrees (an angle beyond it has no digits left)");
+                     const Vec3d a = std::get<Vec3d>(v) * (M_PI / 180.0);
+                     R = Eigen::AngleAxisd(a(2), Vec3d::UnitZ()) * Eigen::AngleAxisd(a(1), Vec3d::UnitY()) *
+                         Eigen::AngleAxisd(a(0), Vec3d::UnitX());
+                     return std::string();
+                   });
+  Key quaternion = form("_quaternion", ValueType::number_list, "", "[w, x, y, z], unit within 1e-6",
+                        " as a unit quaternion (w first)", KeyValue(std::vector<double>{1, 0, 0, 0}),
+                        [](const KeyValue& v, Mat3d& R) {
+                          const auto& q = std::get<std::vector<double>>(v);
+                          if (q.size() != 4)
+                            return "must be a list [w, x, y, z] of 4 numbers (got " + std::to_string(q.size()) + ")";
+                          const Eigen::Quaterniond Q(q[0], q[1], q[2], q[3]);
+                          if (!(std::abs(Q.norm() - 1.0) <= 1e-6))
+                            return "must be a unit quaternion within 1e-6 (|q| = " + short_number(Q.norm()) + ")";
+                          R = Q.normalized().toRotationMatrix();
+                          return std::string();
+                        });
+  Key rotvec = form("_rotvec", ValueType::vec3, "rad", "3 numbers, |r| <= 1e6", " as a rotation vector: R = exp(r^)",
+                    KeyValue(Vec3d(Vec3d::Zero())), [](const KeyValue& v, Mat3d& R) {
+                      if (!(std::get<Vec3d>(v).norm() <= 1e6))
+                        return std::string("|r| must be <= 1e6 rad (a rotation beyond it has no digits left)");
+                      R = so3_exp(std::get<Vec3d>(v));
+                      if (!R.allFinite() || !(orthogonality_error(R) <= 1e-9))
+                        return std::string("does not give a rotation in double");
+                      return std::string();
+                    });
   return {matrix, euler, quaternion, rotvec};
 }
 
