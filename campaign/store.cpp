@@ -86,6 +86,16 @@ std::map<std::uint64_t, Manifest::Block> completed_blocks(const CampaignSpec& sp
     throw InputError("cannot resume " + dir + ": it is another campaign (differs in " + why + ")");
   if (!(old.shard == options.shard))
     throw InputError("cannot resume " + dir + ": it holds shard " + old.shard.str() + ", not " + options.shard.str());
+  // a killed run's unfinished temporaries (AtomicFile's NAME.tmp-PID): the directory lock is
+  // held, so no writer of them is alive; they go, as a run that finished leaves none
+  for (const fs::path& folder : {fs::path(dir), fs::path(dir) / "blocks"})
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      const std::string name = e.path().filename().string();
+      const size_t at = name.rfind(".tmp-");
+      if (at != std::string::npos && at + 5 < name.size() &&
+          name.find_first_not_of("0123456789", at + 5) == std::string::npos && e.is_regular_file(ec))
+        fs::remove(e.path(), ec);
+    }
   std::string bytes;
   for (const auto& b : old.blocks) {
     if (try_read_file(block_path(dir, b.id), bytes) && check_block(spec, b, bytes).empty()) done.emplace(b.id, b);

@@ -93,6 +93,8 @@ case $case_name in
     done
     [[ ! -e $d/samples.csv ]] || fail "an interrupted run wrote samples.csv"
     ls "$d/blocks/"*.bin > /dev/null 2>&1 || fail "the interrupted runs left no blocks (nothing to resume)"
+    # what a SIGKILL during a block's write leaves: the resume removes it (same "$d" below compares)
+    echo partial > "$d/blocks/block-00000000.bin.tmp-424242"
     "$ft" campaign "$problem" "${common[@]}" --threads 2 --resume --out "$d" > "$work/$case_name.out"
     kept=$(sed -n 's/.*computed now, \([0-9]*\) kept from before/\1/p' "$work/$case_name.out")
     [[ -n $kept && $kept -gt 0 ]] || fail "the resume kept no samples from the interrupted runs"
