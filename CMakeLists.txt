@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(ftstune VERSION 0.1.0 LANGUAGES CXX)
+project(ftstune VERSION 0.1.0 LANGUAGES C CXX)
 
 # Finite-time-stable tracking controllers on SE(3): model, laws, rollouts (src/),
 # Monte Carlo campaigns (campaign/), verification (verify/), tuning (tuning/), certified regions
@@ -12,6 +12,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# every static library of ours is also linked into a shared object (libftstune.so, the Python module)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
 
 option(FTSTUNE_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(FTSTUNE_BUILD_TESTS "Build the Catch2 test suite" ON)
@@ -50,6 +53,7 @@ add_subdirectory(verify)
 add_subdirectory(tuning)
 add_subdirectory(certify)
 add_subdirectory(cli)
+add_subdirectory(embed)
 if(FTSTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -57,6 +61,7 @@ endif()
 if(FTSTUNE_PYTHON)
   add_subdirectory(python)
 endif()
+include(cmake/Install.cmake)
 
 # The problem loader and --set under libFuzzer, with address and undefined-behaviour
 # sanitizers: the loader's sources only (no solver is linked). Run it with

@@ -4,6 +4,8 @@
 
 #include "src/plausibility.hpp"
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,8 +28,28 @@ void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool optional_problem) {
   cmd->add_flag("--strict", p.strict, "refuse a problem with plausibility warnings (exit 2)");
 }
 
+namespace {
+/// The folder of the binary holding this code: bin/ for the command line, the Python
+/// module's folder for the module (both link this library statically).
+fs::path own_binary_folder() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<const void*>(&own_binary_folder), &info) == 0 || !info.dli_fname) return {};
+  std::error_code ec;
+  const fs::path p = fs::canonical(info.dli_fname, ec);
+  return ec ? fs::path() : p.parent_path();
+}
+}  // namespace
+
 std::string source_file(const std::string& relative) {
   if (fs::exists(relative)) return relative;
+  // an install (cmake/Install.cmake): P/share/ftstune beside P/bin/ftstune or
+  // P/lib/python3/dist-packages/ftstune*.so
+  const fs::path bin = own_binary_folder();
+  if (!bin.empty())
+    for (const char* up : {"../share/ftstune", "../../../share/ftstune"}) {
+      const fs::path p = (bin / up / relative).lexically_normal();
+      if (fs::exists(p)) return p.string();
+    }
   const fs::path p = fs::path(FTSTUNE_SOURCE_DIR) / relative;
   if (fs::exists(p)) return p.string();
   return relative;

@@ -31,8 +31,9 @@ void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool optional_problem);
 /// prints its plausibility warnings to stderr, or with --strict refuses it (ProblemError).
 ProblemFile load_problem_file(const ProblemArgs& a);
 
-/// A file of the source tree: `relative` if it exists from the working directory,
-/// else under the source directory the tool was built from.
+/// A file of the source tree (problems/, data/): `relative` if it exists from the working
+/// directory, else under the installed share/ftstune beside the binary, else under the source
+/// directory the tool was built from.
 std::string source_file(const std::string& relative);
 
 /// Validators of numeric options: finite and in range, else CLI11's exit-2 error naming

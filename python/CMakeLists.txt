@@ -1,18 +1,14 @@
 # The Python module ftstune (build/python/ftstune*.so + ftstune.pyi): a thin pybind11 layer
 # over ftstune::app (the commands' results), ftstune::tuning, ftstune::verify, ftstune::core.
 pybind11_add_module(ftstune_python MODULE ftstune_module.cpp expose_problem.cpp expose_simulate.cpp expose_study.cpp
-  expose_tune.cpp expose_campaign.cpp arrays.cpp)
+  expose_tune.cpp expose_campaign.cpp expose_controller.cpp arrays.cpp)
 target_include_directories(ftstune_python PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(ftstune_python PROPERTIES OUTPUT_NAME ftstune LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(ftstune_python PRIVATE ftstune::app)
+target_link_libraries(ftstune_python PRIVATE ftstune_embed ftstune::app)
 configure_file(ftstune.pyi ${CMAKE_BINARY_DIR}/python/ftstune.pyi COPYONLY)
 
-# cmake --install: into the interpreter's own site/dist-packages (Debian: /usr/local/lib/python3.X/dist-packages)
-execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
-                OUTPUT_VARIABLE _ftstune_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
-set(FTSTUNE_PYTHON_INSTALL_DIR "${_ftstune_platlib}" CACHE PATH "Where cmake --install puts the Python module")
-install(TARGETS ftstune_python LIBRARY DESTINATION ${FTSTUNE_PYTHON_INSTALL_DIR})
-install(FILES ftstune.pyi DESTINATION ${FTSTUNE_PYTHON_INSTALL_DIR})
+# cmake --install (cmake/Install.cmake): P/lib/python3/dist-packages, Debian's layout
+set(FTSTUNE_INSTALL_PYTHONDIR lib/python3/dist-packages CACHE STRING "Where cmake --install puts the Python module (relative to the prefix)")
 
 if(FTSTUNE_BUILD_TESTS)
   # pytest with the interpreter the module was built for (not the first python3 on PATH)

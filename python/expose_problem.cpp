@@ -88,39 +88,97 @@ std::string number_text(double x) {
   return s;
 }
 
-// lists nested deeper than a problem file allows (16, the loader's rule) are refused here,
-// before the recursion could exhaust the stack
-std::string value_text(const py::handle& v, const std::string& key, int depth) {
+namespace {
+/// A TOML basic string: "..." with the escapes TOML requires.
+std::string toml_string(const std::string& x) {
+  std::string s = "\"";
+  for (const unsigned char c : x) {
+    switch (c) {
+      case '"': s += "\\\""; break;
+      case '\\': s += "\\\\"; break;
+      case '\n': s += "\\n"; break;
+      case '\t': s += "\\t"; break;
+      case '\r': s += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          s += buf;
+        } else {
+          s += static_cast<char>(c);
+        }
+    }
+  }
+  return s + "\"";
+}
+
+/// A key of an inline table: bare when TOML allows, else quoted.
+std::string toml_key(const std::string& k) {
+  const bool bare = !k.empty() && k.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") ==
+                                      std::string::npos;
+  return bare ? k : toml_string(k);
+}
+
+std::string value_text_at(const py::handle& v, const std::string& key, int depth, bool nested) {
+  // values nested deeper than a problem file allows (16, the loader's rule) are refused here,
+  // before the recursion could exhaust the stack
   if (depth > 16)
     throw py::value_error(key + ": lists nested more than 16 deep cannot be a problem value");
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
-  if (py::isinstance<py::str>(v)) return v.cast<std::string>();  // as the CLI: TOML, else a bare string
+  if (py::isinstance<py::str>(v)) {
+    const std::string x = v.cast<std::string>();
+    return nested ? toml_string(x) : x;  // top level as the CLI: TOML, else a bare string
+  }
   if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
   if (py::isinstance<py::float_>(v)) return number_text(v.cast<double>());
   py::module_ np = py::module_::import("numpy");
-  if (py::isinstance(v, np.attr("ndarray"))) return value_text(v.attr("tolist")(), key, depth);
-  if (py::isinstance(v, np.attr("generic"))) return value_text(v.attr("item")(), key, depth);
+  if (py::isinstance(v, np.attr("ndarray"))) return value_text_at(v.attr("tolist")(), key, depth, nested);
+  if (py::isinstance(v, np.attr("generic"))) return value_text_at(v.attr("item")(), key, depth, nested);
   if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
     std::string s = "[";
     bool first = true;
     for (const py::handle& x : v) {
-      s += (first ? "" : ", ") + value_text(x, key, depth + 1);
+      s += (first ? "" : ", ") + value_text_at(x, key, depth + 1, true);
       first = false;
     }
     return s + "]";
   }
+  if (py::isinstance<py::dict>(v)) {
+    std::string s = "{";
+    bool first = true;
+    for (const auto& [k, x] : v.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k)) throw py::type_error(key + ": a dict's keys must be str");
+      const std::string name = k.cast<std::string>();
+      s += (first ? "" : ", ") + toml_key(name) + " = " + value_text_at(x, key + "." + name, depth + 1, true);
+      first = false;
+    }
+    return s + "}";
+  }
   throw py::type_error(key + ": a value of type " + py::str(v.get_type().attr("__name__")).cast<std::string>() +
-                       " cannot be a problem value (bool, int, float, str or a list of them)");
+                       " cannot be a problem value (bool, int, float, str, a list or a dict of them)");
+}
+}  // namespace
+
+std::string value_text(const py::handle& v, const std::string& key, int depth) {
+  return value_text_at(v, key, depth, false);
+}
+
+void add_sets(std::vector<std::string>& out, const std::string& key, const py::handle& value) {
+  if (key.find('.') == std::string::npos && py::isinstance<py::dict>(value)) {
+    for (const auto& [k, v] : value.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k)) throw py::type_error(key + ": a section's keys must be str");
+      out.push_back(key + "." + k.cast<std::string>() + "=" + value_text(v, key + "." + k.cast<std::string>()));
+    }
+    return;
+  }
+  out.push_back(key + "=" + value_text(value, key));
 }
 
 std::vector<std::string> set_list(const py::object& set) {
   std::vector<std::string> out;
   if (set.is_none()) return out;
-  if (!py::isinstance<py::dict>(set)) throw py::type_error("set: a dict {\"section.key\": value}");
-  for (const auto& [k, v] : set.cast<py::dict>()) {
-    const std::string key = py::str(k).cast<std::string>();
-    out.push_back(key + "=" + value_text(v, key));
-  }
+  if (!py::isinstance<py::dict>(set)) throw py::type_error("set: a dict {\"section.key\": value} or {\"section\": {...}}");
+  for (const auto& [k, v] : set.cast<py::dict>()) add_sets(out, py::str(k).cast<std::string>(), v);
   return out;
 }
 
@@ -132,11 +190,12 @@ void PyProblem::reload() {
 }
 
 void PyProblem::set(const std::string& key, const py::handle& value) {
-  sets.push_back(key + "=" + value_text(value, key));
+  const size_t before = sets.size();
+  add_sets(sets, key, value);
   try {
     reload();
   } catch (...) {
-    sets.pop_back();
+    sets.resize(before);
     throw;
   }
 }
@@ -211,7 +270,11 @@ void expose_problem(py::module_& m) {
       .def("set", &PyProblem::set, py::arg("key"), py::arg("value"),
            "Sets one problem field, exactly as `--set key=value` (the same validation; on a\n"
            "ValueError the problem is unchanged). value: bool, int, float, str (the text after '='\n"
-           "of --set) or a list / numpy array of numbers (a vector or a 3x3 matrix).")
+           "of --set), a list / numpy array of numbers (a vector or a 3x3 matrix), a dict (a table:\n"
+           "set('tune.cost', {'effort': 1.0})) or a list of dicts (an array of tables:\n"
+           "set('tune.requirement', [{'figure': 'settling_time', 'relation': '<=', 'bound': 1.5}])).\n"
+           "A whole section from a dict sets each of its keys (the others keep their values):\n"
+           "set('tune', {'parameters': [...], 'requirement': [...]}), set('campaign', {...}).")
       .def("get", &PyProblem::get, py::arg("key"),
            "The value of a field ('section.key', e.g. 'discrete.kl' or 'scenario.R0') as it would be\n"
            "written: float, int, bool, str, or a list (3-vectors, 3x3 matrices as lists of rows).\n"
@@ -237,8 +300,9 @@ void expose_problem(py::module_& m) {
         py::arg("tf") = py::none(),
         "Loads and validates a problem file like the command line's PROBLEM argument (path None:\n"
         "the paper problem problems/paper-helix.toml of the source tree). set: {'section.key':\n"
-        "value} overrides applied as --set; dt, tf: as --dt, --tf. Bad input raises ValueError\n"
-        "with the command line's message, naming the file and the key.");
+        "value} (or {'section': {...}}, as Problem.set) overrides applied as --set; dt, tf: as\n"
+        "--dt, --tf. A missing file raises FileNotFoundError; bad input raises ValueError with\n"
+        "the command line's message, naming the file and the key.");
   m.def("loads", &loads, py::arg("toml_text"), py::arg("set") = py::none(), py::arg("name") = "<string>",
         py::arg("dt") = py::none(), py::arg("tf") = py::none(),
         "Parses problem text with the same validation as load; name appears in messages and as\n"

@@ -7,10 +7,28 @@ import numpy.typing as npt
 
 __version__: str
 
-Value = Union[bool, int, float, str, List[Any], npt.NDArray[np.float64]]
+Value = Union[bool, int, float, str, List[Any], Dict[str, Any], npt.NDArray[np.float64]]
 F64 = npt.NDArray[np.float64]
 
 class SolverError(RuntimeError): ...
+
+class ControllerError(RuntimeError):
+    status: str  # 'state', 'order', 'horizon', 'law', 'not_finite', 'reference'
+
+class Controller:
+    def __init__(self, problem: Union["Problem", str], scheme: str = "discrete") -> None: ...
+    def step(self, k: int, b: npt.ArrayLike, v: npt.ArrayLike, R: npt.ArrayLike,
+             Omega: npt.ArrayLike) -> "tuple[float, F64]": ...
+    def step_reference(self, k: int, b: npt.ArrayLike, v: npt.ArrayLike, R: npt.ArrayLike, Omega: npt.ArrayLike,
+                       bd: npt.ArrayLike, vd: npt.ArrayLike, ad: npt.ArrayLike,
+                       heading: Optional[npt.ArrayLike] = None) -> "tuple[float, F64]": ...
+    @property
+    def diagnostics(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    def reset(self) -> None: ...
 
 class Problem:
     def set(self, key: str, value: Value) -> None: ...

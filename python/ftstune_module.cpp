@@ -84,6 +84,8 @@ PYBIND11_MODULE(ftstune, m) {
   py::register_exception_translator([](std::exception_ptr ep) {
     try {
       if (ep) std::rethrow_exception(ep);
+    } catch (const MissingFileError& e) {  // a problem file that does not exist
+      PyErr_SetString(PyExc_FileNotFoundError, e.what());
     } catch (const InputError& e) {  // ProblemError, UsageError: bad input (src/errors.hpp)
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const Interrupted& e) {
@@ -96,5 +98,6 @@ PYBIND11_MODULE(ftstune, m) {
   expose_study(m);
   expose_tune(m);
   expose_campaign(m);
+  expose_controller(m);
   m.def("max_threads", &max_threads, "The most threads any call may ask for (4 x the cores).");
 }

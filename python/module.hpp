@@ -31,10 +31,14 @@ py::object to_py(const nlohmann::json& j);
 /// x as --set reads it back exactly (17 significant digits; nan, inf, -inf).
 std::string number_text(double x);
 /// A Python value as the text after "key=" of --set (bool, int, float, str, a list or numpy
-/// array of them); TypeError for anything else, ValueError for lists nested more than 16
-/// deep (`depth`: the nesting so far).
+/// array of them, a dict as a TOML inline table); TypeError for anything else, ValueError for
+/// values nested more than 16 deep (`depth`: the nesting so far). A top-level str is --set's
+/// text (TOML, else a bare string); a str inside a list or dict is a quoted TOML string.
 std::string value_text(const py::handle& v, const std::string& key, int depth = 0);
-/// {"section.key": value} as --set overrides.
+/// key = value as --set overrides: a whole section ("tune", "campaign") from a dict sets each
+/// of its keys ({"tune": {"cost": {...}, "requirement": [{...}, ...]}}), anything else one.
+void add_sets(std::vector<std::string>& out, const std::string& key, const py::handle& value);
+/// {"section.key": value, "section": {...}} as --set overrides.
 std::vector<std::string> set_list(const py::object& set);
 
 /// Prepared runs of simulate on one problem, reused by its next calls (a workspace is
@@ -131,5 +135,6 @@ void expose_simulate(py::module_& m);
 void expose_study(py::module_& m);
 void expose_tune(py::module_& m);
 void expose_campaign(py::module_& m);
+void expose_controller(py::module_& m);
 
 }  // namespace ftstune::python

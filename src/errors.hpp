@@ -10,7 +10,7 @@
 //   - anything else thrown is a bug (std::logic_error for a broken precondition).
 // The command line turns them into exit codes in one place (cli/main.cpp): InputError 2,
 // Interrupted 130, everything else (FileError included) 1; Python raises ValueError for an
-// InputError. Validators (the schema's rules, *_mismatch) return the text of the rule they
+// InputError (FileNotFoundError for a MissingFileError). Validators (the schema's rules, *_mismatch) return the text of the rule they
 // find broken ("" when kept): they are queries, and the caller throws.
 
 #include <stdexcept>
@@ -30,6 +30,13 @@ class InputError : public std::runtime_error {
 class ProblemError : public InputError {
  public:
   using InputError::InputError;
+};
+
+/// A file the user named that does not exist (a problem file, a trajectory CSV): still bad
+/// input (exit 2), and Python's FileNotFoundError.
+class MissingFileError : public ProblemError {
+ public:
+  using ProblemError::ProblemError;
 };
 
 /// Bad input on the command line: an argument, an option, an environment variable that acts

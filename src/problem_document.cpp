@@ -382,7 +382,7 @@ ProblemDocument ProblemDocument::parse(const std::string& text, const std::strin
 ProblemDocument ProblemDocument::load(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw ProblemError(shorten(path) + ": cannot open the problem file");
+  if (ec || !std::filesystem::exists(status)) throw MissingFileError(shorten(path) + ": cannot open the problem file (no such file)");
   if (!std::filesystem::is_regular_file(status))
     throw ProblemError(shorten(path) + ": not a regular file (a problem file is a TOML text file)");
   // read at most the limit: a huge file is refused before it is held; opened without

@@ -38,11 +38,14 @@ struct ReferenceSample {
   Vec3d b, v, a, j, s;  // position, velocity, acceleration, jerk, snap
   double yaw = 0, yaw_rate = 0, yaw_acc = 0;
   bool has_yaw = false;
+  bool has_heading = false;  // b1c given as a vector (a caller's reference window, embed/)
+  Vec3d heading = Vec3d::UnitX();
 };
 
-/// b1c of the desired attitude at a sample: [cos ψ_d, sin ψ_d, 0] when the trajectory has a
-/// heading, else `fixed` (options.heading).
+/// b1c of the desired attitude at a sample: the sample's own vector when it has one, else
+/// [cos ψ_d, sin ψ_d, 0] when the trajectory has a heading, else `fixed` (options.heading).
 inline Vec3d heading_at(const ReferenceSample& r, const Vec3d& fixed) {
+  if (r.has_heading) return r.heading;
   return r.has_yaw ? Vec3d(std::cos(r.yaw), std::sin(r.yaw), 0.0) : fixed;
 }
 

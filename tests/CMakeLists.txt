@@ -21,8 +21,9 @@ add_executable(ftstune_tests
   test_pow.cpp
   test_summary_oracle.cpp
   test_paper_oracle.cpp
-  test_reference.cpp)
-target_link_libraries(ftstune_tests PRIVATE ftstune::app ftstune::certify ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
+  test_reference.cpp
+  test_controller.cpp)
+target_link_libraries(ftstune_tests PRIVATE ftstune_embed ftstune::app ftstune::certify ftstune::tuning ftstune::verify ftstune::core Catch2::Catch2
                                             Ceres::ceres quadmath)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                  FTSTUNE_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
@@ -117,3 +118,18 @@ add_test(NAME include_layers_catches_a_breach
           ${CMAKE_CURRENT_SOURCE_DIR}/layers_breach)
 set_tests_properties(include_layers_catches_a_breach PROPERTIES
   PASS_REGULAR_EXPRESSION "src/breach.hpp:2: includes tests/, but src/ may include only src/")
+
+# The controller as a library (embed/, issue 26): replaying simulate's trajectories through the
+# C ABI and the C++ API of libftstune.so, bit for bit.
+add_executable(replay_c embed/replay.c)
+target_link_libraries(replay_c PRIVATE ftstune::ftstune)
+add_executable(replay_cpp embed/replay.cpp)
+target_link_libraries(replay_cpp PRIVATE ftstune::ftstune)
+add_test(NAME embed_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embed_replay_test.sh $<TARGET_FILE:ftstune>
+  $<TARGET_FILE:replay_c> $<TARGET_FILE:replay_cpp> ${PROJECT_SOURCE_DIR})
+
+# cmake --install into a scratch prefix; the executable, the Python module and both embedding
+# examples (find_package and pkg-config) from there in a clean environment (issue 26)
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+  $<IF:$<BOOL:${FTSTUNE_PYTHON}>,ON,OFF> ${Python3_EXECUTABLE})
+set_tests_properties(install PROPERTIES LABELS install TIMEOUT 300)

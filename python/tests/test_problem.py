@@ -27,7 +27,7 @@ def test_load_set_and_loads_validation(src):
     text = open("problems/paper-helix.toml").read()
     with pytest.raises(ValueError, match=r"mytext.*plant\.m"):
         ftstune.loads(text.replace("m = 4.0", "m = -4.0"), name="mytext")
-    with pytest.raises(ValueError, match="cannot open"):
+    with pytest.raises(FileNotFoundError, match="cannot open"):
         ftstune.load("no/such/file.toml")
     with pytest.raises(TypeError):
         ftstune.load("problems/paper-helix.toml", set={"discrete.kl": object()})
