@@ -6,6 +6,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -40,19 +41,31 @@ fs::path own_binary_folder() {
 }
 }  // namespace
 
+namespace {
+/// `folder` (canonical) is `root` or below it.
+bool inside(const fs::path& folder, const fs::path& root) {
+  std::error_code ec;
+  const fs::path r = fs::weakly_canonical(root, ec);
+  if (ec) return false;
+  const auto [end, _] = std::mismatch(r.begin(), r.end(), folder.begin(), folder.end());
+  return end == r.end();
+}
+}  // namespace
+
 std::string source_file(const std::string& relative) {
   if (fs::exists(relative)) return relative;
-  // an install (cmake/Install.cmake): P/share/ftstune beside P/bin/ftstune or
-  // P/lib/python3/dist-packages/ftstune*.so
   const fs::path bin = own_binary_folder();
-  if (!bin.empty())
-    for (const char* up : {"../share/ftstune", "../../../share/ftstune"}) {
-      const fs::path p = (bin / up / relative).lexically_normal();
-      if (fs::exists(p)) return p.string();
-    }
-  const fs::path p = fs::path(FTSTUNE_SOURCE_DIR) / relative;
-  if (fs::exists(p)) return p.string();
-  return relative;
+  // a binary of the build tree reads the source tree it was built from; an installed one
+  // (cmake/Install.cmake) only P/share/ftstune beside P/bin/ftstune or
+  // P/lib/python3/dist-packages/ftstune*.so, never the builder's checkout
+  if (bin.empty() || inside(bin, FTSTUNE_BUILD_DIR)) {
+    const fs::path p = fs::path(FTSTUNE_SOURCE_DIR) / relative;
+    if (fs::exists(p)) return p.string();
+    return relative;
+  }
+  // P/bin/ftstune, or the module in P/lib/python3/dist-packages (missing: the error names it)
+  const char* up = bin.filename() == "bin" ? "../share/ftstune" : "../../../share/ftstune";
+  return (bin / up / relative).lexically_normal().string();
 }
 
 ProblemFile load_problem_file(const ProblemArgs& a) {

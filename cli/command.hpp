@@ -32,8 +32,9 @@ void add_problem_options(CLI::App* cmd, ProblemArgs& p, bool optional_problem);
 ProblemFile load_problem_file(const ProblemArgs& a);
 
 /// A file of the source tree (problems/, data/): `relative` if it exists from the working
-/// directory, else under the installed share/ftstune beside the binary, else under the source
-/// directory the tool was built from.
+/// directory, else, for a binary of the build tree, under the source directory it was built
+/// from, and for an installed one under the share/ftstune installed beside it (never the
+/// builder's source tree).
 std::string source_file(const std::string& relative);
 
 /// Validators of numeric options: finite and in range, else CLI11's exit-2 error naming

@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <cstring>
 #include <new>
+#include <string>
+#include <vector>
 
 #include "include/ftstune/controller.h"
 #include "include/ftstune/controller.hpp"
@@ -55,13 +57,34 @@ int finish(ftstune_controller* c, StepStatus s, const Command& cmd, double* f, d
 
 extern "C" {
 
-ftstune_controller* ftstune_controller_open(const char* problem_path, char* err, size_t err_len) {
+ftstune_controller* ftstune_controller_open_with(const char* problem_path, const char* const* overrides,
+                                                 size_t n_overrides, int scheme, char* err, size_t err_len) {
   if (!problem_path) {
     write(err, err_len, "problem_path is NULL");
     return nullptr;
   }
+  if (n_overrides > 0 && !overrides) {
+    write(err, err_len, "overrides is NULL while n_overrides > 0");
+    return nullptr;
+  }
+  if (scheme != FTSTUNE_SCHEME_DISCRETE && scheme != FTSTUNE_SCHEME_CONTINUOUS) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "scheme: must be FTSTUNE_SCHEME_DISCRETE (0) or FTSTUNE_SCHEME_CONTINUOUS (1) (got %d)", scheme);
+    write(err, err_len, buf);
+    return nullptr;
+  }
   try {
-    ftstune_controller* c = new ftstune_controller{Controller(problem_path)};
+    std::vector<std::string> sets;
+    for (size_t i = 0; i < n_overrides; ++i) {
+      if (!overrides[i]) {
+        write(err, err_len, ("overrides[" + std::to_string(i) + "] is NULL").c_str());
+        return nullptr;
+      }
+      sets.emplace_back(overrides[i]);
+    }
+    const auto s = scheme == FTSTUNE_SCHEME_DISCRETE ? ftstune::embed::Scheme::discrete : ftstune::embed::Scheme::continuous;
+    ftstune_controller* c = new ftstune_controller{Controller(problem_path, sets, s)};
     write(err, err_len, "");
     return c;
   } catch (const std::bad_alloc&) {
@@ -70,6 +93,10 @@ ftstune_controller* ftstune_controller_open(const char* problem_path, char* err,
     write(err, err_len, e.what());
   }
   return nullptr;
+}
+
+ftstune_controller* ftstune_controller_open(const char* problem_path, char* err, size_t err_len) {
+  return ftstune_controller_open_with(problem_path, nullptr, 0, FTSTUNE_SCHEME_DISCRETE, err, err_len);
 }
 
 int ftstune_controller_step(ftstune_controller* c, long k, const double state[18], double* f, double tau[3]) {

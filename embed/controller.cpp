@@ -70,6 +70,8 @@ struct Controller::Impl {
   }
   Impl(const Impl&) = delete;
 
+  static Controller make(std::unique_ptr<Impl> impl) { return Controller(std::move(impl)); }
+
   void start() {
     mem = ControllerMemory<double>{};
     last = -1;
@@ -104,9 +106,9 @@ struct Controller::Impl {
     const double det = s.R.determinant();
     if (!(orth <= kRotationTolerance) || !(std::abs(det - 1) <= kRotationTolerance))
       return fail(StepStatus::state,
-                  "state.R is not a rotation matrix (max |R^T R - I| = %.3g, det R = %.17g; the rule: both within %g of "
-                  "I and 1; R is row-major, body to inertial)",
-                  orth, det, kRotationTolerance);
+                  "state.R is not a rotation matrix (max |R^T R - I| = %.17g, det R = %.17g; the rule: |R^T R - I| <= %g "
+                  "and |det R - 1| <= %g; R is row-major, body to inertial)",
+                  orth, det, kRotationTolerance, kRotationTolerance);
     return StepStatus::ok;
   }
 
@@ -138,7 +140,7 @@ struct Controller::Impl {
         if (w.has_heading) {
           r.has_heading = true;
           r.heading = Vec3d(w.heading[i][0], w.heading[i][1], w.heading[i][2]);
-          if (!r.heading.allFinite() || !(r.heading.norm() > 0))
+          if (!r.heading.allFinite() || (r.heading.array() == 0).all())
             return fail(StepStatus::reference, "reference.heading[%d] (b1c at t_k+%d) must be a finite non-zero vector", i,
                         i);
         }
@@ -170,6 +172,7 @@ struct Controller::Impl {
                     ref_non_finite * pb.scenario.dt, ref_non_finite);
     }
     saved = mem;
+    const bool saved_window_mode = window_mode;
     if (k == 0) mem = ControllerMemory<double>{};
     // a memo entry is keyed by its step in `ref`: entries made on a caller's window (step k at
     // index 0) never serve the problem's reference, nor the next window (another b_d)
@@ -182,17 +185,28 @@ struct Controller::Impl {
     Vec3d force;
     Mat3d F, R1;
     loop.control(j, x, mem, row, force, F, R1, failure);
-    if (failure.failed()) {
+    // a failed step leaves everything as it was before it (the memory and which reference
+    // its memo entries were made on): the caller may retry k
+    const auto restore = [&] {
       mem = saved;
-      return fail(StepStatus::law, "step %ld: %s%s", k, failure.at[0] ? failure.at[0] : "",
+      window_mode = saved_window_mode;
+    };
+    if (failure.failed()) {
+      restore();
+      // the laws flag an output that overflowed as singular with "... is not finite" (the
+      // rollout's status): to the caller that is an overflow, not an undefined law
+      const bool overflow = failure.status.code == StatusCode::non_finite ||
+                            failure.status.message().find(" is not finite") != std::string::npos;
+      return fail(overflow ? StepStatus::not_finite : StepStatus::law, "step %ld: %s%s", k,
+                  failure.at[0] ? failure.at[0] : "",
                   failure.status.message().empty() ? to_string(failure.status) : failure.status.message().c_str());
     }
     if (!(row.tau.allFinite() && force.allFinite())) {
-      mem = saved;
-      return fail(StepStatus::not_finite, "step %ld: the control input is not finite", k);
+      restore();
+      return fail(StepStatus::not_finite, "step %ld: the control input is not finite (overflow)", k);
     }
     if (const char* bad = row.first_non_finite()) {
-      mem = saved;
+      restore();
       return fail(StepStatus::not_finite, "step %ld: %s is not finite (overflow)", k, bad);
     }
     out.f = row.f;
@@ -263,18 +277,29 @@ Controller::~Controller() = default;
 Controller::Controller(Controller&&) noexcept = default;
 Controller& Controller::operator=(Controller&&) noexcept = default;
 
-StepStatus Controller::step(long k, const State& x, Command& out) { return impl_->step(k, x, nullptr, out); }
-StepStatus Controller::step(long k, const State& x, const ReferenceWindow& ref, Command& out) {
-  return impl_->step(k, x, &ref, out);
+// A moved-from controller (impl_ null) refuses every step and reports nothing.
+namespace {
+constexpr const char* kMovedFrom = "this controller was moved from: it holds no problem";
 }
-const Diagnostics& Controller::diagnostics() const { return impl_->diag; }
-const char* Controller::error() const { return impl_->err; }
-long Controller::steps() const { return impl_->has_reference ? impl_->pb.steps() : 0; }
-double Controller::dt() const { return impl_->pb.scenario.dt; }
-void Controller::reset() { impl_->start(); }
+StepStatus Controller::step(long k, const State& x, Command& out) {
+  return impl_ ? impl_->step(k, x, nullptr, out) : StepStatus::argument;
+}
+StepStatus Controller::step(long k, const State& x, const ReferenceWindow& ref, Command& out) {
+  return impl_ ? impl_->step(k, x, &ref, out) : StepStatus::argument;
+}
+const Diagnostics& Controller::diagnostics() const {
+  static const Diagnostics none;
+  return impl_ ? impl_->diag : none;
+}
+const char* Controller::error() const { return impl_ ? impl_->err : kMovedFrom; }
+long Controller::steps() const { return impl_ && impl_->has_reference ? impl_->pb.steps() : 0; }
+double Controller::dt() const { return impl_ ? impl_->pb.scenario.dt : 0.0; }
+void Controller::reset() {
+  if (impl_) impl_->start();
+}
 
 Controller controller_for(const ftstune::Problem& pb, Scheme scheme) {
-  return Controller(std::make_unique<Controller::Impl>(pb, internal(scheme), true));
+  return Controller::Impl::make(std::make_unique<Controller::Impl>(pb, internal(scheme), true));
 }
 
 const char* version() { return FTSTUNE_VERSION; }

@@ -87,8 +87,11 @@ Controller make(const py::object& problem, const std::string& scheme) {
   if (scheme == "discrete") s = embed::Scheme::discrete;
   else if (scheme == "continuous") s = embed::Scheme::continuous;
   else throw py::value_error("scheme: must be 'discrete' or 'continuous' (got '" + scheme + "')");
-  if (py::isinstance<py::str>(problem)) return embed::controller_for(load_problem_file(problem.cast<std::string>()).problem, s);
-  return embed::controller_for(problem.cast<const PyProblem&>().pf->problem, s);
+  if (py::isinstance<PyProblem>(problem)) return embed::controller_for(problem.cast<const PyProblem&>().pf->problem, s);
+  if (!py::hasattr(problem, "__fspath__") && !py::isinstance<py::str>(problem) && !py::isinstance<py::bytes>(problem))
+    throw py::type_error("problem: an ftstune.Problem or a problem file's path (str or os.PathLike), not " +
+                         py::str(problem.get_type().attr("__name__")).cast<std::string>());
+  return embed::controller_for(load_problem_file(path_text(problem)).problem, s);
 }
 }  // namespace
 
@@ -118,7 +121,7 @@ void expose_controller(py::module_& m) {
             const StepStatus s = c.step(k, x, cmd);
             return command(c, s, cmd);
           },
-          py::arg("k"), py::arg("b"), py::arg("v"), py::arg("R"), py::arg("Omega"),
+          py::arg("k").noconvert(), py::arg("b"), py::arg("v"), py::arg("R"), py::arg("Omega"),
           "Step k on the measured state (b, v: 3; R: 3x3 body to inertial; Omega: 3, body) ->\n"
           "(f, tau): thrust (N) and body torque (N m, an array of 3). ControllerError when no\n"
           "command can be given (its .status and message say why).")

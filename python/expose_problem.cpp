@@ -1,6 +1,7 @@
 // The Python module's conversions and its Problem type (python/module.hpp), and ftstune.load,
 // ftstune.loads and the Problem class.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -129,7 +130,12 @@ std::string value_text_at(const py::handle& v, const std::string& key, int depth
     const std::string x = v.cast<std::string>();
     return nested ? toml_string(x) : x;  // top level as the CLI: TOML, else a bare string
   }
-  if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
+  if (py::isinstance<py::int_>(v)) {
+    // beyond TOML's 64-bit integers: the nearest double (a number, as a file's 1e30)
+    const py::int_ i = py::reinterpret_borrow<py::int_>(v);
+    if (i < py::int_(INT64_MIN) || i > py::int_(INT64_MAX)) return number_text(py::float_(py::reinterpret_borrow<py::object>(v)).cast<double>());
+    return py::str(v).cast<std::string>();
+  }
   if (py::isinstance<py::float_>(v)) return number_text(v.cast<double>());
   py::module_ np = py::module_::import("numpy");
   if (py::isinstance(v, np.attr("ndarray"))) return value_text_at(v.attr("tolist")(), key, depth, nested);
@@ -163,15 +169,22 @@ std::string value_text(const py::handle& v, const std::string& key, int depth) {
   return value_text_at(v, key, depth, false);
 }
 
-void add_sets(std::vector<std::string>& out, const std::string& key, const py::handle& value) {
-  if (key.find('.') == std::string::npos && py::isinstance<py::dict>(value)) {
+void add_sets(std::vector<std::string>& out, const std::string& key, const py::handle& value, int depth) {
+  // a dict sets each of its keys (merging, as a dotted key does): {"tune": {"cost": {"position":
+  // 3}}} is tune.cost.position=3, and the cost's other weights keep their values
+  if (py::isinstance<py::dict>(value)) {
+    if (depth > 16) throw py::value_error(key + ": dicts nested more than 16 deep cannot be a problem value");
     for (const auto& [k, v] : value.cast<py::dict>()) {
-      if (!py::isinstance<py::str>(k)) throw py::type_error(key + ": a section's keys must be str");
-      out.push_back(key + "." + k.cast<std::string>() + "=" + value_text(v, key + "." + k.cast<std::string>()));
+      if (!py::isinstance<py::str>(k)) throw py::type_error(key + ": a dict's keys must be str");
+      add_sets(out, key + "." + k.cast<std::string>(), v, depth + 1);
     }
     return;
   }
   out.push_back(key + "=" + value_text(value, key));
+}
+
+std::string path_text(const py::object& path) {
+  return py::module_::import("os").attr("fspath")(path).cast<std::string>();  // str, bytes, os.PathLike
 }
 
 std::vector<std::string> set_list(const py::object& set) {
@@ -240,9 +253,8 @@ std::vector<std::string> with_grid(std::vector<std::string> sets, const std::opt
   return sets;
 }
 
-PyProblem load(const std::optional<std::string>& path_in, const py::object& set, std::optional<double> dt,
-               std::optional<double> tf) {
-  const std::string path = path_in ? *path_in : source_file("problems/paper-helix.toml");
+PyProblem load(const py::object& path_in, const py::object& set, std::optional<double> dt, std::optional<double> tf) {
+  const std::string path = path_in.is_none() ? source_file("problems/paper-helix.toml") : path_text(path_in);
   PyProblem p;
   p.sets = with_grid(set_list(set), dt, tf);
   p.pf = std::make_shared<const ProblemFile>(read_problem_file(ProblemDocument::load(path, p.sets)));  // the file's checks and the loader's

@@ -35,9 +35,12 @@ std::string number_text(double x);
 /// values nested more than 16 deep (`depth`: the nesting so far). A top-level str is --set's
 /// text (TOML, else a bare string); a str inside a list or dict is a quoted TOML string.
 std::string value_text(const py::handle& v, const std::string& key, int depth = 0);
-/// key = value as --set overrides: a whole section ("tune", "campaign") from a dict sets each
-/// of its keys ({"tune": {"cost": {...}, "requirement": [{...}, ...]}}), anything else one.
-void add_sets(std::vector<std::string>& out, const std::string& key, const py::handle& value);
+/// key = value as --set overrides: a dict sets each of its keys, recursively, merging as a
+/// dotted key does ({"tune": {"cost": {"position": 3}}} is tune.cost.position=3); a list (of
+/// dicts: an array of tables, [[tune.requirement]]) replaces the value; anything else one key.
+void add_sets(std::vector<std::string>& out, const std::string& key, const py::handle& value, int depth = 0);
+/// A path argument as text: str, bytes or os.PathLike (TypeError otherwise).
+std::string path_text(const py::object& path);
 /// {"section.key": value, "section": {...}} as --set overrides.
 std::vector<std::string> set_list(const py::object& set);
 

@@ -76,4 +76,19 @@ clean cc -o "$T/fly_pc" "$SRC/examples/embed/c/fly.c" $flags -lm -Wl,-rpath,"$li
 # the prefix moved: everything is relative to it
 mv "$P" "$T/moved"
 clean "$T/moved/bin/ftstune" --version >/dev/null || fail "ftstune after moving the prefix"
+(cd "$T" && clean "$T/moved/bin/ftstune" reproduce >/dev/null) || fail "the default problem after the move"
+# an install without its data never falls back to the builder's source tree
+rm -rf "$T/moved/share"
+if (cd "$T" && clean "$T/moved/bin/ftstune" reproduce >"$T/nodata.log" 2>&1); then
+  fail "an install without share/ftstune still found a default problem"
+fi
+grep -q "moved/share/ftstune/problems/paper-helix.*cannot open" "$T/nodata.log" ||
+  fail "the error does not name the installed path: $(cat "$T/nodata.log")"
+if [ "$WITH_PY" = ON ]; then
+  (cd "$T" && clean PYTHONPATH="$T/moved/lib/python3/dist-packages" "$PY" -c "import ftstune
+try:
+    ftstune.load()
+except FileNotFoundError as e:
+    print('missing:', e)") | grep -q "missing:.*moved/share/ftstune" || fail "the module found a default problem without share/"
+fi
 echo "install: ok"

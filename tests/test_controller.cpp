@@ -196,6 +196,43 @@ TEST_CASE("controller: the window and the law's failures are reported, never NaN
   CHECK(u.f == 12345);  // untouched on failure
 }
 
+TEST_CASE("controller: a failed step after a window step leaves the memory as it was", "[embed]") {
+  // step 0 on a caller's window, step 1 on the problem's reference fails (an overflow), the
+  // retry of step 1 equals step 1 without the failed attempt (no memo entry of the window serves)
+  Flight fl("paper-helix.toml", {"scenario.tf=0.1"});
+  em::ReferenceWindow w;
+  for (auto& b : w.b) b = {1, 0, 0};
+  em::Command u, v;
+  em::Controller a = em::controller_for(fl.pb, em::Scheme::discrete);
+  em::Controller b = em::controller_for(fl.pb, em::Scheme::discrete);
+  const em::State x0 = state_of(fl.ws.rows[0]), x1 = state_of(fl.ws.rows[1]);
+  REQUIRE(a.step(0, x0, w, u) == em::StepStatus::ok);
+  REQUIRE(b.step(0, x0, w, v) == em::StepStatus::ok);
+  em::State wild = x1;
+  wild.Omega = {1e155, 0, 0};
+  const em::StepStatus s = a.step(1, wild, u);
+  CHECK(s == em::StepStatus::not_finite);  // an overflow is reported as one, not as a singular law
+  INFO(a.error());
+  CHECK(std::string(a.error()).find("not finite") != std::string::npos);
+  REQUIRE(a.step(1, x1, u) == em::StepStatus::ok);
+  REQUIRE(b.step(1, x1, v) == em::StepStatus::ok);
+  CHECK(u.f == v.f);
+  CHECK(u.tau == v.tau);
+  CHECK(a.diagnostics().bd == b.diagnostics().bd);
+}
+
+TEST_CASE("controller: a moved-from controller refuses to step", "[embed]") {
+  Flight fl("paper-helix.toml", {"scenario.tf=0.1"});
+  em::Controller a = em::controller_for(fl.pb, em::Scheme::discrete);
+  em::Controller b(std::move(a));
+  em::Command u;
+  CHECK(a.step(0, state_of(fl.ws.rows[0]), u) == em::StepStatus::argument);  // NOLINT(bugprone-use-after-move)
+  CHECK(std::string(a.error()).find("moved from") != std::string::npos);
+  CHECK(a.steps() == 0);
+  CHECK(b.step(0, state_of(fl.ws.rows[0]), u) == em::StepStatus::ok);
+  CHECK(same_bits(u, fl.ws.rows[0]));
+}
+
 TEST_CASE("controller: a successful step allocates nothing", "[embed]") {
   Flight fl("paper-helix.toml", {"scenario.tf=0.5"});
   em::Controller c = em::controller_for(fl.pb, em::Scheme::discrete);
@@ -290,5 +327,32 @@ TEST_CASE("controller: problem files refused as the CLI refuses them; the C ABI'
   CHECK(std::string(ftstune_controller_error(nullptr)) == "the controller is NULL");
   ftstune_controller_close(c);
   ftstune_controller_close(nullptr);
+  // open_with: overrides and the scheme
+  const char* sets[] = {"scenario.tf=0.5", "discrete.kl=0.5"};
+  c = ftstune_controller_open_with(problem_path("paper-helix.toml").c_str(), sets, 2, FTSTUNE_SCHEME_CONTINUOUS, err,
+                                   sizeof err);
+  REQUIRE(c != nullptr);
+  CHECK(ftstune_controller_steps(c) == 50);
+  {
+    Flight ct("paper-helix.toml", {"scenario.tf=0.5", "discrete.kl=0.5"}, Scheme::continuous);
+    double x[18], f2, t2[3];
+    const StepRecord<double>& r = ct.ws.rows[0];
+    for (int i = 0; i < 3; ++i) {
+      x[i] = r.b(i);
+      x[3 + i] = r.v(i);
+      x[15 + i] = r.Omega(i);
+      for (int j = 0; j < 3; ++j) x[6 + 3 * i + j] = r.R(i, j);
+    }
+    REQUIRE(ftstune_controller_step(c, 0, x, &f2, t2) == FTSTUNE_OK);
+    CHECK(f2 == r.f);
+    CHECK(t2[0] == r.tau(0));
+  }
+  ftstune_controller_close(c);
+  CHECK(ftstune_controller_open_with(problem_path("paper-helix.toml").c_str(), sets, 2, 7, err, sizeof err) == nullptr);
+  CHECK(std::string(err).find("scheme: must be FTSTUNE_SCHEME_DISCRETE (0)") != std::string::npos);
+  CHECK(ftstune_controller_open_with(problem_path("paper-helix.toml").c_str(), nullptr, 1, 0, err, sizeof err) == nullptr);
+  const char* bad_sets[] = {"discrete.kl=7"};
+  CHECK(ftstune_controller_open_with(problem_path("paper-helix.toml").c_str(), bad_sets, 1, 0, err, sizeof err) == nullptr);
+  CHECK(std::string(err).find("discrete.kl") != std::string::npos);
   CHECK(std::string(ftstune_version()) == em::version());
 }

@@ -1,5 +1,6 @@
-/* ftstune's controller as a C library: the discrete FTS laws (47) and (80) (or the sampled
-   continuous scheme, (90)-(91)) one step at a time, for a simulator or flight stack of your own.
+/* ftstune's controller as a C library: the discrete FTS laws (47) and (80) (or, opened with
+   ftstune_controller_open_with, the sampled continuous scheme (90)-(91)) one step at a time, for
+   a simulator or flight stack of your own.
    Link with -lftstune (pkg-config --cflags --libs ftstune, or find_package(ftstune) in CMake).
 
    The controller keeps the rollout's prediction memory: steps come in order, k = 0, 1, 2, ...
@@ -33,8 +34,17 @@ typedef struct ftstune_controller ftstune_controller;
 /* NULL on failure; the message (the CLI's, naming key and rule) is written to err. */
 ftstune_controller* ftstune_controller_open(const char* problem_path, char* err, size_t err_len);
 
+enum { FTSTUNE_SCHEME_DISCRETE = 0, FTSTUNE_SCHEME_CONTINUOUS = 1 };
+
+/* As ftstune_controller_open, with n_overrides "section.key=value" overrides applied as the
+   CLI's --set (overrides may be NULL when n_overrides is 0) and the scheme: the discrete laws
+   (47), (80), or the sampled continuous scheme (90), (91). */
+ftstune_controller* ftstune_controller_open_with(const char* problem_path, const char* const* overrides,
+                                                 size_t n_overrides, int scheme, char* err, size_t err_len);
+
 /* state: b[3], v[3], R[9] row-major, Omega[3]; the discrete FTS laws (47), (80) with the problem's
-   reference at step k; returns 0, or a non-zero status code with ftstune_controller_error() set. */
+   reference at step k; returns 0, or a non-zero status code with ftstune_controller_error() set.
+   (A controller opened with FTSTUNE_SCHEME_CONTINUOUS steps the continuous laws instead.) */
 int ftstune_controller_step(ftstune_controller* c, long k, const double state[18], double* f, double tau[3]);
 
 /* The reference from the caller instead of the problem's trajectory, sampled on the controller's

@@ -59,6 +59,7 @@ struct Diagnostics {
 /// A step's outcome; the values are the C API's status codes (ftstune/controller.h).
 enum class StepStatus : int {
   ok = 0,
+  argument = 1,    // a moved-from controller
   state = 2,       // the measured state is not finite, or R is not a rotation
   order = 3,       // k out of order
   horizon = 4,     // k outside 0 .. N of the problem's reference
@@ -114,7 +115,8 @@ class Controller {
 
   /// The last successful step's quantities.
   const Diagnostics& diagnostics() const;
-  /// The last failed step's message ("" after a success).
+  /// The last failed step's message ("" after a success). A moved-from controller refuses
+  /// every step (StepStatus::argument).
   const char* error() const;
   /// N = tf / dt of the problem's reference (0: a controller built from gains), and dt (s).
   long steps() const;
@@ -122,11 +124,11 @@ class Controller {
   /// Forgets every step: the next must be k = 0.
   void reset();
 
-  struct Impl;
-  explicit Controller(std::unique_ptr<Impl> impl);  // (embed/: from a loaded problem)
-  Impl& impl() { return *impl_; }
+  struct Impl;  // (embed/controller.cpp)
 
  private:
+  friend struct Impl;
+  explicit Controller(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 

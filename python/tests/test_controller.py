@@ -90,6 +90,20 @@ def test_reference_window_and_errors():
         ch.step(1, th.b[1], th.v[1], th.R[1], th.Omega[1])
 
 
+def test_paths_and_types():
+    import pathlib
+    p = ftstune.load(pathlib.Path(PAPER))  # os.PathLike
+    c = ftstune.Controller(pathlib.Path(PAPER))
+    assert c.steps == p.steps
+    with pytest.raises(TypeError, match="problem: an ftstune.Problem or a problem file's path"):
+        ftstune.Controller(42)
+    with pytest.raises(TypeError):
+        ftstune.load(42)
+    # an int beyond 64 bits is a number (the rule it breaks is named, not "must be a number")
+    with pytest.raises(ValueError, match=r"discrete.kl: .*<= 1"):
+        ftstune.load(PAPER, set={"discrete.kl": 10**30})
+
+
 def test_missing_file_is_file_not_found():
     with pytest.raises(FileNotFoundError, match="no/such.toml"):
         ftstune.load("no/such.toml")
@@ -122,6 +136,13 @@ def test_every_section_from_dicts_and_lists():
                                  "campaign": {"samples": 123}})
     assert q.get("campaign.samples") == 123
     assert ftstune.loads(q.to_toml()).get("tune.parameters")[0]["name"] == "discrete.kl"
+    # a nested dict merges like a dotted key: the file's other cost weights stay
+    T = str(SOURCE / "problems" / "paper-helix-tune.toml")
+    base = ftstune.load(T).get("tune.cost")
+    for spelling in ({"tune": {"cost": {"position": 3.0}}}, {"tune": {"cost.position": 3.0}},
+                     {"tune.cost": {"position": 3.0}}, {"tune.cost.position": 3.0}):
+        cost = ftstune.load(T, set=spelling).get("tune.cost")
+        assert cost == {**base, "position": 3.0}, spelling
     # [certify] from a dict
     c = ftstune.load(str(SOURCE / "problems" / "hover-attitude-certify.toml"))
     c.set("certify", {"max_depth": 40, "region": {"r_x": [-0.25, 0.25]}})
