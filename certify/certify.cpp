@@ -281,10 +281,18 @@ bool mp_holds(const F& f, const PieceLayout& L, std::vector<double> lo, std::vec
   return true;
 }
 
+}  // namespace
+
+long sub_box_budget(int dimension) { return 64L << std::min(14, std::max(0, dimension - 6)); }
+
+namespace {
+
 template <class F>
 CheckResult check_with(const F& f, const BoxEvaluator& ev, const std::vector<double>& rlo,
-                       const std::vector<double>& rhi, const Certificate& c, const CheckOptions& opt,
+                       const std::vector<double>& rhi, const Certificate& c, const CheckOptions& opt_in,
                        CheckResult R) {
+  CheckOptions opt = opt_in;
+  if (opt.max_sub_boxes <= 0) opt.max_sub_boxes = sub_box_budget(static_cast<int>(rlo.size()));
   const PieceLayout L = f.layout();
   std::mutex mu;
   const auto fail = [&](const std::string& m) {

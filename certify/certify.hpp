@@ -108,8 +108,16 @@ Certificate certificate_of(const CertifyResult& R);
 struct CheckOptions {
   long bits = 128;          // MPFI precision
   int threads = 1;
-  long max_sub_boxes = 64;  // evaluations per box before it counts as not re-certified
+  /// Evaluations per box before it counts as not re-certified; 0: by the dimension n of the
+  /// certificate, sub_box_budget(n). The natural extension the check uses needs about 2^n
+  /// times more sub-boxes than the run's centred form to reach the same width in n
+  /// coordinates at once.
+  long max_sub_boxes = 0;
 };
+
+/// The default budget of sub-boxes per box: 64 up to 6 coordinates, doubled per coordinate
+/// beyond (12 coordinates: 4096; at most 2^20).
+long sub_box_budget(int dimension);
 
 struct CheckResult {
   bool ok = false;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "certify/certify.hpp"
+#include "campaign/progress.hpp"
 #include "cli/certificate_file.hpp"
 #include "cli/command.hpp"
 #include "cli/figures.hpp"
@@ -31,7 +32,8 @@ struct CertifyArgs {
   int threads = 0;
   ParallelOptions parallel;  // its threads: `threads`
   long bits = 128;
-  long max_sub_boxes = 64;
+  bool progress = false, no_progress = false;
+  long max_sub_boxes = 0;  // 0: certify::sub_box_budget(the certificate's dimension)
 };
 
 std::string g17(double x) {
@@ -104,7 +106,7 @@ int run_check(const CertifyArgs& a) {
   certify::CheckOptions o;
   o.bits = a.bits;
   o.threads = thread_count(a.threads);
-  o.max_sub_boxes = a.max_sub_boxes;
+  o.max_sub_boxes = a.max_sub_boxes > 0 ? a.max_sub_boxes : certify::sub_box_budget(static_cast<int>(c.coordinates.size()));
   const certify::CheckResult r = certify::check_certificate(pf.problem, *pf.certify, c, o);
   std::cout << "ftstune " FTSTUNE_VERSION " certify --check " << shorten(a.check) << " (MPFI at " << o.bits
             << " bits, natural extension, at most " << o.max_sub_boxes << " sub-boxes per box, " << o.threads
@@ -134,8 +136,12 @@ void print_certify(const ProblemFile& pf, const CertifyResult& R, const exec::Ex
     std::cout << " " << S.names[i] << " [" << gen(S.lower[i]) << ", " << gen(S.upper[i]) << "]";
   std::cout << "\n  status " << to_string(S.status) << ": " << S.message << "\n"
             << "  volume fractions: certified " << fixed(100 * S.fractions.certified, 4) << " %, refuted "
-            << fixed(100 * S.fractions.refuted, 4) << " %, excluded " << sci(S.fractions.excluded, 3) << ", undecided "
-            << sci(S.fractions.undecided, 3) << "\n  certified " << fixed(100 * S.certified_of_judged, 4)
+            << fixed(100 * S.fractions.refuted, 4) << " % (violated everywhere "
+            << fixed(100 * S.fractions.violated_everywhere, 4) << " %), excluded " << sci(100 * S.fractions.excluded, 3)
+            << " %, undecided " << sci(100 * S.fractions.undecided, 3)
+            << " % (of the region's volume)\n  decided: certified + violated everywhere "
+            << fixed(100 * (S.fractions.certified + S.fractions.violated_everywhere), 4)
+            << " %\n  certified " << fixed(100 * S.certified_of_judged, 4)
             << " % of the non-excluded volume; " << S.counterexamples.size() << " counterexamples\n"
             << "  " << S.boxes_evaluated << " boxes in " << fixed(S.seconds, 1) << " s (" << fixed(S.boxes_per_second, 0)
             << " boxes/s, " << (mpi_active() ? ex.describe() : std::to_string(threads) + " threads")
@@ -220,7 +226,20 @@ int run(const CertifyArgs& a) {
   });
   if (mpi_active() && ex->is_writer()) std::cerr << "ftstune certify: " << ex->describe() << "\n";
   const int threads = ex->workers();  // every compute thread of every process
-  const CertifyResult R = run_certify(pf, *ex);
+  // a progress line on stderr (a terminal, or --progress): the search has no known total, so it
+  // shows the boxes, the frontier still to evaluate and the time against max_seconds
+  const bool draw = ex->is_writer() && !a.no_progress && (a.progress || campaign::stderr_is_terminal());
+  std::function<void(long, long, double)> progress;
+  if (draw)
+    progress = [max_s = pf.certify->max_seconds, last = -1.0](long boxes, long frontier, double s) mutable {
+      if (frontier > 0 && last >= 0 && s - last < 0.2) return;  // at most 5 redraws per second, and the last
+      last = s;
+      std::fprintf(stderr, "\r  certify: %ld boxes (%.0f/s), frontier %ld, %.0f s of at most %.0f s   ", boxes,
+                   s > 0 ? boxes / s : 0.0, frontier, s, max_s);
+      std::fflush(stderr);
+    };
+  const CertifyResult R = run_certify(pf, *ex, progress);
+  if (draw) std::fprintf(stderr, "\n");
   if (!ex->is_writer()) return 0;
   const certify::CertifySummary& S = R.summary;
   print_certify(pf, R, *ex, threads);
@@ -253,9 +272,12 @@ void add_certify(CLI::App& app, Commands& c) {
   cmd->add_option("--json", a->json, "write the certificate (every leaf, counterexamples, fractions) as JSON");
   cmd->add_option("--out", a->out, "write certificate.json, counterexample problem files and 2-D slice figures");
   add_parallel_options(cmd, a->parallel, &a->threads);
+  cmd->add_flag("--progress", a->progress, "draw the progress line on stderr even when it is not a terminal");
+  cmd->add_flag("--no-progress", a->no_progress, "never draw the progress line");
   cmd->add_option("--check", a->check, "re-check this certificate independently (MPFI) and fail if any box does not hold");
   cmd->add_option("--bits", a->bits, "--check: MPFI precision in bits")->check(integer_in(64, 4096));
-  cmd->add_option("--max-sub-boxes", a->max_sub_boxes, "--check: MPFI evaluations per box at most")
+  cmd->add_option("--max-sub-boxes", a->max_sub_boxes,
+                  "--check: MPFI evaluations per box at most (default: 64, doubled per coordinate beyond 6)")
       ->check(integer_in(1, 1000000));
   c.add(cmd, [a] { return run(*a); });
 }

@@ -405,8 +405,9 @@ certify::CertifyResult run_certify(const ProblemFile& pf, int threads) {
   return certify::certify_problem(pf.problem, *pf.certify, threads);
 }
 
-certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor) {
-  return certify::certify_problem(pf.problem, *pf.certify, executor);
+certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor,
+                                   std::function<void(long, long, double)> progress) {
+  return certify::certify_problem(pf.problem, *pf.certify, executor, std::move(progress));
 }
 
 nlohmann::json certificate_claims_json(const certify::CertifyResult& R) {

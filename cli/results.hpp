@@ -157,8 +157,10 @@ std::string worst_case_toml(const Problem& pb, const FalsifyResult& r, const Fal
 
 /// The branch and bound of ftstune certify over pf's [certify] (present); UsageError on bad input.
 certify::CertifyResult run_certify(const ProblemFile& pf, int threads);
-/// The same on `executor`'s threads or MPI ranks (collective; every process gets the result).
-certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor);
+/// The same on `executor`'s threads or MPI ranks (collective; every process gets the result);
+/// `progress` (boxes evaluated, frontier, seconds) after every round, on the writer.
+certify::CertifyResult run_certify(const ProblemFile& pf, exec::Executor& executor,
+                                   std::function<void(long, long, double)> progress = {});
 /// What a certificate says it is about, from the problem alone (function, condition, their
 /// texts, v_min, coordinates, region, fixed values, parameters): certify --check compares a
 /// certificate's fields with these. `R` from certify::describe_certification or a run.

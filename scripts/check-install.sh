@@ -47,6 +47,6 @@ clean /usr/bin/ftstune simulate --out "$T/sim" /usr/share/ftstune/problems/paper
 clean /usr/bin/python3 -c "$py_check" | grep -q "^/usr/lib/python3/dist-packages/" || fail "import ftstune from the package"
 clean pkg-config --libs ftstune | grep -q -- -lftstune || fail "pkg-config ftstune"
 example
-$SUDO env DEBIAN_FRONTEND=noninteractive apt-get remove -y -qq ftstune >/dev/null
-[ ! -e /usr/bin/ftstune ] || fail "apt-get remove"
+$SUDO env DEBIAN_FRONTEND=noninteractive apt-get purge -y -qq ftstune >/dev/null
+[ ! -e /usr/bin/ftstune ] || fail "apt-get purge"
 echo "$(basename "$deb"): installs, runs (ftstune simulate, import ftstune, pkg-config, the C++ example) and is removed"

@@ -268,6 +268,11 @@ python3 -c "import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j['co
   && pass=$((pass + 1)) || { echo "FAIL certify certificate.json"; fail=$((fail + 1)); }
 [ -s "$T/cert/MANIFEST.json" ] && [ -s "$T/cert/counterexamples/ce-000.toml" ] && [ -s "$T/cert/data/slice_r_x_omega_x.csv" ] \
   && pass=$((pass + 1)) || { echo "FAIL certify --out files"; fail=$((fail + 1)); }
+# the progress line (stderr, --progress: this is not a terminal) and none with --no-progress
+check certify-progress 0 "certify: [0-9]+ boxes .*frontier [0-9]+, [0-9]+ s of at most 600 s" -- "$FT" certify "$C" --set certify.max_boxes=300 --progress --json "$T/cp.json"
+out=$("$FT" certify "$C" --set certify.max_boxes=300 --json "$T/cp2.json" 2>&1 >/dev/null)
+[ -z "$out" ] && pass=$((pass + 1)) || { echo "FAIL certify draws progress when stderr is not a terminal: $out"; fail=$((fail + 1)); }
+check certify-fractions 0 "violated everywhere [0-9.]+ %\), excluded .* %, undecided .* %" -- "$FT" certify "$C" --set certify.max_boxes=300
 check certify-ce-replays 0 "wrote" -- "$FT" simulate "$T/cert/counterexamples/ce-000.toml" --out "$T/cesim"
 check certify-check 0 "certificate holds" -- "$FT" certify --check "$T/cert/certificate.json"
 python3 - "$T/cert/certificate.json" "$T/tampered.json" <<'PY'

@@ -228,3 +228,30 @@ TEST_CASE("a counterexample's problem file starts the certified map at its point
   CHECK(V0 == Approx(d.V).epsilon(1e-12));
   CHECK(V1 - V0 == Approx(d.g).epsilon(1e-9).margin(1e-15));
 }
+
+TEST_CASE("--check's default budget grows with the dimension; a budget too small fails a valid certificate",
+          "[certify][problem]") {
+  CHECK(sub_box_budget(3) == 64);
+  CHECK(sub_box_budget(6) == 64);
+  CHECK(sub_box_budget(7) == 128);
+  CHECK(sub_box_budget(12) == 4096);
+  CHECK(sub_box_budget(40) == (64L << 14));
+  // the kl = 1 hover box: some certified boxes need MPFI sub-boxes (the natural extension is
+  // wider than the run's centred form); one evaluation per box is then not enough
+  ProblemFile pf = hover_file({});
+  CertifySpec spec = *pf.certify;
+  spec.max_boxes = 20000;
+  spec.samples = 100;
+  const CertifyResult R = certify_problem(pf.problem, spec, 2);
+  const Certificate c = certificate_of(R);
+  CheckOptions o;
+  o.threads = 2;  // max_sub_boxes 0: the default, sub_box_budget(6)
+  const CheckResult ok = check_certificate(pf.problem, spec, c, o);
+  INFO((ok.messages.empty() ? std::string() : ok.messages[0]));
+  REQUIRE(ok.ok);
+  REQUIRE(ok.certified_split > 0);
+  o.max_sub_boxes = 1;
+  const CheckResult tight = check_certificate(pf.problem, spec, c, o);
+  CHECK_FALSE(tight.ok);
+  CHECK(tight.failures >= ok.certified_split);  // every box that needed sub-boxes
+}
