@@ -27,7 +27,9 @@ target_link_libraries(ftstune_tests PRIVATE ftstune_embed ftstune::app ftstune::
                                             Ceres::ceres quadmath)
 target_compile_definitions(ftstune_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                  FTSTUNE_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-catch_discover_tests(ftstune_tests)
+# --warn NoTests: a ctest entry whose name matches no test case fails (a name with ";" or
+# other characters CMake splits would otherwise run nothing and pass)
+catch_discover_tests(ftstune_tests EXTRA_ARGS --warn NoTests)
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ftstune> ${PROJECT_SOURCE_DIR})
 # hostile input, round two (issue 28): one test per group of items
@@ -98,7 +100,7 @@ endforeach()
 add_executable(ftstune_batch_tests main.cpp test_batch.cpp test_batch_features.cpp test_lane_math.cpp)
 target_link_libraries(ftstune_batch_tests PRIVATE ftstune::batch Catch2::Catch2)
 target_compile_definitions(ftstune_batch_tests PRIVATE FTSTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(ftstune_batch_tests)
+catch_discover_tests(ftstune_batch_tests EXTRA_ARGS --warn NoTests)
 
 # The core's double trajectories against the stored baseline (tests/baseline/trajectories.txt:
 # every 50th row and the last of 24 cases, as hex floats): must be identical. A change detector,

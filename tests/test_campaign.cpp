@@ -227,7 +227,7 @@ TEST_CASE("A campaign's files are the same for 1, 2, 3 threads", "[campaign]") {
   CHECK(tree(d3) == t1);
 }
 
-TEST_CASE("A stopped campaign resumed equals an uninterrupted one; shards merged too", "[campaign]") {
+TEST_CASE("A stopped campaign resumed equals an uninterrupted one, shards merged too", "[campaign]") {
   const std::string ref = tmpdir("ref");
   {
     exec::ThreadExecutor ex(2);
@@ -280,7 +280,7 @@ TEST_CASE("A stopped campaign resumed equals an uninterrupted one; shards merged
   CHECK_FALSE(fs::exists(fs::path(partial) / "samples.csv"));
 }
 
-TEST_CASE("A sample's problem replays to its record; draws depend on (seed, index) alone", "[campaign]") {
+TEST_CASE("A sample's problem replays to its record, draws depend on (seed, index) alone", "[campaign]") {
   const CampaignModel& m = model();
   for (std::uint64_t i : {0ull, 17ull, 199ull}) {
     const SampleDraw d = m.draw(i);

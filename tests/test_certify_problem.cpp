@@ -229,7 +229,7 @@ TEST_CASE("a counterexample's problem file starts the certified map at its point
   CHECK(V1 - V0 == Approx(d.g).epsilon(1e-9).margin(1e-15));
 }
 
-TEST_CASE("--check's default budget grows with the dimension; a budget too small fails a valid certificate",
+TEST_CASE("certify --check: the default budget grows with the dimension, and a budget too small fails a valid certificate",
           "[certify][problem]") {
   CHECK(sub_box_budget(3) == 64);
   CHECK(sub_box_budget(6) == 64);

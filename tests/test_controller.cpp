@@ -108,7 +108,7 @@ TEST_CASE("controller: the caller's reference window reproduces the rollout bit 
       }
 }
 
-TEST_CASE("controller: steps in order; k = 0 restarts; a failed step changes nothing", "[embed]") {
+TEST_CASE("controller: steps in order, k = 0 restarts, a failed step changes nothing", "[embed]") {
   Flight fl("paper-helix.toml", {"options.desired_attitude=lagged", "scenario.tf=0.2"});
   em::Controller c = em::controller_for(fl.pb, em::Scheme::discrete);
   em::Command u;
@@ -292,7 +292,7 @@ TEST_CASE("controller: from a vehicle and gains, as from the same problem file",
   CHECK_THROWS_WITH(em::Controller(v, g, std::nan("")), Catch::Contains("scenario.dt"));
 }
 
-TEST_CASE("controller: problem files refused as the CLI refuses them; the C ABI's errors", "[embed]") {
+TEST_CASE("controller: problem files refused as the CLI refuses them, the C ABI's errors", "[embed]") {
   CHECK_THROWS_WITH(em::Controller("no/such/problem.toml"), Catch::Contains("cannot open the problem file"));
   CHECK_THROWS_WITH(em::Controller(problem_path("paper-helix.toml"), {"discrete.kl=3"}), Catch::Contains("discrete.kl"));
   char err[256] = "unchanged";

@@ -168,7 +168,7 @@ TEST_CASE("so3: the Rodrigues coefficients and asin(s)/s within a few ulp of 113
   CHECK(jump_B < 4);
 }
 
-TEST_CASE("angle: atan2(s, c) for s >= 0 within 2 ulp of the exact angle; its table and constants", "[pow]") {
+TEST_CASE("angle: atan2(s, c) for s >= 0 within 2 ulp of the exact angle, its table and constants", "[pow]") {
   for (int k = 0; k <= kAtanN; ++k) {
     double hi, lo;
     atan_entry(k, hi, lo);

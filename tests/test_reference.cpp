@@ -480,7 +480,7 @@ TEST_CASE("the example missions track on the underactuated plant, and the survey
   }
 }
 
-TEST_CASE("natural ends follow a path in motion; rest ends start exactly at rest", "[reference]") {
+TEST_CASE("natural ends follow a path in motion, rest ends start exactly at rest", "[reference]") {
   // samples of a circle in motion: rest ends force v_d = 0 at the ends and ring in between,
   // natural ends keep the path's velocity
   std::vector<double> t;
