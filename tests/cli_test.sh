@@ -271,7 +271,8 @@ python3 -c "import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j['co
 # the progress line (stderr, --progress: this is not a terminal) and none with --no-progress
 check certify-progress 0 "certify: [0-9]+ boxes .*frontier [0-9]+, [0-9]+ s of at most 600 s" -- "$FT" certify "$C" --set certify.max_boxes=300 --progress --json "$T/cp.json"
 out=$("$FT" certify "$C" --set certify.max_boxes=300 --json "$T/cp2.json" 2>&1 >/dev/null)
-[ -z "$out" ] && pass=$((pass + 1)) || { echo "FAIL certify draws progress when stderr is not a terminal: $out"; fail=$((fail + 1)); }
+# (stderr may hold a sanitizer's report of its suppressions: only the progress line matters)
+grep -q "certify: [0-9]* boxes" <<<"$out" && { echo "FAIL certify draws progress when stderr is not a terminal: $out"; fail=$((fail + 1)); } || pass=$((pass + 1))
 check certify-fractions 0 "violated everywhere [0-9.]+ %\), excluded .* %, undecided .* %" -- "$FT" certify "$C" --set certify.max_boxes=300
 check certify-ce-replays 0 "wrote" -- "$FT" simulate "$T/cert/counterexamples/ce-000.toml" --out "$T/cesim"
 check certify-check 0 "certificate holds" -- "$FT" certify --check "$T/cert/certificate.json"
