@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "cli/format.hpp"
 #include "cli/problem_file.hpp"
 #include "embed/controller_internal.hpp"
 #include "ftstune_version.hpp"
@@ -18,13 +19,7 @@ namespace ftstune::embed {
 namespace {
 constexpr double kRotationTolerance = 1e-6;  // max |RᵀR − I| and |det R − 1| of a measured R
 
-std::string number(double x) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  std::string s(buf);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
+std::string number(double x) { return g17(x); }  // the loader reads it back to the same double
 std::string matrix(const std::array<double, 9>& M) {
   std::string s = "[";
   for (int i = 0; i < 3; ++i) {
@@ -56,14 +51,7 @@ struct Controller::Impl {
     model.record_V_ct = true;
     has_reference = reference;
     if (reference) {
-      const long N = pb.steps();
-      ref.resize(static_cast<size_t>(N + 5));
-      for (long j = 0; j < N + 5; ++j) {
-        ref[static_cast<size_t>(j)] = pb.scenario.reference.at(static_cast<double>(j) * pb.scenario.dt);
-        const ReferenceSample& r = ref[static_cast<size_t>(j)];
-        if (ref_non_finite < 0 && !(r.b.allFinite() && r.v.allFinite() && r.a.allFinite() && std::isfinite(r.yaw)))
-          ref_non_finite = j;
-      }
+      ref_non_finite = sample_reference(pb.scenario.reference, pb.scenario.dt, pb.steps() + 5, ref);
     }
     window.resize(5);
     start();

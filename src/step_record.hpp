@@ -96,6 +96,22 @@ struct RolloutResult {
   }
 };
 
+/// `out` = the reference at t_j = j dt, j = 0 .. count − 1; returns the first j whose sample
+/// is not finite (−1: none).
+inline long sample_reference(const Reference& reference, double dt, long count, std::vector<ReferenceSample>& out) {
+  out.resize(static_cast<size_t>(count));
+  long non_finite = -1;
+  for (long j = 0; j < count; ++j) {
+    ReferenceSample& r = out[static_cast<size_t>(j)];
+    r = reference.at(j * dt);
+    if (non_finite < 0 && !(r.b.allFinite() && r.v.allFinite() && r.a.allFinite() && r.j.allFinite() &&
+                            r.s.allFinite() && std::isfinite(r.yaw) && std::isfinite(r.yaw_rate) &&
+                            std::isfinite(r.yaw_acc)))
+      non_finite = j;
+  }
+  return non_finite;
+}
+
 /// The rows of one rollout and the reference samples it reads, allocated once by
 /// prepare(); a rollout checks that the workspace was prepared for its time grid and
 /// reference (fits) and allocates nothing per step.
@@ -113,16 +129,7 @@ struct RolloutWorkspace {
     steps = pb.steps();
     dt = pb.scenario.dt;
     reference = pb.scenario.reference;
-    ref.resize(static_cast<size_t>(steps + 5));
-    reference_non_finite = -1;
-    for (long j = 0; j < steps + 5; ++j) {
-      ref[j] = reference.at(j * dt);
-      const ReferenceSample& r = ref[j];
-      if (reference_non_finite < 0 && !(r.b.allFinite() && r.v.allFinite() && r.a.allFinite() && r.j.allFinite() &&
-                                        r.s.allFinite() && std::isfinite(r.yaw) &&
-                                        std::isfinite(r.yaw_rate) && std::isfinite(r.yaw_acc)))
-        reference_non_finite = j;
-    }
+    reference_non_finite = sample_reference(reference, dt, steps + 5, ref);
     rows.resize(static_cast<size_t>(steps + 1));
     delay_line.assign(static_cast<size_t>(pb.vehicle.actuators.delay_steps) + 1, Command<T>{});
   }
